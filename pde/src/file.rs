@@ -1,0 +1,428 @@
+//! The TOML model file of `kiln pde solve` and tidy profile CSV files.
+//!
+//! A model file (cm and s at the edge, SI inside):
+//!
+//! ```toml
+//! length_cm = 7.0
+//! cells = 200
+//! times_s = [1.0, 10.0, 50.0]
+//! scheme = "tr-bdf2"        # tr-bdf2 | crank-nicolson | backward-euler
+//! rtol = 1e-6               # local error tolerances (adaptive steps)
+//! atol = 1e-8
+//! # dt_s = 0.1              # a fixed step instead of error control
+//! face = "arithmetic"       # arithmetic | harmonic face diffusivity
+//! [diffusion]
+//! kind = "constant"         # constant | linear | power | exponential | table
+//! d_cm2_s = 0.022           # linear: d0_cm2_s, d1_cm2_s; power: d0_cm2_s, d1_cm2_s, exponent
+//!                           # exponential: d0_cm2_s, beta; table: c = [..], d_cm2_s = [..]
+//! [drift]
+//! kind = "none"             # none | advective | exchange
+//! u_cm_s = 0.0
+//! profile = "uniform"       # uniform | gaussian (centre_cm, width_cm) | table (z_cm, value)
+//! scheme = "upwind"         # upwind | scharfetter-gummel
+//! [initial]
+//! kind = "step"             # step (interface_cm) | uniform (c) | file (path, t_s)
+//! interface_cm = 0.0
+//! ```
+//!
+//! Profile CSV: the header `t_s,z_cm,c` and one row per time and cell or
+//! slice centre, times in blocks, positions increasing within a block.
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+use serde::Deserialize;
+
+use crate::error::{PdeError, Result};
+use crate::model::{Diffusion, Drift, DriftProfile, DriftScheme, FaceAverage, Initial, Model, Units};
+use crate::step::{check_times, Scheme, SolverOptions};
+
+const CM: f64 = 1e-2;
+const CM2: f64 = 1e-4;
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawModel {
+    length_cm: f64,
+    cells: i64,
+    times_s: Vec<f64>,
+    scheme: Option<String>,
+    rtol: Option<f64>,
+    atol: Option<f64>,
+    dt_s: Option<f64>,
+    dt_max_s: Option<f64>,
+    face: Option<String>,
+    diffusion: RawDiffusion,
+    drift: Option<RawDrift>,
+    initial: Option<RawInitial>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawDiffusion {
+    kind: String,
+    d_cm2_s: Option<toml::Value>,
+    d0_cm2_s: Option<f64>,
+    d1_cm2_s: Option<f64>,
+    exponent: Option<f64>,
+    beta: Option<f64>,
+    c: Option<Vec<f64>>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawDrift {
+    kind: String,
+    u_cm_s: Option<f64>,
+    profile: Option<String>,
+    centre_cm: Option<f64>,
+    width_cm: Option<f64>,
+    z_cm: Option<Vec<f64>>,
+    value: Option<Vec<f64>>,
+    scheme: Option<String>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawInitial {
+    kind: String,
+    interface_cm: Option<f64>,
+    c: Option<f64>,
+    path: Option<String>,
+    t_s: Option<f64>,
+}
+
+/// A parsed, validated model file: the model (SI), grid size, output times
+/// and solver settings.
+#[derive(Debug, Clone)]
+pub struct ModelFile {
+    /// The model, SI.
+    pub model: Model,
+    /// Number of cells.
+    pub cells: usize,
+    /// Output times in s.
+    pub times_s: Vec<f64>,
+    /// Solver settings.
+    pub options: SolverOptions,
+}
+
+fn need<T>(x: Option<T>, field: &str, kind: &str) -> Result<T> {
+    x.ok_or_else(|| PdeError::invalid(field, "missing", &format!("required when kind = \"{kind}\"")))
+}
+
+impl ModelFile {
+    /// Reads and validates a model file. Relative paths inside it (an
+    /// initial profile) are taken relative to the file's folder.
+    pub fn read(path: &Path) -> Result<Self> {
+        let text = std::fs::read_to_string(path).map_err(|e| PdeError::Io { path: path.display().to_string(), source: e })?;
+        Self::parse(&text, path.parent().unwrap_or(Path::new(".")), &path.display().to_string())
+    }
+
+    /// Parses model-file text; `base` resolves relative paths, `name` labels errors.
+    pub fn parse(text: &str, base: &Path, name: &str) -> Result<Self> {
+        let raw: RawModel = toml::from_str(text).map_err(|e| PdeError::Parse { path: name.to_string(), message: e.to_string() })?;
+        if raw.cells < 1 || raw.cells > 100_000_000 {
+            return Err(PdeError::invalid("cells", raw.cells, "an integer 1 <= cells <= 1e8"));
+        }
+        check_times(&raw.times_s)?;
+        let length_m = raw.length_cm * CM;
+        let diffusion = parse_diffusion(&raw.diffusion)?;
+        let (drift, drift_scheme) = match &raw.drift {
+            None => (Drift::None, DriftScheme::Upwind),
+            Some(d) => parse_drift(d)?,
+        };
+        let initial = match &raw.initial {
+            None => Initial::Step { interface_m: 0.0 },
+            Some(i) => parse_initial(i, base)?,
+        };
+        let face = match raw.face.as_deref() {
+            None | Some("arithmetic") => FaceAverage::Arithmetic,
+            Some("harmonic") => FaceAverage::Harmonic,
+            Some(o) => return Err(PdeError::invalid("face", o, "arithmetic | harmonic")),
+        };
+        let model = Model { length_m, diffusion, drift, initial, face, drift_scheme };
+        model.validate(Units::Cgs)?;
+        let mut options = SolverOptions::default();
+        if let Some(s) = &raw.scheme {
+            options.scheme = Scheme::parse(s)?;
+        }
+        if let Some(r) = raw.rtol {
+            options.rtol = r;
+        }
+        if let Some(a) = raw.atol {
+            options.atol = a;
+        }
+        options.dt_fixed_s = raw.dt_s;
+        options.dt_max_s = raw.dt_max_s;
+        options.validate()?;
+        Ok(ModelFile { model, cells: raw.cells as usize, times_s: raw.times_s, options })
+    }
+}
+
+fn parse_diffusion(d: &RawDiffusion) -> Result<Diffusion> {
+    let k = d.kind.as_str();
+    let scalar = |v: &Option<toml::Value>| -> Result<f64> {
+        match v {
+            Some(toml::Value::Float(x)) => Ok(*x),
+            Some(toml::Value::Integer(x)) => Ok(*x as f64),
+            Some(o) => Err(PdeError::invalid("diffusion.d_cm2_s", o, "a number")),
+            None => Err(PdeError::invalid("diffusion.d_cm2_s", "missing", &format!("required when kind = \"{k}\""))),
+        }
+    };
+    Ok(match k {
+        "constant" => Diffusion::Constant { d: scalar(&d.d_cm2_s)? * CM2 },
+        "linear" => Diffusion::Linear {
+            d0: need(d.d0_cm2_s, "diffusion.d0_cm2_s", k)? * CM2,
+            d1: need(d.d1_cm2_s, "diffusion.d1_cm2_s", k)? * CM2,
+        },
+        "power" => Diffusion::Power {
+            d0: d.d0_cm2_s.unwrap_or(0.0) * CM2,
+            d1: need(d.d1_cm2_s, "diffusion.d1_cm2_s", k)? * CM2,
+            exponent: need(d.exponent, "diffusion.exponent", k)?,
+        },
+        "exponential" => Diffusion::Exponential {
+            d0: need(d.d0_cm2_s, "diffusion.d0_cm2_s", k)? * CM2,
+            beta: need(d.beta, "diffusion.beta", k)?,
+        },
+        "table" => {
+            let c = need(d.c.clone(), "diffusion.c", k)?;
+            let dv = match &d.d_cm2_s {
+                Some(toml::Value::Array(a)) => a
+                    .iter()
+                    .map(|v| v.as_float().or_else(|| v.as_integer().map(|i| i as f64)))
+                    .collect::<Option<Vec<f64>>>()
+                    .ok_or_else(|| PdeError::invalid("diffusion.d_cm2_s", "a non-number", "a list of numbers"))?,
+                _ => return Err(PdeError::invalid("diffusion.d_cm2_s", "missing or not a list", "a list of numbers when kind = \"table\"")),
+            };
+            Diffusion::Table { c, d: dv.iter().map(|x| x * CM2).collect() }
+        }
+        o => return Err(PdeError::invalid("diffusion.kind", o, "constant | linear | power | exponential | table")),
+    })
+}
+
+fn parse_drift(d: &RawDrift) -> Result<(Drift, DriftScheme)> {
+    let profile = match d.profile.as_deref() {
+        None | Some("uniform") => DriftProfile::Uniform,
+        Some("gaussian") => DriftProfile::Gaussian {
+            centre_m: d.centre_cm.unwrap_or(0.0) * CM,
+            width_m: need(d.width_cm, "drift.width_cm", "gaussian")? * CM,
+        },
+        Some("table") => DriftProfile::Table {
+            z_m: need(d.z_cm.clone(), "drift.z_cm", "table")?.iter().map(|z| z * CM).collect(),
+            value: need(d.value.clone(), "drift.value", "table")?,
+        },
+        Some(o) => return Err(PdeError::invalid("drift.profile", o, "uniform | gaussian | table")),
+    };
+    let scheme = match d.scheme.as_deref() {
+        None | Some("upwind") => DriftScheme::Upwind,
+        Some("scharfetter-gummel") | Some("sg") => DriftScheme::ScharfetterGummel,
+        Some(o) => return Err(PdeError::invalid("drift.scheme", o, "upwind | scharfetter-gummel")),
+    };
+    let u = d.u_cm_s.unwrap_or(0.0) * CM;
+    let drift = match d.kind.as_str() {
+        "none" => Drift::None,
+        "advective" => Drift::Advective { v_m_s: u, profile },
+        "exchange" => Drift::Exchange { u_m_s: u, profile },
+        o => return Err(PdeError::invalid("drift.kind", o, "none | advective | exchange")),
+    };
+    Ok((drift, scheme))
+}
+
+fn parse_initial(i: &RawInitial, base: &Path) -> Result<Initial> {
+    Ok(match i.kind.as_str() {
+        "step" => Initial::Step { interface_m: i.interface_cm.unwrap_or(0.0) * CM },
+        "uniform" => Initial::Uniform { c: need(i.c, "initial.c", "uniform")? },
+        "file" => {
+            let p = PathBuf::from(need(i.path.clone(), "initial.path", "file")?);
+            let p = if p.is_relative() { base.join(p) } else { p };
+            let prof = Profiles::read(&p)?;
+            let k = match i.t_s {
+                None => 0,
+                Some(t) => prof
+                    .times_s
+                    .iter()
+                    .position(|&x| (x - t).abs() <= 1e-9 * t.abs().max(1.0))
+                    .ok_or_else(|| PdeError::invalid("initial.t_s", t, &format!("one of the times in {}", p.display())))?,
+            };
+            Initial::Profile { z_m: prof.z_cm.iter().map(|z| z * CM).collect(), c: prof.c[k].clone() }
+        }
+        o => return Err(PdeError::invalid("initial.kind", o, "step | uniform | file")),
+    })
+}
+
+/// Profiles on a fixed set of positions at several times (the tidy CSV
+/// `t_s,z_cm,c`).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Profiles {
+    /// Times in s.
+    pub times_s: Vec<f64>,
+    /// Cell or slice centres in cm.
+    pub z_cm: Vec<f64>,
+    /// `c[k][i]`: concentration at time k, position i.
+    pub c: Vec<Vec<f64>>,
+}
+
+impl Profiles {
+    /// Reads a tidy CSV with the columns `t_s`, `z_cm`, `c` (in any order;
+    /// other columns are ignored). Every time must have the same positions.
+    pub fn read(path: &Path) -> Result<Self> {
+        let name = path.display().to_string();
+        let text = std::fs::read_to_string(path).map_err(|e| PdeError::Io { path: name.clone(), source: e })?;
+        Self::parse(&text, &name)
+    }
+
+    /// Parses CSV text (see [`Profiles::read`]).
+    pub fn parse(text: &str, name: &str) -> Result<Self> {
+        let perr = |line: usize, m: String| PdeError::Parse { path: name.to_string(), message: format!("line {line}: {m}") };
+        let mut lines = text.lines().enumerate().filter(|(_, l)| !l.trim().is_empty() && !l.starts_with('#'));
+        let (hl, header) = lines.next().ok_or_else(|| perr(1, "empty file: expected the header t_s,z_cm,c".into()))?;
+        let cols: Vec<&str> = header.split(',').map(|s| s.trim()).collect();
+        let find = |n: &str| cols.iter().position(|c| *c == n);
+        let (ct, cz, cc) = match (find("t_s"), find("z_cm"), find("c")) {
+            (Some(a), Some(b), Some(c)) => (Some(a), b, c),
+            (None, Some(b), Some(c)) => (None, b, c),
+            _ => return Err(perr(hl + 1, format!("header `{header}` must name the columns t_s, z_cm and c"))),
+        };
+        let mut blocks: BTreeMap<u64, (f64, Vec<(f64, f64)>)> = BTreeMap::new();
+        let mut order: Vec<u64> = vec![];
+        for (ln, line) in lines {
+            let f: Vec<&str> = line.split(',').map(|s| s.trim()).collect();
+            let get = |i: usize, what: &str| -> Result<f64> {
+                let s = f.get(i).ok_or_else(|| perr(ln + 1, format!("missing column {what}")))?;
+                let v: f64 = s.parse().map_err(|_| perr(ln + 1, format!("{what} = `{s}` is not a number")))?;
+                if !v.is_finite() {
+                    return Err(perr(ln + 1, format!("{what} = {v} is not finite")));
+                }
+                Ok(v)
+            };
+            let t = match ct {
+                Some(i) => get(i, "t_s")?,
+                None => 0.0,
+            };
+            let (z, c) = (get(cz, "z_cm")?, get(cc, "c")?);
+            let key = t.to_bits();
+            if !blocks.contains_key(&key) {
+                order.push(key);
+            }
+            blocks.entry(key).or_insert((t, vec![])).1.push((z, c));
+        }
+        if blocks.is_empty() {
+            return Err(perr(hl + 1, "no data rows".into()));
+        }
+        let mut keys: Vec<(f64, u64)> = order.iter().map(|k| (blocks[k].0, *k)).collect();
+        keys.sort_by(|a, b| a.0.total_cmp(&b.0));
+        let mut z_ref: Option<Vec<f64>> = None;
+        let mut times = vec![];
+        let mut cs = vec![];
+        for (t, k) in keys {
+            let mut rows = blocks[&k].1.clone();
+            rows.sort_by(|a, b| a.0.total_cmp(&b.0));
+            let z: Vec<f64> = rows.iter().map(|r| r.0).collect();
+            for w in z.windows(2) {
+                if w[1] <= w[0] {
+                    return Err(perr(0, format!("t_s = {t}: position z_cm = {} appears twice", w[0])));
+                }
+            }
+            match &z_ref {
+                None => z_ref = Some(z),
+                Some(r) => {
+                    if r.len() != z.len() || r.iter().zip(&z).any(|(a, b)| (a - b).abs() > 1e-9 * (1.0 + a.abs())) {
+                        return Err(perr(0, format!("t_s = {t} has {} positions, different from the first time's {} (a slice missing?)", z.len(), r.len())));
+                    }
+                }
+            }
+            times.push(t);
+            cs.push(rows.iter().map(|r| r.1).collect());
+        }
+        Ok(Profiles { times_s: times, z_cm: z_ref.unwrap(), c: cs })
+    }
+
+    /// The tidy CSV text.
+    pub fn to_csv(&self) -> String {
+        let mut s = String::with_capacity(24 * self.z_cm.len() * self.times_s.len() + 16);
+        s.push_str("t_s,z_cm,c\n");
+        for (t, row) in self.times_s.iter().zip(&self.c) {
+            for (z, c) in self.z_cm.iter().zip(row) {
+                s.push_str(&format!("{t},{z},{c:.17e}\n"));
+            }
+        }
+        s
+    }
+
+    /// Writes the CSV atomically (temporary file, then rename).
+    pub fn write(&self, path: &Path) -> Result<()> {
+        write_atomic(path, self.to_csv().as_bytes())
+    }
+}
+
+/// Writes `bytes` to `path` through a temporary file in the same folder and
+/// a rename, so that a reader never sees half a file.
+pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
+    let io = |e| PdeError::Io { path: path.display().to_string(), source: e };
+    if let Some(dir) = path.parent() {
+        if !dir.as_os_str().is_empty() {
+            std::fs::create_dir_all(dir).map_err(io)?;
+        }
+    }
+    let mut tmp = path.as_os_str().to_owned();
+    tmp.push(format!(".{}.tmp", std::process::id()));
+    let tmp = PathBuf::from(tmp);
+    std::fs::write(&tmp, bytes).map_err(io)?;
+    std::fs::rename(&tmp, path).map_err(io)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const EXAMPLE: &str = r#"
+length_cm = 7.0
+cells = 200
+times_s = [1.0, 10.0, 50.0]
+[diffusion]
+kind = "constant"
+d_cm2_s = 0.022
+[drift]
+kind = "none"
+u_cm_s = 0.0
+profile = "uniform"
+[initial]
+kind = "step"
+"#;
+
+    #[test]
+    fn the_issue_example_parses() {
+        let m = ModelFile::parse(EXAMPLE, Path::new("."), "example").unwrap();
+        assert_eq!(m.cells, 200);
+        assert!(matches!(m.model.diffusion, Diffusion::Constant { d } if (d - 2.2e-6).abs() < 1e-20));
+    }
+
+    #[test]
+    fn bad_values_name_field_value_and_range() {
+        let cases = [
+            (EXAMPLE.replace("d_cm2_s = 0.022", "d_cm2_s = -0.5"), "d_cm2_s"),
+            (EXAMPLE.replace("length_cm = 7.0", "length_cm = 0.0"), "length_cm"),
+            (EXAMPLE.replace("times_s = [1.0, 10.0, 50.0]", "times_s = []"), "times_s"),
+            (EXAMPLE.replace("cells = 200", "cells = 0"), "cells"),
+            (EXAMPLE.replace("kind = \"constant\"", "kind = \"quadratic\""), "diffusion.kind"),
+            (EXAMPLE.replace("d_cm2_s = 0.022", "d_cm2_s = nan"), "d_cm2_s"),
+            (EXAMPLE.replace("d_cm2_s = 0.022", "dd = 1"), "dd"),
+        ];
+        for (text, field) in cases {
+            let e = ModelFile::parse(&text, Path::new("."), "m.toml").unwrap_err().to_string();
+            assert!(e.contains(field), "`{e}` should name {field}");
+        }
+        let e = ModelFile::parse(&EXAMPLE.replace("d_cm2_s = 0.022", "d_cm2_s = -0.5"), Path::new("."), "m").unwrap_err().to_string();
+        assert!(e.contains("-0.5") && e.contains(">= 0"), "{e}");
+    }
+
+    #[test]
+    fn csv_round_trip_and_errors() {
+        let p = Profiles { times_s: vec![0.0, 1.5], z_cm: vec![-1.0, 1.0], c: vec![vec![1.0, 0.0], vec![0.7, 0.3]] };
+        let q = Profiles::parse(&p.to_csv(), "x").unwrap();
+        assert_eq!(p, q);
+        assert!(Profiles::parse("t_s,z_cm,c\n0,1,nan\n", "x").unwrap_err().to_string().contains("not finite"));
+        assert!(Profiles::parse("t_s,z_cm,c\n0,1,0.5\n0,2,0.5\n1,1,0.5\n", "x").unwrap_err().to_string().contains("missing"));
+        assert!(Profiles::parse("a,b\n", "x").is_err());
+    }
+}

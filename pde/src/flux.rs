@@ -1,0 +1,281 @@
+//! Face fluxes of the finite-volume discretisation and the semi-discrete
+//! right-hand side.
+//!
+//! Cell `i` evolves by `dC_i/dt = f_i(C) = (F_{i-1/2} - F_{i+1/2}) / h`, with
+//! the total flux `F = -D_f dC/dz + J` at interior faces and `F = 0` at both
+//! end caps, so `sum_i f_i = 0` exactly: the amount `sum_i C_i h` changes only
+//! by round-off. Every face flux is monotone (non-decreasing in the upwind
+//! cell, non-increasing in the downwind one), which gives an M-matrix
+//! Jacobian and, with an implicit Euler step, `0 <= C <= 1`.
+
+use crate::grid::Grid;
+use crate::model::{DiffusionModel, Drift, DriftScheme, FaceAverage, Model};
+
+/// Bernoulli function `B(x) = x / (exp(x) - 1)` of the Scharfetter-Gummel flux.
+pub fn bernoulli(x: f64) -> f64 {
+    if x.abs() < 1e-8 {
+        1.0 - 0.5 * x
+    } else if x > 745.0 {
+        0.0
+    } else if x < -745.0 {
+        -x
+    } else {
+        x / libm::expm1(x)
+    }
+}
+
+/// `dB/dx`.
+pub fn bernoulli_prime(x: f64) -> f64 {
+    if x.abs() < 1e-4 {
+        -0.5 + x / 6.0
+    } else if x > 700.0 {
+        0.0
+    } else if x < -700.0 {
+        -1.0
+    } else {
+        let em1 = libm::expm1(x);
+        (em1 - x * x.exp()) / (em1 * em1)
+    }
+}
+
+/// A face flux and its derivatives with respect to the left and right cell.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct FaceFlux {
+    /// The flux F (m/s times concentration).
+    pub f: f64,
+    /// dF/dC_L.
+    pub dl: f64,
+    /// dF/dC_R.
+    pub dr: f64,
+}
+
+/// The discrete operator `f(C)` on one grid, with its face velocities
+/// precomputed and its scratch space allocated once.
+#[derive(Debug)]
+pub struct Operator {
+    grid: Grid,
+    model: Model,
+    /// Drift velocity at each face (N + 1 values; the end caps carry none).
+    v_face: Vec<f64>,
+    /// D(C_i) and dD/dC(C_i), per cell.
+    d_cell: Vec<f64>,
+    dp_cell: Vec<f64>,
+    kind: Kind,
+    linear: bool,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Kind {
+    /// Constant D, no drift: the fast path.
+    PureConstant(f64),
+    General,
+}
+
+impl Operator {
+    /// Builds the operator of `model` on `grid`.
+    pub fn new(model: &Model, grid: Grid) -> Self {
+        let n = grid.cells;
+        let v_face: Vec<f64> = (0..=n)
+            .map(|j| if j == 0 || j == n { 0.0 } else { model.drift.velocity(grid.face(j)) })
+            .collect();
+        let kind = match (&model.drift, model.diffusion.is_constant()) {
+            (Drift::None, true) => Kind::PureConstant(model.diffusion.d(0.5)),
+            _ => Kind::General,
+        };
+        Operator {
+            grid,
+            model: model.clone(),
+            v_face,
+            d_cell: vec![0.0; n],
+            dp_cell: vec![0.0; n],
+            kind,
+            linear: model.is_linear(),
+        }
+    }
+
+    /// The grid.
+    pub fn grid(&self) -> &Grid {
+        &self.grid
+    }
+
+    /// True when `f` is linear in C (its Jacobian is then constant).
+    pub fn is_linear(&self) -> bool {
+        self.linear
+    }
+
+    #[inline]
+    fn face_flux(&self, j: usize, cl: f64, cr: f64, l: usize) -> FaceFlux {
+        let h = self.grid.h();
+        let (dl_, dr_) = (self.d_cell[l], self.d_cell[l + 1]);
+        let (pl, pr) = (self.dp_cell[l], self.dp_cell[l + 1]);
+        let (df, ddl, ddr) = match self.model.face {
+            FaceAverage::Arithmetic => (0.5 * (dl_ + dr_), 0.5 * pl, 0.5 * pr),
+            FaceAverage::Harmonic => {
+                let s = dl_ + dr_;
+                if s <= 0.0 {
+                    (0.0, 0.0, 0.0)
+                } else {
+                    let s2 = s * s;
+                    (2.0 * dl_ * dr_ / s, 2.0 * dr_ * dr_ / s2 * pl, 2.0 * dl_ * dl_ / s2 * pr)
+                }
+            }
+        };
+        let v = self.v_face[j];
+        let g = (cr - cl) / h;
+        match (&self.model.drift, self.model.drift_scheme) {
+            (Drift::Advective { .. }, DriftScheme::ScharfetterGummel) if df > 1e-300 => {
+                let p = v * h / df;
+                let (bm, bp) = (bernoulli(-p), bernoulli(p));
+                let f = df / h * (bm * cl - bp * cr);
+                let dfd = ((bm + p * bernoulli_prime(-p)) * cl
+                    - (bp - p * bernoulli_prime(p)) * cr)
+                    / h;
+                FaceFlux { f, dl: df / h * bm + dfd * ddl, dr: -df / h * bp + dfd * ddr }
+            }
+            (Drift::Advective { .. }, _) => {
+                let (vp, vm) = (v.max(0.0), v.min(0.0));
+                FaceFlux {
+                    f: -df * g + vp * cl + vm * cr,
+                    dl: -ddl * g + df / h + vp,
+                    dr: -ddr * g - df / h + vm,
+                }
+            }
+            (Drift::Exchange { .. }, _) => {
+                let (up, um) = (v.max(0.0), v.min(0.0));
+                FaceFlux {
+                    f: -df * g + up * cl * (1.0 - cr) + um * cr * (1.0 - cl),
+                    dl: -ddl * g + df / h + up * (1.0 - cr) - um * cr,
+                    dr: -ddr * g - df / h - up * cl + um * (1.0 - cl),
+                }
+            }
+            (Drift::None, _) => FaceFlux { f: -df * g, dl: -ddl * g + df / h, dr: -ddr * g - df / h },
+        }
+    }
+
+    fn eval_d(&mut self, c: &[f64]) {
+        let m = &self.model.diffusion;
+        for ((d, dp), &ci) in self.d_cell.iter_mut().zip(self.dp_cell.iter_mut()).zip(c) {
+            *d = m.d(ci);
+            *dp = m.d_prime(ci);
+        }
+    }
+
+    /// `out = f(c)`.
+    pub fn eval(&mut self, c: &[f64], out: &mut [f64]) {
+        let n = self.grid.cells;
+        if let Kind::PureConstant(d) = self.kind {
+            let k = d / (self.grid.h() * self.grid.h());
+            if n == 1 {
+                out[0] = 0.0;
+                return;
+            }
+            out[0] = k * (c[1] - c[0]);
+            for i in 1..n - 1 {
+                out[i] = k * ((c[i - 1] - c[i]) + (c[i + 1] - c[i]));
+            }
+            out[n - 1] = k * (c[n - 2] - c[n - 1]);
+            return;
+        }
+        self.eval_d(c);
+        let inv_h = 1.0 / self.grid.h();
+        let mut f_left = 0.0;
+        for i in 0..n {
+            let f_right = if i + 1 < n { self.face_flux(i + 1, c[i], c[i + 1], i).f } else { 0.0 };
+            out[i] = (f_left - f_right) * inv_h;
+            f_left = f_right;
+        }
+    }
+
+    /// `out = f(c)` and the tridiagonal Jacobian `df/dc`: `lo[i] = df_i/dc_{i-1}`,
+    /// `di[i] = df_i/dc_i`, `up[i] = df_i/dc_{i+1}`.
+    pub fn eval_jac(&mut self, c: &[f64], out: &mut [f64], lo: &mut [f64], di: &mut [f64], up: &mut [f64]) {
+        let n = self.grid.cells;
+        self.eval_d(c);
+        let inv_h = 1.0 / self.grid.h();
+        let mut left = FaceFlux::default();
+        for i in 0..n {
+            let right = if i + 1 < n { self.face_flux(i + 1, c[i], c[i + 1], i) } else { FaceFlux::default() };
+            out[i] = (left.f - right.f) * inv_h;
+            lo[i] = left.dl * inv_h;
+            di[i] = (left.dr - right.dl) * inv_h;
+            up[i] = -right.dr * inv_h;
+            left = right;
+        }
+        lo[0] = 0.0;
+        up[n - 1] = 0.0;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::{Diffusion, DriftProfile, Initial};
+
+    fn check_jacobian(model: &Model) {
+        let grid = Grid::new(model.length_m, 9).unwrap();
+        let mut op = Operator::new(model, grid);
+        let c: Vec<f64> = (0..9).map(|i| 0.05 + 0.9 * ((i * 7 % 9) as f64) / 8.0).collect();
+        let mut f = vec![0.0; 9];
+        let (mut lo, mut di, mut up) = (vec![0.0; 9], vec![0.0; 9], vec![0.0; 9]);
+        op.eval_jac(&c, &mut f, &mut lo, &mut di, &mut up);
+        let mut f2 = vec![0.0; 9];
+        op.eval(&c, &mut f2);
+        for i in 0..9 {
+            assert!((f[i] - f2[i]).abs() < 1e-12 * (1.0 + f[i].abs()));
+        }
+        assert!(f.iter().sum::<f64>().abs() < 1e-12, "fluxes must telescope");
+        for j in 0..9 {
+            let e = 1e-6;
+            let mut cp = c.clone();
+            cp[j] += e;
+            let mut fp = vec![0.0; 9];
+            op.eval(&cp, &mut fp);
+            cp[j] -= 2.0 * e;
+            let mut fm = vec![0.0; 9];
+            op.eval(&cp, &mut fm);
+            for i in 0..9 {
+                let fd = (fp[i] - fm[i]) / (2.0 * e);
+                let an = if j + 1 == i { lo[i] } else if j == i { di[i] } else if j == i + 1 { up[i] } else { 0.0 };
+                assert!((fd - an).abs() < 1e-5 * (1.0 + an.abs()), "J[{i}][{j}] = {an}, fd {fd} for {model:?}");
+            }
+        }
+    }
+
+    #[test]
+    fn jacobians_match_finite_differences() {
+        let base = Model::paper(1.0, 0.3);
+        let gauss = DriftProfile::Gaussian { centre_m: 0.1, width_m: 0.2 };
+        let mut cases = vec![];
+        for face in [FaceAverage::Arithmetic, FaceAverage::Harmonic] {
+            for scheme in [DriftScheme::Upwind, DriftScheme::ScharfetterGummel] {
+                for drift in [
+                    Drift::None,
+                    Drift::Advective { v_m_s: 2.0, profile: gauss.clone() },
+                    Drift::Advective { v_m_s: -0.5, profile: DriftProfile::Uniform },
+                    Drift::Exchange { u_m_s: 1.5, profile: gauss.clone() },
+                    Drift::Exchange { u_m_s: -1.5, profile: DriftProfile::Uniform },
+                ] {
+                    cases.push(Model {
+                        diffusion: Diffusion::Exponential { d0: 0.05, beta: 2.0 },
+                        drift,
+                        face,
+                        drift_scheme: scheme,
+                        initial: Initial::Uniform { c: 0.5 },
+                        ..base.clone()
+                    });
+                }
+            }
+        }
+        for m in &cases {
+            check_jacobian(m);
+        }
+    }
+
+    #[test]
+    fn scharfetter_gummel_limits() {
+        assert!((bernoulli(0.0) - 1.0).abs() < 1e-15);
+        assert!((bernoulli(1e-3) - 1e-3 / (1e-3f64).exp_m1()).abs() < 1e-14);
+        assert!((bernoulli(-800.0) - 800.0).abs() < 1e-9);
+        assert_eq!(bernoulli(800.0), 0.0);
+    }
+}

@@ -1,0 +1,39 @@
+//! kiln-pde: the 1-D diffusion-drift model of axial mixing in a rotating
+//! cylinder, its finite-volume solver and its exact solutions.
+//!
+//! The model is the paper's Eq. (Axial:eq_diff), extended by a
+//! concentration-dependent D(C) and a drift flux J:
+//!
+//! ```text
+//! dC/dt = d/dz [ D(C) dC/dz - J(z, C) ],   -L/2 <= z <= L/2,
+//! ```
+//!
+//! with zero total flux at both end caps. Everything is SI inside (m, s,
+//! m^2/s); the model file and the CLI use cm and say so in every name.
+//!
+//! - [`model`]: D(C) ([`Diffusion`], or any [`DiffusionModel`]), the drift
+//!   ([`Drift`]), the initial state ([`Initial`]).
+//! - [`flux`]: conservative, monotone face fluxes.
+//! - [`step`]: backward Euler, Crank-Nicolson with a Rannacher start, TR-BDF2;
+//!   Newton with an O(N) Thomas solve; adaptive steps.
+//! - [`exact`]: the Fourier series (Eq. Axial:eq_profile), the method of
+//!   images, the erf solution, slice averages, and the norm of Eq. (sigma)
+//!   and Eq. (short_t).
+//! - [`file`]: the TOML model file and tidy profile CSV.
+//! - [`convergence`]: error-against-run-time ladders.
+#![warn(missing_docs)]
+
+pub mod convergence;
+pub mod error;
+pub mod exact;
+pub mod file;
+pub mod flux;
+pub mod grid;
+pub mod model;
+pub mod step;
+pub mod thomas;
+
+pub use error::{PdeError, Result};
+pub use grid::Grid;
+pub use model::{Diffusion, DiffusionModel, Drift, DriftProfile, DriftScheme, FaceAverage, Initial, Model, Units};
+pub use step::{solve, Scheme, Solution, Solver, SolverOptions, Stats};

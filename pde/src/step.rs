@@ -1,0 +1,608 @@
+//! Implicit time stepping of the semi-discrete system `dC/dt = f(C)`:
+//! backward Euler, Crank-Nicolson with a Rannacher start, and the L-stable
+//! second-order TR-BDF2; Newton on the nonlinear terms with an O(N) Thomas
+//! solve per iteration; adaptive step size with error control; output at the
+//! requested times.
+
+use crate::error::{PdeError, Result};
+use crate::flux::Operator;
+use crate::grid::Grid;
+use crate::model::Model;
+use crate::thomas::Tridiagonal;
+
+/// The time integrator.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Scheme {
+    /// Backward Euler: first order, L-stable, monotone for any step
+    /// (the stage matrix is an M-matrix), so `0 <= C <= 1` always holds.
+    BackwardEuler,
+    /// Crank-Nicolson: second order, A-stable but not L-stable. A step
+    /// initial state makes plain CN ring; the first `rannacher_steps` steps
+    /// are therefore each taken as two backward-Euler half steps (Rannacher).
+    CrankNicolson,
+    /// TR-BDF2 (Bank et al. 1985; Hosea & Shampine 1996): a trapezoidal stage
+    /// to `t + gamma dt`, `gamma = 2 - sqrt(2)`, then BDF2; second order,
+    /// L-stable, with an embedded error estimate. Both stages share one
+    /// matrix `I - (gamma/2) dt J`. The default.
+    #[default]
+    TrBdf2,
+}
+
+impl Scheme {
+    /// Order of accuracy in time.
+    pub fn order(self) -> u32 {
+        match self {
+            Scheme::BackwardEuler => 1,
+            _ => 2,
+        }
+    }
+
+    /// The name used in files and on the command line.
+    pub fn name(self) -> &'static str {
+        match self {
+            Scheme::BackwardEuler => "backward-euler",
+            Scheme::CrankNicolson => "crank-nicolson",
+            Scheme::TrBdf2 => "tr-bdf2",
+        }
+    }
+
+    /// Parses [`Scheme::name`] (also `be`, `cn`, `trbdf2`).
+    pub fn parse(s: &str) -> Result<Self> {
+        match s {
+            "backward-euler" | "be" => Ok(Scheme::BackwardEuler),
+            "crank-nicolson" | "cn" => Ok(Scheme::CrankNicolson),
+            "tr-bdf2" | "trbdf2" => Ok(Scheme::TrBdf2),
+            _ => Err(PdeError::invalid("scheme", s, "backward-euler | crank-nicolson | tr-bdf2")),
+        }
+    }
+}
+
+/// Settings of the time integrator.
+#[derive(Debug, Clone, Copy)]
+pub struct SolverOptions {
+    /// The scheme.
+    pub scheme: Scheme,
+    /// Relative tolerance of the local error (per step, weighted RMS norm).
+    pub rtol: f64,
+    /// Absolute tolerance of the local error.
+    pub atol: f64,
+    /// A fixed step in seconds: no error control (steps are still split when
+    /// Newton fails or a bound would be broken, and shortened to hit output times).
+    pub dt_fixed_s: Option<f64>,
+    /// First step in seconds (adaptive mode); estimated when absent.
+    pub dt_initial_s: Option<f64>,
+    /// Largest step in seconds.
+    pub dt_max_s: Option<f64>,
+    /// Crank-Nicolson: number of Rannacher start steps.
+    pub rannacher_steps: usize,
+    /// Newton converges when `max |delta C| <= newton_tol`.
+    pub newton_tol: f64,
+    /// Newton iterations before a step is rejected and retried smaller.
+    pub max_newton: usize,
+    /// Accepted plus rejected steps before giving up.
+    pub max_steps: usize,
+}
+
+impl Default for SolverOptions {
+    fn default() -> Self {
+        SolverOptions {
+            scheme: Scheme::TrBdf2,
+            rtol: 1e-6,
+            atol: 1e-8,
+            dt_fixed_s: None,
+            dt_initial_s: None,
+            dt_max_s: None,
+            rannacher_steps: 4,
+            newton_tol: 1e-12,
+            max_newton: 40,
+            max_steps: 50_000_000,
+        }
+    }
+}
+
+impl SolverOptions {
+    /// Checks the settings; errors name the field.
+    pub fn validate(&self) -> Result<()> {
+        let pos = |name: &str, x: f64| -> Result<()> {
+            if !(x.is_finite() && x > 0.0) {
+                return Err(PdeError::invalid(name, x, "finite and > 0"));
+            }
+            Ok(())
+        };
+        pos("rtol", self.rtol)?;
+        pos("atol", self.atol)?;
+        pos("newton_tol", self.newton_tol)?;
+        if let Some(dt) = self.dt_fixed_s {
+            pos("dt_s", dt)?;
+        }
+        if let Some(dt) = self.dt_initial_s {
+            pos("dt_initial_s", dt)?;
+        }
+        if let Some(dt) = self.dt_max_s {
+            pos("dt_max_s", dt)?;
+        }
+        if self.max_newton == 0 {
+            return Err(PdeError::invalid("max_newton", 0, "an integer >= 1"));
+        }
+        Ok(())
+    }
+}
+
+/// Counters of one integration.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct Stats {
+    /// Accepted steps.
+    pub steps: usize,
+    /// Rejected steps (error too large, Newton failed, or a bound broken).
+    pub rejected: usize,
+    /// Newton iterations (one per stage for a linear problem).
+    pub newton_iterations: usize,
+    /// Tridiagonal factorisations.
+    pub factorizations: usize,
+    /// Steps redone with backward Euler because the second-order step left
+    /// the bounds `0 <= C <= 1`.
+    pub bound_fallbacks: usize,
+    /// Smallest C over all accepted steps.
+    pub c_min: f64,
+    /// Largest C over all accepted steps.
+    pub c_max: f64,
+}
+
+/// Profiles at the requested times.
+#[derive(Debug, Clone)]
+pub struct Solution {
+    /// The grid.
+    pub grid: Grid,
+    /// Output times in seconds.
+    pub times_s: Vec<f64>,
+    /// Cell averages, one vector per output time.
+    pub profiles: Vec<Vec<f64>>,
+    /// Counters.
+    pub stats: Stats,
+}
+
+/// Newton's method for a stage `x - s f(x) = rhs`, with its workspace.
+#[derive(Debug)]
+struct Newton {
+    jl: Vec<f64>,
+    jd: Vec<f64>,
+    ju: Vec<f64>,
+    fx: Vec<f64>,
+    delta: Vec<f64>,
+    tri: Tridiagonal,
+    /// Shift of the current factorisation (linear problems reuse it).
+    shift: f64,
+    jac_ready: bool,
+}
+
+impl Newton {
+    fn new(n: usize) -> Self {
+        Newton {
+            jl: vec![0.0; n],
+            jd: vec![0.0; n],
+            ju: vec![0.0; n],
+            fx: vec![0.0; n],
+            delta: vec![0.0; n],
+            tri: Tridiagonal::new(n),
+            shift: f64::NAN,
+            jac_ready: false,
+        }
+    }
+
+    /// Solves `x - s f(x) = rhs`; `x` holds the initial guess. Returns the
+    /// number of iterations, or None when Newton failed.
+    fn solve(&mut self, op: &mut Operator, s: f64, rhs: &[f64], x: &mut [f64], tol: f64, max_it: usize, st: &mut Stats) -> Option<usize> {
+        if op.is_linear() {
+            if !self.jac_ready {
+                op.eval_jac(x, &mut self.fx, &mut self.jl, &mut self.jd, &mut self.ju);
+                self.jac_ready = true;
+            }
+            if s != self.shift {
+                if !self.tri.factor_shifted(s, &self.jl, &self.jd, &self.ju) {
+                    return None;
+                }
+                self.shift = s;
+                st.factorizations += 1;
+            }
+            x.copy_from_slice(rhs);
+            self.tri.solve_in_place(x);
+            st.newton_iterations += 1;
+            return x.iter().all(|v| v.is_finite()).then_some(1);
+        }
+        for it in 1..=max_it {
+            op.eval_jac(x, &mut self.fx, &mut self.jl, &mut self.jd, &mut self.ju);
+            for i in 0..x.len() {
+                self.delta[i] = rhs[i] + s * self.fx[i] - x[i];
+            }
+            if !self.tri.factor_shifted(s, &self.jl, &self.jd, &self.ju) {
+                return None;
+            }
+            self.shift = f64::NAN;
+            st.factorizations += 1;
+            st.newton_iterations += 1;
+            self.tri.solve_in_place(&mut self.delta);
+            let mut dmax = 0.0f64;
+            for (xi, di) in x.iter_mut().zip(&self.delta) {
+                *xi += di;
+                dmax = dmax.max(di.abs());
+            }
+            if !dmax.is_finite() {
+                return None;
+            }
+            if dmax <= tol {
+                return Some(it);
+            }
+        }
+        None
+    }
+
+    /// Applies the error filter `(I - s J)^{-1} e` with the last factorisation.
+    fn filter(&self, e: &mut [f64]) {
+        self.tri.solve_in_place(e);
+    }
+}
+
+/// What one step attempt produced.
+enum Attempt {
+    /// The step solved; the weighted local-error estimate (0 in fixed mode).
+    Solved(f64),
+    /// Newton failed.
+    NewtonFailed,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Mode {
+    Be,
+    RannacherBe,
+    Cn,
+    TrBdf2,
+}
+
+/// The integrator for one model on one grid, with all workspace allocated
+/// once: a time loop allocates nothing.
+#[derive(Debug)]
+pub struct Solver {
+    op: Operator,
+    opts: SolverOptions,
+    initial: Vec<f64>,
+    newton: Newton,
+    u: Vec<f64>,
+    u1: Vec<f64>,
+    ug: Vec<f64>,
+    f0: Vec<f64>,
+    f1: Vec<f64>,
+    fg: Vec<f64>,
+    fprev: Vec<f64>,
+    rhs: Vec<f64>,
+    err: Vec<f64>,
+    lo_bound: f64,
+    hi_bound: f64,
+    stats: Stats,
+}
+
+const GAMMA: f64 = 2.0 - std::f64::consts::SQRT_2;
+
+impl Solver {
+    /// Builds a solver for `model` on `cells` cells.
+    pub fn new(model: &Model, cells: usize, opts: SolverOptions) -> Result<Self> {
+        model.validate(crate::model::Units::Si)?;
+        opts.validate()?;
+        let grid = Grid::new(model.length_m, cells)?;
+        let initial = model.initial.cell_averages(&grid);
+        let cmin = initial.iter().copied().fold(0.0, f64::min);
+        let cmax = initial.iter().copied().fold(1.0, f64::max);
+        let n = cells;
+        let v = || vec![0.0; n];
+        Ok(Solver {
+            op: Operator::new(model, grid),
+            opts,
+            initial,
+            newton: Newton::new(n),
+            u: v(),
+            u1: v(),
+            ug: v(),
+            f0: v(),
+            f1: v(),
+            fg: v(),
+            fprev: v(),
+            rhs: v(),
+            err: v(),
+            lo_bound: cmin - 1e-12,
+            hi_bound: if model.bounded_above() { cmax + 1e-12 } else { f64::INFINITY },
+            stats: Stats::default(),
+        })
+    }
+
+    /// The grid.
+    pub fn grid(&self) -> Grid {
+        *self.op.grid()
+    }
+
+    /// The cell averages of the initial state.
+    pub fn initial(&self) -> &[f64] {
+        &self.initial
+    }
+
+    /// Integrates from the initial state and returns the profiles at `times_s`
+    /// (non-decreasing, `>= 0`; `0` gives the initial state).
+    pub fn solve(&mut self, times_s: &[f64]) -> Result<Solution> {
+        let mut profiles = Vec::with_capacity(times_s.len());
+        self.run(times_s, &mut |_, c| profiles.push(c.to_vec()))?;
+        Ok(Solution { grid: self.grid(), times_s: times_s.to_vec(), profiles, stats: self.stats })
+    }
+
+    /// Counters of the last run.
+    pub fn stats(&self) -> Stats {
+        self.stats
+    }
+
+    /// Like [`Solver::solve`], but hands each profile to `sink(t, c)` instead
+    /// of storing it.
+    pub fn run(&mut self, times_s: &[f64], sink: &mut dyn FnMut(f64, &[f64])) -> Result<()> {
+        check_times(times_s)?;
+        self.stats = Stats { c_min: f64::INFINITY, c_max: f64::NEG_INFINITY, ..Stats::default() };
+        self.u.copy_from_slice(&self.initial);
+        self.track_bounds();
+        let opts = self.opts;
+        let t_end = *times_s.last().unwrap();
+        self.op.eval(&self.u, &mut self.f0);
+        let mut t = 0.0f64;
+        let mut dt = match (opts.dt_fixed_s, opts.dt_initial_s) {
+            (Some(h), _) | (None, Some(h)) => h,
+            (None, None) => self.initial_step(t_end),
+        };
+        if let Some(m) = opts.dt_max_s {
+            dt = dt.min(m);
+        }
+        let mut have_prev = false;
+        let mut h_prev = 0.0;
+        let mut force_be = false;
+        let mut bound_rejects = 0usize;
+        let mut just_rejected = false;
+        let mut attempts = 0usize;
+        let mut out = 0usize;
+        while out < times_s.len() {
+            let target = times_s[out];
+            if t >= target {
+                sink(target, &self.u);
+                out += 1;
+                continue;
+            }
+            attempts += 1;
+            if attempts > opts.max_steps {
+                return Err(PdeError::IntegrationFailed { t_s: t, reason: format!("more than max_steps = {} steps", opts.max_steps) });
+            }
+            let remaining = target - t;
+            let (h, lands) = if dt >= remaining * (1.0 - 1e-12) { (remaining, true) } else { (dt, false) };
+            if h < 1e-15 * target.max(1e-300) && !lands {
+                return Err(PdeError::IntegrationFailed { t_s: t, reason: format!("step size {h:e} s underflows") });
+            }
+            let mode = if force_be {
+                Mode::Be
+            } else {
+                match opts.scheme {
+                    Scheme::BackwardEuler => Mode::Be,
+                    Scheme::CrankNicolson if self.stats.steps < opts.rannacher_steps => Mode::RannacherBe,
+                    Scheme::CrankNicolson => Mode::Cn,
+                    Scheme::TrBdf2 => Mode::TrBdf2,
+                }
+            };
+            let adaptive = opts.dt_fixed_s.is_none();
+            let attempt = self.try_step(mode, h, adaptive, have_prev, h_prev);
+            let order = if matches!(mode, Mode::Be | Mode::RannacherBe) { 1.0 } else { 2.0 };
+            let err = match attempt {
+                Attempt::NewtonFailed => {
+                    self.stats.rejected += 1;
+                    dt = h * 0.25;
+                    just_rejected = true;
+                    continue;
+                }
+                Attempt::Solved(e) => e,
+            };
+            if adaptive && err > 1.0 {
+                self.stats.rejected += 1;
+                dt = h * (0.9 * err.powf(-1.0 / (order + 1.0))).clamp(0.1, 0.9);
+                just_rejected = true;
+                continue;
+            }
+            let (lo, hi) = self.u1.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| (a.min(x), b.max(x)));
+            let in_bounds = lo >= self.lo_bound && hi <= self.hi_bound;
+            if !in_bounds && mode != Mode::Be {
+                self.stats.rejected += 1;
+                bound_rejects += 1;
+                if bound_rejects >= 3 {
+                    force_be = true;
+                    self.stats.bound_fallbacks += 1;
+                    dt = h;
+                } else {
+                    dt = h * 0.5;
+                }
+                just_rejected = true;
+                continue;
+            }
+            // accept
+            std::mem::swap(&mut self.fprev, &mut self.f0);
+            std::mem::swap(&mut self.f0, &mut self.f1);
+            std::mem::swap(&mut self.u, &mut self.u1);
+            have_prev = true;
+            h_prev = h;
+            t = if lands { target } else { t + h };
+            self.stats.steps += 1;
+            self.track_bounds();
+            force_be = false;
+            bound_rejects = 0;
+            dt = if adaptive {
+                let fac_max = if just_rejected { 1.0 } else { 5.0 };
+                let fac = if err > 0.0 { 0.9 * err.powf(-1.0 / (order + 1.0)) } else { fac_max };
+                let proposal = h * fac.clamp(0.2, fac_max);
+                if lands { proposal.max(dt.min(proposal * 5.0)) } else { proposal }
+            } else {
+                opts.dt_fixed_s.unwrap()
+            };
+            if let Some(m) = opts.dt_max_s {
+                dt = dt.min(m);
+            }
+            just_rejected = false;
+        }
+        Ok(())
+    }
+
+    fn track_bounds(&mut self) {
+        for &x in &self.u {
+            self.stats.c_min = self.stats.c_min.min(x);
+            self.stats.c_max = self.stats.c_max.max(x);
+        }
+    }
+
+    /// Hairer's starting-step heuristic `0.01 ||u0|| / ||f(u0)||`.
+    fn initial_step(&self, t_end: f64) -> f64 {
+        let d0 = self.wrms(&self.u, &self.u, &self.u);
+        let d1 = self.wrms(&self.f0, &self.u, &self.u);
+        let h = if d0 < 1e-5 || d1 < 1e-5 { 1e-6 * t_end } else { 0.01 * d0 / d1 };
+        h.min(t_end).max(1e-12 * t_end)
+    }
+
+    /// Weighted RMS norm of `e` with weights `atol + rtol max(|a|, |b|)`.
+    fn wrms(&self, e: &[f64], a: &[f64], b: &[f64]) -> f64 {
+        let (rt, at) = (self.opts.rtol, self.opts.atol);
+        let mut s = 0.0;
+        for i in 0..e.len() {
+            let w = at + rt * a[i].abs().max(b[i].abs());
+            let r = e[i] / w;
+            s += r * r;
+        }
+        (s / e.len() as f64).sqrt()
+    }
+
+    fn be(&mut self, h: f64, from_u: bool) -> bool {
+        // rhs = current state (u, or u1 after a first half step)
+        if from_u {
+            self.rhs.copy_from_slice(&self.u);
+            self.u1.copy_from_slice(&self.u);
+        } else {
+            self.rhs.copy_from_slice(&self.u1);
+        }
+        let (tol, it) = (self.opts.newton_tol, self.opts.max_newton);
+        self.newton.solve(&mut self.op, h, &self.rhs, &mut self.u1, tol, it, &mut self.stats).is_some()
+    }
+
+    fn try_step(&mut self, mode: Mode, h: f64, adaptive: bool, have_prev: bool, h_prev: f64) -> Attempt {
+        let n = self.u.len();
+        let (tol, it) = (self.opts.newton_tol, self.opts.max_newton);
+        match mode {
+            Mode::Be => {
+                if !self.be(h, true) {
+                    return Attempt::NewtonFailed;
+                }
+                self.op.eval(&self.u1, &mut self.f1);
+                if !adaptive {
+                    return Attempt::Solved(0.0);
+                }
+                for i in 0..n {
+                    self.err[i] = 0.5 * h * (self.f1[i] - self.f0[i]);
+                }
+            }
+            Mode::RannacherBe => {
+                let hh = 0.5 * h;
+                if !self.be(hh, true) {
+                    return Attempt::NewtonFailed;
+                }
+                self.op.eval(&self.u1, &mut self.fg);
+                for i in 0..n {
+                    self.err[i] = 0.5 * hh * (self.fg[i] - self.f0[i]);
+                }
+                if !self.be(hh, false) {
+                    return Attempt::NewtonFailed;
+                }
+                self.op.eval(&self.u1, &mut self.f1);
+                if !adaptive {
+                    return Attempt::Solved(0.0);
+                }
+                for i in 0..n {
+                    self.err[i] += 0.5 * hh * (self.f1[i] - self.fg[i]);
+                }
+            }
+            Mode::Cn => {
+                let s = 0.5 * h;
+                for i in 0..n {
+                    self.rhs[i] = self.u[i] + s * self.f0[i];
+                }
+                self.u1.copy_from_slice(&self.u);
+                if self.newton.solve(&mut self.op, s, &self.rhs, &mut self.u1, tol, it, &mut self.stats).is_none() {
+                    return Attempt::NewtonFailed;
+                }
+                self.op.eval(&self.u1, &mut self.f1);
+                if !adaptive {
+                    return Attempt::Solved(0.0);
+                }
+                if have_prev {
+                    // LTE of the trapezoidal rule, -(h^3/12) u''', with u''' = 2 f[t_{n-1}, t_n, t_{n+1}].
+                    let c = h * h * h / 12.0 * 2.0 / (h + h_prev);
+                    for i in 0..n {
+                        let u3 = (self.f1[i] - self.f0[i]) / h - (self.f0[i] - self.fprev[i]) / h_prev;
+                        self.err[i] = c * u3;
+                    }
+                } else {
+                    for i in 0..n {
+                        self.err[i] = 0.5 * h * (self.f1[i] - self.f0[i]);
+                    }
+                }
+            }
+            Mode::TrBdf2 => {
+                let s = 0.5 * GAMMA * h;
+                for i in 0..n {
+                    self.rhs[i] = self.u[i] + s * self.f0[i];
+                }
+                self.ug.copy_from_slice(&self.u);
+                if self.newton.solve(&mut self.op, s, &self.rhs, &mut self.ug, tol, it, &mut self.stats).is_none() {
+                    return Attempt::NewtonFailed;
+                }
+                let w1 = 1.0 / (GAMMA * (2.0 - GAMMA));
+                let w0 = (1.0 - GAMMA) * (1.0 - GAMMA) / (GAMMA * (2.0 - GAMMA));
+                for i in 0..n {
+                    self.rhs[i] = w1 * self.ug[i] - w0 * self.u[i];
+                    // extrapolated guess for the BDF2 stage
+                    self.u1[i] = self.ug[i] + (self.ug[i] - self.u[i]) * ((1.0 - GAMMA) / GAMMA);
+                }
+                if self.newton.solve(&mut self.op, s, &self.rhs, &mut self.u1, tol, it, &mut self.stats).is_none() {
+                    return Attempt::NewtonFailed;
+                }
+                self.op.eval(&self.u1, &mut self.f1);
+                if !adaptive {
+                    return Attempt::Solved(0.0);
+                }
+                self.op.eval(&self.ug, &mut self.fg);
+                // Embedded estimate: LTE = C h^3 u''', u''' from the three stage slopes.
+                let c3 = (-3.0 * GAMMA * GAMMA + 4.0 * GAMMA - 2.0) / (12.0 * (2.0 - GAMMA));
+                let (a0, ag, a1) = (1.0 / GAMMA, -1.0 / (GAMMA * (1.0 - GAMMA)), 1.0 / (1.0 - GAMMA));
+                for i in 0..n {
+                    self.err[i] = 2.0 * c3 * h * (a0 * self.f0[i] + ag * self.fg[i] + a1 * self.f1[i]);
+                }
+            }
+        }
+        // Shampine's filter: (I - s J)^{-1} e damps the stiff components.
+        self.newton.filter(&mut self.err);
+        Attempt::Solved(self.wrms(&self.err, &self.u, &self.u1))
+    }
+}
+
+/// Checks an output-time list: non-empty, finite, `>= 0`, non-decreasing.
+pub fn check_times(times_s: &[f64]) -> Result<()> {
+    if times_s.is_empty() {
+        return Err(PdeError::invalid("times_s", "[]", "a non-empty list of times >= 0"));
+    }
+    for (k, &t) in times_s.iter().enumerate() {
+        if !t.is_finite() || t < 0.0 {
+            return Err(PdeError::invalid(&format!("times_s[{k}]"), t, "finite and >= 0"));
+        }
+        if k > 0 && t < times_s[k - 1] {
+            return Err(PdeError::invalid(&format!("times_s[{k}]"), t, "non-decreasing times"));
+        }
+    }
+    Ok(())
+}
+
+/// Solves `model` on `cells` cells and returns the profiles at `times_s`.
+pub fn solve(model: &Model, cells: usize, times_s: &[f64], opts: SolverOptions) -> Result<Solution> {
+    Solver::new(model, cells, opts)?.solve(times_s)
+}
