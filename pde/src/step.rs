@@ -73,7 +73,12 @@ pub struct SolverOptions {
     pub dt_initial_s: Option<f64>,
     /// Largest step in seconds.
     pub dt_max_s: Option<f64>,
-    /// Crank-Nicolson: number of Rannacher start steps.
+    /// Damped (Rannacher) start of the second-order schemes: the first
+    /// `rannacher_steps` steps are each two backward-Euler half steps. Plain
+    /// CN rings on a step initial state, and TR-BDF2's stability function is
+    /// negative (about `-4.8 / |dt lambda|`) for stiff modes, so both would
+    /// overshoot `[0, 1]` on the first large steps; the damped start removes
+    /// the stiff content first and keeps second order.
     pub rannacher_steps: usize,
     /// Newton converges when `max |delta C| <= newton_tol`.
     pub newton_tol: f64,
@@ -192,33 +197,29 @@ impl Newton {
     /// Solves `x - s f(x) = rhs`; `x` holds the initial guess. Returns the
     /// number of iterations, or None when Newton failed.
     fn solve(&mut self, op: &mut Operator, s: f64, rhs: &[f64], x: &mut [f64], tol: f64, max_it: usize, st: &mut Stats) -> Option<usize> {
-        if op.is_linear() {
-            if !self.jac_ready {
+        // Delta form: (I - s J) delta = rhs + s f(x) - x, x += delta. For a
+        // linear problem one iteration is exact; solving for the increment
+        // rather than for x keeps plateaus (C = 0 or 1) exact to round-off
+        // even when s |J| is 1e6.
+        let linear = op.is_linear();
+        for it in 1..=max_it {
+            if linear && self.jac_ready {
+                op.eval(x, &mut self.fx);
+            } else {
                 op.eval_jac(x, &mut self.fx, &mut self.jl, &mut self.jd, &mut self.ju);
                 self.jac_ready = true;
+                self.shift = f64::NAN;
+            }
+            for i in 0..x.len() {
+                self.delta[i] = rhs[i] + s * self.fx[i] - x[i];
             }
             if s != self.shift {
                 if !self.tri.factor_shifted(s, &self.jl, &self.jd, &self.ju) {
                     return None;
                 }
-                self.shift = s;
                 st.factorizations += 1;
+                self.shift = if linear { s } else { f64::NAN };
             }
-            x.copy_from_slice(rhs);
-            self.tri.solve_in_place(x);
-            st.newton_iterations += 1;
-            return x.iter().all(|v| v.is_finite()).then_some(1);
-        }
-        for it in 1..=max_it {
-            op.eval_jac(x, &mut self.fx, &mut self.jl, &mut self.jd, &mut self.ju);
-            for i in 0..x.len() {
-                self.delta[i] = rhs[i] + s * self.fx[i] - x[i];
-            }
-            if !self.tri.factor_shifted(s, &self.jl, &self.jd, &self.ju) {
-                return None;
-            }
-            self.shift = f64::NAN;
-            st.factorizations += 1;
             st.newton_iterations += 1;
             self.tri.solve_in_place(&mut self.delta);
             let mut dmax = 0.0f64;
@@ -229,7 +230,8 @@ impl Newton {
             if !dmax.is_finite() {
                 return None;
             }
-            if dmax <= tol {
+            if linear || dmax <= tol {
+                conserve(rhs, x);
                 return Some(it);
             }
         }
@@ -239,6 +241,31 @@ impl Newton {
     /// Applies the error filter `(I - s J)^{-1} e` with the last factorisation.
     fn filter(&self, e: &mut [f64]) {
         self.tri.solve_in_place(e);
+    }
+}
+
+/// Kahan-compensated sum.
+fn kahan(v: &[f64]) -> f64 {
+    let (mut s, mut c) = (0.0f64, 0.0f64);
+    for &x in v {
+        let y = x - c;
+        let t = s + y;
+        c = (t - s) - y;
+        s = t;
+    }
+    s
+}
+
+/// Restores `sum x = sum rhs`, which every stage `x - s f(x) = rhs` satisfies
+/// exactly (the fluxes telescope), against the rounding of a solve whose
+/// matrix has entries of size `s |J|` (up to 1e7 for one huge step): the
+/// defect, far below the solve's own rounding error, is spread evenly.
+fn conserve(rhs: &[f64], x: &mut [f64]) {
+    let defect = (kahan(rhs) - kahan(x)) / x.len() as f64;
+    if defect != 0.0 {
+        for xi in x.iter_mut() {
+            *xi += defect;
+        }
     }
 }
 
@@ -382,7 +409,7 @@ impl Solver {
             } else {
                 match opts.scheme {
                     Scheme::BackwardEuler => Mode::Be,
-                    Scheme::CrankNicolson if self.stats.steps < opts.rannacher_steps => Mode::RannacherBe,
+                    _ if self.stats.steps < opts.rannacher_steps => Mode::RannacherBe,
                     Scheme::CrankNicolson => Mode::Cn,
                     Scheme::TrBdf2 => Mode::TrBdf2,
                 }

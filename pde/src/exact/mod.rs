@@ -15,6 +15,7 @@
 //!
 //! [`StepSolution`] picks the cheaper of series and images for every `t`.
 
+pub mod discrete;
 pub mod erf;
 pub mod images;
 pub mod norm;

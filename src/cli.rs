@@ -1,0 +1,102 @@
+//! The command line (clap).
+
+use std::path::PathBuf;
+
+use clap::{Parser, Subcommand};
+
+use crate::CmdResult;
+
+/// kiln: axial mixing in rotating cylinders.
+#[derive(Debug, Parser)]
+#[command(name = "kiln", version, about, long_about = None)]
+pub struct Cli {
+    /// The command.
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+/// Commands.
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// The main job: exact solutions, the PDE solver and the paper's data on
+    /// the embedded default (the paper's constant-D problem); writes figures.
+    ///
+    /// Example: kiln demo --out figures
+    Demo {
+        /// Output folder.
+        #[arg(long, default_value = "figures")]
+        out: PathBuf,
+        /// Skip the (slower) convergence ladders.
+        #[arg(long)]
+        quick: bool,
+    },
+    /// Exact slice averages of the step problem with constant D (tidy CSV t_s,z_cm,c).
+    ///
+    /// Example: kiln analytic --d-cm2-s 0.022 --length-cm 7 --slices 22 --times 1,10,50 --out exact.csv
+    Analytic(crate::analytic::Args),
+    /// The 1-D diffusion-drift solver.
+    Pde {
+        /// The subcommand.
+        #[command(subcommand)]
+        command: PdeCommand,
+    },
+    /// Benchmarks.
+    Bench {
+        /// The subcommand.
+        #[command(subcommand)]
+        command: BenchCommand,
+    },
+}
+
+/// `kiln pde ...`
+#[derive(Debug, Subcommand)]
+pub enum PdeCommand {
+    /// Solves a model file and writes the profiles (tidy CSV t_s,z_cm,c).
+    ///
+    /// Example: kiln pde solve models/paper.toml --out profiles.csv
+    Solve {
+        /// The model file (TOML).
+        model: PathBuf,
+        /// Output CSV.
+        #[arg(long)]
+        out: PathBuf,
+        /// Also average over this many slices (as a DEM measures) instead of writing cells.
+        #[arg(long)]
+        slices: Option<usize>,
+    },
+    /// Error against run time on the constant-D benchmark: CSVs and SVGs.
+    ///
+    /// Example: kiln pde convergence --out out/convergence
+    Convergence {
+        /// Output folder.
+        #[arg(long, default_value = "out/convergence")]
+        out: PathBuf,
+        /// Fewer grids and tolerances (a smoke run).
+        #[arg(long)]
+        quick: bool,
+    },
+}
+
+/// `kiln bench ...`
+#[derive(Debug, Subcommand)]
+pub enum BenchCommand {
+    /// kiln-pde: time to a given accuracy and cell-steps per second.
+    ///
+    /// Example: kiln bench pde --json
+    Pde(crate::bench::PdeArgs),
+}
+
+/// Runs a parsed command line.
+pub fn run(cli: Cli) -> CmdResult {
+    match cli.command {
+        Command::Demo { out, quick } => crate::demo::run(&out, quick),
+        Command::Analytic(a) => crate::analytic::run(&a),
+        Command::Pde { command } => match command {
+            PdeCommand::Solve { model, out, slices } => crate::pde_cmd::solve(&model, &out, slices),
+            PdeCommand::Convergence { out, quick } => crate::pde_cmd::convergence(&out, quick).map(|_| ()),
+        },
+        Command::Bench { command } => match command {
+            BenchCommand::Pde(a) => crate::bench::pde(&a),
+        },
+    }
+}

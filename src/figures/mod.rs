@@ -1,0 +1,158 @@
+//! SVG figures (plotters), one file per figure, named after the paper's label.
+
+pub mod profile;
+pub mod sigma;
+pub mod work_precision;
+
+use std::path::Path;
+
+use anyhow::{Context, Result};
+use plotters::prelude::*;
+
+/// One data series of a line/point chart.
+pub struct Series {
+    /// Legend label.
+    pub label: String,
+    /// Points.
+    pub points: Vec<(f64, f64)>,
+    /// Colour index into [`PALETTE`].
+    pub colour: usize,
+    /// Draw markers instead of a line.
+    pub markers: bool,
+    /// Dashed line.
+    pub dashed: bool,
+}
+
+/// Colour-blind-safe palette (Okabe-Ito).
+pub const PALETTE: [RGBColor; 8] = [
+    RGBColor(0, 114, 178),
+    RGBColor(213, 94, 0),
+    RGBColor(0, 158, 115),
+    RGBColor(204, 121, 167),
+    RGBColor(230, 159, 0),
+    RGBColor(86, 180, 233),
+    RGBColor(0, 0, 0),
+    RGBColor(240, 228, 66),
+];
+
+/// Axis settings.
+pub struct Axes {
+    /// Title at the top.
+    pub title: String,
+    /// x label with unit.
+    pub x_label: String,
+    /// y label with unit.
+    pub y_label: String,
+    /// x range.
+    pub x: (f64, f64),
+    /// y range.
+    pub y: (f64, f64),
+    /// Logarithmic x.
+    pub log_x: bool,
+    /// Logarithmic y.
+    pub log_y: bool,
+}
+
+fn draw_series<DB: DrawingBackend, X, Y>(chart: &mut ChartContext<'_, DB, Cartesian2d<X, Y>>, series: &[Series]) -> Result<()>
+where
+    X: Ranged<ValueType = f64>,
+    Y: Ranged<ValueType = f64>,
+    DB::ErrorType: 'static,
+{
+    for s in series {
+        let c = PALETTE[s.colour % PALETTE.len()];
+        let pts: Vec<(f64, f64)> = s.points.iter().copied().filter(|p| p.0.is_finite() && p.1.is_finite()).collect();
+        if s.markers {
+            chart
+                .draw_series(pts.iter().map(|&p| Circle::new(p, 3, c.filled())))
+                .map_err(|e| anyhow::anyhow!("{e:?}"))?
+                .label(s.label.clone())
+                .legend(move |(x, y)| Circle::new((x + 10, y), 3, c.filled()));
+        } else if s.dashed {
+            chart
+                .draw_series(DashedLineSeries::new(pts.clone(), 6, 4, c.stroke_width(2)))
+                .map_err(|e| anyhow::anyhow!("{e:?}"))?
+                .label(s.label.clone())
+                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(2)));
+        } else {
+            chart
+                .draw_series(LineSeries::new(pts.clone(), c.stroke_width(2)))
+                .map_err(|e| anyhow::anyhow!("{e:?}"))?
+                .label(s.label.clone())
+                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(2)));
+        }
+    }
+    Ok(())
+}
+
+/// Draws a line/point chart to an SVG string.
+pub fn chart_svg(axes: &Axes, series: &[Series], shade: Option<&[(f64, f64)]>) -> Result<String> {
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, (800, 560)).into_drawing_area();
+        root.fill(&WHITE).map_err(|e| anyhow::anyhow!("{e:?}"))?;
+        let mut b = ChartBuilder::on(&root);
+        b.caption(&axes.title, ("sans-serif", 22)).margin(16).x_label_area_size(52).y_label_area_size(78);
+        macro_rules! finish {
+            ($chart:expr) => {{
+                let mut chart = $chart;
+                chart
+                    .configure_mesh()
+                    .x_desc(axes.x_label.as_str())
+                    .y_desc(axes.y_label.as_str())
+                    .label_style(("sans-serif", 16))
+                    .axis_desc_style(("sans-serif", 18))
+                    .draw()
+                    .map_err(|e| anyhow::anyhow!("{e:?}"))?;
+                if let Some(area) = shade {
+                    chart
+                        .draw_series(std::iter::once(Polygon::new(area.to_vec(), PALETTE[5].mix(0.3).filled())))
+                        .map_err(|e| anyhow::anyhow!("{e:?}"))?;
+                }
+                draw_series(&mut chart, series)?;
+                chart
+                    .configure_series_labels()
+                    .background_style(WHITE.mix(0.85))
+                    .border_style(BLACK)
+                    .label_font(("sans-serif", 15))
+                    .position(SeriesLabelPosition::UpperRight)
+                    .draw()
+                    .map_err(|e| anyhow::anyhow!("{e:?}"))?;
+            }};
+        }
+        let (x, y) = (axes.x, axes.y);
+        match (axes.log_x, axes.log_y) {
+            (false, false) => finish!(b.build_cartesian_2d(x.0..x.1, y.0..y.1).map_err(|e| anyhow::anyhow!("{e:?}"))?),
+            (true, false) => finish!(b.build_cartesian_2d((x.0..x.1).log_scale(), y.0..y.1).map_err(|e| anyhow::anyhow!("{e:?}"))?),
+            (false, true) => finish!(b.build_cartesian_2d(x.0..x.1, (y.0..y.1).log_scale()).map_err(|e| anyhow::anyhow!("{e:?}"))?),
+            (true, true) => {
+                finish!(b.build_cartesian_2d((x.0..x.1).log_scale(), (y.0..y.1).log_scale()).map_err(|e| anyhow::anyhow!("{e:?}"))?)
+            }
+        }
+        root.present().map_err(|e| anyhow::anyhow!("{e:?}"))?;
+    }
+    Ok(svg)
+}
+
+/// Writes an SVG atomically.
+pub fn write_svg(path: &Path, svg: &str) -> Result<()> {
+    kiln_pde::file::write_atomic(path, svg.as_bytes()).with_context(|| format!("writing {}", path.display()))
+}
+
+/// The range of a set of values, padded (log: by factors).
+pub fn range(values: impl Iterator<Item = f64>, log: bool) -> (f64, f64) {
+    let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+    for v in values.filter(|v| v.is_finite() && (!log || *v > 0.0)) {
+        lo = lo.min(v);
+        hi = hi.max(v);
+    }
+    if !lo.is_finite() {
+        return (if log { 1e-3 } else { 0.0 }, 1.0);
+    }
+    if log {
+        (lo / 1.5, hi * 1.5)
+    } else {
+        let pad = 0.05 * (hi - lo).max(1e-12);
+        (lo - pad, hi + pad)
+    }
+}

@@ -1,0 +1,27 @@
+//! The paper's digitized figure data, embedded in the binary (copied from the
+//! study's reference set into `data/paper/`), for overlays.
+
+/// Fig. sigma: (sqrt(t) in s^1/2, normalised norm).
+pub const FIG_SIGMA: &str = include_str!("../data/paper/fig_sigma_norm_decay.csv");
+/// Fig. profile: (z in cm, C) at t = 10 s.
+pub const FIG_PROFILE_T10: &str = include_str!("../data/paper/fig_profile_t10.csv");
+
+/// Parses the columns `x` and `y` (by index) of an embedded CSV whose first
+/// line is a comment and second a header.
+pub fn columns(csv: &str, x: usize, y: usize) -> Vec<(f64, f64)> {
+    csv.lines()
+        .skip_while(|l| l.starts_with('#'))
+        .skip(1)
+        .filter_map(|l| {
+            let f: Vec<&str> = l.split(',').collect();
+            Some((f.get(x)?.trim().parse().ok()?, f.get(y)?.trim().parse().ok()?))
+        })
+        .collect()
+}
+
+/// The slope of the paper's own dotted fit in Fig. sigma, per sqrt(s)
+/// (from the line it draws, (0.377, 0.996) to (7.497, 0.230)).
+pub const FIG_SIGMA_SLOPE: f64 = (0.996 - 0.230) / (7.497 - 0.377);
+
+/// D stated in the paper's text, cm^2/s.
+pub const PAPER_D_CM2_S: f64 = 0.022;
