@@ -42,8 +42,15 @@ pub fn pde(a: &PdeArgs) -> CmdResult {
     let mut best: Option<(f64, usize, f64, f64, usize)> = None;
     for &n in &[300usize, 350, 400, 450, 500, 600] {
         for &tol in &[1e-4, 5e-5, 2e-5, 1e-5, 5e-6, 2e-6, 1e-6, 5e-7, 2e-7, 1e-7] {
-            let opts = SolverOptions { scheme: Scheme::TrBdf2, rtol: tol, atol: tol, ..Default::default() };
-            let run = b.run("bench", opts, n, Reference::CellCentres, 1).map_err(pde_err)?;
+            let opts = SolverOptions {
+                scheme: Scheme::TrBdf2,
+                rtol: tol,
+                atol: tol,
+                ..Default::default()
+            };
+            let run = b
+                .run("bench", opts, n, Reference::CellCentres, 1)
+                .map_err(pde_err)?;
             if run.l2[1] < a.target_l2 {
                 let mut s = Solver::new(&model, n, opts).map_err(pde_err)?;
                 let times = b.times_s;
@@ -63,7 +70,11 @@ pub fn pde(a: &PdeArgs) -> CmdResult {
     let cells = 10_000;
     let steps = 200;
     let rate = |m: &Model| -> Result<f64, crate::CmdError> {
-        let opts = SolverOptions { scheme: Scheme::TrBdf2, dt_fixed_s: Some(0.05), ..Default::default() };
+        let opts = SolverOptions {
+            scheme: Scheme::TrBdf2,
+            dt_fixed_s: Some(0.05),
+            ..Default::default()
+        };
         let mut s = Solver::new(m, cells, opts).map_err(pde_err)?;
         let t_end = [0.05 * steps as f64];
         let w = best_time(0.3, || {
@@ -77,20 +88,56 @@ pub fn pde(a: &PdeArgs) -> CmdResult {
     let l = b.length_m;
     let v0 = 1000.0 * b.d_m2_s / l;
     let nodes = 401;
-    let z_m: Vec<f64> = (0..nodes).map(|k| -0.5 * l + l * k as f64 / (nodes - 1) as f64).collect();
-    let value: Vec<f64> = z_m.iter().map(|z| (std::f64::consts::PI * z / l).sin()).collect();
-    let driftsat = Model { drift: Drift::Exchange { u_m_s: v0, profile: DriftProfile::Table { z_m, value } }, ..model.clone() };
-    let a100 = Model { diffusion: Diffusion::Linear { d0: b.d_m2_s, d1: 101.0 * b.d_m2_s }, ..model.clone() };
+    let z_m: Vec<f64> = (0..nodes)
+        .map(|k| -0.5 * l + l * k as f64 / (nodes - 1) as f64)
+        .collect();
+    let value: Vec<f64> = z_m
+        .iter()
+        .map(|z| (std::f64::consts::PI * z / l).sin())
+        .collect();
+    let driftsat = Model {
+        drift: Drift::Exchange {
+            u_m_s: v0,
+            profile: DriftProfile::Table { z_m, value },
+        },
+        ..model.clone()
+    };
+    let a100 = Model {
+        diffusion: Diffusion::Linear {
+            d0: b.d_m2_s,
+            d1: 101.0 * b.d_m2_s,
+        },
+        ..model.clone()
+    };
     let nl_rate = rate(&a100)?;
     // 3. The nonlinear cases to t = 50 s on N = 400 at rtol = atol = 1e-6 (SciPy LSODA's setting).
     let mut nl = vec![];
     for (name, m) in [("driftsat", &driftsat), ("a100", &a100)] {
-        let opts = SolverOptions { rtol: 1e-6, atol: 1e-6, ..Default::default() };
+        let opts = SolverOptions {
+            rtol: 1e-6,
+            atol: 1e-6,
+            ..Default::default()
+        };
         let mut s = Solver::new(m, 400, opts).map_err(pde_err)?;
         let times = [0.1, 1.0, 10.0, 50.0];
         let sol = s.solve(&times).map_err(pde_err)?;
-        let reference = Solver::new(m, 400, SolverOptions { rtol: 1e-11, atol: 1e-11, ..Default::default() }).map_err(pde_err)?.solve(&times).map_err(pde_err)?;
-        let dref = sol.profiles[3].iter().zip(&reference.profiles[3]).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+        let reference = Solver::new(
+            m,
+            400,
+            SolverOptions {
+                rtol: 1e-11,
+                atol: 1e-11,
+                ..Default::default()
+            },
+        )
+        .map_err(pde_err)?
+        .solve(&times)
+        .map_err(pde_err)?;
+        let dref = sol.profiles[3]
+            .iter()
+            .zip(&reference.profiles[3])
+            .map(|(a, b)| (a - b).abs())
+            .fold(0.0, f64::max);
         let w = best_time(0.3, || {
             s.run(&times, &mut |_, _| {}).unwrap();
         });
@@ -107,7 +154,10 @@ pub fn pde(a: &PdeArgs) -> CmdResult {
             nl_json.join(",")
         );
     } else {
-        println!("constant-D benchmark, L2 error at the cell centres at t = 50 s below {:e}:", a.target_l2);
+        println!(
+            "constant-D benchmark, L2 error at the cell centres at t = 50 s below {:e}:",
+            a.target_l2
+        );
         println!("  fastest: TR-BDF2, N = {n_acc}, rtol = atol = {tol_acc:e}: {:.1} us ({steps_acc} steps, L2 = {err_acc:.2e})", t_acc * 1e6);
         println!("cell-steps per second (TR-BDF2, fixed dt, N = {cells}): linear {lin_rate:.3e}, nonlinear D(C) {nl_rate:.3e}");
         for (n, w, d, s) in &nl {

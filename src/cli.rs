@@ -93,7 +93,9 @@ pub fn run(cli: Cli) -> CmdResult {
         Command::Analytic(a) => crate::analytic::run(&a),
         Command::Pde { command } => match command {
             PdeCommand::Solve { model, out, slices } => crate::pde_cmd::solve(&model, &out, slices),
-            PdeCommand::Convergence { out, quick } => crate::pde_cmd::convergence(&out, quick).map(|_| ()),
+            PdeCommand::Convergence { out, quick } => {
+                crate::pde_cmd::convergence(&out, quick).map(|_| ())
+            }
         },
         Command::Bench { command } => match command {
             BenchCommand::Pde(a) => crate::bench::pde(&a),

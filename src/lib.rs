@@ -34,17 +34,26 @@ pub fn pde_err(e: kiln_pde::PdeError) -> CmdError {
         kiln_pde::PdeError::IntegrationFailed { .. } => EXIT_FAILED,
         _ => EXIT_INPUT,
     };
-    CmdError { code, error: e.into() }
+    CmdError {
+        code,
+        error: e.into(),
+    }
 }
 
 /// Wraps any other error as a failed run.
 pub fn failed(e: anyhow::Error) -> CmdError {
-    CmdError { code: EXIT_FAILED, error: e }
+    CmdError {
+        code: EXIT_FAILED,
+        error: e,
+    }
 }
 
 /// An input error with a message.
 pub fn input(msg: String) -> CmdError {
-    CmdError { code: EXIT_INPUT, error: anyhow::anyhow!(msg) }
+    CmdError {
+        code: EXIT_INPUT,
+        error: anyhow::anyhow!(msg),
+    }
 }
 
 /// Result of a command.

@@ -14,7 +14,10 @@ pub fn columns(csv: &str, x: usize, y: usize) -> Vec<(f64, f64)> {
         .skip(1)
         .filter_map(|l| {
             let f: Vec<&str> = l.split(',').collect();
-            Some((f.get(x)?.trim().parse().ok()?, f.get(y)?.trim().parse().ok()?))
+            Some((
+                f.get(x)?.trim().parse().ok()?,
+                f.get(y)?.trim().parse().ok()?,
+            ))
         })
         .collect()
 }

@@ -15,7 +15,9 @@ use crate::{failed, input, pde_err, CmdResult};
 pub fn solve(model: &Path, out: &Path, slices: Option<usize>) -> CmdResult {
     let mf = ModelFile::read(model).map_err(pde_err)?;
     if slices == Some(0) {
-        return Err(input("invalid `--slices` = 0: allowed an integer >= 1".into()));
+        return Err(input(
+            "invalid `--slices` = 0: allowed an integer >= 1".into(),
+        ));
     }
     let t0 = std::time::Instant::now();
     let mut solver = Solver::new(&mf.model, mf.cells, mf.options).map_err(pde_err)?;
@@ -24,13 +26,26 @@ pub fn solve(model: &Path, out: &Path, slices: Option<usize>) -> CmdResult {
     let wall = t0.elapsed().as_secs_f64();
     let g = sol.grid;
     let (z_cm, c) = match slices {
-        None => (g.centres().iter().map(|z| z * 100.0).collect(), sol.profiles.clone()),
+        None => (
+            g.centres().iter().map(|z| z * 100.0).collect(),
+            sol.profiles.clone(),
+        ),
         Some(k) => (
             slice_centres(g.length_m * 100.0, k),
-            sol.profiles.iter().map(|p| slice_average(&g, p, k)).collect::<Result<Vec<_>, _>>().map_err(pde_err)?,
+            sol.profiles
+                .iter()
+                .map(|p| slice_average(&g, p, k))
+                .collect::<Result<Vec<_>, _>>()
+                .map_err(pde_err)?,
         ),
     };
-    Profiles { times_s: mf.times_s.clone(), z_cm, c }.write(out).map_err(pde_err)?;
+    Profiles {
+        times_s: mf.times_s.clone(),
+        z_cm,
+        c,
+    }
+    .write(out)
+    .map_err(pde_err)?;
     let amount1 = g.amount(sol.profiles.last().unwrap());
     let s = sol.stats;
     eprintln!(
@@ -50,7 +65,9 @@ pub fn solve(model: &Path, out: &Path, slices: Option<usize>) -> CmdResult {
 }
 
 fn runs_csv(runs: &[Run]) -> String {
-    let mut s = String::from("ladder,scheme,cells,tol,dt_s,wall_s,steps,l2_t1,max_t1,l2_t50,max_t50,reference\n");
+    let mut s = String::from(
+        "ladder,scheme,cells,tol,dt_s,wall_s,steps,l2_t1,max_t1,l2_t50,max_t50,reference\n",
+    );
     for r in runs {
         let _ = writeln!(
             s,
@@ -79,7 +96,10 @@ pub fn orders(runs: &[Run], k: usize, by_dt: bool, floor: f64) -> Vec<(Scheme, O
         .filter(|s| runs.iter().any(|r| r.scheme == **s))
         .map(|&s| {
             let rs: Vec<&Run> = runs.iter().filter(|r| r.scheme == s).collect();
-            let x: Vec<f64> = rs.iter().map(|r| if by_dt { r.dt_s } else { 1.0 / r.cells as f64 }).collect();
+            let x: Vec<f64> = rs
+                .iter()
+                .map(|r| if by_dt { r.dt_s } else { 1.0 / r.cells as f64 })
+                .collect();
             let e: Vec<f64> = rs.iter().map(|r| r.l2[k]).collect();
             (s, convergence::observed_order(&x, &e, floor))
         })
@@ -97,38 +117,100 @@ pub struct Report {
 /// Runs `kiln pde convergence`: CSVs and SVGs in `out`.
 pub fn convergence(out: &Path, quick: bool) -> Result<Report, crate::CmdError> {
     let b = Benchmark::default();
-    let cells: Vec<usize> = if quick { vec![50, 100, 200] } else { vec![50, 100, 200, 400, 800, 1600] };
+    let cells: Vec<usize> = if quick {
+        vec![50, 100, 200]
+    } else {
+        vec![50, 100, 200, 400, 800, 1600]
+    };
     let grid = convergence::grid_ladder(&b, &cells).map_err(pde_err)?;
-    let dts: Vec<f64> = if quick { vec![1.0, 0.5, 0.25, 0.125] } else { vec![1.0, 0.5, 0.25, 0.125, 0.0625, 0.03125] };
+    let dts: Vec<f64> = if quick {
+        vec![1.0, 0.5, 0.25, 0.125]
+    } else {
+        vec![1.0, 0.5, 0.25, 0.125, 0.0625, 0.03125]
+    };
     let time = convergence::time_ladder(&b, 200, &dts).map_err(pde_err)?;
-    let wp_cells: Vec<usize> = if quick { vec![50, 200] } else { vec![50, 100, 200, 400, 800] };
-    let tols: Vec<f64> = if quick { vec![1e-3, 1e-5] } else { vec![1e-3, 1e-4, 1e-5, 1e-6, 1e-7, 1e-8, 1e-9] };
-    let work = convergence::work_precision(&b, &wp_cells, &tols, if quick { 1 } else { 3 }).map_err(pde_err)?;
+    let wp_cells: Vec<usize> = if quick {
+        vec![50, 200]
+    } else {
+        vec![50, 100, 200, 400, 800]
+    };
+    let tols: Vec<f64> = if quick {
+        vec![1e-3, 1e-5]
+    } else {
+        vec![1e-3, 1e-4, 1e-5, 1e-6, 1e-7, 1e-8, 1e-9]
+    };
+    let work = convergence::work_precision(&b, &wp_cells, &tols, if quick { 1 } else { 3 })
+        .map_err(pde_err)?;
     let terms = convergence::exact_terms(&b, &[0.1, 1.0, 10.0, 50.0, 200.0]);
 
-    let w = |name: &str, text: String| write_atomic(&out.join(name), text.as_bytes()).map_err(pde_err);
+    let w =
+        |name: &str, text: String| write_atomic(&out.join(name), text.as_bytes()).map_err(pde_err);
     w("grid.csv", runs_csv(&grid))?;
     w("time.csv", runs_csv(&time))?;
     w("work.csv", runs_csv(&work))?;
     let mut ts = String::from("method,t_s,terms,max_err,tail_bound\n");
     for r in &terms {
-        let _ = writeln!(ts, "{},{},{},{:.3e},{:.3e}", r.method, r.t_s, r.terms, r.max_err, r.bound);
+        let _ = writeln!(
+            ts,
+            "{},{},{},{:.3e},{:.3e}",
+            r.method, r.t_s, r.terms, r.max_err, r.bound
+        );
     }
     w("exact_terms.csv", ts)?;
 
     let grid_orders = orders(&grid, 1, false, 1e-12);
     let time_orders = orders(&time, 1, true, 1e-13);
-    let svg = |name: &str, s: anyhow::Result<String>| -> CmdResult { write_svg(&out.join(name), &s.map_err(failed)?).map_err(failed) };
-    svg("pde_grid_convergence_t50.svg", work_precision::order_svg(&grid, 1, 50.0, false, &grid_orders))?;
-    svg("pde_grid_convergence_t1.svg", work_precision::order_svg(&grid, 0, 1.0, false, &orders(&grid, 0, false, 1e-12)))?;
-    svg("pde_time_convergence_t50.svg", work_precision::order_svg(&time, 1, 50.0, true, &time_orders))?;
-    svg("pde_work_precision_t1.svg", work_precision::work_svg(&work, 0, 1.0, false))?;
-    svg("pde_work_precision_t50.svg", work_precision::work_svg(&work, 1, 50.0, false))?;
-    svg("pde_work_precision_max_t50.svg", work_precision::work_svg(&work, 1, 50.0, true))?;
+    let svg = |name: &str, s: anyhow::Result<String>| -> CmdResult {
+        write_svg(&out.join(name), &s.map_err(failed)?).map_err(failed)
+    };
+    svg(
+        "pde_grid_convergence_t50.svg",
+        work_precision::order_svg(&grid, 1, 50.0, false, &grid_orders),
+    )?;
+    svg(
+        "pde_grid_convergence_t1.svg",
+        work_precision::order_svg(&grid, 0, 1.0, false, &orders(&grid, 0, false, 1e-12)),
+    )?;
+    svg(
+        "pde_time_convergence_t50.svg",
+        work_precision::order_svg(&time, 1, 50.0, true, &time_orders),
+    )?;
+    svg(
+        "pde_work_precision_t1.svg",
+        work_precision::work_svg(&work, 0, 1.0, false),
+    )?;
+    svg(
+        "pde_work_precision_t50.svg",
+        work_precision::work_svg(&work, 1, 50.0, false),
+    )?;
+    svg(
+        "pde_work_precision_max_t50.svg",
+        work_precision::work_svg(&work, 1, 50.0, true),
+    )?;
     svg("exact_terms.svg", work_precision::terms_svg(&terms))?;
-    let fmt = |o: &[(Scheme, Option<f64>)]| o.iter().map(|(s, v)| format!("{} {}", s.name(), v.map(|x| format!("{x:.2}")).unwrap_or("n/a".into()))).collect::<Vec<_>>().join(", ");
+    let fmt = |o: &[(Scheme, Option<f64>)]| {
+        o.iter()
+            .map(|(s, v)| {
+                format!(
+                    "{} {}",
+                    s.name(),
+                    v.map(|x| format!("{x:.2}")).unwrap_or("n/a".into())
+                )
+            })
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
     eprintln!("kiln pde convergence -> {}", out.display());
-    eprintln!("  observed order in space (t = 50 s): {}", fmt(&grid_orders));
-    eprintln!("  observed order in time  (t = 50 s, N = 200): {}", fmt(&time_orders));
-    Ok(Report { grid_orders, time_orders })
+    eprintln!(
+        "  observed order in space (t = 50 s): {}",
+        fmt(&grid_orders)
+    );
+    eprintln!(
+        "  observed order in time  (t = 50 s, N = 200): {}",
+        fmt(&time_orders)
+    );
+    Ok(Report {
+        grid_orders,
+        time_orders,
+    })
 }

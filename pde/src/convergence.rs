@@ -27,7 +27,11 @@ pub struct Benchmark {
 
 impl Default for Benchmark {
     fn default() -> Self {
-        Benchmark { length_m: 0.07, d_m2_s: 2.2e-6, times_s: [1.0, 50.0] }
+        Benchmark {
+            length_m: 0.07,
+            d_m2_s: 2.2e-6,
+            times_s: [1.0, 50.0],
+        }
     }
 }
 
@@ -79,10 +83,16 @@ impl Benchmark {
         let ex = self.exact();
         let one = |t: f64| -> Vec<f64> {
             match reference {
-                Reference::CellAverages => (0..cells).map(|i| ex.average(g.face(i), g.face(i + 1), t, 1e-15)).collect(),
-                Reference::CellCentres => (0..cells).map(|i| ex.point(g.centre(i), t, 1e-15)).collect(),
+                Reference::CellAverages => (0..cells)
+                    .map(|i| ex.average(g.face(i), g.face(i + 1), t, 1e-15))
+                    .collect(),
+                Reference::CellCentres => (0..cells)
+                    .map(|i| ex.point(g.centre(i), t, 1e-15))
+                    .collect(),
                 Reference::SemiDiscrete => {
-                    let c0 = Model::paper(self.length_m, self.d_m2_s).initial.cell_averages(&g);
+                    let c0 = Model::paper(self.length_m, self.d_m2_s)
+                        .initial
+                        .cell_averages(&g);
                     discrete::semi_discrete(&c0, g.h(), self.d_m2_s, t)
                 }
             }
@@ -91,7 +101,14 @@ impl Benchmark {
     }
 
     /// Runs one configuration: best of `repeats` wall times, errors against `reference`.
-    pub fn run(&self, ladder: &'static str, opts: SolverOptions, cells: usize, reference: Reference, repeats: usize) -> Result<Run> {
+    pub fn run(
+        &self,
+        ladder: &'static str,
+        opts: SolverOptions,
+        cells: usize,
+        reference: Reference,
+        repeats: usize,
+    ) -> Result<Run> {
         let model = Model::paper(self.length_m, self.d_m2_s);
         let refs = self.reference(cells, reference)?;
         let mut solver = Solver::new(&model, cells, opts)?;
@@ -107,10 +124,13 @@ impl Benchmark {
         let mut l2 = [0.0; 2];
         let mut max = [0.0; 2];
         for k in 0..2 {
-            let (s2, m) = profiles[k].iter().zip(&refs[k]).fold((0.0, 0.0f64), |(s, m), (a, b)| {
-                let e = a - b;
-                (s + e * e, m.max(e.abs()))
-            });
+            let (s2, m) = profiles[k]
+                .iter()
+                .zip(&refs[k])
+                .fold((0.0, 0.0f64), |(s, m), (a, b)| {
+                    let e = a - b;
+                    (s + e * e, m.max(e.abs()))
+                });
             l2[k] = (s2 * h_cm).sqrt();
             max[k] = m;
         }
@@ -118,7 +138,11 @@ impl Benchmark {
             ladder,
             scheme: opts.scheme,
             cells,
-            tol: if opts.dt_fixed_s.is_some() { f64::NAN } else { opts.rtol },
+            tol: if opts.dt_fixed_s.is_some() {
+                f64::NAN
+            } else {
+                opts.rtol
+            },
             dt_s: opts.dt_fixed_s.unwrap_or(f64::NAN),
             wall_s: best,
             steps: solver.stats().steps,
@@ -137,7 +161,12 @@ pub fn grid_ladder(b: &Benchmark, cells: &[usize]) -> Result<Vec<Run>> {
     let mut out = vec![];
     for &scheme in &SCHEMES[1..] {
         for &n in cells {
-            let opts = SolverOptions { scheme, rtol: 1e-10, atol: 1e-12, ..Default::default() };
+            let opts = SolverOptions {
+                scheme,
+                rtol: 1e-10,
+                atol: 1e-12,
+                ..Default::default()
+            };
             out.push(b.run("grid", opts, n, Reference::CellAverages, 1)?);
         }
     }
@@ -150,7 +179,11 @@ pub fn time_ladder(b: &Benchmark, cells: usize, dts: &[f64]) -> Result<Vec<Run>>
     let mut out = vec![];
     for &scheme in &SCHEMES {
         for &dt in dts {
-            let opts = SolverOptions { scheme, dt_fixed_s: Some(dt), ..Default::default() };
+            let opts = SolverOptions {
+                scheme,
+                dt_fixed_s: Some(dt),
+                ..Default::default()
+            };
             out.push(b.run("time", opts, cells, Reference::SemiDiscrete, 1)?);
         }
     }
@@ -159,7 +192,12 @@ pub fn time_ladder(b: &Benchmark, cells: usize, dts: &[f64]) -> Result<Vec<Run>>
 
 /// Work-precision: every scheme over grids and tolerances, errors against
 /// the exact cell averages, best of `repeats` wall times.
-pub fn work_precision(b: &Benchmark, cells: &[usize], tols: &[f64], repeats: usize) -> Result<Vec<Run>> {
+pub fn work_precision(
+    b: &Benchmark,
+    cells: &[usize],
+    tols: &[f64],
+    repeats: usize,
+) -> Result<Vec<Run>> {
     let mut out = vec![];
     for &scheme in &SCHEMES {
         for &n in cells {
@@ -167,7 +205,12 @@ pub fn work_precision(b: &Benchmark, cells: &[usize], tols: &[f64], repeats: usi
                 if scheme == Scheme::BackwardEuler && tol < 1e-7 {
                     continue; // first order: millions of steps, nothing to learn
                 }
-                let opts = SolverOptions { scheme, rtol: tol, atol: tol, ..Default::default() };
+                let opts = SolverOptions {
+                    scheme,
+                    rtol: tol,
+                    atol: tol,
+                    ..Default::default()
+                };
                 out.push(b.run("work", opts, n, Reference::CellAverages, repeats)?);
             }
         }
@@ -178,13 +221,22 @@ pub fn work_precision(b: &Benchmark, cells: &[usize], tols: &[f64], repeats: usi
 /// Observed order: least-squares slope of `log err` against `log x` (x = h
 /// or dt), over the runs whose error is above `floor`.
 pub fn observed_order(x: &[f64], err: &[f64], floor: f64) -> Option<f64> {
-    let pts: Vec<(f64, f64)> = x.iter().zip(err).filter(|(_, &e)| e > floor && e.is_finite()).map(|(&a, &e)| (a.ln(), e.ln())).collect();
+    let pts: Vec<(f64, f64)> = x
+        .iter()
+        .zip(err)
+        .filter(|(_, &e)| e > floor && e.is_finite())
+        .map(|(&a, &e)| (a.ln(), e.ln()))
+        .collect();
     if pts.len() < 2 {
         return None;
     }
     let n = pts.len() as f64;
-    let (mx, my) = pts.iter().fold((0.0, 0.0), |(a, b), p| (a + p.0 / n, b + p.1 / n));
-    let (sxy, sxx) = pts.iter().fold((0.0, 0.0), |(a, b), p| (a + (p.0 - mx) * (p.1 - my), b + (p.0 - mx).powi(2)));
+    let (mx, my) = pts
+        .iter()
+        .fold((0.0, 0.0), |(a, b), p| (a + p.0 / n, b + p.1 / n));
+    let (sxy, sxx) = pts.iter().fold((0.0, 0.0), |(a, b), p| {
+        (a + (p.0 - mx) * (p.1 - my), b + (p.0 - mx).powi(2))
+    });
     Some(sxy / sxx)
 }
 
@@ -211,18 +263,40 @@ pub fn exact_terms(b: &Benchmark, times_s: &[f64]) -> Vec<TermsRow> {
     let z0 = -0.5 * b.length_m;
     let mut out = vec![];
     for &t in times_s {
-        let truth: Vec<f64> = (0..slices).map(|k| ex.average(z0 + k as f64 * w, z0 + (k + 1) as f64 * w, t, 1e-16)).collect();
+        let truth: Vec<f64> = (0..slices)
+            .map(|k| ex.average(z0 + k as f64 * w, z0 + (k + 1) as f64 * w, t, 1e-16))
+            .collect();
         for k in [1usize, 2, 3, 5, 8, 13, 21, 34, 55, 89] {
             let e = (0..slices)
-                .map(|j| (series::average(&ex, z0 + j as f64 * w, z0 + (j + 1) as f64 * w, t, k) - truth[j]).abs())
+                .map(|j| {
+                    (series::average(&ex, z0 + j as f64 * w, z0 + (j + 1) as f64 * w, t, k)
+                        - truth[j])
+                        .abs()
+                })
                 .fold(0.0, f64::max);
-            out.push(TermsRow { method: "series", t_s: t, terms: k, max_err: e, bound: series::tail_bound(&ex, t, k, w) });
+            out.push(TermsRow {
+                method: "series",
+                t_s: t,
+                terms: k,
+                max_err: e,
+                bound: series::tail_bound(&ex, t, k, w),
+            });
         }
         for m in 1usize..=4 {
             let e = (0..slices)
-                .map(|j| (images::average(&ex, z0 + j as f64 * w, z0 + (j + 1) as f64 * w, t, m) - truth[j]).abs())
+                .map(|j| {
+                    (images::average(&ex, z0 + j as f64 * w, z0 + (j + 1) as f64 * w, t, m)
+                        - truth[j])
+                        .abs()
+                })
                 .fold(0.0, f64::max);
-            out.push(TermsRow { method: "images", t_s: t, terms: 2 * m + 1, max_err: e, bound: images::tail_bound(&ex, t, m) });
+            out.push(TermsRow {
+                method: "images",
+                t_s: t,
+                terms: 2 * m + 1,
+                max_err: e,
+                bound: images::tail_bound(&ex, t, m),
+            });
         }
     }
     out

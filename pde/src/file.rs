@@ -34,7 +34,9 @@ use std::path::{Path, PathBuf};
 use serde::Deserialize;
 
 use crate::error::{PdeError, Result};
-use crate::model::{Diffusion, Drift, DriftProfile, DriftScheme, FaceAverage, Initial, Model, Units};
+use crate::model::{
+    Diffusion, Drift, DriftProfile, DriftScheme, FaceAverage, Initial, Model, Units,
+};
 use crate::step::{check_times, Scheme, SolverOptions};
 
 const CM: f64 = 1e-2;
@@ -107,22 +109,42 @@ pub struct ModelFile {
 }
 
 fn need<T>(x: Option<T>, field: &str, kind: &str) -> Result<T> {
-    x.ok_or_else(|| PdeError::invalid(field, "missing", &format!("required when kind = \"{kind}\"")))
+    x.ok_or_else(|| {
+        PdeError::invalid(
+            field,
+            "missing",
+            &format!("required when kind = \"{kind}\""),
+        )
+    })
 }
 
 impl ModelFile {
     /// Reads and validates a model file. Relative paths inside it (an
     /// initial profile) are taken relative to the file's folder.
     pub fn read(path: &Path) -> Result<Self> {
-        let text = std::fs::read_to_string(path).map_err(|e| PdeError::Io { path: path.display().to_string(), source: e })?;
-        Self::parse(&text, path.parent().unwrap_or(Path::new(".")), &path.display().to_string())
+        let text = std::fs::read_to_string(path).map_err(|e| PdeError::Io {
+            path: path.display().to_string(),
+            source: e,
+        })?;
+        Self::parse(
+            &text,
+            path.parent().unwrap_or(Path::new(".")),
+            &path.display().to_string(),
+        )
     }
 
     /// Parses model-file text; `base` resolves relative paths, `name` labels errors.
     pub fn parse(text: &str, base: &Path, name: &str) -> Result<Self> {
-        let raw: RawModel = toml::from_str(text).map_err(|e| PdeError::Parse { path: name.to_string(), message: e.to_string() })?;
+        let raw: RawModel = toml::from_str(text).map_err(|e| PdeError::Parse {
+            path: name.to_string(),
+            message: e.to_string(),
+        })?;
         if raw.cells < 1 || raw.cells > 100_000_000 {
-            return Err(PdeError::invalid("cells", raw.cells, "an integer 1 <= cells <= 1e8"));
+            return Err(PdeError::invalid(
+                "cells",
+                raw.cells,
+                "an integer 1 <= cells <= 1e8",
+            ));
         }
         check_times(&raw.times_s)?;
         let length_m = raw.length_cm * CM;
@@ -140,7 +162,14 @@ impl ModelFile {
             Some("harmonic") => FaceAverage::Harmonic,
             Some(o) => return Err(PdeError::invalid("face", o, "arithmetic | harmonic")),
         };
-        let model = Model { length_m, diffusion, drift, initial, face, drift_scheme };
+        let model = Model {
+            length_m,
+            diffusion,
+            drift,
+            initial,
+            face,
+            drift_scheme,
+        };
         model.validate(Units::Cgs)?;
         let mut options = SolverOptions::default();
         if let Some(s) = &raw.scheme {
@@ -155,7 +184,12 @@ impl ModelFile {
         options.dt_fixed_s = raw.dt_s;
         options.dt_max_s = raw.dt_max_s;
         options.validate()?;
-        Ok(ModelFile { model, cells: raw.cells as usize, times_s: raw.times_s, options })
+        Ok(ModelFile {
+            model,
+            cells: raw.cells as usize,
+            times_s: raw.times_s,
+            options,
+        })
     }
 }
 
@@ -166,11 +200,17 @@ fn parse_diffusion(d: &RawDiffusion) -> Result<Diffusion> {
             Some(toml::Value::Float(x)) => Ok(*x),
             Some(toml::Value::Integer(x)) => Ok(*x as f64),
             Some(o) => Err(PdeError::invalid("diffusion.d_cm2_s", o, "a number")),
-            None => Err(PdeError::invalid("diffusion.d_cm2_s", "missing", &format!("required when kind = \"{k}\""))),
+            None => Err(PdeError::invalid(
+                "diffusion.d_cm2_s",
+                "missing",
+                &format!("required when kind = \"{k}\""),
+            )),
         }
     };
     Ok(match k {
-        "constant" => Diffusion::Constant { d: scalar(&d.d_cm2_s)? * CM2 },
+        "constant" => Diffusion::Constant {
+            d: scalar(&d.d_cm2_s)? * CM2,
+        },
         "linear" => Diffusion::Linear {
             d0: need(d.d0_cm2_s, "diffusion.d0_cm2_s", k)? * CM2,
             d1: need(d.d1_cm2_s, "diffusion.d1_cm2_s", k)? * CM2,
@@ -191,12 +231,29 @@ fn parse_diffusion(d: &RawDiffusion) -> Result<Diffusion> {
                     .iter()
                     .map(|v| v.as_float().or_else(|| v.as_integer().map(|i| i as f64)))
                     .collect::<Option<Vec<f64>>>()
-                    .ok_or_else(|| PdeError::invalid("diffusion.d_cm2_s", "a non-number", "a list of numbers"))?,
-                _ => return Err(PdeError::invalid("diffusion.d_cm2_s", "missing or not a list", "a list of numbers when kind = \"table\"")),
+                    .ok_or_else(|| {
+                        PdeError::invalid("diffusion.d_cm2_s", "a non-number", "a list of numbers")
+                    })?,
+                _ => {
+                    return Err(PdeError::invalid(
+                        "diffusion.d_cm2_s",
+                        "missing or not a list",
+                        "a list of numbers when kind = \"table\"",
+                    ))
+                }
             };
-            Diffusion::Table { c, d: dv.iter().map(|x| x * CM2).collect() }
+            Diffusion::Table {
+                c,
+                d: dv.iter().map(|x| x * CM2).collect(),
+            }
         }
-        o => return Err(PdeError::invalid("diffusion.kind", o, "constant | linear | power | exponential | table")),
+        o => {
+            return Err(PdeError::invalid(
+                "diffusion.kind",
+                o,
+                "constant | linear | power | exponential | table",
+            ))
+        }
     })
 }
 
@@ -208,30 +265,55 @@ fn parse_drift(d: &RawDrift) -> Result<(Drift, DriftScheme)> {
             width_m: need(d.width_cm, "drift.width_cm", "gaussian")? * CM,
         },
         Some("table") => DriftProfile::Table {
-            z_m: need(d.z_cm.clone(), "drift.z_cm", "table")?.iter().map(|z| z * CM).collect(),
+            z_m: need(d.z_cm.clone(), "drift.z_cm", "table")?
+                .iter()
+                .map(|z| z * CM)
+                .collect(),
             value: need(d.value.clone(), "drift.value", "table")?,
         },
-        Some(o) => return Err(PdeError::invalid("drift.profile", o, "uniform | gaussian | table")),
+        Some(o) => {
+            return Err(PdeError::invalid(
+                "drift.profile",
+                o,
+                "uniform | gaussian | table",
+            ))
+        }
     };
     let scheme = match d.scheme.as_deref() {
         None | Some("upwind") => DriftScheme::Upwind,
         Some("scharfetter-gummel") | Some("sg") => DriftScheme::ScharfetterGummel,
-        Some(o) => return Err(PdeError::invalid("drift.scheme", o, "upwind | scharfetter-gummel")),
+        Some(o) => {
+            return Err(PdeError::invalid(
+                "drift.scheme",
+                o,
+                "upwind | scharfetter-gummel",
+            ))
+        }
     };
     let u = d.u_cm_s.unwrap_or(0.0) * CM;
     let drift = match d.kind.as_str() {
         "none" => Drift::None,
         "advective" => Drift::Advective { v_m_s: u, profile },
         "exchange" => Drift::Exchange { u_m_s: u, profile },
-        o => return Err(PdeError::invalid("drift.kind", o, "none | advective | exchange")),
+        o => {
+            return Err(PdeError::invalid(
+                "drift.kind",
+                o,
+                "none | advective | exchange",
+            ))
+        }
     };
     Ok((drift, scheme))
 }
 
 fn parse_initial(i: &RawInitial, base: &Path) -> Result<Initial> {
     Ok(match i.kind.as_str() {
-        "step" => Initial::Step { interface_m: i.interface_cm.unwrap_or(0.0) * CM },
-        "uniform" => Initial::Uniform { c: need(i.c, "initial.c", "uniform")? },
+        "step" => Initial::Step {
+            interface_m: i.interface_cm.unwrap_or(0.0) * CM,
+        },
+        "uniform" => Initial::Uniform {
+            c: need(i.c, "initial.c", "uniform")?,
+        },
         "file" => {
             let p = PathBuf::from(need(i.path.clone(), "initial.path", "file")?);
             let p = if p.is_relative() { base.join(p) } else { p };
@@ -242,11 +324,26 @@ fn parse_initial(i: &RawInitial, base: &Path) -> Result<Initial> {
                     .times_s
                     .iter()
                     .position(|&x| (x - t).abs() <= 1e-9 * t.abs().max(1.0))
-                    .ok_or_else(|| PdeError::invalid("initial.t_s", t, &format!("one of the times in {}", p.display())))?,
+                    .ok_or_else(|| {
+                        PdeError::invalid(
+                            "initial.t_s",
+                            t,
+                            &format!("one of the times in {}", p.display()),
+                        )
+                    })?,
             };
-            Initial::Profile { z_m: prof.z_cm.iter().map(|z| z * CM).collect(), c: prof.c[k].clone() }
+            Initial::Profile {
+                z_m: prof.z_cm.iter().map(|z| z * CM).collect(),
+                c: prof.c[k].clone(),
+            }
         }
-        o => return Err(PdeError::invalid("initial.kind", o, "step | uniform | file")),
+        o => {
+            return Err(PdeError::invalid(
+                "initial.kind",
+                o,
+                "step | uniform | file",
+            ))
+        }
     })
 }
 
@@ -267,29 +364,49 @@ impl Profiles {
     /// other columns are ignored). Every time must have the same positions.
     pub fn read(path: &Path) -> Result<Self> {
         let name = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|e| PdeError::Io { path: name.clone(), source: e })?;
+        let text = std::fs::read_to_string(path).map_err(|e| PdeError::Io {
+            path: name.clone(),
+            source: e,
+        })?;
         Self::parse(&text, &name)
     }
 
     /// Parses CSV text (see [`Profiles::read`]).
     pub fn parse(text: &str, name: &str) -> Result<Self> {
-        let perr = |line: usize, m: String| PdeError::Parse { path: name.to_string(), message: format!("line {line}: {m}") };
-        let mut lines = text.lines().enumerate().filter(|(_, l)| !l.trim().is_empty() && !l.starts_with('#'));
-        let (hl, header) = lines.next().ok_or_else(|| perr(1, "empty file: expected the header t_s,z_cm,c".into()))?;
+        let perr = |line: usize, m: String| PdeError::Parse {
+            path: name.to_string(),
+            message: format!("line {line}: {m}"),
+        };
+        let mut lines = text
+            .lines()
+            .enumerate()
+            .filter(|(_, l)| !l.trim().is_empty() && !l.starts_with('#'));
+        let (hl, header) = lines
+            .next()
+            .ok_or_else(|| perr(1, "empty file: expected the header t_s,z_cm,c".into()))?;
         let cols: Vec<&str> = header.split(',').map(|s| s.trim()).collect();
         let find = |n: &str| cols.iter().position(|c| *c == n);
         let (ct, cz, cc) = match (find("t_s"), find("z_cm"), find("c")) {
             (Some(a), Some(b), Some(c)) => (Some(a), b, c),
             (None, Some(b), Some(c)) => (None, b, c),
-            _ => return Err(perr(hl + 1, format!("header `{header}` must name the columns t_s, z_cm and c"))),
+            _ => {
+                return Err(perr(
+                    hl + 1,
+                    format!("header `{header}` must name the columns t_s, z_cm and c"),
+                ))
+            }
         };
         let mut blocks: BTreeMap<u64, (f64, Vec<(f64, f64)>)> = BTreeMap::new();
         let mut order: Vec<u64> = vec![];
         for (ln, line) in lines {
             let f: Vec<&str> = line.split(',').map(|s| s.trim()).collect();
             let get = |i: usize, what: &str| -> Result<f64> {
-                let s = f.get(i).ok_or_else(|| perr(ln + 1, format!("missing column {what}")))?;
-                let v: f64 = s.parse().map_err(|_| perr(ln + 1, format!("{what} = `{s}` is not a number")))?;
+                let s = f
+                    .get(i)
+                    .ok_or_else(|| perr(ln + 1, format!("missing column {what}")))?;
+                let v: f64 = s
+                    .parse()
+                    .map_err(|_| perr(ln + 1, format!("{what} = `{s}` is not a number")))?;
                 if !v.is_finite() {
                     return Err(perr(ln + 1, format!("{what} = {v} is not finite")));
                 }
@@ -320,13 +437,20 @@ impl Profiles {
             let z: Vec<f64> = rows.iter().map(|r| r.0).collect();
             for w in z.windows(2) {
                 if w[1] <= w[0] {
-                    return Err(perr(0, format!("t_s = {t}: position z_cm = {} appears twice", w[0])));
+                    return Err(perr(
+                        0,
+                        format!("t_s = {t}: position z_cm = {} appears twice", w[0]),
+                    ));
                 }
             }
             match &z_ref {
                 None => z_ref = Some(z),
                 Some(r) => {
-                    if r.len() != z.len() || r.iter().zip(&z).any(|(a, b)| (a - b).abs() > 1e-9 * (1.0 + a.abs())) {
+                    if r.len() != z.len()
+                        || r.iter()
+                            .zip(&z)
+                            .any(|(a, b)| (a - b).abs() > 1e-9 * (1.0 + a.abs()))
+                    {
                         return Err(perr(0, format!("t_s = {t} has {} positions, different from the first time's {} (a slice missing?)", z.len(), r.len())));
                     }
                 }
@@ -334,7 +458,11 @@ impl Profiles {
             times.push(t);
             cs.push(rows.iter().map(|r| r.1).collect());
         }
-        Ok(Profiles { times_s: times, z_cm: z_ref.unwrap(), c: cs })
+        Ok(Profiles {
+            times_s: times,
+            z_cm: z_ref.unwrap(),
+            c: cs,
+        })
     }
 
     /// The tidy CSV text.
@@ -358,7 +486,10 @@ impl Profiles {
 /// Writes `bytes` to `path` through a temporary file in the same folder and
 /// a rename, so that a reader never sees half a file.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
-    let io = |e| PdeError::Io { path: path.display().to_string(), source: e };
+    let io = |e| PdeError::Io {
+        path: path.display().to_string(),
+        source: e,
+    };
     if let Some(dir) = path.parent() {
         if !dir.as_os_str().is_empty() {
             std::fs::create_dir_all(dir).map_err(io)?;
@@ -394,35 +525,72 @@ kind = "step"
     fn the_issue_example_parses() {
         let m = ModelFile::parse(EXAMPLE, Path::new("."), "example").unwrap();
         assert_eq!(m.cells, 200);
-        assert!(matches!(m.model.diffusion, Diffusion::Constant { d } if (d - 2.2e-6).abs() < 1e-20));
+        assert!(
+            matches!(m.model.diffusion, Diffusion::Constant { d } if (d - 2.2e-6).abs() < 1e-20)
+        );
     }
 
     #[test]
     fn bad_values_name_field_value_and_range() {
         let cases = [
-            (EXAMPLE.replace("d_cm2_s = 0.022", "d_cm2_s = -0.5"), "d_cm2_s"),
-            (EXAMPLE.replace("length_cm = 7.0", "length_cm = 0.0"), "length_cm"),
-            (EXAMPLE.replace("times_s = [1.0, 10.0, 50.0]", "times_s = []"), "times_s"),
+            (
+                EXAMPLE.replace("d_cm2_s = 0.022", "d_cm2_s = -0.5"),
+                "d_cm2_s",
+            ),
+            (
+                EXAMPLE.replace("length_cm = 7.0", "length_cm = 0.0"),
+                "length_cm",
+            ),
+            (
+                EXAMPLE.replace("times_s = [1.0, 10.0, 50.0]", "times_s = []"),
+                "times_s",
+            ),
             (EXAMPLE.replace("cells = 200", "cells = 0"), "cells"),
-            (EXAMPLE.replace("kind = \"constant\"", "kind = \"quadratic\""), "diffusion.kind"),
-            (EXAMPLE.replace("d_cm2_s = 0.022", "d_cm2_s = nan"), "d_cm2_s"),
+            (
+                EXAMPLE.replace("kind = \"constant\"", "kind = \"quadratic\""),
+                "diffusion.kind",
+            ),
+            (
+                EXAMPLE.replace("d_cm2_s = 0.022", "d_cm2_s = nan"),
+                "d_cm2_s",
+            ),
             (EXAMPLE.replace("d_cm2_s = 0.022", "dd = 1"), "dd"),
         ];
         for (text, field) in cases {
-            let e = ModelFile::parse(&text, Path::new("."), "m.toml").unwrap_err().to_string();
+            let e = ModelFile::parse(&text, Path::new("."), "m.toml")
+                .unwrap_err()
+                .to_string();
             assert!(e.contains(field), "`{e}` should name {field}");
         }
-        let e = ModelFile::parse(&EXAMPLE.replace("d_cm2_s = 0.022", "d_cm2_s = -0.5"), Path::new("."), "m").unwrap_err().to_string();
+        let e = ModelFile::parse(
+            &EXAMPLE.replace("d_cm2_s = 0.022", "d_cm2_s = -0.5"),
+            Path::new("."),
+            "m",
+        )
+        .unwrap_err()
+        .to_string();
         assert!(e.contains("-0.5") && e.contains(">= 0"), "{e}");
     }
 
     #[test]
     fn csv_round_trip_and_errors() {
-        let p = Profiles { times_s: vec![0.0, 1.5], z_cm: vec![-1.0, 1.0], c: vec![vec![1.0, 0.0], vec![0.7, 0.3]] };
+        let p = Profiles {
+            times_s: vec![0.0, 1.5],
+            z_cm: vec![-1.0, 1.0],
+            c: vec![vec![1.0, 0.0], vec![0.7, 0.3]],
+        };
         let q = Profiles::parse(&p.to_csv(), "x").unwrap();
         assert_eq!(p, q);
-        assert!(Profiles::parse("t_s,z_cm,c\n0,1,nan\n", "x").unwrap_err().to_string().contains("not finite"));
-        assert!(Profiles::parse("t_s,z_cm,c\n0,1,0.5\n0,2,0.5\n1,1,0.5\n", "x").unwrap_err().to_string().contains("missing"));
+        assert!(Profiles::parse("t_s,z_cm,c\n0,1,nan\n", "x")
+            .unwrap_err()
+            .to_string()
+            .contains("not finite"));
+        assert!(
+            Profiles::parse("t_s,z_cm,c\n0,1,0.5\n0,2,0.5\n1,1,0.5\n", "x")
+                .unwrap_err()
+                .to_string()
+                .contains("missing")
+        );
         assert!(Profiles::parse("a,b\n", "x").is_err());
     }
 }

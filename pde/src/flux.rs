@@ -76,7 +76,13 @@ impl Operator {
     pub fn new(model: &Model, grid: Grid) -> Self {
         let n = grid.cells;
         let v_face: Vec<f64> = (0..=n)
-            .map(|j| if j == 0 || j == n { 0.0 } else { model.drift.velocity(grid.face(j)) })
+            .map(|j| {
+                if j == 0 || j == n {
+                    0.0
+                } else {
+                    model.drift.velocity(grid.face(j))
+                }
+            })
             .collect();
         let kind = match (&model.drift, model.diffusion.is_constant()) {
             (Drift::None, true) => Kind::PureConstant(model.diffusion.d(0.5)),
@@ -116,7 +122,11 @@ impl Operator {
                     (0.0, 0.0, 0.0)
                 } else {
                     let s2 = s * s;
-                    (2.0 * dl_ * dr_ / s, 2.0 * dr_ * dr_ / s2 * pl, 2.0 * dl_ * dl_ / s2 * pr)
+                    (
+                        2.0 * dl_ * dr_ / s,
+                        2.0 * dr_ * dr_ / s2 * pl,
+                        2.0 * dl_ * dl_ / s2 * pr,
+                    )
                 }
             }
         };
@@ -127,10 +137,13 @@ impl Operator {
                 let p = v * h / df;
                 let (bm, bp) = (bernoulli(-p), bernoulli(p));
                 let f = df / h * (bm * cl - bp * cr);
-                let dfd = ((bm + p * bernoulli_prime(-p)) * cl
-                    - (bp - p * bernoulli_prime(p)) * cr)
-                    / h;
-                FaceFlux { f, dl: df / h * bm + dfd * ddl, dr: -df / h * bp + dfd * ddr }
+                let dfd =
+                    ((bm + p * bernoulli_prime(-p)) * cl - (bp - p * bernoulli_prime(p)) * cr) / h;
+                FaceFlux {
+                    f,
+                    dl: df / h * bm + dfd * ddl,
+                    dr: -df / h * bp + dfd * ddr,
+                }
             }
             (Drift::Advective { .. }, _) => {
                 let (vp, vm) = (v.max(0.0), v.min(0.0));
@@ -148,7 +161,11 @@ impl Operator {
                     dr: -ddr * g - df / h - up * cl + um * (1.0 - cl),
                 }
             }
-            (Drift::None, _) => FaceFlux { f: -df * g, dl: -ddl * g + df / h, dr: -ddr * g - df / h },
+            (Drift::None, _) => FaceFlux {
+                f: -df * g,
+                dl: -ddl * g + df / h,
+                dr: -ddr * g - df / h,
+            },
         }
     }
 
@@ -180,7 +197,11 @@ impl Operator {
         let inv_h = 1.0 / self.grid.h();
         let mut f_left = 0.0;
         for i in 0..n {
-            let f_right = if i + 1 < n { self.face_flux(i + 1, c[i], c[i + 1], i).f } else { 0.0 };
+            let f_right = if i + 1 < n {
+                self.face_flux(i + 1, c[i], c[i + 1], i).f
+            } else {
+                0.0
+            };
             out[i] = (f_left - f_right) * inv_h;
             f_left = f_right;
         }
@@ -188,13 +209,24 @@ impl Operator {
 
     /// `out = f(c)` and the tridiagonal Jacobian `df/dc`: `lo[i] = df_i/dc_{i-1}`,
     /// `di[i] = df_i/dc_i`, `up[i] = df_i/dc_{i+1}`.
-    pub fn eval_jac(&mut self, c: &[f64], out: &mut [f64], lo: &mut [f64], di: &mut [f64], up: &mut [f64]) {
+    pub fn eval_jac(
+        &mut self,
+        c: &[f64],
+        out: &mut [f64],
+        lo: &mut [f64],
+        di: &mut [f64],
+        up: &mut [f64],
+    ) {
         let n = self.grid.cells;
         self.eval_d(c);
         let inv_h = 1.0 / self.grid.h();
         let mut left = FaceFlux::default();
         for i in 0..n {
-            let right = if i + 1 < n { self.face_flux(i + 1, c[i], c[i + 1], i) } else { FaceFlux::default() };
+            let right = if i + 1 < n {
+                self.face_flux(i + 1, c[i], c[i + 1], i)
+            } else {
+                FaceFlux::default()
+            };
             out[i] = (left.f - right.f) * inv_h;
             lo[i] = left.dl * inv_h;
             di[i] = (left.dr - right.dl) * inv_h;
@@ -214,7 +246,9 @@ mod tests {
     fn check_jacobian(model: &Model) {
         let grid = Grid::new(model.length_m, 9).unwrap();
         let mut op = Operator::new(model, grid);
-        let c: Vec<f64> = (0..9).map(|i| 0.05 + 0.9 * ((i * 7 % 9) as f64) / 8.0).collect();
+        let c: Vec<f64> = (0..9)
+            .map(|i| 0.05 + 0.9 * ((i * 7 % 9) as f64) / 8.0)
+            .collect();
         let mut f = vec![0.0; 9];
         let (mut lo, mut di, mut up) = (vec![0.0; 9], vec![0.0; 9], vec![0.0; 9]);
         op.eval_jac(&c, &mut f, &mut lo, &mut di, &mut up);
@@ -235,8 +269,19 @@ mod tests {
             op.eval(&cp, &mut fm);
             for i in 0..9 {
                 let fd = (fp[i] - fm[i]) / (2.0 * e);
-                let an = if j + 1 == i { lo[i] } else if j == i { di[i] } else if j == i + 1 { up[i] } else { 0.0 };
-                assert!((fd - an).abs() < 1e-5 * (1.0 + an.abs()), "J[{i}][{j}] = {an}, fd {fd} for {model:?}");
+                let an = if j + 1 == i {
+                    lo[i]
+                } else if j == i {
+                    di[i]
+                } else if j == i + 1 {
+                    up[i]
+                } else {
+                    0.0
+                };
+                assert!(
+                    (fd - an).abs() < 1e-5 * (1.0 + an.abs()),
+                    "J[{i}][{j}] = {an}, fd {fd} for {model:?}"
+                );
             }
         }
     }
@@ -244,19 +289,37 @@ mod tests {
     #[test]
     fn jacobians_match_finite_differences() {
         let base = Model::paper(1.0, 0.3);
-        let gauss = DriftProfile::Gaussian { centre_m: 0.1, width_m: 0.2 };
+        let gauss = DriftProfile::Gaussian {
+            centre_m: 0.1,
+            width_m: 0.2,
+        };
         let mut cases = vec![];
         for face in [FaceAverage::Arithmetic, FaceAverage::Harmonic] {
             for scheme in [DriftScheme::Upwind, DriftScheme::ScharfetterGummel] {
                 for drift in [
                     Drift::None,
-                    Drift::Advective { v_m_s: 2.0, profile: gauss.clone() },
-                    Drift::Advective { v_m_s: -0.5, profile: DriftProfile::Uniform },
-                    Drift::Exchange { u_m_s: 1.5, profile: gauss.clone() },
-                    Drift::Exchange { u_m_s: -1.5, profile: DriftProfile::Uniform },
+                    Drift::Advective {
+                        v_m_s: 2.0,
+                        profile: gauss.clone(),
+                    },
+                    Drift::Advective {
+                        v_m_s: -0.5,
+                        profile: DriftProfile::Uniform,
+                    },
+                    Drift::Exchange {
+                        u_m_s: 1.5,
+                        profile: gauss.clone(),
+                    },
+                    Drift::Exchange {
+                        u_m_s: -1.5,
+                        profile: DriftProfile::Uniform,
+                    },
                 ] {
                     cases.push(Model {
-                        diffusion: Diffusion::Exponential { d0: 0.05, beta: 2.0 },
+                        diffusion: Diffusion::Exponential {
+                            d0: 0.05,
+                            beta: 2.0,
+                        },
                         drift,
                         face,
                         drift_scheme: scheme,

@@ -18,7 +18,13 @@ pub struct Grid {
 impl Grid {
     /// Builds a grid, checking `L > 0` and `N >= 1`.
     pub fn new(length_m: f64, cells: usize) -> Result<Self> {
-        check_range("length", length_m, f64::MIN_POSITIVE, f64::MAX, "a finite length > 0")?;
+        check_range(
+            "length",
+            length_m,
+            f64::MIN_POSITIVE,
+            f64::MAX,
+            "a finite length > 0",
+        )?;
         if cells == 0 {
             return Err(PdeError::invalid("cells", cells, "an integer >= 1"));
         }
@@ -105,7 +111,9 @@ pub fn slice_average(grid: &Grid, c: &[f64], slices: usize) -> Result<Vec<f64>> 
 /// Centres of `slices` equal slices on `[-L/2, L/2]`.
 pub fn slice_centres(length_m: f64, slices: usize) -> Vec<f64> {
     let w = length_m / slices as f64;
-    (0..slices).map(|k| -0.5 * length_m + (k as f64 + 0.5) * w).collect()
+    (0..slices)
+        .map(|k| -0.5 * length_m + (k as f64 + 0.5) * w)
+        .collect()
 }
 
 #[cfg(test)]

@@ -35,5 +35,7 @@ pub mod thomas;
 
 pub use error::{PdeError, Result};
 pub use grid::Grid;
-pub use model::{Diffusion, DiffusionModel, Drift, DriftProfile, DriftScheme, FaceAverage, Initial, Model, Units};
+pub use model::{
+    Diffusion, DiffusionModel, Drift, DriftProfile, DriftScheme, FaceAverage, Initial, Model, Units,
+};
 pub use step::{solve, Scheme, Solution, Solver, SolverOptions, Stats};

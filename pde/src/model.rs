@@ -51,7 +51,15 @@ impl Units {
     }
 
     /// Checks `lo <= x <= hi` (SI values), naming the field in these units.
-    pub(crate) fn check(self, base: &str, dim: Dim, x: f64, lo: f64, hi: f64, allowed: &str) -> Result<()> {
+    pub(crate) fn check(
+        self,
+        base: &str,
+        dim: Dim,
+        x: f64,
+        lo: f64,
+        hi: f64,
+        allowed: &str,
+    ) -> Result<()> {
         if !x.is_finite() || x < lo || x > hi {
             let (name, scale) = self.name_scale(base, dim);
             return Err(PdeError::invalid(&name, x * scale, allowed));
@@ -141,11 +149,25 @@ impl Diffusion {
             Diffusion::Power { d0, d1, exponent } => {
                 u.check("d0", Dim::Diffusivity, *d0, 0.0, big, pos)?;
                 u.check("d1", Dim::Diffusivity, *d1, 0.0, big, pos)?;
-                u.check("exponent", Dim::One, *exponent, f64::MIN_POSITIVE, 64.0, "0 < n <= 64")?;
+                u.check(
+                    "exponent",
+                    Dim::One,
+                    *exponent,
+                    f64::MIN_POSITIVE,
+                    64.0,
+                    "0 < n <= 64",
+                )?;
             }
             Diffusion::Exponential { d0, beta } => {
                 u.check("d0", Dim::Diffusivity, *d0, 0.0, big, pos)?;
-                u.check("beta", Dim::One, *beta, -700.0, 700.0, "-700 <= beta <= 700")?;
+                u.check(
+                    "beta",
+                    Dim::One,
+                    *beta,
+                    -700.0,
+                    700.0,
+                    "-700 <= beta <= 700",
+                )?;
             }
             Diffusion::Table { c, d } => {
                 if c.is_empty() || c.len() != d.len() {
@@ -187,7 +209,9 @@ impl Diffusion {
 
     /// The largest D on `[0, 1]` (sampled; exact for the monotone forms).
     pub fn d_max(&self) -> f64 {
-        (0..=256).map(|k| self.d(k as f64 / 256.0)).fold(0.0, f64::max)
+        (0..=256)
+            .map(|k| self.d(k as f64 / 256.0))
+            .fold(0.0, f64::max)
     }
 }
 
@@ -297,8 +321,22 @@ impl DriftProfile {
         match self {
             DriftProfile::Uniform => Ok(()),
             DriftProfile::Gaussian { centre_m, width_m } => {
-                u.check("centre", Dim::Length, *centre_m, -f64::MAX, f64::MAX, "finite")?;
-                u.check("width", Dim::Length, *width_m, f64::MIN_POSITIVE, f64::MAX, "finite and > 0")
+                u.check(
+                    "centre",
+                    Dim::Length,
+                    *centre_m,
+                    -f64::MAX,
+                    f64::MAX,
+                    "finite",
+                )?;
+                u.check(
+                    "width",
+                    Dim::Length,
+                    *width_m,
+                    f64::MIN_POSITIVE,
+                    f64::MAX,
+                    "finite and > 0",
+                )
             }
             DriftProfile::Table { z_m, value } => {
                 if z_m.is_empty() || z_m.len() != value.len() {
@@ -309,8 +347,22 @@ impl DriftProfile {
                     ));
                 }
                 for k in 0..z_m.len() {
-                    u.check(&format!("z[{k}]"), Dim::Length, z_m[k], -f64::MAX, f64::MAX, "finite")?;
-                    u.check(&format!("value[{k}]"), Dim::One, value[k], -f64::MAX, f64::MAX, "finite")?;
+                    u.check(
+                        &format!("z[{k}]"),
+                        Dim::Length,
+                        z_m[k],
+                        -f64::MAX,
+                        f64::MAX,
+                        "finite",
+                    )?;
+                    u.check(
+                        &format!("value[{k}]"),
+                        Dim::One,
+                        value[k],
+                        -f64::MAX,
+                        f64::MAX,
+                        "finite",
+                    )?;
                     if k > 0 && z_m[k] <= z_m[k - 1] {
                         let (name, scale) = u.name_scale("z", Dim::Length);
                         return Err(PdeError::invalid(
@@ -422,7 +474,11 @@ impl Initial {
                     *interface_m,
                     -0.5 * length_m,
                     0.5 * length_m,
-                    &format!("-L/2 <= z0 <= L/2, here {} to {}", -0.5 * length_m * scale, 0.5 * length_m * scale),
+                    &format!(
+                        "-L/2 <= z0 <= L/2, here {} to {}",
+                        -0.5 * length_m * scale,
+                        0.5 * length_m * scale
+                    ),
                 )
             }
             Initial::Uniform { c } => u.check("c", Dim::One, *c, 0.0, 1.0, "0 <= c <= 1"),
@@ -435,8 +491,22 @@ impl Initial {
                     ));
                 }
                 for k in 0..z_m.len() {
-                    u.check(&format!("z[{k}]"), Dim::Length, z_m[k], -f64::MAX, f64::MAX, "finite")?;
-                    u.check(&format!("c[{k}]"), Dim::One, c[k], -f64::MAX, f64::MAX, "finite")?;
+                    u.check(
+                        &format!("z[{k}]"),
+                        Dim::Length,
+                        z_m[k],
+                        -f64::MAX,
+                        f64::MAX,
+                        "finite",
+                    )?;
+                    u.check(
+                        &format!("c[{k}]"),
+                        Dim::One,
+                        c[k],
+                        -f64::MAX,
+                        f64::MAX,
+                        "finite",
+                    )?;
                     if k > 0 && z_m[k] <= z_m[k - 1] {
                         let (name, scale) = u.name_scale("z", Dim::Length);
                         return Err(PdeError::invalid(
@@ -523,7 +593,14 @@ impl Model {
 
     /// Checks every parameter; errors name the field in the units `u`.
     pub fn validate(&self, u: Units) -> Result<()> {
-        u.check("length", Dim::Length, self.length_m, f64::MIN_POSITIVE, f64::MAX, "finite and > 0")?;
+        u.check(
+            "length",
+            Dim::Length,
+            self.length_m,
+            f64::MIN_POSITIVE,
+            f64::MAX,
+            "finite and > 0",
+        )?;
         self.diffusion.validate(u)?;
         self.drift.validate(u)?;
         self.initial.validate(self.length_m, u)
@@ -550,15 +627,25 @@ mod tests {
     fn derivatives_match_finite_differences() {
         let forms = [
             Diffusion::Linear { d0: 1.0, d1: 3.0 },
-            Diffusion::Power { d0: 0.1, d1: 2.0, exponent: 2.5 },
+            Diffusion::Power {
+                d0: 0.1,
+                d1: 2.0,
+                exponent: 2.5,
+            },
             Diffusion::Exponential { d0: 0.5, beta: 3.0 },
-            Diffusion::Table { c: vec![0.0, 0.5, 1.0], d: vec![1.0, 2.0, 0.5] },
+            Diffusion::Table {
+                c: vec![0.0, 0.5, 1.0],
+                d: vec![1.0, 2.0, 0.5],
+            },
         ];
         for f in &forms {
             for &c in &[0.1, 0.3, 0.7, 0.9] {
                 let e = 1e-6;
                 let fd = (f.d(c + e) - f.d(c - e)) / (2.0 * e);
-                assert!((fd - f.d_prime(c)).abs() < 1e-5 * (1.0 + fd.abs()), "{f:?} at {c}");
+                assert!(
+                    (fd - f.d_prime(c)).abs() < 1e-5 * (1.0 + fd.abs()),
+                    "{f:?} at {c}"
+                );
             }
         }
     }
@@ -568,13 +655,20 @@ mod tests {
         let g = Grid::new(7.0, 7).unwrap();
         let c = Initial::Step { interface_m: 0.25 }.cell_averages(&g);
         assert!((g.amount(&c) - 3.75).abs() < 1e-12);
-        let p = Initial::Profile { z_m: vec![-3.5, 3.5], c: vec![1.0, 0.0] }.cell_averages(&g);
+        let p = Initial::Profile {
+            z_m: vec![-3.5, 3.5],
+            c: vec![1.0, 0.0],
+        }
+        .cell_averages(&g);
         assert!((g.amount(&p) - 3.5).abs() < 1e-12);
     }
 
     #[test]
     fn negative_d_is_rejected_with_field_name() {
-        let e = Diffusion::Constant { d: -1e-4 }.validate(Units::Cgs).unwrap_err().to_string();
+        let e = Diffusion::Constant { d: -1e-4 }
+            .validate(Units::Cgs)
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("d_cm2_s") && e.contains("-1"), "{e}");
     }
 }

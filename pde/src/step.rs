@@ -52,7 +52,11 @@ impl Scheme {
             "backward-euler" | "be" => Ok(Scheme::BackwardEuler),
             "crank-nicolson" | "cn" => Ok(Scheme::CrankNicolson),
             "tr-bdf2" | "trbdf2" => Ok(Scheme::TrBdf2),
-            _ => Err(PdeError::invalid("scheme", s, "backward-euler | crank-nicolson | tr-bdf2")),
+            _ => Err(PdeError::invalid(
+                "scheme",
+                s,
+                "backward-euler | crank-nicolson | tr-bdf2",
+            )),
         }
     }
 }
@@ -196,7 +200,18 @@ impl Newton {
 
     /// Solves `x - s f(x) = rhs`; `x` holds the initial guess. Returns the
     /// number of iterations, or None when Newton failed.
-    fn solve(&mut self, op: &mut Operator, s: f64, rhs: &[f64], x: &mut [f64], tol: f64, max_it: usize, st: &mut Stats) -> Option<usize> {
+    #[allow(clippy::too_many_arguments)]
+    fn solve(
+        &mut self,
+        op: &mut Operator,
+        s: f64,
+        rhs: &[f64],
+        x: &mut [f64],
+        tol: f64,
+        max_it: usize,
+        st: &mut Stats,
+        total: f64,
+    ) -> Option<usize> {
         // Delta form: (I - s J) delta = rhs + s f(x) - x, x += delta. For a
         // linear problem one iteration is exact; solving for the increment
         // rather than for x keeps plateaus (C = 0 or 1) exact to round-off
@@ -231,7 +246,7 @@ impl Newton {
                 return None;
             }
             if linear || dmax <= tol {
-                conserve(rhs, x);
+                conserve(total, x, &self.delta);
                 return Some(it);
             }
         }
@@ -244,27 +259,48 @@ impl Newton {
     }
 }
 
-/// Kahan-compensated sum.
-fn kahan(v: &[f64]) -> f64 {
-    let (mut s, mut c) = (0.0f64, 0.0f64);
-    for &x in v {
-        let y = x - c;
-        let t = s + y;
-        c = (t - s) - y;
-        s = t;
+/// Sum with eight independent accumulators (vectorises; rounding about
+/// `sqrt(N / 8) eps` relative). Conservation does not accumulate this error:
+/// every stage is pulled back to the same total.
+fn sum8(v: &[f64]) -> f64 {
+    let mut acc = [0.0f64; 8];
+    let chunks = v.chunks_exact(8);
+    let rest = chunks.remainder();
+    for c in chunks {
+        for k in 0..8 {
+            acc[k] += c[k];
+        }
+    }
+    let mut s = ((acc[0] + acc[1]) + (acc[2] + acc[3])) + ((acc[4] + acc[5]) + (acc[6] + acc[7]));
+    for &x in rest {
+        s += x;
     }
     s
 }
 
-/// Restores `sum x = sum rhs`, which every stage `x - s f(x) = rhs` satisfies
-/// exactly (the fluxes telescope), against the rounding of a solve whose
-/// matrix has entries of size `s |J|` (up to 1e7 for one huge step): the
-/// defect, far below the solve's own rounding error, is spread evenly.
-fn conserve(rhs: &[f64], x: &mut [f64]) {
-    let defect = (kahan(rhs) - kahan(x)) / x.len() as f64;
-    if defect != 0.0 {
+/// Restores `sum x = total`, the amount of the initial state, which every
+/// stage `x - s f(x) = rhs` keeps exactly in exact arithmetic (the fluxes
+/// telescope and the stage weights sum to one), against the rounding of a
+/// solve whose matrix has entries of size `s |J|` (up to 1e7 for one huge
+/// step) and of the flux sums: the defect, far below the solve's own
+/// rounding error, is spread in proportion to the last increment `delta`
+/// (cells the step did not touch stay exactly as they were), so the amount
+/// never drifts.
+fn conserve(total: f64, x: &mut [f64], delta: &[f64]) {
+    let defect = total - sum8(x);
+    if defect == 0.0 {
+        return;
+    }
+    let w: f64 = delta.iter().map(|d| d.abs()).sum();
+    if w > 0.0 && w.is_finite() {
+        let k = defect / w;
+        for (xi, d) in x.iter_mut().zip(delta) {
+            *xi += k * d.abs();
+        }
+    } else {
+        let k = defect / x.len() as f64;
         for xi in x.iter_mut() {
-            *xi += defect;
+            *xi += k;
         }
     }
 }
@@ -304,6 +340,8 @@ pub struct Solver {
     err: Vec<f64>,
     lo_bound: f64,
     hi_bound: f64,
+    /// `sum_i C_i` of the initial state.
+    total: f64,
     stats: Stats,
 }
 
@@ -316,9 +354,17 @@ impl Solver {
         opts.validate()?;
         let grid = Grid::new(model.length_m, cells)?;
         let initial = model.initial.cell_averages(&grid);
+        if let Some(k) = initial.iter().position(|c| !c.is_finite()) {
+            return Err(PdeError::invalid(
+                &format!("initial c[{k}]"),
+                initial[k],
+                "finite",
+            ));
+        }
         let cmin = initial.iter().copied().fold(0.0, f64::min);
         let cmax = initial.iter().copied().fold(1.0, f64::max);
         let n = cells;
+        let total = sum8(&initial);
         let v = || vec![0.0; n];
         Ok(Solver {
             op: Operator::new(model, grid),
@@ -335,7 +381,12 @@ impl Solver {
             rhs: v(),
             err: v(),
             lo_bound: cmin - 1e-12,
-            hi_bound: if model.bounded_above() { cmax + 1e-12 } else { f64::INFINITY },
+            hi_bound: if model.bounded_above() {
+                cmax + 1e-12
+            } else {
+                f64::INFINITY
+            },
+            total,
             stats: Stats::default(),
         })
     }
@@ -355,7 +406,12 @@ impl Solver {
     pub fn solve(&mut self, times_s: &[f64]) -> Result<Solution> {
         let mut profiles = Vec::with_capacity(times_s.len());
         self.run(times_s, &mut |_, c| profiles.push(c.to_vec()))?;
-        Ok(Solution { grid: self.grid(), times_s: times_s.to_vec(), profiles, stats: self.stats })
+        Ok(Solution {
+            grid: self.grid(),
+            times_s: times_s.to_vec(),
+            profiles,
+            stats: self.stats,
+        })
     }
 
     /// Counters of the last run.
@@ -367,7 +423,11 @@ impl Solver {
     /// of storing it.
     pub fn run(&mut self, times_s: &[f64], sink: &mut dyn FnMut(f64, &[f64])) -> Result<()> {
         check_times(times_s)?;
-        self.stats = Stats { c_min: f64::INFINITY, c_max: f64::NEG_INFINITY, ..Stats::default() };
+        self.stats = Stats {
+            c_min: f64::INFINITY,
+            c_max: f64::NEG_INFINITY,
+            ..Stats::default()
+        };
         self.u.copy_from_slice(&self.initial);
         self.track_bounds();
         let opts = self.opts;
@@ -397,12 +457,22 @@ impl Solver {
             }
             attempts += 1;
             if attempts > opts.max_steps {
-                return Err(PdeError::IntegrationFailed { t_s: t, reason: format!("more than max_steps = {} steps", opts.max_steps) });
+                return Err(PdeError::IntegrationFailed {
+                    t_s: t,
+                    reason: format!("more than max_steps = {} steps", opts.max_steps),
+                });
             }
             let remaining = target - t;
-            let (h, lands) = if dt >= remaining * (1.0 - 1e-12) { (remaining, true) } else { (dt, false) };
+            let (h, lands) = if dt >= remaining * (1.0 - 1e-12) {
+                (remaining, true)
+            } else {
+                (dt, false)
+            };
             if h < 1e-15 * target.max(1e-300) && !lands {
-                return Err(PdeError::IntegrationFailed { t_s: t, reason: format!("step size {h:e} s underflows") });
+                return Err(PdeError::IntegrationFailed {
+                    t_s: t,
+                    reason: format!("step size {h:e} s underflows"),
+                });
             }
             let mode = if force_be {
                 Mode::Be
@@ -416,7 +486,11 @@ impl Solver {
             };
             let adaptive = opts.dt_fixed_s.is_none();
             let attempt = self.try_step(mode, h, adaptive, have_prev, h_prev);
-            let order = if matches!(mode, Mode::Be | Mode::RannacherBe) { 1.0 } else { 2.0 };
+            let order = if matches!(mode, Mode::Be | Mode::RannacherBe) {
+                1.0
+            } else {
+                2.0
+            };
             let err = match attempt {
                 Attempt::NewtonFailed => {
                     self.stats.rejected += 1;
@@ -432,7 +506,12 @@ impl Solver {
                 just_rejected = true;
                 continue;
             }
-            let (lo, hi) = self.u1.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| (a.min(x), b.max(x)));
+            let (lo, hi) = self
+                .u1
+                .iter()
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| {
+                    (a.min(x), b.max(x))
+                });
             let in_bounds = lo >= self.lo_bound && hi <= self.hi_bound;
             if !in_bounds && mode != Mode::Be {
                 self.stats.rejected += 1;
@@ -460,9 +539,17 @@ impl Solver {
             bound_rejects = 0;
             dt = if adaptive {
                 let fac_max = if just_rejected { 1.0 } else { 5.0 };
-                let fac = if err > 0.0 { 0.9 * err.powf(-1.0 / (order + 1.0)) } else { fac_max };
+                let fac = if err > 0.0 {
+                    0.9 * err.powf(-1.0 / (order + 1.0))
+                } else {
+                    fac_max
+                };
                 let proposal = h * fac.clamp(0.2, fac_max);
-                if lands { proposal.max(dt.min(proposal * 5.0)) } else { proposal }
+                if lands {
+                    proposal.max(dt.min(proposal * 5.0))
+                } else {
+                    proposal
+                }
             } else {
                 opts.dt_fixed_s.unwrap()
             };
@@ -485,7 +572,11 @@ impl Solver {
     fn initial_step(&self, t_end: f64) -> f64 {
         let d0 = self.wrms(&self.u, &self.u, &self.u);
         let d1 = self.wrms(&self.f0, &self.u, &self.u);
-        let h = if d0 < 1e-5 || d1 < 1e-5 { 1e-6 * t_end } else { 0.01 * d0 / d1 };
+        let h = if d0 < 1e-5 || d1 < 1e-5 {
+            1e-6 * t_end
+        } else {
+            0.01 * d0 / d1
+        };
         h.min(t_end).max(1e-12 * t_end)
     }
 
@@ -510,10 +601,28 @@ impl Solver {
             self.rhs.copy_from_slice(&self.u1);
         }
         let (tol, it) = (self.opts.newton_tol, self.opts.max_newton);
-        self.newton.solve(&mut self.op, h, &self.rhs, &mut self.u1, tol, it, &mut self.stats).is_some()
+        self.newton
+            .solve(
+                &mut self.op,
+                h,
+                &self.rhs,
+                &mut self.u1,
+                tol,
+                it,
+                &mut self.stats,
+                self.total,
+            )
+            .is_some()
     }
 
-    fn try_step(&mut self, mode: Mode, h: f64, adaptive: bool, have_prev: bool, h_prev: f64) -> Attempt {
+    fn try_step(
+        &mut self,
+        mode: Mode,
+        h: f64,
+        adaptive: bool,
+        have_prev: bool,
+        h_prev: f64,
+    ) -> Attempt {
         let n = self.u.len();
         let (tol, it) = (self.opts.newton_tol, self.opts.max_newton);
         match mode {
@@ -555,7 +664,20 @@ impl Solver {
                     self.rhs[i] = self.u[i] + s * self.f0[i];
                 }
                 self.u1.copy_from_slice(&self.u);
-                if self.newton.solve(&mut self.op, s, &self.rhs, &mut self.u1, tol, it, &mut self.stats).is_none() {
+                if self
+                    .newton
+                    .solve(
+                        &mut self.op,
+                        s,
+                        &self.rhs,
+                        &mut self.u1,
+                        tol,
+                        it,
+                        &mut self.stats,
+                        self.total,
+                    )
+                    .is_none()
+                {
                     return Attempt::NewtonFailed;
                 }
                 self.op.eval(&self.u1, &mut self.f1);
@@ -566,7 +688,8 @@ impl Solver {
                     // LTE of the trapezoidal rule, -(h^3/12) u''', with u''' = 2 f[t_{n-1}, t_n, t_{n+1}].
                     let c = h * h * h / 12.0 * 2.0 / (h + h_prev);
                     for i in 0..n {
-                        let u3 = (self.f1[i] - self.f0[i]) / h - (self.f0[i] - self.fprev[i]) / h_prev;
+                        let u3 =
+                            (self.f1[i] - self.f0[i]) / h - (self.f0[i] - self.fprev[i]) / h_prev;
                         self.err[i] = c * u3;
                     }
                 } else {
@@ -581,7 +704,20 @@ impl Solver {
                     self.rhs[i] = self.u[i] + s * self.f0[i];
                 }
                 self.ug.copy_from_slice(&self.u);
-                if self.newton.solve(&mut self.op, s, &self.rhs, &mut self.ug, tol, it, &mut self.stats).is_none() {
+                if self
+                    .newton
+                    .solve(
+                        &mut self.op,
+                        s,
+                        &self.rhs,
+                        &mut self.ug,
+                        tol,
+                        it,
+                        &mut self.stats,
+                        self.total,
+                    )
+                    .is_none()
+                {
                     return Attempt::NewtonFailed;
                 }
                 let w1 = 1.0 / (GAMMA * (2.0 - GAMMA));
@@ -591,7 +727,20 @@ impl Solver {
                     // extrapolated guess for the BDF2 stage
                     self.u1[i] = self.ug[i] + (self.ug[i] - self.u[i]) * ((1.0 - GAMMA) / GAMMA);
                 }
-                if self.newton.solve(&mut self.op, s, &self.rhs, &mut self.u1, tol, it, &mut self.stats).is_none() {
+                if self
+                    .newton
+                    .solve(
+                        &mut self.op,
+                        s,
+                        &self.rhs,
+                        &mut self.u1,
+                        tol,
+                        it,
+                        &mut self.stats,
+                        self.total,
+                    )
+                    .is_none()
+                {
                     return Attempt::NewtonFailed;
                 }
                 self.op.eval(&self.u1, &mut self.f1);
@@ -601,9 +750,14 @@ impl Solver {
                 self.op.eval(&self.ug, &mut self.fg);
                 // Embedded estimate: LTE = C h^3 u''', u''' from the three stage slopes.
                 let c3 = (-3.0 * GAMMA * GAMMA + 4.0 * GAMMA - 2.0) / (12.0 * (2.0 - GAMMA));
-                let (a0, ag, a1) = (1.0 / GAMMA, -1.0 / (GAMMA * (1.0 - GAMMA)), 1.0 / (1.0 - GAMMA));
+                let (a0, ag, a1) = (
+                    1.0 / GAMMA,
+                    -1.0 / (GAMMA * (1.0 - GAMMA)),
+                    1.0 / (1.0 - GAMMA),
+                );
                 for i in 0..n {
-                    self.err[i] = 2.0 * c3 * h * (a0 * self.f0[i] + ag * self.fg[i] + a1 * self.f1[i]);
+                    self.err[i] =
+                        2.0 * c3 * h * (a0 * self.f0[i] + ag * self.fg[i] + a1 * self.f1[i]);
                 }
             }
         }
@@ -616,20 +770,37 @@ impl Solver {
 /// Checks an output-time list: non-empty, finite, `>= 0`, non-decreasing.
 pub fn check_times(times_s: &[f64]) -> Result<()> {
     if times_s.is_empty() {
-        return Err(PdeError::invalid("times_s", "[]", "a non-empty list of times >= 0"));
+        return Err(PdeError::invalid(
+            "times_s",
+            "[]",
+            "a non-empty list of times >= 0",
+        ));
     }
     for (k, &t) in times_s.iter().enumerate() {
         if !t.is_finite() || t < 0.0 {
-            return Err(PdeError::invalid(&format!("times_s[{k}]"), t, "finite and >= 0"));
+            return Err(PdeError::invalid(
+                &format!("times_s[{k}]"),
+                t,
+                "finite and >= 0",
+            ));
         }
         if k > 0 && t < times_s[k - 1] {
-            return Err(PdeError::invalid(&format!("times_s[{k}]"), t, "non-decreasing times"));
+            return Err(PdeError::invalid(
+                &format!("times_s[{k}]"),
+                t,
+                "non-decreasing times",
+            ));
         }
     }
     Ok(())
 }
 
 /// Solves `model` on `cells` cells and returns the profiles at `times_s`.
-pub fn solve(model: &Model, cells: usize, times_s: &[f64], opts: SolverOptions) -> Result<Solution> {
+pub fn solve(
+    model: &Model,
+    cells: usize,
+    times_s: &[f64],
+    opts: SolverOptions,
+) -> Result<Solution> {
     Solver::new(model, cells, opts)?.solve(times_s)
 }

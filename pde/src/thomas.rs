@@ -16,9 +16,14 @@ pub struct Tridiagonal {
 impl Tridiagonal {
     /// Workspace for `n` unknowns.
     pub fn new(n: usize) -> Self {
-        Tridiagonal { lo: vec![0.0; n], inv_pivot: vec![0.0; n], upper: vec![0.0; n] }
+        Tridiagonal {
+            lo: vec![0.0; n],
+            inv_pivot: vec![0.0; n],
+            upper: vec![0.0; n],
+        }
     }
 
+    #[allow(clippy::needless_range_loop)]
     /// Factorises `I - s J` for a Jacobian given by its three diagonals.
     /// Returns false when a pivot is zero or not finite.
     pub fn factor_shifted(&mut self, s: f64, jl: &[f64], jd: &[f64], ju: &[f64]) -> bool {
@@ -41,6 +46,7 @@ impl Tridiagonal {
         true
     }
 
+    #[allow(clippy::needless_range_loop)]
     /// Solves `M x = b` in place (`x` holds `b` on entry).
     pub fn solve_in_place(&self, x: &mut [f64]) {
         let n = x.len();
@@ -63,8 +69,18 @@ mod tests {
     #[test]
     fn solves_a_random_system() {
         let n = 7;
-        let jl: Vec<f64> = (0..n).map(|i| if i == 0 { 0.0 } else { 0.3 + 0.1 * i as f64 }).collect();
-        let ju: Vec<f64> = (0..n).map(|i| if i == n - 1 { 0.0 } else { 0.2 + 0.05 * i as f64 }).collect();
+        let jl: Vec<f64> = (0..n)
+            .map(|i| if i == 0 { 0.0 } else { 0.3 + 0.1 * i as f64 })
+            .collect();
+        let ju: Vec<f64> = (0..n)
+            .map(|i| {
+                if i == n - 1 {
+                    0.0
+                } else {
+                    0.2 + 0.05 * i as f64
+                }
+            })
+            .collect();
         let jd: Vec<f64> = (0..n).map(|i| -(jl[i] + ju[i]) - 0.1).collect();
         let s = 2.5;
         let mut t = Tridiagonal::new(n);

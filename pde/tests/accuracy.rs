@@ -1,4 +1,5 @@
 //! Accuracy and order of the FV schemes against the exact solutions.
+#![allow(clippy::needless_range_loop)]
 
 use kiln_pde::convergence::{self, Benchmark, Reference};
 use kiln_pde::*;
@@ -28,21 +29,57 @@ fn second_order_in_space() {
 fn time_orders_one_two_two() {
     let b = Benchmark::default();
     let runs = convergence::time_ladder(&b, 100, &[1.0, 0.5, 0.25, 0.125]).unwrap();
-    for (scheme, want) in [(Scheme::BackwardEuler, 1.0), (Scheme::CrankNicolson, 2.0), (Scheme::TrBdf2, 2.0)] {
+    for (scheme, want) in [
+        (Scheme::BackwardEuler, 1.0),
+        (Scheme::CrankNicolson, 2.0),
+        (Scheme::TrBdf2, 2.0),
+    ] {
         let rs: Vec<_> = runs.iter().filter(|r| r.scheme == scheme).collect();
         let dt: Vec<f64> = rs.iter().map(|r| r.dt_s).collect();
         let e: Vec<f64> = rs.iter().map(|r| r.l2[1]).collect();
         let p = convergence::observed_order(&dt, &e, 0.0).unwrap();
-        assert!((p - want).abs() < 0.3, "{scheme:?}: observed {p}, expected {want}");
+        assert!(
+            (p - want).abs() < 0.3,
+            "{scheme:?}: observed {p}, expected {want}"
+        );
     }
 }
 
 #[test]
 fn tolerance_controls_the_error() {
     let b = Benchmark::default();
-    let loose = b.run("t", SolverOptions { rtol: 1e-3, atol: 1e-3, ..Default::default() }, 200, Reference::SemiDiscrete, 1).unwrap();
-    let tight = b.run("t", SolverOptions { rtol: 1e-7, atol: 1e-7, ..Default::default() }, 200, Reference::SemiDiscrete, 1).unwrap();
-    assert!(tight.l2[1] < 0.01 * loose.l2[1], "{} vs {}", tight.l2[1], loose.l2[1]);
+    let loose = b
+        .run(
+            "t",
+            SolverOptions {
+                rtol: 1e-3,
+                atol: 1e-3,
+                ..Default::default()
+            },
+            200,
+            Reference::SemiDiscrete,
+            1,
+        )
+        .unwrap();
+    let tight = b
+        .run(
+            "t",
+            SolverOptions {
+                rtol: 1e-7,
+                atol: 1e-7,
+                ..Default::default()
+            },
+            200,
+            Reference::SemiDiscrete,
+            1,
+        )
+        .unwrap();
+    assert!(
+        tight.l2[1] < 0.01 * loose.l2[1],
+        "{} vs {}",
+        tight.l2[1],
+        loose.l2[1]
+    );
     assert!(tight.l2[1] < 1e-5);
 }
 
@@ -52,13 +89,21 @@ fn output_at_requested_times_exactly() {
     let times = [0.0, 0.0, 0.37, 1.0, 1.0, 13.1];
     let sol = solve(&m, 64, &times, SolverOptions::default()).unwrap();
     assert_eq!(sol.profiles.len(), times.len());
-    assert_eq!(sol.profiles[0], Solver::new(&m, 64, SolverOptions::default()).unwrap().initial());
+    assert_eq!(
+        sol.profiles[0],
+        Solver::new(&m, 64, SolverOptions::default())
+            .unwrap()
+            .initial()
+    );
     assert_eq!(sol.profiles[3], sol.profiles[4]);
 }
 
 #[test]
 fn results_do_not_depend_on_reuse_of_the_solver() {
-    let m = Model { diffusion: Diffusion::Linear { d0: 1e-6, d1: 5e-6 }, ..Model::paper(0.07, 2.2e-6) };
+    let m = Model {
+        diffusion: Diffusion::Linear { d0: 1e-6, d1: 5e-6 },
+        ..Model::paper(0.07, 2.2e-6)
+    };
     let mut s = Solver::new(&m, 80, SolverOptions::default()).unwrap();
     let a = s.solve(&[1.0, 20.0]).unwrap();
     let b = s.solve(&[1.0, 20.0]).unwrap();

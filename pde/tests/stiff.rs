@@ -1,4 +1,5 @@
 //! Stiff and extreme cases of issue 2: each must finish with no NaN, C in
+#![allow(clippy::needless_range_loop)]
 //! [0, 1] (where the exact solution stays there) to 1e-12, and the amount
 //! sum(C h) conserved to round-off.
 
@@ -12,29 +13,51 @@ fn check(model: &Model, cells: usize, times: &[f64], opts: SolverOptions) -> Sol
     let mut s = Solver::new(model, cells, opts).unwrap();
     let g = s.grid();
     let m0 = g.amount(s.initial());
-    let sol = s.solve(times).unwrap_or_else(|e| panic!("{model:?} N={cells}: {e}"));
+    let sol = s
+        .solve(times)
+        .unwrap_or_else(|e| panic!("{model:?} N={cells}: {e}"));
     for (k, p) in sol.profiles.iter().enumerate() {
         assert!(p.iter().all(|c| c.is_finite()), "NaN at t = {}", times[k]);
         let lo = p.iter().copied().fold(f64::INFINITY, f64::min);
-        assert!(lo >= -1e-12, "C = {lo} < 0 at t = {} ({:?})", times[k], model.drift);
+        assert!(
+            lo >= -1e-12,
+            "C = {lo} < 0 at t = {} ({:?})",
+            times[k],
+            model.drift
+        );
         if model.bounded_above() {
             let hi = p.iter().copied().fold(f64::NEG_INFINITY, f64::max);
             assert!(hi <= 1.0 + 1e-12, "C = {hi} > 1 at t = {}", times[k]);
         }
         let m = g.amount(p);
-        assert!((m - m0).abs() <= 1e-12 * m0.abs().max(1e-300), "amount {m} vs {m0} at t = {}", times[k]);
+        assert!(
+            (m - m0).abs() <= 1e-12 * m0.abs().max(1e-300),
+            "amount {m} vs {m0} at t = {}",
+            times[k]
+        );
     }
     sol
 }
 
 fn all_schemes() -> [SolverOptions; 3] {
-    [Scheme::BackwardEuler, Scheme::CrankNicolson, Scheme::TrBdf2].map(|scheme| SolverOptions { scheme, rtol: 1e-5, atol: 1e-7, ..Default::default() })
+    [Scheme::BackwardEuler, Scheme::CrankNicolson, Scheme::TrBdf2].map(|scheme| SolverOptions {
+        scheme,
+        rtol: 1e-5,
+        atol: 1e-7,
+        ..Default::default()
+    })
 }
 
 #[test]
 fn d_contrast_1e4_and_1e6() {
     for a in [1e4, 1e6] {
-        let m = Model { diffusion: Diffusion::Linear { d0: D, d1: D * (1.0 + a) }, ..Model::paper(L, D) };
+        let m = Model {
+            diffusion: Diffusion::Linear {
+                d0: D,
+                d1: D * (1.0 + a),
+            },
+            ..Model::paper(L, D)
+        };
         for face in [FaceAverage::Arithmetic, FaceAverage::Harmonic] {
             let m = Model { face, ..m.clone() };
             for opts in all_schemes() {
@@ -48,9 +71,21 @@ fn d_contrast_1e4_and_1e6() {
 fn d_vanishing_in_a_pure_region() {
     // D = d1 C^2: zero in the large-particle region, a degenerate equation
     // whose front moves at finite speed.
-    let m = Model { diffusion: Diffusion::Power { d0: 0.0, d1: 10.0 * D, exponent: 2.0 }, ..Model::paper(L, D) };
+    let m = Model {
+        diffusion: Diffusion::Power {
+            d0: 0.0,
+            d1: 10.0 * D,
+            exponent: 2.0,
+        },
+        ..Model::paper(L, D)
+    };
     for face in [FaceAverage::Arithmetic, FaceAverage::Harmonic] {
-        let sol = check(&Model { face, ..m.clone() }, 300, &[1.0, 10.0, 100.0], SolverOptions::default());
+        let sol = check(
+            &Model { face, ..m.clone() },
+            300,
+            &[1.0, 10.0, 100.0],
+            SolverOptions::default(),
+        );
         // finite speed of propagation: the far right stays untouched at t = 1 s
         assert!(sol.profiles[0].last().unwrap().abs() < 1e-20);
     }
@@ -61,9 +96,32 @@ fn peclet_up_to_1e4_both_drift_forms() {
     for pe in [1e2, 1e3, 1e4] {
         let u = pe * D / L;
         for scheme in [DriftScheme::Upwind, DriftScheme::ScharfetterGummel] {
-            for profile in [DriftProfile::Uniform, DriftProfile::Gaussian { centre_m: 0.0, width_m: 0.005 }] {
-                for drift in [Drift::Advective { v_m_s: u, profile: profile.clone() }, Drift::Exchange { u_m_s: u, profile: profile.clone() }, Drift::Advective { v_m_s: -u, profile: profile.clone() }] {
-                    let m = Model { drift, drift_scheme: scheme, ..Model::paper(L, D) };
+            for profile in [
+                DriftProfile::Uniform,
+                DriftProfile::Gaussian {
+                    centre_m: 0.0,
+                    width_m: 0.005,
+                },
+            ] {
+                for drift in [
+                    Drift::Advective {
+                        v_m_s: u,
+                        profile: profile.clone(),
+                    },
+                    Drift::Exchange {
+                        u_m_s: u,
+                        profile: profile.clone(),
+                    },
+                    Drift::Advective {
+                        v_m_s: -u,
+                        profile: profile.clone(),
+                    },
+                ] {
+                    let m = Model {
+                        drift,
+                        drift_scheme: scheme,
+                        ..Model::paper(L, D)
+                    };
                     check(&m, 200, &[0.1, 1.0, 10.0, 50.0], SolverOptions::default());
                 }
             }
@@ -77,22 +135,50 @@ fn one_huge_step_reaches_the_steady_state() {
     // fraction of order 1/(dt lambda_1) of the slowest mode, lambda_1 = D pi^2 / L^2.
     let lambda1 = D * std::f64::consts::PI.powi(2) / (L * L);
     for opts in all_schemes() {
-        let o = SolverOptions { dt_fixed_s: Some(1e6), ..opts };
+        let o = SolverOptions {
+            dt_fixed_s: Some(1e6),
+            ..opts
+        };
         let sol = check(&Model::paper(L, D), 100, &[1e6], o);
         for c in &sol.profiles[0] {
-            assert!((c - 0.5).abs() < 5.0 / (1e6 * lambda1), "{:?}: {c}", opts.scheme);
+            assert!(
+                (c - 0.5).abs() < 5.0 / (1e6 * lambda1),
+                "{:?}: {c}",
+                opts.scheme
+            );
         }
         // adaptive steps to the same time: the steady state to tolerance
         let sol = check(&Model::paper(L, D), 100, &[1e6], opts);
         for c in &sol.profiles[0] {
             assert!((c - 0.5).abs() < 1e-6, "{:?}: {c}", opts.scheme);
         }
-        assert!(sol.stats.steps < 5000, "{:?} took {} steps", opts.scheme, sol.stats.steps);
+        assert!(
+            sol.stats.steps < 5000,
+            "{:?} took {} steps",
+            opts.scheme,
+            sol.stats.steps
+        );
     }
     // uniform advective drift: the balance D C' = v C, C ~ exp(v z / D)
     let v = 10.0 * D / L;
-    let m = Model { drift: Drift::Advective { v_m_s: v, profile: DriftProfile::Uniform }, drift_scheme: DriftScheme::ScharfetterGummel, ..Model::paper(L, D) };
-    let sol = check(&m, 100, &[1e6], SolverOptions { rtol: 1e-9, atol: 1e-12, ..Default::default() });
+    let m = Model {
+        drift: Drift::Advective {
+            v_m_s: v,
+            profile: DriftProfile::Uniform,
+        },
+        drift_scheme: DriftScheme::ScharfetterGummel,
+        ..Model::paper(L, D)
+    };
+    let sol = check(
+        &m,
+        100,
+        &[1e6],
+        SolverOptions {
+            rtol: 1e-9,
+            atol: 1e-12,
+            ..Default::default()
+        },
+    );
     let g = Grid::new(L, 100).unwrap();
     let p = &sol.profiles[0];
     // Scharfetter-Gummel is exact for this steady state: the discrete ratio
@@ -102,10 +188,27 @@ fn one_huge_step_reaches_the_steady_state() {
         assert!((r - (v * g.h() / D).exp()).abs() < 1e-6, "{r}");
     }
     // exchange drift: the steady state balances D C' = u C (1 - C): a logistic front
-    let m = Model { drift: Drift::Exchange { u_m_s: v, profile: DriftProfile::Uniform }, ..Model::paper(L, D) };
-    let sol = check(&m, 100, &[1e6], SolverOptions { dt_fixed_s: Some(1e6), ..Default::default() });
+    let m = Model {
+        drift: Drift::Exchange {
+            u_m_s: v,
+            profile: DriftProfile::Uniform,
+        },
+        ..Model::paper(L, D)
+    };
+    let sol = check(
+        &m,
+        100,
+        &[1e6],
+        SolverOptions {
+            dt_fixed_s: Some(1e6),
+            ..Default::default()
+        },
+    );
     let p = &sol.profiles[0];
-    assert!(p.windows(2).all(|w| w[1] >= w[0] - 1e-12), "monotone front expected");
+    assert!(
+        p.windows(2).all(|w| w[1] >= w[0] - 1e-12),
+        "monotone front expected"
+    );
 }
 
 #[test]
@@ -113,7 +216,16 @@ fn three_cells_and_1e5_cells() {
     for opts in all_schemes() {
         check(&Model::paper(L, D), 3, &[0.0, 1.0, 50.0, 1e4], opts);
     }
-    let sol = check(&Model::paper(L, D), 100_000, &[1.0, 10.0], SolverOptions { rtol: 1e-4, atol: 1e-6, ..Default::default() });
+    let sol = check(
+        &Model::paper(L, D),
+        100_000,
+        &[1.0, 10.0],
+        SolverOptions {
+            rtol: 1e-4,
+            atol: 1e-6,
+            ..Default::default()
+        },
+    );
     let ex = StepSolution::paper(L, D).unwrap();
     let g = sol.grid;
     let i = 50_000 + 300; // z = 2.1 mm
@@ -127,7 +239,10 @@ fn steps_far_above_and_below_the_diffusive_time() {
     for opts in all_schemes() {
         for dt in [1e-6 * tau, 1e-3 * tau, 10.0 * tau, 1e3 * tau] {
             let t_end = (dt * 50.0).min(1e5);
-            let o = SolverOptions { dt_fixed_s: Some(dt), ..opts };
+            let o = SolverOptions {
+                dt_fixed_s: Some(dt),
+                ..opts
+            };
             let sol = check(&Model::paper(L, D), 50, &[t_end.min(dt * 50.0)], o);
             assert!(sol.stats.steps >= 1);
         }
@@ -137,35 +252,79 @@ fn steps_far_above_and_below_the_diffusive_time() {
 #[test]
 fn nonlinear_with_drift_and_table_forms() {
     let m = Model {
-        diffusion: Diffusion::Table { c: vec![0.0, 0.3, 0.7, 1.0], d: vec![D, 5.0 * D, 0.5 * D, 2.0 * D] },
-        drift: Drift::Exchange { u_m_s: 1e3 * D / L, profile: DriftProfile::Table { z_m: vec![-0.03, 0.0, 0.03], value: vec![0.0, 1.0, 0.2] } },
+        diffusion: Diffusion::Table {
+            c: vec![0.0, 0.3, 0.7, 1.0],
+            d: vec![D, 5.0 * D, 0.5 * D, 2.0 * D],
+        },
+        drift: Drift::Exchange {
+            u_m_s: 1e3 * D / L,
+            profile: DriftProfile::Table {
+                z_m: vec![-0.03, 0.0, 0.03],
+                value: vec![0.0, 1.0, 0.2],
+            },
+        },
         face: FaceAverage::Harmonic,
         ..Model::paper(L, D)
     };
     for opts in all_schemes() {
         check(&m, 150, &[0.5, 5.0, 50.0, 500.0], opts);
     }
-    let m = Model { diffusion: Diffusion::Exponential { d0: D, beta: 9.0 }, ..m };
+    let m = Model {
+        diffusion: Diffusion::Exponential { d0: D, beta: 9.0 },
+        ..m
+    };
     check(&m, 150, &[0.5, 5.0, 50.0], SolverOptions::default());
 }
 
 #[test]
 fn bad_input_is_an_error_not_a_panic() {
     let bad = [
-        Model { diffusion: Diffusion::Constant { d: -1.0 }, ..Model::paper(L, D) },
-        Model { diffusion: Diffusion::Constant { d: f64::NAN }, ..Model::paper(L, D) },
-        Model { length_m: 0.0, ..Model::paper(L, D) },
-        Model { length_m: -1.0, ..Model::paper(L, D) },
-        Model { initial: Initial::Step { interface_m: 1.0 }, ..Model::paper(L, D) },
-        Model { drift: Drift::Exchange { u_m_s: f64::INFINITY, profile: DriftProfile::Uniform }, ..Model::paper(L, D) },
+        Model {
+            diffusion: Diffusion::Constant { d: -1.0 },
+            ..Model::paper(L, D)
+        },
+        Model {
+            diffusion: Diffusion::Constant { d: f64::NAN },
+            ..Model::paper(L, D)
+        },
+        Model {
+            length_m: 0.0,
+            ..Model::paper(L, D)
+        },
+        Model {
+            length_m: -1.0,
+            ..Model::paper(L, D)
+        },
+        Model {
+            initial: Initial::Step { interface_m: 1.0 },
+            ..Model::paper(L, D)
+        },
+        Model {
+            drift: Drift::Exchange {
+                u_m_s: f64::INFINITY,
+                profile: DriftProfile::Uniform,
+            },
+            ..Model::paper(L, D)
+        },
     ];
     for m in &bad {
-        assert!(Solver::new(m, 10, SolverOptions::default()).is_err(), "{m:?}");
+        assert!(
+            Solver::new(m, 10, SolverOptions::default()).is_err(),
+            "{m:?}"
+        );
     }
     let mut s = Solver::new(&Model::paper(L, D), 10, SolverOptions::default()).unwrap();
     assert!(s.solve(&[]).is_err());
     assert!(s.solve(&[f64::NAN]).is_err());
     assert!(s.solve(&[2.0, 1.0]).is_err());
     assert!(Solver::new(&Model::paper(L, D), 0, SolverOptions::default()).is_err());
-    assert!(Solver::new(&Model::paper(L, D), 10, SolverOptions { rtol: -1.0, ..Default::default() }).is_err());
+    assert!(Solver::new(
+        &Model::paper(L, D),
+        10,
+        SolverOptions {
+            rtol: -1.0,
+            ..Default::default()
+        }
+    )
+    .is_err());
 }

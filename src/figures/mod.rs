@@ -51,9 +51,14 @@ pub struct Axes {
     pub log_x: bool,
     /// Logarithmic y.
     pub log_y: bool,
+    /// Where the legend goes.
+    pub legend: SeriesLabelPosition,
 }
 
-fn draw_series<DB: DrawingBackend, X, Y>(chart: &mut ChartContext<'_, DB, Cartesian2d<X, Y>>, series: &[Series]) -> Result<()>
+fn draw_series<DB: DrawingBackend, X, Y>(
+    chart: &mut ChartContext<'_, DB, Cartesian2d<X, Y>>,
+    series: &[Series],
+) -> Result<()>
 where
     X: Ranged<ValueType = f64>,
     Y: Ranged<ValueType = f64>,
@@ -61,25 +66,36 @@ where
 {
     for s in series {
         let c = PALETTE[s.colour % PALETTE.len()];
-        let pts: Vec<(f64, f64)> = s.points.iter().copied().filter(|p| p.0.is_finite() && p.1.is_finite()).collect();
+        let pts: Vec<(f64, f64)> = s
+            .points
+            .iter()
+            .copied()
+            .filter(|p| p.0.is_finite() && p.1.is_finite())
+            .collect();
+        let err = |e| anyhow::anyhow!("{e:?}");
         if s.markers {
-            chart
+            let a = chart
                 .draw_series(pts.iter().map(|&p| Circle::new(p, 3, c.filled())))
-                .map_err(|e| anyhow::anyhow!("{e:?}"))?
-                .label(s.label.clone())
-                .legend(move |(x, y)| Circle::new((x + 10, y), 3, c.filled()));
-        } else if s.dashed {
-            chart
-                .draw_series(DashedLineSeries::new(pts.clone(), 6, 4, c.stroke_width(2)))
-                .map_err(|e| anyhow::anyhow!("{e:?}"))?
-                .label(s.label.clone())
-                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(2)));
+                .map_err(err)?;
+            if !s.label.is_empty() {
+                a.label(s.label.clone())
+                    .legend(move |(x, y)| Circle::new((x + 10, y), 3, c.filled()));
+            }
         } else {
-            chart
-                .draw_series(LineSeries::new(pts.clone(), c.stroke_width(2)))
-                .map_err(|e| anyhow::anyhow!("{e:?}"))?
-                .label(s.label.clone())
-                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(2)));
+            let a = if s.dashed {
+                chart
+                    .draw_series(DashedLineSeries::new(pts.clone(), 6, 4, c.stroke_width(2)))
+                    .map_err(err)?
+            } else {
+                chart
+                    .draw_series(LineSeries::new(pts.clone(), c.stroke_width(2)))
+                    .map_err(err)?
+            };
+            if !s.label.is_empty() {
+                a.label(s.label.clone()).legend(move |(x, y)| {
+                    PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(2))
+                });
+            }
         }
     }
     Ok(())
@@ -92,7 +108,10 @@ pub fn chart_svg(axes: &Axes, series: &[Series], shade: Option<&[(f64, f64)]>) -
         let root = SVGBackend::with_string(&mut svg, (800, 560)).into_drawing_area();
         root.fill(&WHITE).map_err(|e| anyhow::anyhow!("{e:?}"))?;
         let mut b = ChartBuilder::on(&root);
-        b.caption(&axes.title, ("sans-serif", 22)).margin(16).x_label_area_size(52).y_label_area_size(78);
+        b.caption(&axes.title, ("sans-serif", 22))
+            .margin(16)
+            .x_label_area_size(52)
+            .y_label_area_size(78);
         macro_rules! finish {
             ($chart:expr) => {{
                 let mut chart = $chart;
@@ -106,7 +125,10 @@ pub fn chart_svg(axes: &Axes, series: &[Series], shade: Option<&[(f64, f64)]>) -
                     .map_err(|e| anyhow::anyhow!("{e:?}"))?;
                 if let Some(area) = shade {
                     chart
-                        .draw_series(std::iter::once(Polygon::new(area.to_vec(), PALETTE[5].mix(0.3).filled())))
+                        .draw_series(std::iter::once(Polygon::new(
+                            area.to_vec(),
+                            PALETTE[5].mix(0.3).filled(),
+                        )))
                         .map_err(|e| anyhow::anyhow!("{e:?}"))?;
                 }
                 draw_series(&mut chart, series)?;
@@ -115,18 +137,26 @@ pub fn chart_svg(axes: &Axes, series: &[Series], shade: Option<&[(f64, f64)]>) -
                     .background_style(WHITE.mix(0.85))
                     .border_style(BLACK)
                     .label_font(("sans-serif", 15))
-                    .position(SeriesLabelPosition::UpperRight)
+                    .position(axes.legend.clone())
                     .draw()
                     .map_err(|e| anyhow::anyhow!("{e:?}"))?;
             }};
         }
         let (x, y) = (axes.x, axes.y);
         match (axes.log_x, axes.log_y) {
-            (false, false) => finish!(b.build_cartesian_2d(x.0..x.1, y.0..y.1).map_err(|e| anyhow::anyhow!("{e:?}"))?),
-            (true, false) => finish!(b.build_cartesian_2d((x.0..x.1).log_scale(), y.0..y.1).map_err(|e| anyhow::anyhow!("{e:?}"))?),
-            (false, true) => finish!(b.build_cartesian_2d(x.0..x.1, (y.0..y.1).log_scale()).map_err(|e| anyhow::anyhow!("{e:?}"))?),
+            (false, false) => finish!(b
+                .build_cartesian_2d(x.0..x.1, y.0..y.1)
+                .map_err(|e| anyhow::anyhow!("{e:?}"))?),
+            (true, false) => finish!(b
+                .build_cartesian_2d((x.0..x.1).log_scale(), y.0..y.1)
+                .map_err(|e| anyhow::anyhow!("{e:?}"))?),
+            (false, true) => finish!(b
+                .build_cartesian_2d(x.0..x.1, (y.0..y.1).log_scale())
+                .map_err(|e| anyhow::anyhow!("{e:?}"))?),
             (true, true) => {
-                finish!(b.build_cartesian_2d((x.0..x.1).log_scale(), (y.0..y.1).log_scale()).map_err(|e| anyhow::anyhow!("{e:?}"))?)
+                finish!(b
+                    .build_cartesian_2d((x.0..x.1).log_scale(), (y.0..y.1).log_scale())
+                    .map_err(|e| anyhow::anyhow!("{e:?}"))?)
             }
         }
         root.present().map_err(|e| anyhow::anyhow!("{e:?}"))?;
@@ -136,7 +166,8 @@ pub fn chart_svg(axes: &Axes, series: &[Series], shade: Option<&[(f64, f64)]>) -
 
 /// Writes an SVG atomically.
 pub fn write_svg(path: &Path, svg: &str) -> Result<()> {
-    kiln_pde::file::write_atomic(path, svg.as_bytes()).with_context(|| format!("writing {}", path.display()))
+    kiln_pde::file::write_atomic(path, svg.as_bytes())
+        .with_context(|| format!("writing {}", path.display()))
 }
 
 /// The range of a set of values, padded (log: by factors).

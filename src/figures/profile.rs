@@ -6,17 +6,46 @@ use anyhow::Result;
 
 /// Draws the profile figure. `profiles` are (label, z_cm, c) curves; the
 /// first one is shaded against 1/2 on `z < 0`.
-pub fn svg(length_cm: f64, t_s: f64, profiles: &[(String, Vec<f64>, Vec<f64>)], paper: &[(f64, f64)]) -> Result<String> {
+pub fn svg(
+    length_cm: f64,
+    t_s: f64,
+    profiles: &[(String, Vec<f64>, Vec<f64>)],
+    paper: &[(f64, f64)],
+) -> Result<String> {
     let h = 0.5 * length_cm;
     let mut series = vec![
-        Series { label: "initial step".into(), points: vec![(-h, 1.0), (0.0, 1.0), (0.0, 0.0), (h, 0.0)], colour: 6, markers: false, dashed: false },
-        Series { label: "steady state C = 1/2".into(), points: vec![(-h, 0.5), (h, 0.5)], colour: 6, markers: false, dashed: true },
+        Series {
+            label: "initial step".into(),
+            points: vec![(-h, 1.0), (0.0, 1.0), (0.0, 0.0), (h, 0.0)],
+            colour: 6,
+            markers: false,
+            dashed: false,
+        },
+        Series {
+            label: "steady state C = 1/2".into(),
+            points: vec![(-h, 0.5), (h, 0.5)],
+            colour: 6,
+            markers: false,
+            dashed: true,
+        },
     ];
     for (k, (label, z, c)) in profiles.iter().enumerate() {
-        series.push(Series { label: label.clone(), points: z.iter().copied().zip(c.iter().copied()).collect(), colour: k, markers: false, dashed: false });
+        series.push(Series {
+            label: label.clone(),
+            points: z.iter().copied().zip(c.iter().copied()).collect(),
+            colour: k,
+            markers: false,
+            dashed: false,
+        });
     }
     if !paper.is_empty() {
-        series.push(Series { label: "paper Fig. profile (DEM, digitized)".into(), points: paper.to_vec(), colour: 1, markers: true, dashed: false });
+        series.push(Series {
+            label: "paper Fig. profile (DEM, digitized)".into(),
+            points: paper.to_vec(),
+            colour: 6,
+            markers: true,
+            dashed: false,
+        });
     }
     let mut shade = vec![];
     if let Some((_, z, c)) = profiles.first() {
@@ -37,6 +66,7 @@ pub fn svg(length_cm: f64, t_s: f64, profiles: &[(String, Vec<f64>, Vec<f64>)], 
             y: (-0.05, 1.1),
             log_x: false,
             log_y: false,
+            legend: plotters::prelude::SeriesLabelPosition::UpperRight,
         },
         &series,
         Some(&shade),

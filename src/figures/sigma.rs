@@ -11,12 +11,20 @@ pub fn svg(length_m: f64, ds_m2_s: &[f64], t_max_s: f64, paper: &[(f64, f64)]) -
     let n0 = norm::norm_sq_initial(length_m);
     let mut series = vec![];
     for (k, &d) in ds_m2_s.iter().enumerate() {
-        let pts: Vec<(f64, f64)> = (0..=200).map(|i| {
-            let st = t_max_s.sqrt() * i as f64 / 200.0;
-            (st, norm::norm_sq(length_m, d, st * st) / n0)
-        }).collect();
+        let pts: Vec<(f64, f64)> = (0..=200)
+            .map(|i| {
+                let st = t_max_s.sqrt() * i as f64 / 200.0;
+                (st, norm::norm_sq(length_m, d, st * st) / n0)
+            })
+            .collect();
         let dcm = d * 1e4;
-        series.push(Series { label: format!("exact ||A||^2/||A0||^2, D = {dcm:.3} cm^2/s"), points: pts.clone(), colour: 2 * k, markers: false, dashed: false });
+        series.push(Series {
+            label: format!("exact ||A||^2/||A0||^2, D = {dcm:.3} cm^2/s"),
+            points: pts.clone(),
+            colour: 2 * k,
+            markers: false,
+            dashed: false,
+        });
         series.push(Series {
             label: format!("exact ||A||/||A0||, D = {dcm:.3} cm^2/s"),
             points: pts.iter().map(|&(x, y)| (x, y.sqrt())).collect(),
@@ -24,14 +32,29 @@ pub fn svg(length_m: f64, ds_m2_s: &[f64], t_max_s: f64, paper: &[(f64, f64)]) -
             markers: false,
             dashed: true,
         });
-        let short: Vec<(f64, f64)> = (0..=50).map(|i| {
-            let st = t_max_s.sqrt() * i as f64 / 50.0;
-            (st, norm::norm_sq_short_t(length_m, d, st * st) / n0)
-        }).filter(|p| p.1 > 0.0).collect();
-        series.push(Series { label: format!("Eq. (short_t) for ||A||^2, D = {dcm:.3} cm^2/s"), points: short, colour: 2 * k + 1, markers: false, dashed: true });
+        let short: Vec<(f64, f64)> = (0..=50)
+            .map(|i| {
+                let st = t_max_s.sqrt() * i as f64 / 50.0;
+                (st, norm::norm_sq_short_t(length_m, d, st * st) / n0)
+            })
+            .filter(|p| p.1 > 0.0)
+            .collect();
+        series.push(Series {
+            label: format!("Eq. (short_t) for ||A||^2, D = {dcm:.3} cm^2/s"),
+            points: short,
+            colour: 2 * k + 1,
+            markers: false,
+            dashed: true,
+        });
     }
     if !paper.is_empty() {
-        series.push(Series { label: "paper Fig. sigma (DEM, digitized)".into(), points: paper.to_vec(), colour: 6, markers: true, dashed: false });
+        series.push(Series {
+            label: "paper Fig. sigma (DEM, digitized)".into(),
+            points: paper.to_vec(),
+            colour: 6,
+            markers: true,
+            dashed: false,
+        });
     }
     chart_svg(
         &Axes {
@@ -42,6 +65,7 @@ pub fn svg(length_m: f64, ds_m2_s: &[f64], t_max_s: f64, paper: &[(f64, f64)]) -
             y: (0.0, 1.05),
             log_x: false,
             log_y: false,
+            legend: plotters::prelude::SeriesLabelPosition::LowerLeft,
         },
         &series,
         None,

@@ -19,6 +19,7 @@ pub fn work_svg(runs: &[Run], k: usize, t_s: f64, max_norm: bool) -> Result<Stri
     let mut series = vec![];
     let mut keys: Vec<(Scheme, usize)> = runs.iter().map(|r| (r.scheme, r.cells)).collect();
     keys.dedup();
+    let mut labelled = vec![];
     for (si, &(scheme, cells)) in keys.iter().enumerate() {
         let mut pts: Vec<(f64, f64)> = runs
             .iter()
@@ -27,14 +28,43 @@ pub fn work_svg(runs: &[Run], k: usize, t_s: f64, max_norm: bool) -> Result<Stri
             .collect();
         pts.sort_by(|a, b| a.0.total_cmp(&b.0));
         let _ = si;
-        series.push(Series { label: format!("{} N={cells}", scheme.name()), points: pts.clone(), colour: scheme_colour(scheme), markers: true, dashed: false });
-        series.push(Series { label: String::new(), points: pts, colour: scheme_colour(scheme), markers: false, dashed: cells % 2 == 1 });
+        let cells_of: Vec<usize> = keys.iter().filter(|k| k.0 == scheme).map(|k| k.1).collect();
+        let label = if labelled.contains(&scheme) {
+            String::new()
+        } else {
+            labelled.push(scheme);
+            format!(
+                "{} (one line per N = {:?}, tolerance ladder)",
+                scheme.name(),
+                cells_of
+            )
+        };
+        series.push(Series {
+            label,
+            points: pts.clone(),
+            colour: scheme_colour(scheme),
+            markers: true,
+            dashed: false,
+        });
+        series.push(Series {
+            label: String::new(),
+            points: pts,
+            colour: scheme_colour(scheme),
+            markers: false,
+            dashed: false,
+        });
     }
-    // unlabeled line series would clutter the legend: keep labels only on markers
-    let series: Vec<Series> = series.into_iter().filter(|s| !s.label.is_empty() || !s.markers).collect();
     let x = range(runs.iter().map(|r| r.wall_s), true);
-    let y = range(runs.iter().map(|r| if max_norm { r.max[k] } else { r.l2[k] }), true);
-    let norm = if max_norm { "max error" } else { "L2 error (cm^1/2)" };
+    let y = range(
+        runs.iter()
+            .map(|r| if max_norm { r.max[k] } else { r.l2[k] }),
+        true,
+    );
+    let norm = if max_norm {
+        "max error"
+    } else {
+        "L2 error (cm^1/2)"
+    };
     chart_svg(
         &Axes {
             title: format!("Work-precision, constant-D benchmark, t = {t_s} s"),
@@ -44,6 +74,7 @@ pub fn work_svg(runs: &[Run], k: usize, t_s: f64, max_norm: bool) -> Result<Stri
             y,
             log_x: true,
             log_y: true,
+            legend: plotters::prelude::SeriesLabelPosition::LowerLeft,
         },
         &series,
         None,
@@ -51,7 +82,13 @@ pub fn work_svg(runs: &[Run], k: usize, t_s: f64, max_norm: bool) -> Result<Stri
 }
 
 /// Error against h (grid ladder) or dt (time ladder), with the observed order in the legend.
-pub fn order_svg(runs: &[Run], k: usize, t_s: f64, by_dt: bool, orders: &[(Scheme, Option<f64>)]) -> Result<String> {
+pub fn order_svg(
+    runs: &[Run],
+    k: usize,
+    t_s: f64,
+    by_dt: bool,
+    orders: &[(Scheme, Option<f64>)],
+) -> Result<String> {
     let mut series = vec![];
     for &(scheme, order) in orders {
         let pts: Vec<(f64, f64)> = runs
@@ -59,13 +96,35 @@ pub fn order_svg(runs: &[Run], k: usize, t_s: f64, by_dt: bool, orders: &[(Schem
             .filter(|r| r.scheme == scheme)
             .map(|r| (if by_dt { r.dt_s } else { 7.0 / r.cells as f64 }, r.l2[k]))
             .collect();
-        let o = order.map(|o| format!("{o:.2}")).unwrap_or_else(|| "n/a".into());
-        series.push(Series { label: format!("{} (observed order {o})", scheme.name()), points: pts.clone(), colour: scheme_colour(scheme), markers: true, dashed: false });
-        series.push(Series { label: String::new(), points: pts, colour: scheme_colour(scheme), markers: false, dashed: false });
+        let o = order
+            .map(|o| format!("{o:.2}"))
+            .unwrap_or_else(|| "n/a".into());
+        series.push(Series {
+            label: format!("{} (observed order {o})", scheme.name()),
+            points: pts.clone(),
+            colour: scheme_colour(scheme),
+            markers: true,
+            dashed: false,
+        });
+        series.push(Series {
+            label: String::new(),
+            points: pts,
+            colour: scheme_colour(scheme),
+            markers: false,
+            dashed: false,
+        });
     }
-    let series: Vec<Series> = series.into_iter().filter(|s| !s.label.is_empty() || !s.markers).collect();
-    let xs = runs.iter().map(|r| if by_dt { r.dt_s } else { 7.0 / r.cells as f64 });
-    let (what, xl) = if by_dt { ("time step (fixed dt, N = cells of the ladder), vs the semi-discrete exact solution", "dt (s)") } else { ("grid (tight tolerance), vs exact cell averages", "h (cm)") };
+    let xs = runs
+        .iter()
+        .map(|r| if by_dt { r.dt_s } else { 7.0 / r.cells as f64 });
+    let (what, xl) = if by_dt {
+        (
+            "time step (fixed dt, N = cells of the ladder), vs the semi-discrete exact solution",
+            "dt (s)",
+        )
+    } else {
+        ("grid (tight tolerance), vs exact cell averages", "h (cm)")
+    };
     chart_svg(
         &Axes {
             title: format!("Convergence in {what}, t = {t_s} s"),
@@ -75,6 +134,7 @@ pub fn order_svg(runs: &[Run], k: usize, t_s: f64, by_dt: bool, orders: &[(Schem
             y: range(runs.iter().map(|r| r.l2[k]), true),
             log_x: true,
             log_y: true,
+            legend: plotters::prelude::SeriesLabelPosition::LowerLeft,
         },
         &series,
         None,
@@ -88,8 +148,18 @@ pub fn terms_svg(rows: &[TermsRow]) -> Result<String> {
     times.dedup();
     for (k, &t) in times.iter().enumerate() {
         for (m, dashed) in [("series", false), ("images", true)] {
-            let pts: Vec<(f64, f64)> = rows.iter().filter(|r| r.t_s == t && r.method == m).map(|r| (r.terms as f64, r.max_err.max(1e-17))).collect();
-            series.push(Series { label: format!("{m}, t = {t} s"), points: pts, colour: k, markers: false, dashed });
+            let pts: Vec<(f64, f64)> = rows
+                .iter()
+                .filter(|r| r.t_s == t && r.method == m)
+                .map(|r| (r.terms as f64, r.max_err.max(1e-17)))
+                .collect();
+            series.push(Series {
+                label: format!("{m}, t = {t} s"),
+                points: pts,
+                colour: k,
+                markers: false,
+                dashed,
+            });
         }
     }
     chart_svg(
@@ -101,6 +171,7 @@ pub fn terms_svg(rows: &[TermsRow]) -> Result<String> {
             y: (1e-17, 2.0),
             log_x: true,
             log_y: true,
+            legend: plotters::prelude::SeriesLabelPosition::LowerLeft,
         },
         &series,
         None,

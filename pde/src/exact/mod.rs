@@ -59,8 +59,20 @@ impl Representation {
 impl StepSolution {
     /// Builds and checks the problem (`L > 0`, `D > 0`, `z0` inside).
     pub fn new(length_m: f64, d_m2_s: f64, interface_m: f64) -> Result<Self> {
-        check_range("length_cm", length_m, f64::MIN_POSITIVE, f64::MAX, "finite and > 0")?;
-        check_range("d_cm2_s", d_m2_s, f64::MIN_POSITIVE, f64::MAX, "finite and > 0")?;
+        check_range(
+            "length_cm",
+            length_m,
+            f64::MIN_POSITIVE,
+            f64::MAX,
+            "finite and > 0",
+        )?;
+        check_range(
+            "d_cm2_s",
+            d_m2_s,
+            f64::MIN_POSITIVE,
+            f64::MAX,
+            "finite and > 0",
+        )?;
         check_range(
             "interface_cm",
             interface_m,
@@ -68,7 +80,11 @@ impl StepSolution {
             0.5 * length_m,
             "-L/2 <= z0 <= L/2",
         )?;
-        Ok(StepSolution { length_m, d_m2_s, interface_m })
+        Ok(StepSolution {
+            length_m,
+            d_m2_s,
+            interface_m,
+        })
     }
 
     /// The paper's problem: interface at the middle.
@@ -142,7 +158,10 @@ fn initial_point(s: &StepSolution, z: f64) -> f64 {
 /// `|u| + H(|u|)` with `H(v) = exp(-v^2)/sqrt(pi) - v erfc(v) >= 0`.
 fn g_split(u: f64) -> (f64, f64) {
     let v = u.abs();
-    (v, (-v * v).exp() / std::f64::consts::PI.sqrt() - v * libm::erfc(v))
+    (
+        v,
+        (-v * v).exp() / std::f64::consts::PI.sqrt() - v * libm::erfc(v),
+    )
 }
 
 /// Average of `erf((x - c) / s)` over `x` in `[a, b]`, accurate to round-off
@@ -155,8 +174,16 @@ pub(crate) fn erf_average(a: f64, b: f64, c: f64, s: f64) -> f64 {
     if w < 0.5 * s {
         // Gauss-Legendre, 6 points: erf is entire with derivatives O(1/s^k),
         // so the error is far below round-off for w < s/2.
-        const X: [f64; 3] = [0.238_619_186_083_196_9, 0.661_209_386_466_264_5, 0.932_469_514_203_152];
-        const W: [f64; 3] = [0.467_913_934_572_691, 0.360_761_573_048_138_6, 0.171_324_492_379_170_3];
+        const X: [f64; 3] = [
+            0.238_619_186_083_196_9,
+            0.661_209_386_466_264_5,
+            0.932_469_514_203_152,
+        ];
+        const W: [f64; 3] = [
+            0.467_913_934_572_691,
+            0.360_761_573_048_138_6,
+            0.171_324_492_379_170_3,
+        ];
         let (m, r) = (0.5 * (a + b), 0.5 * w);
         let mut acc = 0.0;
         for k in 0..3 {
@@ -209,7 +236,12 @@ mod tests {
     fn averages_match_quadrature_of_points() {
         let s = StepSolution::new(0.07, 2.2e-6, 0.004).unwrap();
         for &t in &[0.01, 1.0, 50.0, 2000.0] {
-            for &(a, b) in &[(-0.035, -0.03), (-0.002, 0.006), (0.0039, 0.0041), (0.03, 0.035)] {
+            for &(a, b) in &[
+                (-0.035, -0.03),
+                (-0.002, 0.006),
+                (0.0039, 0.0041),
+                (0.03, 0.035),
+            ] {
                 let n = 4000;
                 let h = (b - a) / n as f64;
                 // composite Simpson

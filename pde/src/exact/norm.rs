@@ -9,8 +9,8 @@
 //!   [2 sqrt(q) e^{-b_j/q} - 2 sqrt(pi b_j) erfc(sqrt(b_j/q))]`, `b_j = pi^2 j^2 / 8`,
 //!   whose terms carry `exp(-j^2 L^2 / (8 D t))`.
 //! - [`norm_sq_erf`]: the same integral of the infinite-cylinder erf solution
-//!   in closed form, `(L/8) erf^2(U) + sqrt(Dt/pi) e^{-U^2} erf(U)
-//!   - (1/2) sqrt(2Dt/pi) erf(sqrt(2) U)`, `U = L / (4 sqrt(D t))`. The paper
+//!   in closed form, `(L/8) erf^2(U) + sqrt(Dt/pi) e^{-U^2} erf(U) -
+//!   (1/2) sqrt(2Dt/pi) erf(sqrt(2) U)`, `U = L / (4 sqrt(D t))`. The paper
 //!   prints this without the factor 1/4 of `(C - 1/2)^2 = erf^2/4` and with the
 //!   signs of the two braced terms flipped (its version grows with t).
 //! - [`norm_sq_short_t`]: Eq. (short_t), which holds for the **squared** norm:
@@ -38,7 +38,8 @@ pub fn norm_sq(length_m: f64, d_m2_s: f64, t: f64) -> f64 {
         let c = 2.0 * (PI / 8.0).sqrt();
         for j in 1..=50 {
             let b = PI * PI * (j * j) as f64 / 8.0;
-            let term = 2.0 * q.sqrt() * (-b / q).exp() - 2.0 * (PI * b).sqrt() * libm::erfc((b / q).sqrt());
+            let term = 2.0 * q.sqrt() * (-b / q).exp()
+                - 2.0 * (PI * b).sqrt() * libm::erfc((b / q).sqrt());
             let sign = if j % 2 == 1 { -1.0 } else { 1.0 };
             acc -= c * sign * term;
             if term.abs() < 1e-18 {
@@ -153,10 +154,16 @@ mod tests {
             let exact = norm_sq(l, d, t);
             let short = norm_sq_short_t(l, d, t);
             let erf = norm_sq_erf(l, d, t);
-            assert!((exact - short).abs() < 1e-10 * exact, "t {t}: {exact} vs {short}");
+            assert!(
+                (exact - short).abs() < 1e-10 * exact,
+                "t {t}: {exact} vs {short}"
+            );
             // the erf solution ignores the end caps: exact only while they are not felt
             let tol = if t <= 1.0 { 1e-10 } else { 1e-5 };
-            assert!((exact - erf).abs() < tol * exact, "t {t}: {exact} vs erf {erf}");
+            assert!(
+                (exact - erf).abs() < tol * exact,
+                "t {t}: {exact} vs erf {erf}"
+            );
             // ... and not for the norm itself: the stated form is visibly off.
             let r = (exact / norm_sq_initial(l)).sqrt();
             let stated = 1.0 - 4.0 / l * (2.0 * d * t / PI).sqrt();

@@ -80,7 +80,11 @@ pub fn average(s: &StepSolution, a: f64, b: f64, t: f64, k: usize) -> f64 {
         let kn = n as f64 * PI / l;
         let amp = 2.0 / (n as f64 * PI) * (kn * x0).sin() * (-(n as f64).powi(2) * q).exp();
         // mean of cos(kn x) over [xa, xb] = cos(kn xm) sin(kn hw) / (kn hw), no cancellation
-        let mean = if hw > 0.0 { (kn * xm).cos() * (kn * hw).sin() / (kn * hw) } else { (kn * xm).cos() };
+        let mean = if hw > 0.0 {
+            (kn * xm).cos() * (kn * hw).sin() / (kn * hw)
+        } else {
+            (kn * xm).cos()
+        };
         c += amp * mean;
     }
     c
@@ -121,7 +125,10 @@ mod tests {
             for &k in &[1usize, 3, 8, 20] {
                 let exact = point(&s, 1.1, t, 5000);
                 let err = (point(&s, 1.1, t, k) - exact).abs();
-                assert!(err <= tail_bound(&s, t, k, 0.0) * (1.0 + 1e-12) + 1e-15, "t {t} k {k}");
+                assert!(
+                    err <= tail_bound(&s, t, k, 0.0) * (1.0 + 1e-12) + 1e-15,
+                    "t {t} k {k}"
+                );
                 let ea = (average(&s, 0.9, 1.4, t, k) - average(&s, 0.9, 1.4, t, 5000)).abs();
                 assert!(ea <= tail_bound(&s, t, k, 0.5) * (1.0 + 1e-12) + 1e-15);
             }

@@ -1,0 +1,205 @@
+//! End-to-end tests of the kiln command line: the contracts other tools rely
+#![allow(clippy::needless_range_loop)]
+//! on, and clear errors (exit code 2, no panic) on bad input.
+
+use std::path::PathBuf;
+use std::process::Command;
+
+fn kiln() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_kiln"))
+}
+
+fn tmp(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("kiln-cli-{}-{name}", std::process::id()));
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+#[test]
+fn analytic_writes_exact_slice_averages() {
+    let out = tmp("analytic").join("exact.csv");
+    let st = kiln()
+        .args([
+            "analytic",
+            "--d-cm2-s",
+            "0.022",
+            "--length-cm",
+            "7",
+            "--slices",
+            "22",
+            "--times",
+            "1,10,50",
+            "--out",
+        ])
+        .arg(&out)
+        .status()
+        .unwrap();
+    assert!(st.success());
+    let p = kiln_pde::file::Profiles::read(&out).unwrap();
+    assert_eq!(p.times_s, vec![1.0, 10.0, 50.0]);
+    assert_eq!(p.z_cm.len(), 22);
+    // symmetric about the interface: C(z) + C(-z) = 1, and the amount is L/2
+    for row in &p.c {
+        for k in 0..22 {
+            assert!((row[k] + row[21 - k] - 1.0).abs() < 1e-13);
+        }
+        assert!((row.iter().sum::<f64>() * 7.0 / 22.0 - 3.5).abs() < 1e-12);
+    }
+    let text = std::fs::read_to_string(&out).unwrap();
+    assert!(text.starts_with("t_s,z_cm,c\n"));
+}
+
+#[test]
+fn pde_solve_matches_the_exact_solution() {
+    let dir = tmp("solve");
+    let out = dir.join("p.csv");
+    let model = concat!(env!("CARGO_MANIFEST_DIR"), "/models/paper.toml");
+    let st = kiln()
+        .args(["pde", "solve", model, "--slices", "14", "--out"])
+        .arg(&out)
+        .status()
+        .unwrap();
+    assert!(st.success());
+    let p = kiln_pde::file::Profiles::read(&out).unwrap();
+    assert_eq!(p.z_cm.len(), 14);
+    let ex = kiln_pde::exact::StepSolution::paper(0.07, 2.2e-6).unwrap();
+    for (k, &t) in p.times_s.iter().enumerate() {
+        let e = ex.slice_averages(14, t, 1e-14).unwrap();
+        for i in 0..14 {
+            assert!(
+                (p.c[k][i] - e[i]).abs() < 2e-3,
+                "t {t} slice {i}: {} vs {}",
+                p.c[k][i],
+                e[i]
+            );
+        }
+    }
+    let st = kiln()
+        .args([
+            "pde",
+            "solve",
+            concat!(env!("CARGO_MANIFEST_DIR"), "/models/exchange.toml"),
+            "--out",
+        ])
+        .arg(dir.join("x.csv"))
+        .status()
+        .unwrap();
+    assert!(st.success());
+}
+
+#[test]
+fn bad_input_exits_2_with_a_message_naming_the_field() {
+    let dir = tmp("bad");
+    let cases: Vec<(Vec<&str>, &str)> = vec![
+        (
+            vec!["analytic", "--d-cm2-s", "-0.022", "--times", "1"],
+            "d_cm2_s",
+        ),
+        (
+            vec![
+                "analytic",
+                "--d-cm2-s",
+                "0.022",
+                "--length-cm",
+                "0",
+                "--times",
+                "1",
+            ],
+            "length_cm",
+        ),
+        (
+            vec!["analytic", "--d-cm2-s", "0.022", "--times", "1,nan"],
+            "times_s",
+        ),
+        (
+            vec!["analytic", "--d-cm2-s", "0.022", "--times", "-1"],
+            "times_s",
+        ),
+        (
+            vec![
+                "analytic",
+                "--d-cm2-s",
+                "0.022",
+                "--slices",
+                "0",
+                "--times",
+                "1",
+            ],
+            "slices",
+        ),
+        (
+            vec!["analytic", "--d-cm2-s", "inf", "--times", "1"],
+            "d_cm2_s",
+        ),
+    ];
+    for (args, field) in cases {
+        let o = kiln()
+            .args(&args)
+            .arg("--out")
+            .arg(dir.join("x.csv"))
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {err}");
+        assert!(err.contains(field), "{args:?}: `{err}` should name {field}");
+        assert!(!err.contains("panicked"), "{err}");
+    }
+    let base =
+        std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/models/paper.toml")).unwrap();
+    for (from, to, field) in [
+        ("d_cm2_s = 0.022", "d_cm2_s = -1.0", "d_cm2_s"),
+        ("length_cm = 7.0", "length_cm = -7.0", "length_cm"),
+        ("times_s = [1.0, 10.0, 50.0]", "times_s = []", "times_s"),
+        ("cells = 200", "cells = 0", "cells"),
+        ("kind = \"none\"", "kind = \"sideways\"", "drift.kind"),
+        ("d_cm2_s = 0.022", "d_cm2_s = inf", "d_cm2_s"),
+    ] {
+        let m = dir.join("m.toml");
+        std::fs::write(&m, base.replace(from, to)).unwrap();
+        let o = kiln()
+            .args(["pde", "solve"])
+            .arg(&m)
+            .arg("--out")
+            .arg(dir.join("y.csv"))
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{to}: {err}");
+        assert!(err.contains(field), "`{err}` should name {field}");
+    }
+    let o = kiln()
+        .args([
+            "pde",
+            "solve",
+            "/nonexistent/model.toml",
+            "--out",
+            "/tmp/x.csv",
+        ])
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2));
+}
+
+#[test]
+fn demo_quick_writes_parsable_figures() {
+    let dir = tmp("demo");
+    let o = kiln()
+        .args(["demo", "--quick", "--out"])
+        .arg(&dir)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    for f in ["fig_sigma.svg", "fig_profile.svg"] {
+        let s = std::fs::read_to_string(dir.join(f)).unwrap();
+        assert!(
+            s.starts_with("<svg") && s.trim_end().ends_with("</svg>"),
+            "{f}"
+        );
+        assert!(
+            s.matches("<circle").count() > 10,
+            "{f} should show the paper's points"
+        );
+    }
+    let md = std::fs::read_to_string(dir.join("demo.md")).unwrap();
+    assert!(md.contains("0.0557"), "{md}");
+}
