@@ -17,11 +17,21 @@ python3 -m venv "$work/.venv"
 import json, sys
 s = json.load(open(sys.argv[1])); k = json.load(open(sys.argv[2]))
 f = s["fastest"]
-print(f"constant D, L2 error at the cell centres at t = 50 s < {s['target_l2_t50']:g} (same machine, same run):")
+print(f"Constant D, L2 error at the cell centres at t = 50 s < {s['target_l2_t50']:g} (one run, this machine):")
 print(f"  SciPy {f['method']} jac={f['jac']} N={f['N']} rtol=atol={f['tol']:g}: {f['wall_s']*1e3:.3f} ms (L2 {f['l2_t50']:.2e})")
-print(f"  kiln  TR-BDF2 N={k['cells']} rtol=atol={k['tol']:g}: {k['time_to_target_s']*1e3:.3f} ms (L2 {k['l2_t50']:.2e})")
-print(f"  ratio SciPy / kiln: {f['wall_s']/k['time_to_target_s']:.1f}")
-for a in s["nonlinear"]:
-    b = next(x for x in k["nonlinear"] if x["case"] == a["case"])
-    print(f"  {a['case']}: SciPy {a['method']} N=400 tol 1e-6 {a['wall_s']*1e3:.2f} ms, kiln N=400 tol 1e-6 {b['wall_s']*1e3:.2f} ms: ratio {a['wall_s']/b['wall_s']:.1f}")
+for what, key in [("same grid", "same_grid"), ("any grid", "any_grid")]:
+    g = k[key]
+    print(f"  kiln ({what}) N={g['cells']} {g['config']}: {g['wall_s']*1e3:.4f} ms (L2 {g['l2_t50']:.2e}, {g['steps']} steps): SciPy/kiln = {f['wall_s']/g['wall_s']:.0f}")
+print("Nonlinear cases, N = 400, to t = 50 s, at equal accuracy (max deviation at t = 50 s from kiln's rtol=atol=1e-11 solution on the same grid):")
+for case in ["driftsat", "a100"]:
+    kc = next(x for x in k["nonlinear"] if x["case"] == case)
+    ref = kc["reference_t50"]
+    for a in [x for x in s["nonlinear"] if x["case"] == case]:
+        dev = max(abs(p - q) for p, q in zip(a["c_t50"], ref))
+        ok = [r for r in kc["runs"] if r["max_dev_t50"] <= dev]
+        if not ok:
+            print(f"  {case}: SciPy LSODA tol {a['tol']:g}: {a['wall_s']*1e3:.2f} ms, deviation {dev:.1e}; no kiln run of the ladder is as accurate")
+            continue
+        b = min(ok, key=lambda r: r["wall_s"])
+        print(f"  {case}: SciPy LSODA tol {a['tol']:g}: {a['wall_s']*1e3:.2f} ms (deviation {dev:.1e}); kiln {b['scheme']} tol {b['tol']:g}: {b['wall_s']*1e3:.3f} ms (deviation {b['max_dev_t50']:.1e}): SciPy/kiln = {a['wall_s']/b['wall_s']:.1f}")
 PY

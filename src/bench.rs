@@ -34,37 +34,130 @@ pub fn best_time(min_s: f64, mut f: impl FnMut()) -> f64 {
     best
 }
 
-/// Runs `kiln bench pde`.
-pub fn pde(a: &PdeArgs) -> CmdResult {
-    let b = Benchmark::default();
-    let model = Model::paper(b.length_m, b.d_m2_s);
-    // 1. Fastest configuration reaching the target, searched over a ladder.
-    let mut best: Option<(f64, usize, f64, f64, usize)> = None;
-    for &n in &[300usize, 350, 400, 450, 500, 600] {
-        for &tol in &[1e-4, 5e-5, 2e-5, 1e-5, 5e-6, 2e-6, 1e-6, 5e-7, 2e-7, 1e-7] {
-            let opts = SolverOptions {
+/// One configuration that reached the target.
+#[derive(Debug, Clone)]
+pub struct Found {
+    /// Best wall time of one solve to t = 50 s.
+    pub wall_s: f64,
+    /// Cells.
+    pub cells: usize,
+    /// The settings, in words.
+    pub config: String,
+    /// L2 error at the cell centres at t = 50 s.
+    pub l2: f64,
+    /// Accepted steps.
+    pub steps: usize,
+}
+
+impl Found {
+    fn json(&self) -> String {
+        format!(
+            "{{\"wall_s\":{:e},\"cells\":{},\"config\":\"{}\",\"l2_t50\":{:e},\"steps\":{}}}",
+            self.wall_s, self.cells, self.config, self.l2, self.steps
+        )
+    }
+}
+
+/// The ladders of solver settings the search runs: adaptive TR-BDF2 over
+/// tolerances, and TR-BDF2 on geometrically graded fixed steps (first step,
+/// growth factor, largest step), each with one damped start step.
+pub fn ladder() -> Vec<(String, SolverOptions)> {
+    let mut v = vec![];
+    for tol in [1e-4, 5e-5, 2e-5, 1e-5, 5e-6, 2e-6, 1e-6, 5e-7, 2e-7, 1e-7] {
+        v.push((
+            format!("TR-BDF2 adaptive rtol=atol={tol:e}"),
+            SolverOptions {
                 scheme: Scheme::TrBdf2,
                 rtol: tol,
                 atol: tol,
                 ..Default::default()
-            };
-            let run = b
-                .run("bench", opts, n, Reference::CellCentres, 1)
-                .map_err(pde_err)?;
-            if run.l2[1] < a.target_l2 {
-                let mut s = Solver::new(&model, n, opts).map_err(pde_err)?;
-                let times = b.times_s;
-                let w = best_time(0.2, || {
-                    s.run(&times, &mut |_, _| {}).unwrap();
-                });
-                if best.is_none_or(|x| w < x.0) {
-                    best = Some((w, n, tol, run.l2[1], run.steps));
-                }
-                break;
+            },
+        ));
+    }
+    for h0 in [0.01, 0.03, 0.1, 0.2] {
+        for r in [1.5, 2.0, 3.0] {
+            for hmax in [0.5, 1.0, 1.5, 2.0, 3.0] {
+                v.push((
+                    format!("TR-BDF2 graded dt0={h0} s growth={r} dt_max={hmax} s"),
+                    SolverOptions {
+                        scheme: Scheme::TrBdf2,
+                        dt_fixed_s: Some(h0),
+                        dt_growth: r,
+                        dt_max_s: Some(hmax),
+                        rannacher_steps: 1,
+                        ..Default::default()
+                    },
+                ));
             }
         }
     }
-    let (t_acc, n_acc, tol_acc, err_acc, steps_acc) = best.expect("the ladder reaches the target");
+    v
+}
+
+/// The fastest configuration of [`ladder`] on any of `cells` reaching L2 < target at t = 50 s.
+pub fn fastest(
+    b: &Benchmark,
+    model: &Model,
+    cells: &[usize],
+    target: f64,
+) -> Result<Option<Found>, crate::CmdError> {
+    let mut best: Option<Found> = None;
+    for &n in cells {
+        for (name, opts) in ladder() {
+            let run = b
+                .run("bench", opts, n, Reference::CellCentres, 1)
+                .map_err(pde_err)?;
+            if run.l2[1] >= target {
+                continue;
+            }
+            // time only what could win: one solve is at least a few steps
+            let mut s = Solver::new(model, n, opts).map_err(pde_err)?;
+            let times = b.times_s;
+            let w = best_time(0.05, || {
+                s.run(&times, &mut |_, _| {}).unwrap();
+            });
+            if best.as_ref().is_none_or(|x| w < x.wall_s) {
+                best = Some(Found {
+                    wall_s: w,
+                    cells: n,
+                    config: name,
+                    l2: run.l2[1],
+                    steps: run.steps,
+                });
+            }
+        }
+    }
+    // re-time the winner longer
+    if let Some(f) = best.as_mut() {
+        let opts = ladder()
+            .into_iter()
+            .find(|(n, _)| *n == f.config)
+            .unwrap()
+            .1;
+        let mut s = Solver::new(model, f.cells, opts).map_err(pde_err)?;
+        let times = b.times_s;
+        f.wall_s = best_time(0.5, || {
+            s.run(&times, &mut |_, _| {}).unwrap();
+        });
+    }
+    Ok(best)
+}
+
+/// Runs `kiln bench pde`.
+pub fn pde(a: &PdeArgs) -> CmdResult {
+    let b = Benchmark::default();
+    let model = Model::paper(b.length_m, b.d_m2_s);
+    // 1. Fastest configuration reaching the target, searched over ladders of
+    //    adaptive tolerances and graded fixed-step schedules: on SciPy's grid
+    //    (N = 400) and over a ladder of grids.
+    let same = fastest(&b, &model, &[400], a.target_l2)?;
+    let any = fastest(&b, &model, &[200, 250, 300, 350, 400, 500], a.target_l2)?;
+    let (Some(same), Some(any)) = (same, any) else {
+        return Err(crate::failed(anyhow::anyhow!(
+            "no configuration of the ladders reached L2 < {:e}",
+            a.target_l2
+        )));
+    };
 
     // 2. Cell-steps per second, fixed steps, linear and nonlinear.
     let cells = 10_000;
@@ -110,47 +203,64 @@ pub fn pde(a: &PdeArgs) -> CmdResult {
         ..model.clone()
     };
     let nl_rate = rate(&a100)?;
-    // 3. The nonlinear cases to t = 50 s on N = 400 at rtol = atol = 1e-6 (SciPy LSODA's setting).
+    // 3. The nonlinear cases to t = 50 s on N = 400 (SciPy's grid), over a
+    //    tolerance ladder, with the deviation from a tight-tolerance
+    //    reference on the same grid (the accuracy each run buys).
+    let times = [0.1, 1.0, 10.0, 50.0];
     let mut nl = vec![];
     for (name, m) in [("driftsat", &driftsat), ("a100", &a100)] {
-        let opts = SolverOptions {
-            rtol: 1e-6,
-            atol: 1e-6,
+        let tight = SolverOptions {
+            rtol: 1e-11,
+            atol: 1e-11,
             ..Default::default()
         };
-        let mut s = Solver::new(m, 400, opts).map_err(pde_err)?;
-        let times = [0.1, 1.0, 10.0, 50.0];
-        let sol = s.solve(&times).map_err(pde_err)?;
-        let reference = Solver::new(
-            m,
-            400,
-            SolverOptions {
-                rtol: 1e-11,
-                atol: 1e-11,
+        let reference = Solver::new(m, 400, tight)
+            .map_err(pde_err)?
+            .solve(&times)
+            .map_err(pde_err)?;
+        let r50 = reference.profiles[3].clone();
+        let mut ladder = vec![];
+        for (scheme, tol) in [Scheme::TrBdf2, Scheme::Sdirk4]
+            .into_iter()
+            .flat_map(|s| [1e-4, 1e-5, 1e-6, 1e-7, 1e-8, 1e-9].map(|t| (s, t)))
+        {
+            let opts = SolverOptions {
+                scheme,
+                rtol: tol,
+                atol: tol,
                 ..Default::default()
-            },
-        )
-        .map_err(pde_err)?
-        .solve(&times)
-        .map_err(pde_err)?;
-        let dref = sol.profiles[3]
-            .iter()
-            .zip(&reference.profiles[3])
-            .map(|(a, b)| (a - b).abs())
-            .fold(0.0, f64::max);
-        let w = best_time(0.3, || {
-            s.run(&times, &mut |_, _| {}).unwrap();
-        });
-        nl.push((name, w, dref, sol.stats));
+            };
+            let mut s = Solver::new(m, 400, opts).map_err(pde_err)?;
+            let sol = s.solve(&times).map_err(pde_err)?;
+            let dref = sol.profiles[3]
+                .iter()
+                .zip(&r50)
+                .map(|(a, b)| (a - b).abs())
+                .fold(0.0, f64::max);
+            let w = best_time(0.2, || {
+                s.run(&times, &mut |_, _| {}).unwrap();
+            });
+            ladder.push((scheme, tol, w, dref, sol.stats));
+        }
+        nl.push((name, ladder, r50));
     }
     if a.json {
         let nl_json: Vec<String> = nl
             .iter()
-            .map(|(n, w, d, s)| format!("{{\"case\":\"{n}\",\"cells\":400,\"rtol\":1e-6,\"wall_s\":{w:e},\"max_dev_vs_tight_t50\":{d:e},\"steps\":{},\"c_min\":{:e},\"c_max\":{}}}", s.steps, s.c_min, s.c_max))
+            .map(|(n, ladder, r50)| {
+                let runs: Vec<String> = ladder
+                    .iter()
+                    .map(|(sc, tol, w, d, st)| format!("{{\"scheme\":\"{}\",\"tol\":{tol:e},\"wall_s\":{w:e},\"max_dev_t50\":{d:e},\"steps\":{},\"c_min\":{:e},\"c_max\":{:e}}}", sc.name(), st.steps, st.c_min, st.c_max))
+                    .collect();
+                let r: Vec<String> = r50.iter().map(|x| format!("{x:e}")).collect();
+                format!("{{\"case\":\"{n}\",\"cells\":400,\"runs\":[{}],\"reference_t50\":[{}]}}", runs.join(","), r.join(","))
+            })
             .collect();
         println!(
-            "{{\"target_l2_t50\":{},\"time_to_target_s\":{t_acc:e},\"cells\":{n_acc},\"tol\":{tol_acc:e},\"l2_t50\":{err_acc:e},\"steps\":{steps_acc},\"cell_steps_per_s_linear\":{lin_rate:e},\"cell_steps_per_s_nonlinear_a100\":{nl_rate:e},\"nonlinear\":[{}]}}",
+            "{{\"target_l2_t50\":{},\"same_grid\":{},\"any_grid\":{},\"cell_steps_per_s_linear\":{lin_rate:e},\"cell_steps_per_s_nonlinear_a100\":{nl_rate:e},\"nonlinear\":[{}]}}",
             a.target_l2,
+            same.json(),
+            any.json(),
             nl_json.join(",")
         );
     } else {
@@ -158,10 +268,27 @@ pub fn pde(a: &PdeArgs) -> CmdResult {
             "constant-D benchmark, L2 error at the cell centres at t = 50 s below {:e}:",
             a.target_l2
         );
-        println!("  fastest: TR-BDF2, N = {n_acc}, rtol = atol = {tol_acc:e}: {:.1} us ({steps_acc} steps, L2 = {err_acc:.2e})", t_acc * 1e6);
+        for (what, f) in [
+            ("on SciPy's grid", &same),
+            ("on any grid of the ladder", &any),
+        ] {
+            println!(
+                "  fastest {what}: N = {}, {}: {:.1} us ({} steps, L2 = {:.2e})",
+                f.cells,
+                f.config,
+                f.wall_s * 1e6,
+                f.steps,
+                f.l2
+            );
+        }
         println!("cell-steps per second (TR-BDF2, fixed dt, N = {cells}): linear {lin_rate:.3e}, nonlinear D(C) {nl_rate:.3e}");
-        for (n, w, d, s) in &nl {
-            println!("  {n}: N = 400, rtol = atol = 1e-6 to t = 50 s: {:.3} ms, max dev vs tight tolerance {d:.1e}, {} steps, C in [{:.1e}, {}]", w * 1e3, s.steps, s.c_min, s.c_max);
+        for (n, ladder, _) in &nl {
+            println!(
+                "  {n}, N = 400, to t = 50 s (max deviation at t = 50 s from rtol = atol = 1e-11):"
+            );
+            for (sc, tol, w, d, st) in ladder {
+                println!("    {} rtol = atol = {tol:e}: {:.3} ms, deviation {d:.1e}, {} steps, C in [{:.1e}, 1 + {:.1e}]", sc.name(), w * 1e3, st.steps, st.c_min, st.c_max - 1.0);
+            }
         }
     }
     Ok(())

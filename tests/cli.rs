@@ -1,6 +1,6 @@
 //! End-to-end tests of the kiln command line: the contracts other tools rely
-#![allow(clippy::needless_range_loop)]
 //! on, and clear errors (exit code 2, no panic) on bad input.
+#![allow(clippy::needless_range_loop)]
 
 use std::path::PathBuf;
 use std::process::Command;

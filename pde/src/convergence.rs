@@ -154,7 +154,12 @@ impl Benchmark {
 }
 
 /// The three schemes.
-pub const SCHEMES: [Scheme; 3] = [Scheme::BackwardEuler, Scheme::CrankNicolson, Scheme::TrBdf2];
+pub const SCHEMES: [Scheme; 4] = [
+    Scheme::BackwardEuler,
+    Scheme::CrankNicolson,
+    Scheme::TrBdf2,
+    Scheme::Sdirk4,
+];
 
 /// Grid ladder at a tight tolerance: the space error and its order.
 pub fn grid_ladder(b: &Benchmark, cells: &[usize]) -> Result<Vec<Run>> {

@@ -6,10 +6,13 @@
 //! length_cm = 7.0
 //! cells = 200
 //! times_s = [1.0, 10.0, 50.0]
-//! scheme = "tr-bdf2"        # tr-bdf2 | crank-nicolson | backward-euler
+//! scheme = "tr-bdf2"        # tr-bdf2 | sdirk4 | crank-nicolson | backward-euler
 //! rtol = 1e-6               # local error tolerances (adaptive steps)
 //! atol = 1e-8
-//! # dt_s = 0.1              # a fixed step instead of error control
+//! # dt_s = 0.1              # a fixed step instead of error control, then optionally
+//! # dt_growth = 2.0         # a graded schedule: each step this factor longer,
+//! # dt_max_s = 1.5          # up to this step (also caps adaptive steps)
+//! # error_filter = true     # Shampine's filter on the error estimate (off for drift-dominated runs)
 //! face = "arithmetic"       # arithmetic | harmonic face diffusivity
 //! [diffusion]
 //! kind = "constant"         # constant | linear | power | exponential | table
@@ -53,6 +56,8 @@ struct RawModel {
     atol: Option<f64>,
     dt_s: Option<f64>,
     dt_max_s: Option<f64>,
+    dt_growth: Option<f64>,
+    error_filter: Option<bool>,
     face: Option<String>,
     diffusion: RawDiffusion,
     drift: Option<RawDrift>,
@@ -183,6 +188,12 @@ impl ModelFile {
         }
         options.dt_fixed_s = raw.dt_s;
         options.dt_max_s = raw.dt_max_s;
+        if let Some(g) = raw.dt_growth {
+            options.dt_growth = g;
+        }
+        if let Some(f) = raw.error_filter {
+            options.error_filter = f;
+        }
         options.validate()?;
         Ok(ModelFile {
             model,

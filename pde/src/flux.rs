@@ -60,6 +60,8 @@ pub struct Operator {
     /// D(C_i) and dD/dC(C_i), per cell.
     d_cell: Vec<f64>,
     dp_cell: Vec<f64>,
+    /// Face fluxes (N + 1), scratch of [`Operator::eval`].
+    flux_face: Vec<f64>,
     kind: Kind,
     linear: bool,
 }
@@ -94,6 +96,7 @@ impl Operator {
             v_face,
             d_cell: vec![0.0; n],
             dp_cell: vec![0.0; n],
+            flux_face: vec![0.0; n + 1],
             kind,
             linear: model.is_linear(),
         }
@@ -193,17 +196,72 @@ impl Operator {
             out[n - 1] = k * (c[n - 2] - c[n - 1]);
             return;
         }
-        self.eval_d(c);
-        let inv_h = 1.0 / self.grid.h();
-        let mut f_left = 0.0;
-        for i in 0..n {
-            let f_right = if i + 1 < n {
-                self.face_flux(i + 1, c[i], c[i + 1], i).f
+        // D per cell (no derivatives: they are only needed for the Jacobian)
+        let m = &self.model.diffusion;
+        if m.is_constant() {
+            self.d_cell.fill(m.d(0.5));
+        } else {
+            for (d, &ci) in self.d_cell.iter_mut().zip(c) {
+                *d = m.d(ci);
+            }
+        }
+        let h = self.grid.h();
+        let inv_h = 1.0 / h;
+        // face fluxes into a buffer (faces 0 and n are the end caps: zero)
+        let flux = &mut self.flux_face;
+        flux[0] = 0.0;
+        flux[n] = 0.0;
+        let (d, v) = (&self.d_cell, &self.v_face);
+        let harmonic = self.model.face == FaceAverage::Harmonic;
+        let dface = |a: f64, b: f64| -> f64 {
+            if harmonic {
+                let s = a + b;
+                if s > 0.0 {
+                    2.0 * a * b / s
+                } else {
+                    0.0
+                }
             } else {
-                0.0
-            };
-            out[i] = (f_left - f_right) * inv_h;
-            f_left = f_right;
+                0.5 * (a + b)
+            }
+        };
+        match (&self.model.drift, self.model.drift_scheme) {
+            (Drift::None, _) => {
+                for j in 1..n {
+                    flux[j] = -dface(d[j - 1], d[j]) * (c[j] - c[j - 1]) * inv_h;
+                }
+            }
+            (Drift::Advective { .. }, DriftScheme::ScharfetterGummel) => {
+                for j in 1..n {
+                    let df = dface(d[j - 1], d[j]);
+                    let (cl, cr) = (c[j - 1], c[j]);
+                    flux[j] = if df > 1e-300 {
+                        let p = v[j] * h / df;
+                        df * inv_h * (bernoulli(-p) * cl - bernoulli(p) * cr)
+                    } else {
+                        v[j].max(0.0) * cl + v[j].min(0.0) * cr
+                    };
+                }
+            }
+            (Drift::Advective { .. }, _) => {
+                for j in 1..n {
+                    let (cl, cr) = (c[j - 1], c[j]);
+                    flux[j] = -dface(d[j - 1], d[j]) * (cr - cl) * inv_h
+                        + v[j].max(0.0) * cl
+                        + v[j].min(0.0) * cr;
+                }
+            }
+            (Drift::Exchange { .. }, _) => {
+                for j in 1..n {
+                    let (cl, cr) = (c[j - 1], c[j]);
+                    flux[j] = -dface(d[j - 1], d[j]) * (cr - cl) * inv_h
+                        + v[j].max(0.0) * cl * (1.0 - cr)
+                        + v[j].min(0.0) * cr * (1.0 - cl);
+                }
+            }
+        }
+        for (o, w) in out.iter_mut().zip(flux.windows(2)) {
+            *o = (w[0] - w[1]) * inv_h;
         }
     }
 

@@ -3,6 +3,7 @@
 //! second-order TR-BDF2; Newton on the nonlinear terms with an O(N) Thomas
 //! solve per iteration; adaptive step size with error control; output at the
 //! requested times.
+#![allow(clippy::needless_range_loop)] // index loops over several arrays read clearer in numerical kernels
 
 use crate::error::{PdeError, Result};
 use crate::flux::Operator;
@@ -26,6 +27,10 @@ pub enum Scheme {
     /// matrix `I - (gamma/2) dt J`. The default.
     #[default]
     TrBdf2,
+    /// SDIRK4 (Hairer & Wanner): five stages sharing one matrix
+    /// `I - dt/4 J`, fourth order, L-stable, embedded third-order estimate.
+    /// Fewer steps than TR-BDF2 at tight tolerances.
+    Sdirk4,
 }
 
 impl Scheme {
@@ -33,6 +38,7 @@ impl Scheme {
     pub fn order(self) -> u32 {
         match self {
             Scheme::BackwardEuler => 1,
+            Scheme::Sdirk4 => 4,
             _ => 2,
         }
     }
@@ -43,6 +49,7 @@ impl Scheme {
             Scheme::BackwardEuler => "backward-euler",
             Scheme::CrankNicolson => "crank-nicolson",
             Scheme::TrBdf2 => "tr-bdf2",
+            Scheme::Sdirk4 => "sdirk4",
         }
     }
 
@@ -77,6 +84,10 @@ pub struct SolverOptions {
     pub dt_initial_s: Option<f64>,
     /// Largest step in seconds.
     pub dt_max_s: Option<f64>,
+    /// Fixed steps only: each step is `dt_growth` times the last (up to
+    /// `dt_max_s`), a geometrically graded schedule that resolves the fast
+    /// start of a step initial state and then takes long steps. 1 = uniform.
+    pub dt_growth: f64,
     /// Damped (Rannacher) start of the second-order schemes: the first
     /// `rannacher_steps` steps are each two backward-Euler half steps. Plain
     /// CN rings on a step initial state, and TR-BDF2's stability function is
@@ -84,8 +95,19 @@ pub struct SolverOptions {
     /// overshoot `[0, 1]` on the first large steps; the damped start removes
     /// the stiff content first and keeps second order.
     pub rannacher_steps: usize,
-    /// Newton converges when `max |delta C| <= newton_tol`.
+    /// Newton converges when `max |delta C| <= newton_tol`, or, for a
+    /// nonlinear problem, when every remaining error (the increment, scaled
+    /// by the observed contraction rate) is below
+    /// `newton_kappa (atol + rtol |C|)`: a small fraction of the local error
+    /// the step is allowed anyway (as in SUNDIALS).
     pub newton_tol: f64,
+    /// See `newton_tol`; 0 demands `newton_tol` always.
+    pub newton_kappa: f64,
+    /// Shampine's filter `(I - s J)^{-1} e` on the error estimate: right for
+    /// stiff diffusion (the raw estimate of a step initial state is far too
+    /// pessimistic), but it also shrinks the estimate of fast advective
+    /// errors by about the Courant number; turn it off for drift-dominated runs.
+    pub error_filter: bool,
     /// Newton iterations before a step is rejected and retried smaller.
     pub max_newton: usize,
     /// Accepted plus rejected steps before giving up.
@@ -101,8 +123,11 @@ impl Default for SolverOptions {
             dt_fixed_s: None,
             dt_initial_s: None,
             dt_max_s: None,
+            dt_growth: 1.0,
             rannacher_steps: 4,
             newton_tol: 1e-12,
+            newton_kappa: 0.01,
+            error_filter: true,
             max_newton: 40,
             max_steps: 50_000_000,
         }
@@ -121,6 +146,13 @@ impl SolverOptions {
         pos("rtol", self.rtol)?;
         pos("atol", self.atol)?;
         pos("newton_tol", self.newton_tol)?;
+        if !(self.newton_kappa.is_finite() && (0.0..=1.0).contains(&self.newton_kappa)) {
+            return Err(PdeError::invalid(
+                "newton_kappa",
+                self.newton_kappa,
+                "0 <= newton_kappa <= 1",
+            ));
+        }
         if let Some(dt) = self.dt_fixed_s {
             pos("dt_s", dt)?;
         }
@@ -129,6 +161,13 @@ impl SolverOptions {
         }
         if let Some(dt) = self.dt_max_s {
             pos("dt_max_s", dt)?;
+        }
+        if !(self.dt_growth.is_finite() && (1.0..=10.0).contains(&self.dt_growth)) {
+            return Err(PdeError::invalid(
+                "dt_growth",
+                self.dt_growth,
+                "1 <= dt_growth <= 10",
+            ));
         }
         if self.max_newton == 0 {
             return Err(PdeError::invalid("max_newton", 0, "an integer >= 1"));
@@ -182,6 +221,8 @@ struct Newton {
     /// Shift of the current factorisation (linear problems reuse it).
     shift: f64,
     jac_ready: bool,
+    /// Weights of the relative convergence test: (atol, rtol, kappa).
+    weights: (f64, f64, f64),
 }
 
 impl Newton {
@@ -195,6 +236,7 @@ impl Newton {
             tri: Tridiagonal::new(n),
             shift: f64::NAN,
             jac_ready: false,
+            weights: (0.0, 0.0, 0.0),
         }
     }
 
@@ -216,41 +258,119 @@ impl Newton {
         // linear problem one iteration is exact; solving for the increment
         // rather than for x keeps plateaus (C = 0 or 1) exact to round-off
         // even when s |J| is 1e6.
-        let linear = op.is_linear();
-        for it in 1..=max_it {
-            if linear && self.jac_ready {
-                op.eval(x, &mut self.fx);
-            } else {
-                op.eval_jac(x, &mut self.fx, &mut self.jl, &mut self.jd, &mut self.ju);
-                self.jac_ready = true;
-                self.shift = f64::NAN;
+        if op.is_linear() {
+            if !self.prepare_linear(op, x, s, st) {
+                return None;
             }
-            for i in 0..x.len() {
-                self.delta[i] = rhs[i] + s * self.fx[i] - x[i];
-            }
-            if s != self.shift {
-                if !self.tri.factor_shifted(s, &self.jl, &self.jd, &self.ju) {
-                    return None;
-                }
-                st.factorizations += 1;
-                self.shift = if linear { s } else { f64::NAN };
+            op.eval(x, &mut self.fx);
+            for (((d, &r), &f), &xi) in self.delta.iter_mut().zip(rhs).zip(&self.fx).zip(x.iter()) {
+                *d = r + s * f - xi;
             }
             st.newton_iterations += 1;
             self.tri.solve_in_place(&mut self.delta);
-            let mut dmax = 0.0f64;
-            for (xi, di) in x.iter_mut().zip(&self.delta) {
-                *xi += di;
-                dmax = dmax.max(di.abs());
+            for (xi, &d) in x.iter_mut().zip(&self.delta) {
+                *xi += d;
             }
-            if !dmax.is_finite() {
+            if !x.iter().all(|v| v.is_finite()) {
                 return None;
             }
-            if linear || dmax <= tol {
+            conserve(total, x, &self.delta);
+            return Some(1);
+        }
+        // Nonlinear: a chord (simplified) Newton iteration. The Jacobian is
+        // evaluated and factorised when the shift s changes (a new step size)
+        // or when convergence is slow, and reused otherwise (both TR-BDF2
+        // stages share s). Converged when the increment, corrected by the
+        // observed contraction rate, is below `tol`.
+        let mut need_jac = s != self.shift || !self.jac_ready;
+        let mut fresh = false;
+        let mut prev = f64::INFINITY;
+        for it in 1..=max_it {
+            if need_jac {
+                op.eval_jac(x, &mut self.fx, &mut self.jl, &mut self.jd, &mut self.ju);
+                if !self.tri.factor_shifted(s, &self.jl, &self.jd, &self.ju) {
+                    self.jac_ready = false;
+                    return None;
+                }
+                st.factorizations += 1;
+                self.shift = s;
+                self.jac_ready = true;
+                need_jac = false;
+                fresh = true;
+                prev = f64::INFINITY;
+            } else {
+                op.eval(x, &mut self.fx);
+            }
+            for (((d, &r), &f), &xi) in self.delta.iter_mut().zip(rhs).zip(&self.fx).zip(x.iter()) {
+                *d = r + s * f - xi;
+            }
+            st.newton_iterations += 1;
+            self.tri.solve_in_place(&mut self.delta);
+            let (at, rt, kappa) = self.weights;
+            let mut dmax = 0.0f64;
+            let mut wmax = 0.0f64;
+            for (xi, &d) in x.iter_mut().zip(&self.delta) {
+                *xi += d;
+                dmax = dmax.max(d.abs());
+                wmax = wmax.max(d.abs() / (at + rt * xi.abs()));
+            }
+            if !dmax.is_finite() {
+                self.jac_ready = false;
+                return None;
+            }
+            let rate = dmax / prev;
+            // remaining error estimate: the increment itself on the first
+            // iteration, rate/(1 - rate) times it afterwards
+            let factor = if prev.is_finite() && rate < 0.9 {
+                rate / (1.0 - rate)
+            } else if prev.is_finite() {
+                f64::INFINITY
+            } else {
+                1.0
+            };
+            if dmax <= tol
+                || (prev.is_finite() && dmax * factor <= tol)
+                || (kappa > 0.0 && wmax * factor <= kappa)
+            {
                 conserve(total, x, &self.delta);
                 return Some(it);
             }
+            if prev.is_finite() && rate > 0.3 {
+                if fresh && rate > 0.9 {
+                    // diverging even with a fresh Jacobian: give up, the step shrinks
+                    self.jac_ready = false;
+                    return None;
+                }
+                // slow with a stale Jacobian: refresh it at the current iterate
+                need_jac = !fresh || rate > 0.5;
+                if need_jac {
+                    fresh = false;
+                    continue;
+                }
+            }
+            fresh = false;
+            prev = dmax;
         }
+        self.jac_ready = false;
         None
+    }
+
+    /// Linear problems: makes sure the (constant) Jacobian is known and
+    /// `I - s J` is factorised. False when a pivot vanished.
+    fn prepare_linear(&mut self, op: &mut Operator, x: &[f64], s: f64, st: &mut Stats) -> bool {
+        if !self.jac_ready {
+            op.eval_jac(x, &mut self.fx, &mut self.jl, &mut self.jd, &mut self.ju);
+            self.jac_ready = true;
+            self.shift = f64::NAN;
+        }
+        if s != self.shift {
+            if !self.tri.factor_shifted(s, &self.jl, &self.jd, &self.ju) {
+                return false;
+            }
+            st.factorizations += 1;
+            self.shift = s;
+        }
+        true
     }
 
     /// Applies the error filter `(I - s J)^{-1} e` with the last factorisation.
@@ -278,6 +398,53 @@ fn sum8(v: &[f64]) -> f64 {
     s
 }
 
+/// `(sum x, sum |d|)` in one pass, eight lanes each.
+fn sum8_pair(x: &[f64], d: &[f64]) -> (f64, f64) {
+    let mut a = [0.0f64; 8];
+    let mut b = [0.0f64; 8];
+    let cx = x.chunks_exact(8);
+    let cd = d.chunks_exact(8);
+    let (rx, rd) = (cx.remainder(), cd.remainder());
+    for (p, q) in cx.zip(cd) {
+        for k in 0..8 {
+            a[k] += p[k];
+            b[k] += q[k].abs();
+        }
+    }
+    let fold = |v: [f64; 8]| ((v[0] + v[1]) + (v[2] + v[3])) + ((v[4] + v[5]) + (v[6] + v[7]));
+    let (mut sa, mut sb) = (fold(a), fold(b));
+    for (p, q) in rx.iter().zip(rd) {
+        sa += p;
+        sb += q.abs();
+    }
+    (sa, sb)
+}
+
+/// `(min, max)` of `v` with eight independent lanes (NaN compares false and
+/// is skipped: finiteness is checked through the sums of [`conserve`]).
+fn min_max(v: &[f64]) -> (f64, f64) {
+    let mut lo = [f64::INFINITY; 8];
+    let mut hi = [f64::NEG_INFINITY; 8];
+    let chunks = v.chunks_exact(8);
+    let rest = chunks.remainder();
+    for c in chunks {
+        for k in 0..8 {
+            lo[k] = if c[k] < lo[k] { c[k] } else { lo[k] };
+            hi[k] = if c[k] > hi[k] { c[k] } else { hi[k] };
+        }
+    }
+    let (mut a, mut b) = (f64::INFINITY, f64::NEG_INFINITY);
+    for k in 0..8 {
+        a = a.min(lo[k]);
+        b = b.max(hi[k]);
+    }
+    for &x in rest {
+        a = a.min(x);
+        b = b.max(x);
+    }
+    (a, b)
+}
+
 /// Restores `sum x = total`, the amount of the initial state, which every
 /// stage `x - s f(x) = rhs` keeps exactly in exact arithmetic (the fluxes
 /// telescope and the stage weights sum to one), against the rounding of a
@@ -287,11 +454,11 @@ fn sum8(v: &[f64]) -> f64 {
 /// (cells the step did not touch stay exactly as they were), so the amount
 /// never drifts.
 fn conserve(total: f64, x: &mut [f64], delta: &[f64]) {
-    let defect = total - sum8(x);
+    let (sx, w) = sum8_pair(x, delta);
+    let defect = total - sx;
     if defect == 0.0 {
         return;
     }
-    let w: f64 = delta.iter().map(|d| d.abs()).sum();
     if w > 0.0 && w.is_finite() {
         let k = defect / w;
         for (xi, d) in x.iter_mut().zip(delta) {
@@ -319,7 +486,21 @@ enum Mode {
     RannacherBe,
     Cn,
     TrBdf2,
+    Sdirk4,
 }
+
+/// SDIRK4 of Hairer & Wanner (Solving ODEs II, Table IV.6.5): five stages,
+/// gamma = 1/4, order 4, L-stable and stiffly accurate, with an embedded
+/// third-order solution for the error estimate.
+const SDIRK4_A: [[f64; 5]; 5] = [
+    [0.25, 0.0, 0.0, 0.0, 0.0],
+    [0.5, 0.25, 0.0, 0.0, 0.0],
+    [17.0 / 50.0, -1.0 / 25.0, 0.25, 0.0, 0.0],
+    [371.0 / 1360.0, -137.0 / 2720.0, 15.0 / 544.0, 0.25, 0.0],
+    [25.0 / 24.0, -49.0 / 48.0, 125.0 / 16.0, -85.0 / 12.0, 0.25],
+];
+/// The embedded third-order weights.
+const SDIRK4_BHAT: [f64; 5] = [59.0 / 48.0, -17.0 / 96.0, 225.0 / 32.0, -85.0 / 12.0, 0.0];
 
 /// The integrator for one model on one grid, with all workspace allocated
 /// once: a time loop allocates nothing.
@@ -338,6 +519,8 @@ pub struct Solver {
     fprev: Vec<f64>,
     rhs: Vec<f64>,
     err: Vec<f64>,
+    /// Stage slopes of SDIRK4 (allocated only for that scheme).
+    kst: Vec<Vec<f64>>,
     lo_bound: f64,
     hi_bound: f64,
     /// `sum_i C_i` of the initial state.
@@ -354,6 +537,8 @@ impl Solver {
         opts.validate()?;
         let grid = Grid::new(model.length_m, cells)?;
         let initial = model.initial.cell_averages(&grid);
+        let mut newton = Newton::new(cells);
+        newton.weights = (opts.atol, opts.rtol, opts.newton_kappa);
         if let Some(k) = initial.iter().position(|c| !c.is_finite()) {
             return Err(PdeError::invalid(
                 &format!("initial c[{k}]"),
@@ -370,7 +555,7 @@ impl Solver {
             op: Operator::new(model, grid),
             opts,
             initial,
-            newton: Newton::new(n),
+            newton,
             u: v(),
             u1: v(),
             ug: v(),
@@ -380,6 +565,11 @@ impl Solver {
             fprev: v(),
             rhs: v(),
             err: v(),
+            kst: if opts.scheme == Scheme::Sdirk4 {
+                (0..5).map(|_| v()).collect()
+            } else {
+                vec![]
+            },
             lo_bound: cmin - 1e-12,
             hi_bound: if model.bounded_above() {
                 cmax + 1e-12
@@ -482,14 +672,16 @@ impl Solver {
                     _ if self.stats.steps < opts.rannacher_steps => Mode::RannacherBe,
                     Scheme::CrankNicolson => Mode::Cn,
                     Scheme::TrBdf2 => Mode::TrBdf2,
+                    Scheme::Sdirk4 => Mode::Sdirk4,
                 }
             };
             let adaptive = opts.dt_fixed_s.is_none();
             let attempt = self.try_step(mode, h, adaptive, have_prev, h_prev);
-            let order = if matches!(mode, Mode::Be | Mode::RannacherBe) {
-                1.0
-            } else {
-                2.0
+            // exponent of the controller: the order of the error estimate
+            let order = match mode {
+                Mode::Be | Mode::RannacherBe => 1.0,
+                Mode::Sdirk4 => 3.0,
+                _ => 2.0,
             };
             let err = match attempt {
                 Attempt::NewtonFailed => {
@@ -534,7 +726,8 @@ impl Solver {
             h_prev = h;
             t = if lands { target } else { t + h };
             self.stats.steps += 1;
-            self.track_bounds();
+            self.stats.c_min = self.stats.c_min.min(lo);
+            self.stats.c_max = self.stats.c_max.max(hi);
             force_be = false;
             bound_rejects = 0;
             dt = if adaptive {
@@ -550,6 +743,8 @@ impl Solver {
                 } else {
                     proposal
                 }
+            } else if opts.dt_growth != 1.0 {
+                h * opts.dt_growth
             } else {
                 opts.dt_fixed_s.unwrap()
             };
@@ -562,10 +757,9 @@ impl Solver {
     }
 
     fn track_bounds(&mut self) {
-        for &x in &self.u {
-            self.stats.c_min = self.stats.c_min.min(x);
-            self.stats.c_max = self.stats.c_max.max(x);
-        }
+        let (lo, hi) = min_max(&self.u);
+        self.stats.c_min = self.stats.c_min.min(lo);
+        self.stats.c_max = self.stats.c_max.max(hi);
     }
 
     /// Hairer's starting-step heuristic `0.01 ||u0|| / ||f(u0)||`.
@@ -615,6 +809,72 @@ impl Solver {
             .is_some()
     }
 
+    /// TR-BDF2 for a linear problem, fused: each stage is one solve in delta
+    /// form whose right-hand side follows from the previous stage without
+    /// evaluating `f` at the guess (`s f(U_g) = U_g - U_n - s f_n` exactly for a
+    /// linear `f`).
+    fn trbdf2_linear(&mut self, h: f64, adaptive: bool) -> Attempt {
+        let s = 0.5 * GAMMA * h;
+        if !self
+            .newton
+            .prepare_linear(&mut self.op, &self.u, s, &mut self.stats)
+        {
+            return Attempt::NewtonFailed;
+        }
+        let w1 = 1.0 / (GAMMA * (2.0 - GAMMA));
+        let w0 = (1.0 - GAMMA) * (1.0 - GAMMA) / (GAMMA * (2.0 - GAMMA));
+        // stage 1, guess U_n: residual (U_n + s f_n) + s f_n - U_n = 2 s f_n
+        for (r, &f) in self.rhs.iter_mut().zip(&self.f0) {
+            *r = 2.0 * s * f;
+        }
+        self.newton.tri.solve_in_place(&mut self.rhs);
+        for ((g, &u), &d) in self.ug.iter_mut().zip(&self.u).zip(&self.rhs) {
+            *g = u + d;
+        }
+        conserve(self.total, &mut self.ug, &self.rhs);
+        // stage 2, guess U_g: residual w1 U_g - (w0 + 1) U_n - s f_n
+        for (((r, &g), &u), &f) in self.rhs.iter_mut().zip(&self.ug).zip(&self.u).zip(&self.f0) {
+            *r = w1 * g - (w0 + 1.0) * u - s * f;
+        }
+        self.newton.tri.solve_in_place(&mut self.rhs);
+        for ((x, &g), &d) in self.u1.iter_mut().zip(&self.ug).zip(&self.rhs) {
+            *x = g + d;
+        }
+        conserve(self.total, &mut self.u1, &self.rhs);
+        self.stats.newton_iterations += 2;
+        let inv_s = 1.0 / s;
+        // f at the new state, evaluated (not inferred), so that no rounding
+        // is carried from step to step.
+        self.op.eval(&self.u1, &mut self.f1);
+        if !self.u1.iter().all(|v| v.is_finite()) {
+            return Attempt::NewtonFailed;
+        }
+        if !adaptive {
+            return Attempt::Solved(0.0);
+        }
+        let c3 = (-3.0 * GAMMA * GAMMA + 4.0 * GAMMA - 2.0) / (12.0 * (2.0 - GAMMA));
+        let (a0, ag, a1) = (
+            1.0 / GAMMA,
+            -1.0 / (GAMMA * (1.0 - GAMMA)),
+            1.0 / (1.0 - GAMMA),
+        );
+        for ((((e, &g), &u), &f0), &f1) in self
+            .err
+            .iter_mut()
+            .zip(&self.ug)
+            .zip(&self.u)
+            .zip(&self.f0)
+            .zip(&self.f1)
+        {
+            let fg = (g - u) * inv_s - f0;
+            *e = 2.0 * c3 * h * (a0 * f0 + ag * fg + a1 * f1);
+        }
+        if self.opts.error_filter {
+            self.newton.filter(&mut self.err);
+        }
+        Attempt::Solved(self.wrms(&self.err, &self.u, &self.u1))
+    }
+
     fn try_step(
         &mut self,
         mode: Mode,
@@ -623,6 +883,9 @@ impl Solver {
         have_prev: bool,
         h_prev: f64,
     ) -> Attempt {
+        if mode == Mode::TrBdf2 && self.op.is_linear() {
+            return self.trbdf2_linear(h, adaptive);
+        }
         let n = self.u.len();
         let (tol, it) = (self.opts.newton_tol, self.opts.max_newton);
         match mode {
@@ -698,6 +961,57 @@ impl Solver {
                     }
                 }
             }
+            Mode::Sdirk4 => {
+                let s = 0.25 * h;
+                for st in 0..5 {
+                    for i in 0..n {
+                        let mut acc = 0.0;
+                        for j in 0..st {
+                            acc += SDIRK4_A[st][j] * self.kst[j][i];
+                        }
+                        self.rhs[i] = self.u[i] + h * acc;
+                    }
+                    // guess Y = rhs + s f(Y) with f(Y) ~ the last known slope
+                    let prev = if st == 0 { &self.f0 } else { &self.kst[st - 1] };
+                    for ((g, &r), &k) in self.ug.iter_mut().zip(&self.rhs).zip(prev) {
+                        *g = r + s * k;
+                    }
+                    if self
+                        .newton
+                        .solve(
+                            &mut self.op,
+                            s,
+                            &self.rhs,
+                            &mut self.ug,
+                            tol,
+                            it,
+                            &mut self.stats,
+                            self.total,
+                        )
+                        .is_none()
+                    {
+                        return Attempt::NewtonFailed;
+                    }
+                    // K_st = f(Y_st) = (Y_st - rhs) / s, exact for the converged stage
+                    let inv_s = 1.0 / s;
+                    for ((k, &y), &r) in self.kst[st].iter_mut().zip(&self.ug).zip(&self.rhs) {
+                        *k = (y - r) * inv_s;
+                    }
+                }
+                // stiffly accurate: the last stage is the new state
+                self.u1.copy_from_slice(&self.ug);
+                self.op.eval(&self.u1, &mut self.f1);
+                if !adaptive {
+                    return Attempt::Solved(0.0);
+                }
+                for i in 0..n {
+                    let mut e = 0.0;
+                    for j in 0..5 {
+                        e += (SDIRK4_A[4][j] - SDIRK4_BHAT[j]) * self.kst[j][i];
+                    }
+                    self.err[i] = h * e;
+                }
+            }
             Mode::TrBdf2 => {
                 let s = 0.5 * GAMMA * h;
                 for i in 0..n {
@@ -762,7 +1076,9 @@ impl Solver {
             }
         }
         // Shampine's filter: (I - s J)^{-1} e damps the stiff components.
-        self.newton.filter(&mut self.err);
+        if self.opts.error_filter {
+            self.newton.filter(&mut self.err);
+        }
         Attempt::Solved(self.wrms(&self.err, &self.u, &self.u1))
     }
 }

@@ -26,13 +26,16 @@ fn second_order_in_space() {
 }
 
 #[test]
-fn time_orders_one_two_two() {
+fn time_orders_match_the_schemes() {
     let b = Benchmark::default();
     let runs = convergence::time_ladder(&b, 100, &[1.0, 0.5, 0.25, 0.125]).unwrap();
     for (scheme, want) in [
         (Scheme::BackwardEuler, 1.0),
         (Scheme::CrankNicolson, 2.0),
         (Scheme::TrBdf2, 2.0),
+        // SDIRK4 has stage order 1: on the stiff step problem its order
+        // drops to 2 (order reduction), see `smooth_data_shows_fourth_order`.
+        (Scheme::Sdirk4, 2.0),
     ] {
         let rs: Vec<_> = runs.iter().filter(|r| r.scheme == scheme).collect();
         let dt: Vec<f64> = rs.iter().map(|r| r.dt_s).collect();
@@ -108,4 +111,54 @@ fn results_do_not_depend_on_reuse_of_the_solver() {
     let a = s.solve(&[1.0, 20.0]).unwrap();
     let b = s.solve(&[1.0, 20.0]).unwrap();
     assert_eq!(a.profiles, b.profiles);
+}
+
+#[test]
+fn smooth_data_shows_fourth_order() {
+    // Start from a smooth profile (the exact solution at t = 20 s, sampled at
+    // the cell centres): the semi-discrete system is then not driven by
+    // stiff transients and SDIRK4 shows its classical order.
+    use kiln_pde::exact::{discrete, StepSolution};
+    let (l, d, n) = (0.07, 2.2e-6, 100);
+    let g = Grid::new(l, n).unwrap();
+    let ex = StepSolution::paper(l, d).unwrap();
+    let z: Vec<f64> = g.centres();
+    let c0: Vec<f64> = z.iter().map(|&zi| ex.point(zi, 20.0, 1e-15)).collect();
+    let m = Model {
+        initial: Initial::Profile {
+            z_m: z.clone(),
+            c: c0,
+        },
+        ..Model::paper(l, d)
+    };
+    let start = Solver::new(&m, n, SolverOptions::default())
+        .unwrap()
+        .initial()
+        .to_vec();
+    let reference = discrete::semi_discrete(&start, g.h(), d, 50.0);
+    for (scheme, want) in [(Scheme::TrBdf2, 2.0), (Scheme::Sdirk4, 4.0)] {
+        let dts = [10.0, 5.0, 2.5, 1.25];
+        let e: Vec<f64> = dts
+            .iter()
+            .map(|&dt| {
+                let o = SolverOptions {
+                    scheme,
+                    dt_fixed_s: Some(dt),
+                    rannacher_steps: 0,
+                    ..Default::default()
+                };
+                let sol = solve(&m, n, &[50.0], o).unwrap();
+                sol.profiles[0]
+                    .iter()
+                    .zip(&reference)
+                    .map(|(a, b)| (a - b).abs())
+                    .fold(0.0, f64::max)
+            })
+            .collect();
+        let p = convergence::observed_order(&dts, &e, 1e-14).unwrap();
+        assert!(
+            (p - want).abs() < 0.3,
+            "{scheme:?}: observed {p} ({e:?}), expected {want}"
+        );
+    }
 }

@@ -1,7 +1,7 @@
 //! Stiff and extreme cases of issue 2: each must finish with no NaN, C in
-#![allow(clippy::needless_range_loop)]
 //! [0, 1] (where the exact solution stays there) to 1e-12, and the amount
 //! sum(C h) conserved to round-off.
+#![allow(clippy::needless_range_loop)]
 
 use kiln_pde::exact::StepSolution;
 use kiln_pde::*;
@@ -39,8 +39,14 @@ fn check(model: &Model, cells: usize, times: &[f64], opts: SolverOptions) -> Sol
     sol
 }
 
-fn all_schemes() -> [SolverOptions; 3] {
-    [Scheme::BackwardEuler, Scheme::CrankNicolson, Scheme::TrBdf2].map(|scheme| SolverOptions {
+fn all_schemes() -> [SolverOptions; 4] {
+    [
+        Scheme::BackwardEuler,
+        Scheme::CrankNicolson,
+        Scheme::TrBdf2,
+        Scheme::Sdirk4,
+    ]
+    .map(|scheme| SolverOptions {
         scheme,
         rtol: 1e-5,
         atol: 1e-7,

@@ -10,6 +10,7 @@ fn scheme_colour(s: Scheme) -> usize {
         Scheme::BackwardEuler => 0,
         Scheme::CrankNicolson => 1,
         Scheme::TrBdf2 => 2,
+        Scheme::Sdirk4 => 3,
     }
 }
 

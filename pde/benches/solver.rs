@@ -1,0 +1,87 @@
+//! kiln-pde benchmarks (divan): cell-steps per second and time to a given
+//! accuracy. Run with `cargo bench -p kiln-pde`; `kiln bench pde` searches
+//! the solver settings and compares with SciPy (see the README).
+
+use divan::counter::ItemsCount;
+use divan::Bencher;
+use kiln_pde::exact::StepSolution;
+use kiln_pde::*;
+
+fn main() {
+    divan::main();
+}
+
+const L: f64 = 0.07;
+const D: f64 = 2.2e-6;
+
+fn fixed(scheme: Scheme) -> SolverOptions {
+    SolverOptions {
+        scheme,
+        dt_fixed_s: Some(0.05),
+        ..Default::default()
+    }
+}
+
+fn constant_d(b: Bencher, cells: usize, scheme: Scheme) {
+    let mut s = Solver::new(&Model::paper(L, D), cells, fixed(scheme)).unwrap();
+    b.counter(ItemsCount::new(cells * 200))
+        .bench_local(|| s.run(&[10.0], &mut |_, _| {}).unwrap());
+}
+
+/// Constant D, TR-BDF2 on fixed steps: 200 steps (items = cell-steps).
+#[divan::bench(args = [1_000, 10_000, 100_000], sample_count = 20)]
+fn cell_steps_constant_d_trbdf2(b: Bencher, cells: usize) {
+    constant_d(b, cells, Scheme::TrBdf2);
+}
+
+/// Constant D, SDIRK4 on fixed steps: 200 steps of five stages.
+#[divan::bench(args = [1_000, 10_000], sample_count = 20)]
+fn cell_steps_constant_d_sdirk4(b: Bencher, cells: usize) {
+    constant_d(b, cells, Scheme::Sdirk4);
+}
+
+/// D = D0 (1 + 100 C) (Newton), TR-BDF2 on fixed steps: 200 steps.
+#[divan::bench(args = [1_000, 10_000], sample_count = 20)]
+fn cell_steps_nonlinear_d(b: Bencher, cells: usize) {
+    let m = Model {
+        diffusion: Diffusion::Linear {
+            d0: D,
+            d1: 101.0 * D,
+        },
+        ..Model::paper(L, D)
+    };
+    let mut s = Solver::new(&m, cells, fixed(Scheme::TrBdf2)).unwrap();
+    b.counter(ItemsCount::new(cells * 200))
+        .bench_local(|| s.run(&[10.0], &mut |_, _| {}).unwrap());
+}
+
+/// Time to L2 < 1e-5 at t = 50 s (cell centres) on N = 400, with the
+/// graded schedule `kiln bench pde` finds; the accuracy is checked once.
+#[divan::bench]
+fn time_to_1e5_constant_d(b: Bencher) {
+    let opts = SolverOptions {
+        dt_fixed_s: Some(0.2),
+        dt_growth: 2.0,
+        dt_max_s: Some(1.5),
+        rannacher_steps: 1,
+        ..Default::default()
+    };
+    let mut s = Solver::new(&Model::paper(L, D), 400, opts).unwrap();
+    let sol = s.solve(&[1.0, 50.0]).unwrap();
+    let ex = StepSolution::paper(L, D).unwrap();
+    let g = sol.grid;
+    let e2: f64 = (0..400)
+        .map(|i| (sol.profiles[1][i] - ex.point(g.centre(i), 50.0, 1e-15)).powi(2))
+        .sum::<f64>()
+        * g.h()
+        * 100.0;
+    assert!(e2.sqrt() < 1e-5, "L2 = {}", e2.sqrt());
+    b.bench_local(|| s.run(&[1.0, 50.0], &mut |_, _| {}).unwrap());
+}
+
+/// Exact slice averages, 22 slices, at several times (1e-14).
+#[divan::bench(args = [0.1, 10.0, 50.0, 1000.0])]
+fn exact_slice_averages(b: Bencher, t: f64) {
+    let ex = StepSolution::paper(L, D).unwrap();
+    b.bench(|| ex.slice_averages(22, divan::black_box(t), 1e-14).unwrap());
+}
