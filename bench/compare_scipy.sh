@@ -22,7 +22,7 @@ print(f"  SciPy {f['method']} jac={f['jac']} N={f['N']} rtol=atol={f['tol']:g}: 
 for what, key in [("same grid", "same_grid"), ("any grid", "any_grid")]:
     g = k[key]
     print(f"  kiln ({what}) N={g['cells']} {g['config']}: {g['wall_s']*1e3:.4f} ms (L2 {g['l2_t50']:.2e}, {g['steps']} steps): SciPy/kiln = {f['wall_s']/g['wall_s']:.0f}")
-print("Nonlinear cases, N = 400, to t = 50 s, at equal accuracy (max deviation at t = 50 s from kiln's rtol=atol=1e-11 solution on the same grid):")
+print("Nonlinear cases, N = 400, to t = 50 s, at equal accuracy (max deviation at t = 50 s from kiln's SDIRK4 rtol=atol=1e-11 solution on the same grid):")
 for case in ["driftsat", "a100"]:
     kc = next(x for x in k["nonlinear"] if x["case"] == case)
     ref = kc["reference_t50"]

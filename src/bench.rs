@@ -209,7 +209,9 @@ pub fn pde(a: &PdeArgs) -> CmdResult {
     let times = [0.1, 1.0, 10.0, 50.0];
     let mut nl = vec![];
     for (name, m) in [("driftsat", &driftsat), ("a100", &a100)] {
+        // the reference: the fourth-order scheme at a tight tolerance
         let tight = SolverOptions {
+            scheme: Scheme::Sdirk4,
             rtol: 1e-11,
             atol: 1e-11,
             ..Default::default()
@@ -284,7 +286,7 @@ pub fn pde(a: &PdeArgs) -> CmdResult {
         println!("cell-steps per second (TR-BDF2, fixed dt, N = {cells}): linear {lin_rate:.3e}, nonlinear D(C) {nl_rate:.3e}");
         for (n, ladder, _) in &nl {
             println!(
-                "  {n}, N = 400, to t = 50 s (max deviation at t = 50 s from rtol = atol = 1e-11):"
+                "  {n}, N = 400, to t = 50 s (max deviation at t = 50 s from SDIRK4 at rtol = atol = 1e-11):"
             );
             for (sc, tol, w, d, st) in ladder {
                 println!("    {} rtol = atol = {tol:e}: {:.3} ms, deviation {d:.1e}, {} steps, C in [{:.1e}, 1 + {:.1e}]", sc.name(), w * 1e3, st.steps, st.c_min, st.c_max - 1.0);

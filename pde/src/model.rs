@@ -339,40 +339,7 @@ impl DriftProfile {
                 )
             }
             DriftProfile::Table { z_m, value } => {
-                if z_m.is_empty() || z_m.len() != value.len() {
-                    return Err(PdeError::invalid(
-                        "drift table",
-                        format!("{} z values, {} values", z_m.len(), value.len()),
-                        "equal, non-zero numbers of z and values",
-                    ));
-                }
-                for k in 0..z_m.len() {
-                    u.check(
-                        &format!("z[{k}]"),
-                        Dim::Length,
-                        z_m[k],
-                        -f64::MAX,
-                        f64::MAX,
-                        "finite",
-                    )?;
-                    u.check(
-                        &format!("value[{k}]"),
-                        Dim::One,
-                        value[k],
-                        -f64::MAX,
-                        f64::MAX,
-                        "finite",
-                    )?;
-                    if k > 0 && z_m[k] <= z_m[k - 1] {
-                        let (name, scale) = u.name_scale("z", Dim::Length);
-                        return Err(PdeError::invalid(
-                            &format!("{name}[{k}]"),
-                            z_m[k] * scale,
-                            "strictly increasing slice centres",
-                        ));
-                    }
-                }
-                Ok(())
+                check_table(u, "drift table", "value", z_m, value, "slice centres")
             }
         }
     }
@@ -483,43 +450,49 @@ impl Initial {
             }
             Initial::Uniform { c } => u.check("c", Dim::One, *c, 0.0, 1.0, "0 <= c <= 1"),
             Initial::Profile { z_m, c } => {
-                if z_m.is_empty() || z_m.len() != c.len() {
-                    return Err(PdeError::invalid(
-                        "initial profile",
-                        format!("{} z values, {} c values", z_m.len(), c.len()),
-                        "equal, non-zero numbers of z and c values",
-                    ));
-                }
-                for k in 0..z_m.len() {
-                    u.check(
-                        &format!("z[{k}]"),
-                        Dim::Length,
-                        z_m[k],
-                        -f64::MAX,
-                        f64::MAX,
-                        "finite",
-                    )?;
-                    u.check(
-                        &format!("c[{k}]"),
-                        Dim::One,
-                        c[k],
-                        -f64::MAX,
-                        f64::MAX,
-                        "finite",
-                    )?;
-                    if k > 0 && z_m[k] <= z_m[k - 1] {
-                        let (name, scale) = u.name_scale("z", Dim::Length);
-                        return Err(PdeError::invalid(
-                            &format!("{name}[{k}]"),
-                            z_m[k] * scale,
-                            "strictly increasing positions",
-                        ));
-                    }
-                }
-                Ok(())
+                check_table(u, "initial profile", "c", z_m, c, "positions")
             }
         }
     }
+}
+
+/// Checks a table of positions (m) and values: equal, non-zero lengths,
+/// everything finite, positions strictly increasing.
+fn check_table(u: Units, what: &str, vname: &str, z_m: &[f64], v: &[f64], zs: &str) -> Result<()> {
+    if z_m.is_empty() || z_m.len() != v.len() {
+        return Err(PdeError::invalid(
+            what,
+            format!("{} z values, {} {vname} values", z_m.len(), v.len()),
+            &format!("equal, non-zero numbers of z and {vname} values"),
+        ));
+    }
+    for k in 0..z_m.len() {
+        u.check(
+            &format!("z[{k}]"),
+            Dim::Length,
+            z_m[k],
+            -f64::MAX,
+            f64::MAX,
+            "finite",
+        )?;
+        u.check(
+            &format!("{vname}[{k}]"),
+            Dim::One,
+            v[k],
+            -f64::MAX,
+            f64::MAX,
+            "finite",
+        )?;
+        if k > 0 && z_m[k] <= z_m[k - 1] {
+            let (name, scale) = u.name_scale("z", Dim::Length);
+            return Err(PdeError::invalid(
+                &format!("{name}[{k}]"),
+                z_m[k] * scale,
+                &format!("strictly increasing {zs}"),
+            ));
+        }
+    }
+    Ok(())
 }
 
 /// Exact average over `[a, b]` of the piecewise-linear interpolant through

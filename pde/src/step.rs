@@ -472,6 +472,13 @@ fn conserve(total: f64, x: &mut [f64], delta: &[f64]) {
     }
 }
 
+/// Which state vector a stage solve writes.
+#[derive(Clone, Copy)]
+enum Stage {
+    U1,
+    Ug,
+}
+
 /// What one step attempt produced.
 enum Attempt {
     /// The step solved; the weighted local-error estimate (0 in fixed mode).
@@ -794,19 +801,7 @@ impl Solver {
         } else {
             self.rhs.copy_from_slice(&self.u1);
         }
-        let (tol, it) = (self.opts.newton_tol, self.opts.max_newton);
-        self.newton
-            .solve(
-                &mut self.op,
-                h,
-                &self.rhs,
-                &mut self.u1,
-                tol,
-                it,
-                &mut self.stats,
-                self.total,
-            )
-            .is_some()
+        self.stage(h, Stage::U1)
     }
 
     /// TR-BDF2 for a linear problem, fused: each stage is one solve in delta
@@ -875,6 +870,27 @@ impl Solver {
         Attempt::Solved(self.wrms(&self.err, &self.u, &self.u1))
     }
 
+    /// Solves the stage `x - s f(x) = rhs` into `u1` or `ug` (holding the guess).
+    fn stage(&mut self, s: f64, into: Stage) -> bool {
+        let x = match into {
+            Stage::U1 => &mut self.u1,
+            Stage::Ug => &mut self.ug,
+        };
+        let (tol, it) = (self.opts.newton_tol, self.opts.max_newton);
+        self.newton
+            .solve(
+                &mut self.op,
+                s,
+                &self.rhs,
+                x,
+                tol,
+                it,
+                &mut self.stats,
+                self.total,
+            )
+            .is_some()
+    }
+
     fn try_step(
         &mut self,
         mode: Mode,
@@ -887,7 +903,6 @@ impl Solver {
             return self.trbdf2_linear(h, adaptive);
         }
         let n = self.u.len();
-        let (tol, it) = (self.opts.newton_tol, self.opts.max_newton);
         match mode {
             Mode::Be => {
                 if !self.be(h, true) {
@@ -927,20 +942,7 @@ impl Solver {
                     self.rhs[i] = self.u[i] + s * self.f0[i];
                 }
                 self.u1.copy_from_slice(&self.u);
-                if self
-                    .newton
-                    .solve(
-                        &mut self.op,
-                        s,
-                        &self.rhs,
-                        &mut self.u1,
-                        tol,
-                        it,
-                        &mut self.stats,
-                        self.total,
-                    )
-                    .is_none()
-                {
+                if !self.stage(s, Stage::U1) {
                     return Attempt::NewtonFailed;
                 }
                 self.op.eval(&self.u1, &mut self.f1);
@@ -976,20 +978,7 @@ impl Solver {
                     for ((g, &r), &k) in self.ug.iter_mut().zip(&self.rhs).zip(prev) {
                         *g = r + s * k;
                     }
-                    if self
-                        .newton
-                        .solve(
-                            &mut self.op,
-                            s,
-                            &self.rhs,
-                            &mut self.ug,
-                            tol,
-                            it,
-                            &mut self.stats,
-                            self.total,
-                        )
-                        .is_none()
-                    {
+                    if !self.stage(s, Stage::Ug) {
                         return Attempt::NewtonFailed;
                     }
                     // K_st = f(Y_st) = (Y_st - rhs) / s, exact for the converged stage
@@ -1018,20 +1007,7 @@ impl Solver {
                     self.rhs[i] = self.u[i] + s * self.f0[i];
                 }
                 self.ug.copy_from_slice(&self.u);
-                if self
-                    .newton
-                    .solve(
-                        &mut self.op,
-                        s,
-                        &self.rhs,
-                        &mut self.ug,
-                        tol,
-                        it,
-                        &mut self.stats,
-                        self.total,
-                    )
-                    .is_none()
-                {
+                if !self.stage(s, Stage::Ug) {
                     return Attempt::NewtonFailed;
                 }
                 let w1 = 1.0 / (GAMMA * (2.0 - GAMMA));
@@ -1041,20 +1017,7 @@ impl Solver {
                     // extrapolated guess for the BDF2 stage
                     self.u1[i] = self.ug[i] + (self.ug[i] - self.u[i]) * ((1.0 - GAMMA) / GAMMA);
                 }
-                if self
-                    .newton
-                    .solve(
-                        &mut self.op,
-                        s,
-                        &self.rhs,
-                        &mut self.u1,
-                        tol,
-                        it,
-                        &mut self.stats,
-                        self.total,
-                    )
-                    .is_none()
-                {
+                if !self.stage(s, Stage::U1) {
                     return Attempt::NewtonFailed;
                 }
                 self.op.eval(&self.u1, &mut self.f1);

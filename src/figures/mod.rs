@@ -115,8 +115,14 @@ pub fn chart_svg(axes: &Axes, series: &[Series], shade: Option<&[(f64, f64)]>) -
         macro_rules! finish {
             ($chart:expr) => {{
                 let mut chart = $chart;
+                let fx = |v: &f64| tick(*v, axes.log_x);
+                let fy = |v: &f64| tick(*v, axes.log_y);
                 chart
                     .configure_mesh()
+                    .x_label_formatter(&fx)
+                    .y_label_formatter(&fy)
+                    .light_line_style(RGBColor(238, 238, 238))
+                    .max_light_lines(4)
                     .x_desc(axes.x_label.as_str())
                     .y_desc(axes.y_label.as_str())
                     .label_style(("sans-serif", 16))
@@ -162,6 +168,29 @@ pub fn chart_svg(axes: &Axes, series: &[Series], shade: Option<&[(f64, f64)]>) -
         root.present().map_err(|e| anyhow::anyhow!("{e:?}"))?;
     }
     Ok(svg)
+}
+
+/// A readable tick label: powers of ten as `1e-5` on log axes, otherwise
+/// at most four significant digits without trailing zeros.
+pub fn tick(v: f64, log: bool) -> String {
+    if v == 0.0 {
+        return "0".into();
+    }
+    let e = v.abs().log10();
+    if log && (e - e.round()).abs() < 1e-9 {
+        let k = e.round() as i32;
+        return match k {
+            -2..=2 => format!("{}", 10f64.powi(k)),
+            _ => format!("1e{k}"),
+        };
+    }
+    if !(1e-3..1e5).contains(&v.abs()) {
+        let s = format!("{v:.2e}");
+        return s.replace(".00e", "e").replace("0e", "e");
+    }
+    let s = format!("{v:.4}");
+    let s = s.trim_end_matches('0').trim_end_matches('.');
+    s.to_string()
 }
 
 /// Writes an SVG atomically.

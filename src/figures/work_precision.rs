@@ -34,11 +34,7 @@ pub fn work_svg(runs: &[Run], k: usize, t_s: f64, max_norm: bool) -> Result<Stri
             String::new()
         } else {
             labelled.push(scheme);
-            format!(
-                "{} (one line per N = {:?}, tolerance ladder)",
-                scheme.name(),
-                cells_of
-            )
+            format!("{} (lines: N = {:?})", scheme.name(), cells_of)
         };
         series.push(Series {
             label,
@@ -68,14 +64,16 @@ pub fn work_svg(runs: &[Run], k: usize, t_s: f64, max_norm: bool) -> Result<Stri
     };
     chart_svg(
         &Axes {
-            title: format!("Work-precision, constant-D benchmark, t = {t_s} s"),
+            title: format!(
+                "Work-precision, constant-D benchmark, t = {t_s} s (points: tolerances)"
+            ),
             x_label: "wall time of one solve to t = 50 s (s)".into(),
             y_label: format!("{norm} vs exact cell averages"),
             x,
             y,
             log_x: true,
             log_y: true,
-            legend: plotters::prelude::SeriesLabelPosition::LowerLeft,
+            legend: plotters::prelude::SeriesLabelPosition::UpperRight,
         },
         &series,
         None,
@@ -119,12 +117,9 @@ pub fn order_svg(
         .iter()
         .map(|r| if by_dt { r.dt_s } else { 7.0 / r.cells as f64 });
     let (what, xl) = if by_dt {
-        (
-            "time step (fixed dt, N = cells of the ladder), vs the semi-discrete exact solution",
-            "dt (s)",
-        )
+        ("time (fixed dt, vs the semi-discrete solution)", "dt (s)")
     } else {
-        ("grid (tight tolerance), vs exact cell averages", "h (cm)")
+        ("space (tight tolerance, vs exact cell averages)", "h (cm)")
     };
     chart_svg(
         &Axes {
@@ -135,7 +130,7 @@ pub fn order_svg(
             y: range(runs.iter().map(|r| r.l2[k]), true),
             log_x: true,
             log_y: true,
-            legend: plotters::prelude::SeriesLabelPosition::LowerLeft,
+            legend: plotters::prelude::SeriesLabelPosition::LowerRight,
         },
         &series,
         None,
@@ -155,7 +150,7 @@ pub fn terms_svg(rows: &[TermsRow]) -> Result<String> {
                 .map(|r| (r.terms as f64, r.max_err.max(1e-17)))
                 .collect();
             series.push(Series {
-                label: format!("{m}, t = {t} s"),
+                label: format!("{m}{}, t = {t} s", if dashed { " (dashed)" } else { "" }),
                 points: pts,
                 colour: k,
                 markers: false,
@@ -172,7 +167,7 @@ pub fn terms_svg(rows: &[TermsRow]) -> Result<String> {
             y: (1e-17, 2.0),
             log_x: true,
             log_y: true,
-            legend: plotters::prelude::SeriesLabelPosition::LowerLeft,
+            legend: plotters::prelude::SeriesLabelPosition::Coordinate(470, 190),
         },
         &series,
         None,
