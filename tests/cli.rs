@@ -203,3 +203,73 @@ fn demo_quick_writes_parsable_figures() {
     let md = std::fs::read_to_string(dir.join("demo.md")).unwrap();
     assert!(md.contains("0.0557"), "{md}");
 }
+
+#[test]
+fn pde_solve_starts_from_a_profile_file() {
+    // Round trip: the exact profile at t = 5 s as the initial state, solved
+    // for 45 s more, must match the exact profile at t = 50 s.
+    let dir = tmp("file");
+    let start = dir.join("start.csv");
+    let st = kiln()
+        .args([
+            "analytic",
+            "--d-cm2-s",
+            "0.022",
+            "--slices",
+            "280",
+            "--times",
+            "5",
+            "--out",
+        ])
+        .arg(&start)
+        .status()
+        .unwrap();
+    assert!(st.success());
+    let model = dir.join("m.toml");
+    std::fs::write(
+        &model,
+        "length_cm = 7.0\ncells = 280\ntimes_s = [45.0]\nrtol = 1e-8\natol = 1e-10\n[diffusion]\nkind = \"constant\"\nd_cm2_s = 0.022\n[initial]\nkind = \"file\"\npath = \"start.csv\"\nt_s = 5.0\n",
+    )
+    .unwrap();
+    let out = dir.join("p.csv");
+    let o = kiln()
+        .args(["pde", "solve"])
+        .arg(&model)
+        .arg("--slices")
+        .arg("14")
+        .arg("--out")
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let p = kiln_pde::file::Profiles::read(&out).unwrap();
+    let ex = kiln_pde::exact::StepSolution::paper(0.07, 2.2e-6)
+        .unwrap()
+        .slice_averages(14, 50.0, 1e-14)
+        .unwrap();
+    for i in 0..14 {
+        assert!(
+            (p.c[0][i] - ex[i]).abs() < 1e-3,
+            "slice {i}: {} vs {}",
+            p.c[0][i],
+            ex[i]
+        );
+    }
+    // a missing time in the file is an input error naming the key
+    std::fs::write(
+        &model,
+        std::fs::read_to_string(&model)
+            .unwrap()
+            .replace("t_s = 5.0", "t_s = 7.0"),
+    )
+    .unwrap();
+    let o = kiln()
+        .args(["pde", "solve"])
+        .arg(&model)
+        .arg("--out")
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("initial.t_s"));
+}

@@ -162,3 +162,49 @@ fn smooth_data_shows_fourth_order() {
         );
     }
 }
+
+#[test]
+fn a_closure_through_the_library_api() {
+    // D(C) = D0 (1 + 3 C^2 (1 - C)): not one of the parametric forms; the
+    // default finite-difference dD/dC drives Newton.
+    #[derive(Debug)]
+    struct Bump(f64);
+    impl DiffusionModel for Bump {
+        fn d(&self, c: f64) -> f64 {
+            self.0 * (1.0 + 3.0 * c * c * (1.0 - c))
+        }
+    }
+    let d0 = 2.2e-6;
+    let custom = Model {
+        diffusion: Diffusion::Custom(std::sync::Arc::new(Bump(d0))),
+        ..Model::paper(0.07, d0)
+    };
+    // the same closure as a fine table
+    let c: Vec<f64> = (0..=400).map(|k| k as f64 / 400.0).collect();
+    let d: Vec<f64> = c.iter().map(|&x| Bump(d0).d(x)).collect();
+    let table = Model {
+        diffusion: Diffusion::Table { c, d },
+        ..Model::paper(0.07, d0)
+    };
+    let opts = SolverOptions {
+        rtol: 1e-8,
+        atol: 1e-10,
+        ..Default::default()
+    };
+    let a = solve(&custom, 100, &[10.0, 50.0], opts).unwrap();
+    let b = solve(&table, 100, &[10.0, 50.0], opts).unwrap();
+    let dev = a.profiles[1]
+        .iter()
+        .zip(&b.profiles[1])
+        .map(|(x, y)| (x - y).abs())
+        .fold(0.0, f64::max);
+    assert!(dev < 1e-5, "{dev}");
+    // and it differs from constant D: the closure is really used
+    let c0 = solve(&Model::paper(0.07, d0), 100, &[50.0], opts).unwrap();
+    let dc = a.profiles[1]
+        .iter()
+        .zip(&c0.profiles[0])
+        .map(|(x, y)| (x - y).abs())
+        .fold(0.0, f64::max);
+    assert!(dc > 1e-2, "{dc}");
+}
