@@ -197,14 +197,7 @@ impl Operator {
             return;
         }
         // D per cell (no derivatives: they are only needed for the Jacobian)
-        let m = &self.model.diffusion;
-        if m.is_constant() {
-            self.d_cell.fill(m.d(0.5));
-        } else {
-            for (d, &ci) in self.d_cell.iter_mut().zip(c) {
-                *d = m.d(ci);
-            }
-        }
+        self.model.diffusion.fill(c, &mut self.d_cell);
         let h = self.grid.h();
         let inv_h = 1.0 / h;
         // face fluxes into a buffer (faces 0 and n are the end caps: zero)

@@ -207,6 +207,30 @@ impl Diffusion {
         Ok(())
     }
 
+    /// `out[i] = D(c[i])` for a whole field: one loop per form, so the
+    /// common forms vectorise instead of dispatching per cell.
+    pub fn fill(&self, c: &[f64], out: &mut [f64]) {
+        match self {
+            Diffusion::Constant { d } => out.fill(*d),
+            Diffusion::Linear { d0, d1 } => {
+                let k = d1 - d0;
+                for (o, &x) in out.iter_mut().zip(c) {
+                    *o = d0 + k * x.clamp(0.0, 1.0);
+                }
+            }
+            Diffusion::Exponential { d0, beta } => {
+                for (o, &x) in out.iter_mut().zip(c) {
+                    *o = d0 * (beta * x.clamp(0.0, 1.0)).exp();
+                }
+            }
+            _ => {
+                for (o, &x) in out.iter_mut().zip(c) {
+                    *o = self.d(x);
+                }
+            }
+        }
+    }
+
     /// The largest D on `[0, 1]` (sampled; exact for the monotone forms).
     pub fn d_max(&self) -> f64 {
         (0..=256)

@@ -223,6 +223,8 @@ struct Newton {
     jac_ready: bool,
     /// Weights of the relative convergence test: (atol, rtol, kappa).
     weights: (f64, f64, f64),
+    /// `1 / (atol + rtol |x|)` at the start of a solve.
+    inv_w: Vec<f64>,
 }
 
 impl Newton {
@@ -237,6 +239,7 @@ impl Newton {
             shift: f64::NAN,
             jac_ready: false,
             weights: (0.0, 0.0, 0.0),
+            inv_w: vec![0.0; n],
         }
     }
 
@@ -282,6 +285,10 @@ impl Newton {
         // or when convergence is slow, and reused otherwise (both TR-BDF2
         // stages share s). Converged when the increment, corrected by the
         // observed contraction rate, is below `tol`.
+        let (at, rt, kappa) = self.weights;
+        for (w, &xi) in self.inv_w.iter_mut().zip(x.iter()) {
+            *w = 1.0 / (at + rt * xi.abs());
+        }
         let mut need_jac = s != self.shift || !self.jac_ready;
         let mut fresh = false;
         let mut prev = f64::INFINITY;
@@ -306,13 +313,12 @@ impl Newton {
             }
             st.newton_iterations += 1;
             self.tri.solve_in_place(&mut self.delta);
-            let (at, rt, kappa) = self.weights;
             let mut dmax = 0.0f64;
             let mut wmax = 0.0f64;
-            for (xi, &d) in x.iter_mut().zip(&self.delta) {
+            for ((xi, &d), &w) in x.iter_mut().zip(&self.delta).zip(&self.inv_w) {
                 *xi += d;
                 dmax = dmax.max(d.abs());
-                wmax = wmax.max(d.abs() / (at + rt * xi.abs()));
+                wmax = wmax.max(d.abs() * w);
             }
             if !dmax.is_finite() {
                 self.jac_ready = false;
@@ -966,12 +972,13 @@ impl Solver {
             Mode::Sdirk4 => {
                 let s = 0.25 * h;
                 for st in 0..5 {
-                    for i in 0..n {
-                        let mut acc = 0.0;
-                        for j in 0..st {
-                            acc += SDIRK4_A[st][j] * self.kst[j][i];
+                    // rhs = u + h sum_{j < st} a_{st j} K_j, one axpy per earlier stage
+                    self.rhs.copy_from_slice(&self.u);
+                    for j in 0..st {
+                        let a = h * SDIRK4_A[st][j];
+                        for (r, &k) in self.rhs.iter_mut().zip(&self.kst[j]) {
+                            *r += a * k;
                         }
-                        self.rhs[i] = self.u[i] + h * acc;
                     }
                     // guess Y = rhs + s f(Y) with f(Y) ~ the last known slope
                     let prev = if st == 0 { &self.f0 } else { &self.kst[st - 1] };
@@ -993,12 +1000,16 @@ impl Solver {
                 if !adaptive {
                     return Attempt::Solved(0.0);
                 }
-                for i in 0..n {
-                    let mut e = 0.0;
-                    for j in 0..5 {
-                        e += (SDIRK4_A[4][j] - SDIRK4_BHAT[j]) * self.kst[j][i];
+                self.err.fill(0.0);
+                for j in 0..4 {
+                    let a = h * (SDIRK4_A[4][j] - SDIRK4_BHAT[j]);
+                    for (e, &k) in self.err.iter_mut().zip(&self.kst[j]) {
+                        *e += a * k;
                     }
-                    self.err[i] = h * e;
+                }
+                let a = h * (SDIRK4_A[4][4] - SDIRK4_BHAT[4]);
+                for (e, &k) in self.err.iter_mut().zip(&self.kst[4]) {
+                    *e += a * k;
                 }
             }
             Mode::TrBdf2 => {
