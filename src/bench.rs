@@ -74,20 +74,22 @@ pub fn ladder() -> Vec<(String, SolverOptions)> {
             },
         ));
     }
-    for h0 in [0.01, 0.03, 0.1, 0.2] {
-        for r in [1.5, 2.0, 3.0] {
-            for hmax in [0.5, 1.0, 1.5, 2.0, 3.0] {
-                v.push((
-                    format!("TR-BDF2 graded dt0={h0} s growth={r} dt_max={hmax} s"),
-                    SolverOptions {
-                        scheme: Scheme::TrBdf2,
-                        dt_fixed_s: Some(h0),
-                        dt_growth: r,
-                        dt_max_s: Some(hmax),
-                        rannacher_steps: 1,
-                        ..Default::default()
-                    },
-                ));
+    for h0 in [0.03, 0.1, 0.2, 0.3] {
+        for r in [1.5, 2.0, 3.0, 4.0] {
+            for hmax in [0.5, 1.0, 1.5, 1.75, 2.0, 2.5, 3.0] {
+                for damped in [1, 2] {
+                    v.push((
+                        format!("TR-BDF2 graded dt0={h0} s growth={r} dt_max={hmax} s, {damped} damped start steps"),
+                        SolverOptions {
+                            scheme: Scheme::TrBdf2,
+                            dt_fixed_s: Some(h0),
+                            dt_growth: r,
+                            dt_max_s: Some(hmax),
+                            rannacher_steps: damped,
+                            ..Default::default()
+                        },
+                    ));
+                }
             }
         }
     }
@@ -101,45 +103,36 @@ pub fn fastest(
     cells: &[usize],
     target: f64,
 ) -> Result<Option<Found>, crate::CmdError> {
-    let mut best: Option<Found> = None;
+    // Accuracy of every configuration first (one solve each), then wall
+    // times of the cheapest-looking ones (fewest cell-steps), then the
+    // winner re-timed longer.
+    let mut passing: Vec<(usize, usize, String, SolverOptions, f64, usize)> = vec![];
     for &n in cells {
         for (name, opts) in ladder() {
-            let run = b
-                .run("bench", opts, n, Reference::CellCentres, 1)
-                .map_err(pde_err)?;
-            if run.l2[1] >= target {
-                continue;
-            }
-            // time only what could win: one solve is at least a few steps
-            let mut s = Solver::new(model, n, opts).map_err(pde_err)?;
-            let times = b.times_s;
-            let w = best_time(0.05, || {
-                s.run(&times, &mut |_, _| {}).unwrap();
-            });
-            if best.as_ref().is_none_or(|x| w < x.wall_s) {
-                best = Some(Found {
-                    wall_s: w,
-                    cells: n,
-                    config: name,
-                    l2: run.l2[1],
-                    steps: run.steps,
-                });
+            let run = b.run("bench", opts, n, Reference::CellCentres, 1).map_err(pde_err)?;
+            if run.l2[1] < target {
+                passing.push((n * run.steps, n, name, opts, run.l2[1], run.steps));
             }
         }
     }
-    // re-time the winner longer
-    if let Some(f) = best.as_mut() {
-        let opts = ladder()
-            .into_iter()
-            .find(|(n, _)| *n == f.config)
-            .unwrap()
-            .1;
-        let mut s = Solver::new(model, f.cells, opts).map_err(pde_err)?;
-        let times = b.times_s;
-        f.wall_s = best_time(0.5, || {
+    passing.sort_by_key(|p| p.0);
+    let times = b.times_s;
+    let mut best: Option<(Found, SolverOptions)> = None;
+    for (_, n, name, opts, l2, steps) in passing.into_iter().take(12) {
+        let mut s = Solver::new(model, n, opts).map_err(pde_err)?;
+        let w = best_time(0.05, || {
             s.run(&times, &mut |_, _| {}).unwrap();
         });
+        if best.as_ref().is_none_or(|x| w < x.0.wall_s) {
+            best = Some((Found { wall_s: w, cells: n, config: name, l2, steps }, opts));
+        }
     }
+    let Some((mut f, opts)) = best else { return Ok(None) };
+    let mut s = Solver::new(model, f.cells, opts).map_err(pde_err)?;
+    f.wall_s = best_time(0.5, || {
+        s.run(&times, &mut |_, _| {}).unwrap();
+    });
+    let best = Some(f);
     Ok(best)
 }
 

@@ -462,7 +462,8 @@ fn min_max(v: &[f64]) -> (f64, f64) {
 fn conserve(total: f64, x: &mut [f64], delta: &[f64]) {
     let (sx, w) = sum8_pair(x, delta);
     let defect = total - sx;
-    if defect == 0.0 {
+    // nothing to restore below the rounding of the sum itself
+    if defect.abs() <= 4.0 * f64::EPSILON * total.abs() {
         return;
     }
     if w > 0.0 && w.is_finite() {
@@ -832,7 +833,7 @@ impl Solver {
         for ((g, &u), &d) in self.ug.iter_mut().zip(&self.u).zip(&self.rhs) {
             *g = u + d;
         }
-        conserve(self.total, &mut self.ug, &self.rhs);
+        // (the amount is restored once, on the new state below)
         // stage 2, guess U_g: residual w1 U_g - (w0 + 1) U_n - s f_n
         for (((r, &g), &u), &f) in self.rhs.iter_mut().zip(&self.ug).zip(&self.u).zip(&self.f0) {
             *r = w1 * g - (w0 + 1.0) * u - s * f;

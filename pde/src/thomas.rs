@@ -62,9 +62,31 @@ impl Tridiagonal {
             self.up[i] = -s * ju[i];
         }
         let ok = |p: f64| p != 0.0 && p.is_finite();
-        // top: rows 0..m
+        // top rows 0..m and bottom rows n-1..m+1, interleaved: the two
+        // division chains overlap
+        let top = m;
+        let bottom = n - 1 - m;
+        let common = top.min(bottom);
         let mut prev = 0.0;
-        for i in 0..m {
+        let mut next = 0.0;
+        for k in 0..common {
+            let (i, j) = (k, n - 1 - k);
+            let pa = (1.0 - s * jd[i]) - self.lo[i] * prev;
+            let pb = (1.0 - s * jd[j]) - self.up[j] * next;
+            if !ok(pa) || !ok(pb) {
+                return false;
+            }
+            let (ia, ib) = (1.0 / pa, 1.0 / pb);
+            self.inv_pivot[i] = ia;
+            self.inv_pivot[j] = ib;
+            self.ratio[i] = self.up[i] * ia;
+            self.fwd[i] = self.lo[i] * ia;
+            self.ratio[j] = self.lo[j] * ib;
+            self.fwd[j] = self.up[j] * ib;
+            prev = self.ratio[i];
+            next = self.ratio[j];
+        }
+        for i in common..top {
             let piv = (1.0 - s * jd[i]) - self.lo[i] * prev;
             if !ok(piv) {
                 return false;
@@ -74,19 +96,18 @@ impl Tridiagonal {
             self.fwd[i] = self.lo[i] * self.inv_pivot[i];
             prev = self.ratio[i];
         }
-        let top_ratio = prev;
-        // bottom: rows n-1 down to m+1
-        let mut next = 0.0;
-        for i in (m + 1..n).rev() {
-            let piv = (1.0 - s * jd[i]) - self.up[i] * next;
+        for k in common..bottom {
+            let j = n - 1 - k;
+            let piv = (1.0 - s * jd[j]) - self.up[j] * next;
             if !ok(piv) {
                 return false;
             }
-            self.inv_pivot[i] = 1.0 / piv;
-            self.ratio[i] = self.lo[i] * self.inv_pivot[i];
-            self.fwd[i] = self.up[i] * self.inv_pivot[i];
-            next = self.ratio[i];
+            self.inv_pivot[j] = 1.0 / piv;
+            self.ratio[j] = self.lo[j] * self.inv_pivot[j];
+            self.fwd[j] = self.up[j] * self.inv_pivot[j];
+            next = self.ratio[j];
         }
+        let top_ratio = prev;
         let piv = (1.0 - s * jd[m]) - self.lo[m] * top_ratio - self.up[m] * next;
         if !ok(piv) {
             return false;
