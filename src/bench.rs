@@ -63,16 +63,18 @@ impl Found {
 /// growth factor, largest step), each with one damped start step.
 pub fn ladder() -> Vec<(String, SolverOptions)> {
     let mut v = vec![];
-    for tol in [1e-4, 5e-5, 2e-5, 1e-5, 5e-6, 2e-6, 1e-6, 5e-7, 2e-7, 1e-7] {
-        v.push((
-            format!("TR-BDF2 adaptive rtol=atol={tol:e}"),
-            SolverOptions {
-                scheme: Scheme::TrBdf2,
-                rtol: tol,
-                atol: tol,
-                ..Default::default()
-            },
-        ));
+    for scheme in [Scheme::TrBdf2, Scheme::Bdf] {
+        for tol in [1e-4, 5e-5, 2e-5, 1e-5, 5e-6, 2e-6, 1e-6, 5e-7, 2e-7, 1e-7] {
+            v.push((
+                format!("{} adaptive rtol=atol={tol:e}", scheme.name()),
+                SolverOptions {
+                    scheme,
+                    rtol: tol,
+                    atol: tol,
+                    ..Default::default()
+                },
+            ));
+        }
     }
     for h0 in [0.03, 0.1, 0.2, 0.3] {
         for r in [1.5, 2.0, 3.0, 4.0] {
@@ -109,7 +111,9 @@ pub fn fastest(
     let mut passing: Vec<(usize, usize, String, SolverOptions, f64, usize)> = vec![];
     for &n in cells {
         for (name, opts) in ladder() {
-            let run = b.run("bench", opts, n, Reference::CellCentres, 1).map_err(pde_err)?;
+            let run = b
+                .run("bench", opts, n, Reference::CellCentres, 1)
+                .map_err(pde_err)?;
             if run.l2[1] < target {
                 passing.push((n * run.steps, n, name, opts, run.l2[1], run.steps));
             }
@@ -124,10 +128,21 @@ pub fn fastest(
             s.run(&times, &mut |_, _| {}).unwrap();
         });
         if best.as_ref().is_none_or(|x| w < x.0.wall_s) {
-            best = Some((Found { wall_s: w, cells: n, config: name, l2, steps }, opts));
+            best = Some((
+                Found {
+                    wall_s: w,
+                    cells: n,
+                    config: name,
+                    l2,
+                    steps,
+                },
+                opts,
+            ));
         }
     }
-    let Some((mut f, opts)) = best else { return Ok(None) };
+    let Some((mut f, opts)) = best else {
+        return Ok(None);
+    };
     let mut s = Solver::new(model, f.cells, opts).map_err(pde_err)?;
     f.wall_s = best_time(0.5, || {
         s.run(&times, &mut |_, _| {}).unwrap();
@@ -215,7 +230,7 @@ pub fn pde(a: &PdeArgs) -> CmdResult {
             .map_err(pde_err)?;
         let r50 = reference.profiles[3].clone();
         let mut ladder = vec![];
-        for (scheme, tol) in [Scheme::TrBdf2, Scheme::Sdirk4]
+        for (scheme, tol) in [Scheme::TrBdf2, Scheme::Sdirk4, Scheme::Bdf]
             .into_iter()
             .flat_map(|s| [1e-4, 1e-5, 1e-6, 1e-7, 1e-8, 1e-9].map(|t| (s, t)))
         {

@@ -153,12 +153,13 @@ impl Benchmark {
     }
 }
 
-/// The three schemes.
-pub const SCHEMES: [Scheme; 4] = [
+/// The schemes.
+pub const SCHEMES: [Scheme; 5] = [
     Scheme::BackwardEuler,
     Scheme::CrankNicolson,
     Scheme::TrBdf2,
     Scheme::Sdirk4,
+    Scheme::Bdf,
 ];
 
 /// Grid ladder at a tight tolerance: the space error and its order.
@@ -182,7 +183,8 @@ pub fn grid_ladder(b: &Benchmark, cells: &[usize]) -> Result<Vec<Run>> {
 /// the time error and its order.
 pub fn time_ladder(b: &Benchmark, cells: usize, dts: &[f64]) -> Result<Vec<Run>> {
     let mut out = vec![];
-    for &scheme in &SCHEMES {
+    // the one-step schemes (BDF chooses its own steps)
+    for &scheme in &SCHEMES[..4] {
         for &dt in dts {
             let opts = SolverOptions {
                 scheme,

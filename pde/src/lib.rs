@@ -23,6 +23,7 @@
 //! - [`convergence`]: error-against-run-time ladders.
 #![warn(missing_docs)]
 
+pub mod bdf;
 pub mod convergence;
 pub mod error;
 pub mod exact;

@@ -31,6 +31,11 @@ pub enum Scheme {
     /// `I - dt/4 J`, fourth order, L-stable, embedded third-order estimate.
     /// Fewer steps than TR-BDF2 at tight tolerances.
     Sdirk4,
+    /// Variable-order (1 to 5), quasi-constant-step BDF in backward
+    /// differences, as in Shampine & Reichelt's ode15s (without the NDF
+    /// modification): one Newton solve per step, steps landing on the
+    /// requested times. Adaptive steps only.
+    Bdf,
 }
 
 impl Scheme {
@@ -39,6 +44,7 @@ impl Scheme {
         match self {
             Scheme::BackwardEuler => 1,
             Scheme::Sdirk4 => 4,
+            Scheme::Bdf => 5,
             _ => 2,
         }
     }
@@ -50,6 +56,7 @@ impl Scheme {
             Scheme::CrankNicolson => "crank-nicolson",
             Scheme::TrBdf2 => "tr-bdf2",
             Scheme::Sdirk4 => "sdirk4",
+            Scheme::Bdf => "bdf",
         }
     }
 
@@ -126,7 +133,7 @@ impl Default for SolverOptions {
             dt_growth: 1.0,
             rannacher_steps: 4,
             newton_tol: 1e-12,
-            newton_kappa: 0.01,
+            newton_kappa: 0.1,
             error_filter: true,
             max_newton: 40,
             max_steps: 50_000_000,
@@ -167,6 +174,13 @@ impl SolverOptions {
                 "dt_growth",
                 self.dt_growth,
                 "1 <= dt_growth <= 10",
+            ));
+        }
+        if let (Scheme::Bdf, Some(dt)) = (self.scheme, self.dt_fixed_s) {
+            return Err(PdeError::invalid(
+                "dt_s",
+                dt,
+                "absent with scheme = \"bdf\" (it controls its own steps)",
             ));
         }
         if self.max_newton == 0 {
@@ -211,7 +225,7 @@ pub struct Solution {
 
 /// Newton's method for a stage `x - s f(x) = rhs`, with its workspace.
 #[derive(Debug)]
-struct Newton {
+pub(crate) struct Newton {
     jl: Vec<f64>,
     jd: Vec<f64>,
     ju: Vec<f64>,
@@ -225,6 +239,9 @@ struct Newton {
     weights: (f64, f64, f64),
     /// `1 / (atol + rtol |x|)` at the start of a solve.
     inv_w: Vec<f64>,
+    /// Demand `newton_tol` (no relative test): set after a step broke the
+    /// bounds, so that the retry is converged to round-off.
+    pub(crate) strict: bool,
 }
 
 impl Newton {
@@ -240,6 +257,7 @@ impl Newton {
             jac_ready: false,
             weights: (0.0, 0.0, 0.0),
             inv_w: vec![0.0; n],
+            strict: false,
         }
     }
 
@@ -286,6 +304,7 @@ impl Newton {
         // stages share s). Converged when the increment, corrected by the
         // observed contraction rate, is below `tol`.
         let (at, rt, kappa) = self.weights;
+        let kappa = if self.strict { 0.0 } else { kappa };
         for (w, &xi) in self.inv_w.iter_mut().zip(x.iter()) {
             *w = 1.0 / (at + rt * xi.abs());
         }
@@ -428,7 +447,7 @@ fn sum8_pair(x: &[f64], d: &[f64]) -> (f64, f64) {
 
 /// `(min, max)` of `v` with eight independent lanes (NaN compares false and
 /// is skipped: finiteness is checked through the sums of [`conserve`]).
-fn min_max(v: &[f64]) -> (f64, f64) {
+pub(crate) fn min_max(v: &[f64]) -> (f64, f64) {
     let mut lo = [f64::INFINITY; 8];
     let mut hi = [f64::NEG_INFINITY; 8];
     let chunks = v.chunks_exact(8);
@@ -481,7 +500,7 @@ fn conserve(total: f64, x: &mut [f64], delta: &[f64]) {
 
 /// Which state vector a stage solve writes.
 #[derive(Clone, Copy)]
-enum Stage {
+pub(crate) enum Stage {
     U1,
     Ug,
 }
@@ -520,26 +539,26 @@ const SDIRK4_BHAT: [f64; 5] = [59.0 / 48.0, -17.0 / 96.0, 225.0 / 32.0, -85.0 / 
 /// once: a time loop allocates nothing.
 #[derive(Debug)]
 pub struct Solver {
-    op: Operator,
-    opts: SolverOptions,
-    initial: Vec<f64>,
-    newton: Newton,
-    u: Vec<f64>,
-    u1: Vec<f64>,
-    ug: Vec<f64>,
-    f0: Vec<f64>,
-    f1: Vec<f64>,
-    fg: Vec<f64>,
-    fprev: Vec<f64>,
-    rhs: Vec<f64>,
-    err: Vec<f64>,
+    pub(crate) op: Operator,
+    pub(crate) opts: SolverOptions,
+    pub(crate) initial: Vec<f64>,
+    pub(crate) newton: Newton,
+    pub(crate) u: Vec<f64>,
+    pub(crate) u1: Vec<f64>,
+    pub(crate) ug: Vec<f64>,
+    pub(crate) f0: Vec<f64>,
+    pub(crate) f1: Vec<f64>,
+    pub(crate) fg: Vec<f64>,
+    pub(crate) fprev: Vec<f64>,
+    pub(crate) rhs: Vec<f64>,
+    pub(crate) err: Vec<f64>,
     /// Stage slopes of SDIRK4 (allocated only for that scheme).
     kst: Vec<Vec<f64>>,
-    lo_bound: f64,
-    hi_bound: f64,
+    pub(crate) lo_bound: f64,
+    pub(crate) hi_bound: f64,
     /// `sum_i C_i` of the initial state.
-    total: f64,
-    stats: Stats,
+    pub(crate) total: f64,
+    pub(crate) stats: Stats,
 }
 
 const GAMMA: f64 = 2.0 - std::f64::consts::SQRT_2;
@@ -618,6 +637,12 @@ impl Solver {
         })
     }
 
+    /// Forgets the Newton Jacobian (after repeated failures).
+    pub(crate) fn newton_reset(&mut self) {
+        self.newton.jac_ready = false;
+        self.newton.shift = f64::NAN;
+    }
+
     /// Counters of the last run.
     pub fn stats(&self) -> Stats {
         self.stats
@@ -627,6 +652,9 @@ impl Solver {
     /// of storing it.
     pub fn run(&mut self, times_s: &[f64], sink: &mut dyn FnMut(f64, &[f64])) -> Result<()> {
         check_times(times_s)?;
+        if self.opts.scheme == Scheme::Bdf {
+            return self.run_bdf(times_s, sink);
+        }
         self.stats = Stats {
             c_min: f64::INFINITY,
             c_max: f64::NEG_INFINITY,
@@ -687,6 +715,7 @@ impl Solver {
                     Scheme::CrankNicolson => Mode::Cn,
                     Scheme::TrBdf2 => Mode::TrBdf2,
                     Scheme::Sdirk4 => Mode::Sdirk4,
+                    Scheme::Bdf => unreachable!("BDF runs in run_bdf"),
                 }
             };
             let adaptive = opts.dt_fixed_s.is_none();
@@ -719,6 +748,9 @@ impl Solver {
                     (a.min(x), b.max(x))
                 });
             let in_bounds = lo >= self.lo_bound && hi <= self.hi_bound;
+            if !in_bounds {
+                self.newton.strict = true;
+            }
             if !in_bounds && mode != Mode::Be {
                 self.stats.rejected += 1;
                 bound_rejects += 1;
@@ -733,6 +765,7 @@ impl Solver {
                 continue;
             }
             // accept
+            self.newton.strict = false;
             std::mem::swap(&mut self.fprev, &mut self.f0);
             std::mem::swap(&mut self.f0, &mut self.f1);
             std::mem::swap(&mut self.u, &mut self.u1);
@@ -770,14 +803,14 @@ impl Solver {
         Ok(())
     }
 
-    fn track_bounds(&mut self) {
+    pub(crate) fn track_bounds(&mut self) {
         let (lo, hi) = min_max(&self.u);
         self.stats.c_min = self.stats.c_min.min(lo);
         self.stats.c_max = self.stats.c_max.max(hi);
     }
 
     /// Hairer's starting-step heuristic `0.01 ||u0|| / ||f(u0)||`.
-    fn initial_step(&self, t_end: f64) -> f64 {
+    pub(crate) fn initial_step(&self, t_end: f64) -> f64 {
         let d0 = self.wrms(&self.u, &self.u, &self.u);
         let d1 = self.wrms(&self.f0, &self.u, &self.u);
         let h = if d0 < 1e-5 || d1 < 1e-5 {
@@ -789,7 +822,7 @@ impl Solver {
     }
 
     /// Weighted RMS norm of `e` with weights `atol + rtol max(|a|, |b|)`.
-    fn wrms(&self, e: &[f64], a: &[f64], b: &[f64]) -> f64 {
+    pub(crate) fn wrms(&self, e: &[f64], a: &[f64], b: &[f64]) -> f64 {
         let (rt, at) = (self.opts.rtol, self.opts.atol);
         let mut s = 0.0;
         for i in 0..e.len() {
@@ -878,7 +911,7 @@ impl Solver {
     }
 
     /// Solves the stage `x - s f(x) = rhs` into `u1` or `ug` (holding the guess).
-    fn stage(&mut self, s: f64, into: Stage) -> bool {
+    pub(crate) fn stage(&mut self, s: f64, into: Stage) -> bool {
         let x = match into {
             Stage::U1 => &mut self.u1,
             Stage::Ug => &mut self.ug,

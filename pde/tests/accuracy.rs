@@ -208,3 +208,45 @@ fn a_closure_through_the_library_api() {
         .fold(0.0, f64::max);
     assert!(dc > 1e-2, "{dc}");
 }
+
+#[test]
+fn bdf_matches_the_exact_solution_and_converges_with_tolerance() {
+    let b = Benchmark::default();
+    let mut last = f64::INFINITY;
+    for tol in [1e-5, 1e-7, 1e-9] {
+        let opts = SolverOptions {
+            scheme: Scheme::Bdf,
+            rtol: tol,
+            atol: tol,
+            ..Default::default()
+        };
+        let r = b.run("bdf", opts, 200, Reference::SemiDiscrete, 1).unwrap();
+        assert!(
+            r.l2[1] < 0.3 * last,
+            "tol {tol}: {} (previous {last})",
+            r.l2[1]
+        );
+        last = r.l2[1];
+    }
+    assert!(last < 1e-7, "{last}");
+    // dense output: times between steps come from the interpolant
+    let m = Model::paper(0.07, 2.2e-6);
+    let opts = SolverOptions {
+        scheme: Scheme::Bdf,
+        rtol: 1e-9,
+        atol: 1e-9,
+        ..Default::default()
+    };
+    let sol = solve(&m, 100, &[0.0, 3.3, 3.31, 47.0], opts).unwrap();
+    let g = sol.grid;
+    let c0 = Solver::new(&m, 100, opts).unwrap().initial().to_vec();
+    for (k, &t) in [0.0, 3.3, 3.31, 47.0].iter().enumerate() {
+        let ex = kiln_pde::exact::discrete::semi_discrete(&c0, g.h(), 2.2e-6, t);
+        let e = sol.profiles[k]
+            .iter()
+            .zip(&ex)
+            .map(|(a, b)| (a - b).abs())
+            .fold(0.0, f64::max);
+        assert!(e < 1e-6, "t {t}: {e}");
+    }
+}

@@ -39,7 +39,18 @@ fn check(model: &Model, cells: usize, times: &[f64], opts: SolverOptions) -> Sol
     sol
 }
 
-fn all_schemes() -> [SolverOptions; 4] {
+/// The one-step schemes (they also run on fixed steps).
+/// Every scheme, the variable-order BDF included (adaptive steps only).
+fn all_schemes() -> Vec<SolverOptions> {
+    let mut v = fixed_schemes().to_vec();
+    v.push(SolverOptions {
+        scheme: Scheme::Bdf,
+        ..v[0]
+    });
+    v
+}
+
+fn fixed_schemes() -> [SolverOptions; 4] {
     [
         Scheme::BackwardEuler,
         Scheme::CrankNicolson,
@@ -128,7 +139,17 @@ fn peclet_up_to_1e4_both_drift_forms() {
                         drift_scheme: scheme,
                         ..Model::paper(L, D)
                     };
-                    check(&m, 200, &[0.1, 1.0, 10.0, 50.0], SolverOptions::default());
+                    for scheme in [Scheme::TrBdf2, Scheme::Bdf] {
+                        check(
+                            &m,
+                            200,
+                            &[0.1, 1.0, 10.0, 50.0],
+                            SolverOptions {
+                                scheme,
+                                ..Default::default()
+                            },
+                        );
+                    }
                 }
             }
         }
@@ -141,6 +162,12 @@ fn one_huge_step_reaches_the_steady_state() {
     // fraction of order 1/(dt lambda_1) of the slowest mode, lambda_1 = D pi^2 / L^2.
     let lambda1 = D * std::f64::consts::PI.powi(2) / (L * L);
     for opts in all_schemes() {
+        if opts.scheme == Scheme::Bdf {
+            // adaptive only: its first step is BDF1, the rest as below
+            let sol = check(&Model::paper(L, D), 100, &[1e6], opts);
+            assert!(sol.profiles[0].iter().all(|c| (c - 0.5).abs() < 1e-6));
+            continue;
+        }
         let o = SolverOptions {
             dt_fixed_s: Some(1e6),
             ..opts
@@ -242,7 +269,7 @@ fn three_cells_and_1e5_cells() {
 #[test]
 fn steps_far_above_and_below_the_diffusive_time() {
     let tau = L * L / D; // 2227 s
-    for opts in all_schemes() {
+    for opts in fixed_schemes() {
         for dt in [1e-6 * tau, 1e-3 * tau, 10.0 * tau, 1e3 * tau] {
             let t_end = (dt * 50.0).min(1e5);
             let o = SolverOptions {

@@ -11,6 +11,7 @@ fn scheme_colour(s: Scheme) -> usize {
         Scheme::CrankNicolson => 1,
         Scheme::TrBdf2 => 2,
         Scheme::Sdirk4 => 3,
+        Scheme::Bdf => 4,
     }
 }
 

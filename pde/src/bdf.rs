@@ -1,0 +1,290 @@
+//! Variable-order, quasi-constant-step BDF (orders 1 to 5) in backward
+//! differences, after Shampine & Reichelt, "The MATLAB ODE Suite" (ode15s,
+//! here without the NDF modification).
+//!
+//! With `nabla^j y_n` the backward differences and `G_k = sum_{m=1}^k 1/m`,
+//! the order-k BDF `sum_{m=1}^k (1/m) nabla^m y_{n+1} = h f(y_{n+1})` becomes,
+//! with the predictor `y0 = y_n + sum_{j=1}^k nabla^j y_n`,
+//! `psi = sum_{j=1}^k G_j nabla^j y_n / G_k` and the correction `d = y - y0`:
+//!
+//! ```text
+//! y - (h / G_k) f(y) = y0 - psi,
+//! ```
+//!
+//! one Newton solve per step with the matrix `I - (h/G_k) J`, which changes
+//! only when h or k do. The local error is `||d|| / (k + 1)`; after each
+//! accepted step the orders k - 1 and k + 1 are estimated from the
+//! differences and the order with the longest next step is taken. A step
+//! change rescales the differences by `R(rho) U` (`R_ij = prod_{m=1}^i
+//! (m - 1 - j rho)/m`, `U = R(1)`). A step that would pass a requested output
+//! time is shortened to land on it (so outputs are solver states and keep
+//! the bounds), and the step the controller had chosen is resumed after it.
+#![allow(clippy::needless_range_loop)] // index loops over several arrays read clearer in numerical kernels
+
+use crate::error::{PdeError, Result};
+use crate::step::{min_max, Solver, Stage, Stats};
+
+const MAXK: usize = 5;
+/// `G_k = sum_{m=1}^k 1/m`.
+const G: [f64; MAXK + 2] = [
+    0.0,
+    1.0,
+    1.5,
+    11.0 / 6.0,
+    25.0 / 12.0,
+    137.0 / 60.0,
+    49.0 / 20.0,
+];
+
+/// `R(rho)` of order `k` (row-major k x k).
+fn r_matrix(k: usize, rho: f64, out: &mut [[f64; MAXK]; MAXK]) {
+    for j in 0..k {
+        let mut p = 1.0;
+        for i in 0..k {
+            let m = (i + 1) as f64;
+            p *= (m - 1.0 - (j + 1) as f64 * rho) / m;
+            out[i][j] = p;
+        }
+    }
+}
+
+/// Rescales the differences `dif[0..k]` (nabla^1 .. nabla^k) from step h to `rho h`.
+fn rescale(dif: &mut [Vec<f64>], k: usize, rho: f64, scratch: &mut [Vec<f64>]) {
+    let mut r = [[0.0; MAXK]; MAXK];
+    let mut u = [[0.0; MAXK]; MAXK];
+    r_matrix(k, rho, &mut r);
+    r_matrix(k, 1.0, &mut u);
+    let mut ru = [[0.0; MAXK]; MAXK];
+    for i in 0..k {
+        for j in 0..k {
+            ru[i][j] = (0..k).map(|m| r[i][m] * u[m][j]).sum();
+        }
+    }
+    for j in 0..k {
+        let out = &mut scratch[j];
+        out.fill(0.0);
+        for i in 0..k {
+            let a = ru[i][j];
+            if a != 0.0 {
+                for (o, &d) in out.iter_mut().zip(&dif[i]) {
+                    *o += a * d;
+                }
+            }
+        }
+    }
+    for j in 0..k {
+        std::mem::swap(&mut dif[j], &mut scratch[j]);
+    }
+}
+
+impl Solver {
+    /// The BDF time loop (see the module documentation).
+    pub(crate) fn run_bdf(
+        &mut self,
+        times_s: &[f64],
+        sink: &mut dyn FnMut(f64, &[f64]),
+    ) -> Result<()> {
+        let n = self.u.len();
+        let opts = self.opts;
+        self.stats = Stats {
+            c_min: f64::INFINITY,
+            c_max: f64::NEG_INFINITY,
+            ..Stats::default()
+        };
+        self.u.copy_from_slice(&self.initial);
+        self.track_bounds();
+        let t_end = *times_s.last().unwrap();
+        let mut out = 0usize;
+        while out < times_s.len() && times_s[out] <= 0.0 {
+            sink(times_s[out], &self.u);
+            out += 1;
+        }
+        if out == times_s.len() {
+            return Ok(());
+        }
+        self.op.eval(&self.u, &mut self.f0);
+        let mut h = opts
+            .dt_initial_s
+            .unwrap_or_else(|| self.initial_step(t_end));
+        if let Some(m) = opts.dt_max_s {
+            h = h.min(m);
+        }
+        let mut dif: Vec<Vec<f64>> = (0..MAXK + 2).map(|_| vec![0.0; n]).collect();
+        let mut scratch: Vec<Vec<f64>> = (0..MAXK + 2).map(|_| vec![0.0; n]).collect();
+        let mut interp = vec![0.0; n];
+        for (d, &f) in dif[0].iter_mut().zip(&self.f0) {
+            *d = h * f;
+        }
+        let mut k = 1usize;
+        let mut t = 0.0f64;
+        let mut nconhk = 0usize; // steps taken with the current h and k
+        let mut fails = 0usize;
+        let mut attempts = 0usize;
+        while out < times_s.len() {
+            attempts += 1;
+            if attempts > opts.max_steps {
+                return Err(PdeError::IntegrationFailed {
+                    t_s: t,
+                    reason: format!("more than max_steps = {} steps", opts.max_steps),
+                });
+            }
+            if h < 1e-15 * t_end.max(1e-300) {
+                return Err(PdeError::IntegrationFailed {
+                    t_s: t,
+                    reason: format!("step size {h:e} s underflows"),
+                });
+            }
+            // land exactly on the next output time (outputs are solver states,
+            // not interpolants, so they keep the bounds), then resume the step
+            let mut resume = None;
+            if t + h > times_s[out] * (1.0 + 1e-12) {
+                let h_land = times_s[out] - t;
+                if h_land > 0.0 {
+                    rescale(&mut dif, k, h_land / h, &mut scratch);
+                    resume = Some(h);
+                    h = h_land;
+                }
+            }
+            // predictor y0 (in ug) and psi (in rhs, turned into y0 - psi)
+            self.ug.copy_from_slice(&self.u);
+            self.rhs.fill(0.0);
+            for j in 0..k {
+                let gj = G[j + 1] / G[k];
+                for ((y, p), &d) in self.ug.iter_mut().zip(self.rhs.iter_mut()).zip(&dif[j]) {
+                    *y += d;
+                    *p += gj * d;
+                }
+            }
+            for (p, &y) in self.rhs.iter_mut().zip(&self.ug) {
+                *p = y - *p;
+            }
+            // corrector: y - (h/G_k) f(y) = y0 - psi, from the guess y0
+            self.u1.copy_from_slice(&self.ug);
+            let solved = self.stage(h / G[k], Stage::U1);
+            let mut ok = solved;
+            let mut err = f64::INFINITY;
+            if solved {
+                // d = y - y0 (kept in err buffer)
+                for ((e, &y), &y0) in self.err.iter_mut().zip(&self.u1).zip(&self.ug) {
+                    *e = y - y0;
+                }
+                err = self.wrms(&self.err, &self.u, &self.u1) / (k + 1) as f64;
+                let (lo, hi) = min_max(&self.u1);
+                if lo < self.lo_bound || hi > self.hi_bound {
+                    ok = false;
+                    err = err.max(2.0);
+                    self.newton.strict = true;
+                }
+            }
+            if !ok || err > 1.0 {
+                self.stats.rejected += 1;
+                fails += 1;
+                let factor = if !solved {
+                    0.3
+                } else {
+                    (0.833 * err.powf(-1.0 / (k + 1) as f64)).clamp(0.1, 0.9)
+                };
+                if fails >= 3 && k > 1 {
+                    k = 1; // back to backward Euler: monotone, robust
+                }
+                if fails >= 2 && !solved {
+                    self.newton_reset();
+                }
+                rescale(&mut dif, k, factor, &mut scratch);
+                h *= factor;
+                nconhk = 0;
+                continue;
+            }
+            // accept: update the differences to those of y_{n+1}
+            fails = 0;
+            let landed = resume.is_some();
+            self.newton.strict = false;
+            t += h;
+            self.stats.steps += 1;
+            nconhk += 1;
+            {
+                let (a, b) = dif.split_at_mut(k + 1);
+                // dif[k+1] = d - dif[k]; dif[k] = d
+                for ((x, &d), y) in b[0].iter_mut().zip(&self.err).zip(a[k].iter_mut()) {
+                    *x = d - *y;
+                    *y = d;
+                }
+            }
+            for j in (0..k).rev() {
+                let (a, b) = dif.split_at_mut(j + 1);
+                for (x, &y) in a[j].iter_mut().zip(&b[0]) {
+                    *x += y;
+                }
+            }
+            std::mem::swap(&mut self.u, &mut self.u1);
+            let (lo, hi) = min_max(&self.u);
+            self.stats.c_min = self.stats.c_min.min(lo);
+            self.stats.c_max = self.stats.c_max.max(hi);
+            if landed {
+                t = times_s[out];
+            }
+            // output for the requested times in (t - h, t]: the state itself
+            // when the step landed on it, the interpolant otherwise
+            while out < times_s.len() && times_s[out] <= t {
+                let s = (times_s[out] - t) / h; // in (-1, 0]
+                interp.copy_from_slice(&self.u);
+                let mut c = 1.0;
+                for j in 0..k {
+                    c *= (s + j as f64) / (j + 1) as f64;
+                    for (o, &d) in interp.iter_mut().zip(&dif[j]) {
+                        *o += c * d;
+                    }
+                }
+                sink(times_s[out], &interp);
+                out += 1;
+            }
+            if out == times_s.len() {
+                break;
+            }
+            if let Some(h_prev) = resume {
+                // back to the step the controller had chosen
+                rescale(&mut dif, k, h_prev / h, &mut scratch);
+                h = h_prev;
+                nconhk = 0;
+                continue;
+            }
+            // order and step selection
+            if nconhk >= k + 2 {
+                let temp = 1.2 * err.powf(1.0 / (k + 1) as f64);
+                let mut hopt = if temp > 0.1 { h / temp } else { 10.0 * h };
+                let mut knew = k;
+                if k > 1 {
+                    let errkm1 = self.wrms(&dif[k - 1], &self.u, &self.u) / k as f64;
+                    let temp = 1.3 * errkm1.powf(1.0 / k as f64);
+                    let hkm1 = if temp > 0.1 { h / temp } else { 10.0 * h };
+                    if hkm1 > hopt {
+                        hopt = hkm1.min(h);
+                        knew = k - 1;
+                    }
+                }
+                if k < MAXK {
+                    let errkp1 = self.wrms(&dif[k + 1], &self.u, &self.u) / (k + 2) as f64;
+                    let temp = 1.4 * errkp1.powf(1.0 / (k + 2) as f64);
+                    let hkp1 = if temp > 0.1 { h / temp } else { 10.0 * h };
+                    if hkp1 > hopt {
+                        hopt = hkp1;
+                        knew = k + 1;
+                    }
+                }
+                if let Some(m) = opts.dt_max_s {
+                    hopt = hopt.min(m);
+                }
+                if knew != k {
+                    k = knew;
+                    nconhk = 0;
+                }
+                if hopt > h {
+                    rescale(&mut dif, k, hopt / h, &mut scratch);
+                    h = hopt;
+                    nconhk = 0;
+                }
+            }
+        }
+        Ok(())
+    }
+}
