@@ -232,7 +232,7 @@ pub fn pde(a: &PdeArgs) -> CmdResult {
         let mut ladder = vec![];
         for (scheme, tol) in [Scheme::TrBdf2, Scheme::Sdirk4, Scheme::Bdf]
             .into_iter()
-            .flat_map(|s| [1e-4, 1e-5, 1e-6, 1e-7, 1e-8, 1e-9].map(|t| (s, t)))
+            .flat_map(|s| [1e-4, 1e-5, 1e-6, 1e-7, 1e-8, 1e-9, 1e-10].map(|t| (s, t)))
         {
             let opts = SolverOptions {
                 scheme,

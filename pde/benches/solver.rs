@@ -61,9 +61,9 @@ fn cell_steps_nonlinear_d(b: Bencher, cells: usize) {
 fn time_to_1e5_constant_d(b: Bencher) {
     let opts = SolverOptions {
         dt_fixed_s: Some(0.2),
-        dt_growth: 2.0,
-        dt_max_s: Some(1.5),
-        rannacher_steps: 1,
+        dt_growth: 4.0,
+        dt_max_s: Some(1.75),
+        rannacher_steps: 2,
         ..Default::default()
     };
     let mut s = Solver::new(&Model::paper(L, D), 400, opts).unwrap();
@@ -84,4 +84,25 @@ fn time_to_1e5_constant_d(b: Bencher) {
 fn exact_slice_averages(b: Bencher, t: f64) {
     let ex = StepSolution::paper(L, D).unwrap();
     b.bench(|| ex.slice_averages(22, divan::black_box(t), 1e-14).unwrap());
+}
+
+/// The nonlinear a100 case (D = D0 (1 + 100 C)) to t = 50 s on N = 400 with
+/// the variable-order BDF at rtol = atol = 1e-7 (deviation about 5e-8).
+#[divan::bench(sample_count = 20)]
+fn a100_to_50_s_bdf(b: Bencher) {
+    let m = Model {
+        diffusion: Diffusion::Linear {
+            d0: D,
+            d1: 101.0 * D,
+        },
+        ..Model::paper(L, D)
+    };
+    let opts = SolverOptions {
+        scheme: Scheme::Bdf,
+        rtol: 1e-7,
+        atol: 1e-7,
+        ..Default::default()
+    };
+    let mut s = Solver::new(&m, 400, opts).unwrap();
+    b.bench_local(|| s.run(&[0.1, 1.0, 10.0, 50.0], &mut |_, _| {}).unwrap());
 }
