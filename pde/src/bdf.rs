@@ -77,6 +77,12 @@ fn rescale(dif: &mut [Vec<f64>], k: usize, rho: f64, scratch: &mut [Vec<f64>]) {
     }
 }
 
+/// `sqrt(mean((e w)^2))`.
+fn weighted_rms(e: &[f64], w: &[f64]) -> f64 {
+    let s: f64 = e.iter().zip(w).map(|(a, b)| (a * b) * (a * b)).sum();
+    (s / e.len() as f64).sqrt()
+}
+
 impl Solver {
     /// The BDF time loop (see the module documentation).
     pub(crate) fn run_bdf(
@@ -112,6 +118,7 @@ impl Solver {
         let mut dif: Vec<Vec<f64>> = (0..MAXK + 2).map(|_| vec![0.0; n]).collect();
         let mut scratch: Vec<Vec<f64>> = (0..MAXK + 2).map(|_| vec![0.0; n]).collect();
         let mut interp = vec![0.0; n];
+        let mut inv_w = vec![0.0; n];
         for (d, &f) in dif[0].iter_mut().zip(&self.f0) {
             *d = h * f;
         }
@@ -163,13 +170,19 @@ impl Solver {
             let solved = self.stage(h / G[k], Stage::U1);
             let mut ok = solved;
             let mut err = f64::INFINITY;
+            let (mut lo, mut hi) = (0.0, 0.0);
             if solved {
-                // d = y - y0 (kept in err buffer)
-                for ((e, &y), &y0) in self.err.iter_mut().zip(&self.u1).zip(&self.ug) {
+                // d = y - y0 (kept in err buffer); weights 1/(atol + rtol max(|y_n|, |y|))
+                let (at, rt) = (opts.atol, opts.rtol);
+                let mut s2 = 0.0;
+                for ((((e, &y), &y0), &yn), w) in self.err.iter_mut().zip(&self.u1).zip(&self.ug).zip(&self.u).zip(inv_w.iter_mut()) {
                     *e = y - y0;
+                    *w = 1.0 / (at + rt * y.abs().max(yn.abs()));
+                    let r = *e * *w;
+                    s2 += r * r;
                 }
-                err = self.wrms(&self.err, &self.u, &self.u1) / (k + 1) as f64;
-                let (lo, hi) = min_max(&self.u1);
+                err = (s2 / n as f64).sqrt() / (k + 1) as f64;
+                (lo, hi) = min_max(&self.u1);
                 if lo < self.lo_bound || hi > self.hi_bound {
                     ok = false;
                     err = err.max(2.0);
@@ -217,7 +230,6 @@ impl Solver {
                 }
             }
             std::mem::swap(&mut self.u, &mut self.u1);
-            let (lo, hi) = min_max(&self.u);
             self.stats.c_min = self.stats.c_min.min(lo);
             self.stats.c_max = self.stats.c_max.max(hi);
             if landed {
@@ -254,7 +266,7 @@ impl Solver {
                 let mut hopt = if temp > 0.1 { h / temp } else { 10.0 * h };
                 let mut knew = k;
                 if k > 1 {
-                    let errkm1 = self.wrms(&dif[k - 1], &self.u, &self.u) / k as f64;
+                    let errkm1 = weighted_rms(&dif[k - 1], &inv_w) / k as f64;
                     let temp = 1.3 * errkm1.powf(1.0 / k as f64);
                     let hkm1 = if temp > 0.1 { h / temp } else { 10.0 * h };
                     if hkm1 > hopt {
@@ -263,7 +275,7 @@ impl Solver {
                     }
                 }
                 if k < MAXK {
-                    let errkp1 = self.wrms(&dif[k + 1], &self.u, &self.u) / (k + 2) as f64;
+                    let errkp1 = weighted_rms(&dif[k + 1], &inv_w) / (k + 2) as f64;
                     let temp = 1.4 * errkp1.powf(1.0 / (k + 2) as f64);
                     let hkp1 = if temp > 0.1 { h / temp } else { 10.0 * h };
                     if hkp1 > hopt {
