@@ -230,14 +230,21 @@ pub fn pde(a: &PdeArgs) -> CmdResult {
             .map_err(pde_err)?;
         let r50 = reference.profiles[3].clone();
         let mut ladder = vec![];
-        for (scheme, tol) in [Scheme::TrBdf2, Scheme::Sdirk4, Scheme::Bdf]
-            .into_iter()
-            .flat_map(|s| [1e-4, 1e-5, 1e-6, 1e-7, 1e-8, 1e-9, 1e-10].map(|t| (s, t)))
+        for (scheme, damp, tol) in [
+            (Scheme::TrBdf2, None),
+            (Scheme::Sdirk4, None),
+            (Scheme::Bdf, None),
+            (Scheme::Bdf, Some(0.01)),
+            (Scheme::Bdf, Some(0.05)),
+        ]
+        .into_iter()
+        .flat_map(|(s, d)| [1e-4, 1e-5, 1e-6, 1e-7, 1e-8, 1e-9, 1e-10].map(|t| (s, d, t)))
         {
             let opts = SolverOptions {
                 scheme,
                 rtol: tol,
                 atol: tol,
+                damped_start_s: damp,
                 ..Default::default()
             };
             let mut s = Solver::new(m, 400, opts).map_err(pde_err)?;
@@ -250,7 +257,7 @@ pub fn pde(a: &PdeArgs) -> CmdResult {
             let w = best_time(0.2, || {
                 s.run(&times, &mut |_, _| {}).unwrap();
             });
-            ladder.push((scheme, tol, w, dref, sol.stats));
+            ladder.push((scheme, damp, tol, w, dref, sol.stats));
         }
         nl.push((name, ladder, r50));
     }
@@ -260,7 +267,7 @@ pub fn pde(a: &PdeArgs) -> CmdResult {
             .map(|(n, ladder, r50)| {
                 let runs: Vec<String> = ladder
                     .iter()
-                    .map(|(sc, tol, w, d, st)| format!("{{\"scheme\":\"{}\",\"tol\":{tol:e},\"wall_s\":{w:e},\"max_dev_t50\":{d:e},\"steps\":{},\"c_min\":{:e},\"c_max\":{:e}}}", sc.name(), st.steps, st.c_min, st.c_max))
+                    .map(|(sc, damp, tol, w, d, st)| format!("{{\"scheme\":\"{}{}\",\"tol\":{tol:e},\"wall_s\":{w:e},\"max_dev_t50\":{d:e},\"steps\":{},\"c_min\":{:e},\"c_max\":{:e}}}", sc.name(), damp.map(|d| format!(" damped start {d} s")).unwrap_or_default(), st.steps, st.c_min, st.c_max))
                     .collect();
                 let r: Vec<String> = r50.iter().map(|x| format!("{x:e}")).collect();
                 format!("{{\"case\":\"{n}\",\"cells\":400,\"runs\":[{}],\"reference_t50\":[{}]}}", runs.join(","), r.join(","))
@@ -296,8 +303,11 @@ pub fn pde(a: &PdeArgs) -> CmdResult {
             println!(
                 "  {n}, N = 400, to t = 50 s (max deviation at t = 50 s from SDIRK4 at rtol = atol = 1e-11):"
             );
-            for (sc, tol, w, d, st) in ladder {
-                println!("    {} rtol = atol = {tol:e}: {:.3} ms, deviation {d:.1e}, {} steps, C in [{:.1e}, 1 + {:.1e}]", sc.name(), w * 1e3, st.steps, st.c_min, st.c_max - 1.0);
+            for (sc, damp, tol, w, d, st) in ladder {
+                let dn = damp
+                    .map(|d| format!(" damped start {d} s"))
+                    .unwrap_or_default();
+                println!("    {}{dn} rtol = atol = {tol:e}: {:.3} ms, deviation {d:.1e}, {} steps, C in [{:.1e}, 1 + {:.1e}]", sc.name(), w * 1e3, st.steps, st.c_min, st.c_max - 1.0);
             }
         }
     }

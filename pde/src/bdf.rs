@@ -108,6 +108,38 @@ impl Solver {
         if out == times_s.len() {
             return Ok(());
         }
+        // Optional damped start: [0, t_damp] in two backward-Euler steps,
+        // which remove the stiff content of a step initial state in one go
+        // (what happens there is resolved only coarsely; later times are not
+        // affected beyond the tolerance).
+        let mut t = 0.0f64;
+        if let Some(td) = opts.damped_start_s {
+            let td = td.min(times_s[out]);
+            let hh = 0.5 * td;
+            self.rhs.copy_from_slice(&self.u);
+            self.u1.copy_from_slice(&self.u);
+            let ok1 = self.stage(hh, Stage::U1);
+            self.rhs.copy_from_slice(&self.u1);
+            let ok = ok1 && self.stage(hh, Stage::U1);
+            // Newton may fail on so long a first step: then the BDF simply
+            // starts from t = 0 as without a damped start.
+            if ok {
+                std::mem::swap(&mut self.u, &mut self.u1);
+                self.stats.steps += 2;
+                self.track_bounds();
+                t = td;
+                while out < times_s.len() && times_s[out] <= t {
+                    sink(times_s[out], &self.u);
+                    out += 1;
+                }
+                if out == times_s.len() {
+                    return Ok(());
+                }
+            } else {
+                self.stats.rejected += 1;
+                self.newton_reset();
+            }
+        }
         self.op.eval(&self.u, &mut self.f0);
         let mut h = opts
             .dt_initial_s
@@ -123,7 +155,6 @@ impl Solver {
             *d = h * f;
         }
         let mut k = 1usize;
-        let mut t = 0.0f64;
         let mut nconhk = 0usize; // steps taken with the current h and k
         let mut fails = 0usize;
         let mut attempts = 0usize;
@@ -175,7 +206,14 @@ impl Solver {
                 // d = y - y0 (kept in err buffer); weights 1/(atol + rtol max(|y_n|, |y|))
                 let (at, rt) = (opts.atol, opts.rtol);
                 let mut s2 = 0.0;
-                for ((((e, &y), &y0), &yn), w) in self.err.iter_mut().zip(&self.u1).zip(&self.ug).zip(&self.u).zip(inv_w.iter_mut()) {
+                for ((((e, &y), &y0), &yn), w) in self
+                    .err
+                    .iter_mut()
+                    .zip(&self.u1)
+                    .zip(&self.ug)
+                    .zip(&self.u)
+                    .zip(inv_w.iter_mut())
+                {
                     *e = y - y0;
                     *w = 1.0 / (at + rt * y.abs().max(yn.abs()));
                     let r = *e * *w;

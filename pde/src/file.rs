@@ -13,6 +13,7 @@
 //! # dt_growth = 2.0         # a graded schedule: each step this factor longer,
 //! # dt_max_s = 1.5          # up to this step (also caps adaptive steps)
 //! # error_filter = true     # Shampine's filter on the error estimate (off for drift-dominated runs)
+//! # damped_start_s = 0.01   # bdf: cover [0, this] by two backward-Euler steps first
 //! face = "arithmetic"       # arithmetic | harmonic face diffusivity
 //! [diffusion]
 //! kind = "constant"         # constant | linear | power | exponential | table
@@ -57,6 +58,7 @@ struct RawModel {
     dt_s: Option<f64>,
     dt_max_s: Option<f64>,
     dt_growth: Option<f64>,
+    damped_start_s: Option<f64>,
     error_filter: Option<bool>,
     face: Option<String>,
     diffusion: RawDiffusion,
@@ -191,6 +193,7 @@ impl ModelFile {
         if let Some(g) = raw.dt_growth {
             options.dt_growth = g;
         }
+        options.damped_start_s = raw.damped_start_s;
         if let Some(f) = raw.error_filter {
             options.error_filter = f;
         }

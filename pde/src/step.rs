@@ -91,6 +91,11 @@ pub struct SolverOptions {
     pub dt_initial_s: Option<f64>,
     /// Largest step in seconds.
     pub dt_max_s: Option<f64>,
+    /// BDF only: cover `[0, damped_start_s]` by two backward-Euler steps
+    /// before the BDF starts, the analogue of the Rannacher start of the
+    /// one-step schemes. It skips resolving the fast start of a step initial
+    /// state: profiles before about `10 damped_start_s` are less accurate.
+    pub damped_start_s: Option<f64>,
     /// Fixed steps only: each step is `dt_growth` times the last (up to
     /// `dt_max_s`), a geometrically graded schedule that resolves the fast
     /// start of a step initial state and then takes long steps. 1 = uniform.
@@ -130,6 +135,7 @@ impl Default for SolverOptions {
             dt_fixed_s: None,
             dt_initial_s: None,
             dt_max_s: None,
+            damped_start_s: None,
             dt_growth: 1.0,
             rannacher_steps: 4,
             newton_tol: 1e-12,
@@ -168,6 +174,9 @@ impl SolverOptions {
         }
         if let Some(dt) = self.dt_max_s {
             pos("dt_max_s", dt)?;
+        }
+        if let Some(dt) = self.damped_start_s {
+            pos("damped_start_s", dt)?;
         }
         if !(self.dt_growth.is_finite() && (1.0..=10.0).contains(&self.dt_growth)) {
             return Err(PdeError::invalid(

@@ -250,3 +250,40 @@ fn bdf_matches_the_exact_solution_and_converges_with_tolerance() {
         assert!(e < 1e-6, "t {t}: {e}");
     }
 }
+
+#[test]
+fn bdf_damped_start_keeps_late_accuracy() {
+    let b = Benchmark::default();
+    let plain = SolverOptions {
+        scheme: Scheme::Bdf,
+        rtol: 1e-8,
+        atol: 1e-8,
+        ..Default::default()
+    };
+    let damped = SolverOptions {
+        damped_start_s: Some(0.05),
+        ..plain
+    };
+    let p = b
+        .run("bdf", plain, 200, Reference::SemiDiscrete, 1)
+        .unwrap();
+    let d = b
+        .run("bdf", damped, 200, Reference::SemiDiscrete, 1)
+        .unwrap();
+    assert!(d.l2[1] < 1e-6, "t = 50 s: {}", d.l2[1]);
+    assert!(d.steps < p.steps, "{} vs {} steps", d.steps, p.steps);
+    // an absurd damped start (Newton fails) falls back to the plain start
+    let m = Model {
+        diffusion: Diffusion::Linear {
+            d0: 2.2e-6,
+            d1: 2.2e-2,
+        },
+        ..Model::paper(0.07, 2.2e-6)
+    };
+    let o = SolverOptions {
+        damped_start_s: Some(1e9),
+        max_newton: 2,
+        ..plain
+    };
+    assert!(solve(&m, 50, &[10.0], o).is_ok());
+}
