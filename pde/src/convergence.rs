@@ -186,9 +186,17 @@ pub fn time_ladder(b: &Benchmark, cells: usize, dts: &[f64]) -> Result<Vec<Run>>
     // the one-step schemes (BDF chooses its own steps)
     for &scheme in &SCHEMES[..4] {
         for &dt in dts {
+            // SDIRK4 without the damped start: backward-Euler start steps
+            // would cap its observed order at 2.
+            let rannacher_steps = if scheme == Scheme::Sdirk4 {
+                0
+            } else {
+                SolverOptions::default().rannacher_steps
+            };
             let opts = SolverOptions {
                 scheme,
                 dt_fixed_s: Some(dt),
+                rannacher_steps,
                 ..Default::default()
             };
             out.push(b.run("time", opts, cells, Reference::SemiDiscrete, 1)?);

@@ -66,10 +66,12 @@ impl Scheme {
             "backward-euler" | "be" => Ok(Scheme::BackwardEuler),
             "crank-nicolson" | "cn" => Ok(Scheme::CrankNicolson),
             "tr-bdf2" | "trbdf2" => Ok(Scheme::TrBdf2),
+            "sdirk4" => Ok(Scheme::Sdirk4),
+            "bdf" => Ok(Scheme::Bdf),
             _ => Err(PdeError::invalid(
                 "scheme",
                 s,
-                "backward-euler | crank-nicolson | tr-bdf2",
+                "backward-euler | crank-nicolson | tr-bdf2 | sdirk4 | bdf",
             )),
         }
     }
