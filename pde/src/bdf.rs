@@ -79,7 +79,20 @@ fn rescale(dif: &mut [Vec<f64>], k: usize, rho: f64, scratch: &mut [Vec<f64>]) {
 
 /// `sqrt(mean((e w)^2))`.
 fn weighted_rms(e: &[f64], w: &[f64]) -> f64 {
-    let s: f64 = e.iter().zip(w).map(|(a, b)| (a * b) * (a * b)).sum();
+    // eight independent partial sums (vectorises)
+    let mut acc = [0.0f64; 8];
+    let (ec, wc) = (e.chunks_exact(8), w.chunks_exact(8));
+    let (er, wr) = (ec.remainder(), wc.remainder());
+    for (a, b) in ec.zip(wc) {
+        for k in 0..8 {
+            let r = a[k] * b[k];
+            acc[k] += r * r;
+        }
+    }
+    let mut s: f64 = acc.iter().sum();
+    for (a, b) in er.iter().zip(wr) {
+        s += (a * b) * (a * b);
+    }
     (s / e.len() as f64).sqrt()
 }
 
@@ -205,7 +218,6 @@ impl Solver {
             if solved {
                 // d = y - y0 (kept in err buffer); weights 1/(atol + rtol max(|y_n|, |y|))
                 let (at, rt) = (opts.atol, opts.rtol);
-                let mut s2 = 0.0;
                 for ((((e, &y), &y0), &yn), w) in self
                     .err
                     .iter_mut()
@@ -216,10 +228,8 @@ impl Solver {
                 {
                     *e = y - y0;
                     *w = 1.0 / (at + rt * y.abs().max(yn.abs()));
-                    let r = *e * *w;
-                    s2 += r * r;
                 }
-                err = (s2 / n as f64).sqrt() / (k + 1) as f64;
+                err = weighted_rms(&self.err, &inv_w) / (k + 1) as f64;
                 (lo, hi) = min_max(&self.u1);
                 if lo < self.lo_bound || hi > self.hi_bound {
                     ok = false;

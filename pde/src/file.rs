@@ -547,13 +547,21 @@ kind = "step"
     #[test]
     fn every_scheme_parses_from_a_model_file() {
         // regression: `sdirk4` and `bdf` were once rejected by the parser
-        for name in ["backward-euler", "crank-nicolson", "tr-bdf2", "sdirk4", "bdf"] {
+        for name in [
+            "backward-euler",
+            "crank-nicolson",
+            "tr-bdf2",
+            "sdirk4",
+            "bdf",
+        ] {
             let text = EXAMPLE.replace("cells = 200", &format!("cells = 200\nscheme = \"{name}\""));
             let m = ModelFile::parse(&text, Path::new("."), "m").unwrap();
             assert_eq!(m.options.scheme.name(), name);
         }
         let text = EXAMPLE.replace("cells = 200", "cells = 200\nscheme = \"bdf\"\ndt_s = 0.1");
-        let e = ModelFile::parse(&text, Path::new("."), "m").unwrap_err().to_string();
+        let e = ModelFile::parse(&text, Path::new("."), "m")
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("dt_s"), "{e}");
     }
 

@@ -182,6 +182,14 @@ impl Operator {
 
     /// `out = f(c)`.
     pub fn eval(&mut self, c: &[f64], out: &mut [f64]) {
+        if self.kind == Kind::General {
+            self.face_fluxes(c);
+            let inv_h = 1.0 / self.grid.h();
+            for (o, w) in out.iter_mut().zip(self.flux_face.windows(2)) {
+                *o = (w[0] - w[1]) * inv_h;
+            }
+            return;
+        }
         let n = self.grid.cells;
         if let Kind::PureConstant(d) = self.kind {
             let k = d / (self.grid.h() * self.grid.h());
@@ -194,8 +202,35 @@ impl Operator {
                 out[i] = k * ((c[i - 1] - c[i]) + (c[i + 1] - c[i]));
             }
             out[n - 1] = k * (c[n - 2] - c[n - 1]);
-            return;
         }
+    }
+
+    /// The Newton residual `out = rhs + s f(x) - x`, fused with the
+    /// evaluation of `f` (one pass less than [`Operator::eval`] and a loop).
+    pub fn residual(&mut self, x: &[f64], rhs: &[f64], s: f64, out: &mut [f64]) {
+        if self.kind == Kind::General {
+            self.face_fluxes(x);
+            let k = s / self.grid.h();
+            for (((o, w), &r), &xi) in out
+                .iter_mut()
+                .zip(self.flux_face.windows(2))
+                .zip(rhs)
+                .zip(x)
+            {
+                *o = r + k * (w[0] - w[1]) - xi;
+            }
+        } else {
+            self.eval(x, out);
+            for ((o, &r), &xi) in out.iter_mut().zip(rhs).zip(x) {
+                *o = r + s * *o - xi;
+            }
+        }
+    }
+
+    /// Face fluxes of the general model into `flux_face` (N + 1 values, zero
+    /// at the end caps).
+    fn face_fluxes(&mut self, c: &[f64]) {
+        let n = self.grid.cells;
         // D per cell (no derivatives: they are only needed for the Jacobian)
         self.model.diffusion.fill(c, &mut self.d_cell);
         let h = self.grid.h();
@@ -252,9 +287,6 @@ impl Operator {
                         + v[j].min(0.0) * cr * (1.0 - cl);
                 }
             }
-        }
-        for (o, w) in out.iter_mut().zip(flux.windows(2)) {
-            *o = (w[0] - w[1]) * inv_h;
         }
     }
 

@@ -335,21 +335,17 @@ impl Newton {
                 need_jac = false;
                 fresh = true;
                 prev = f64::INFINITY;
+                for (((d, &r), &f), &xi) in
+                    self.delta.iter_mut().zip(rhs).zip(&self.fx).zip(x.iter())
+                {
+                    *d = r + s * f - xi;
+                }
             } else {
-                op.eval(x, &mut self.fx);
-            }
-            for (((d, &r), &f), &xi) in self.delta.iter_mut().zip(rhs).zip(&self.fx).zip(x.iter()) {
-                *d = r + s * f - xi;
+                op.residual(x, rhs, s, &mut self.delta);
             }
             st.newton_iterations += 1;
             self.tri.solve_in_place(&mut self.delta);
-            let mut dmax = 0.0f64;
-            let mut wmax = 0.0f64;
-            for ((xi, &d), &w) in x.iter_mut().zip(&self.delta).zip(&self.inv_w) {
-                *xi += d;
-                dmax = dmax.max(d.abs());
-                wmax = wmax.max(d.abs() * w);
-            }
+            let (dmax, wmax) = add_and_measure(x, &self.delta, &self.inv_w);
             if !dmax.is_finite() {
                 self.jac_ready = false;
                 return None;
@@ -454,6 +450,49 @@ fn sum8_pair(x: &[f64], d: &[f64]) -> (f64, f64) {
         sb += q.abs();
     }
     (sa, sb)
+}
+
+/// `x += d`; returns `(max |d|, max |d| w)` from eight independent lanes,
+/// NaN when an increment is not finite.
+fn add_and_measure(x: &mut [f64], d: &[f64], w: &[f64]) -> (f64, f64) {
+    let mut m = [0.0f64; 8];
+    let mut mw = [0.0f64; 8];
+    let mut bad = [false; 8];
+    let mut xc = x.chunks_exact_mut(8);
+    let mut dc = d.chunks_exact(8);
+    let mut wc = w.chunks_exact(8);
+    for ((xs, ds), ws) in (&mut xc).zip(&mut dc).zip(&mut wc) {
+        for k in 0..8 {
+            xs[k] += ds[k];
+            let a = ds[k].abs();
+            bad[k] |= !a.is_finite();
+            m[k] = if a > m[k] { a } else { m[k] };
+            let b = a * ws[k];
+            mw[k] = if b > mw[k] { b } else { mw[k] };
+        }
+    }
+    let mut any_bad = bad.iter().any(|&b| b);
+    let (mut dm, mut wm) = (0.0f64, 0.0f64);
+    for k in 0..8 {
+        dm = dm.max(m[k]);
+        wm = wm.max(mw[k]);
+    }
+    for ((xi, &di), &wi) in xc
+        .into_remainder()
+        .iter_mut()
+        .zip(dc.remainder())
+        .zip(wc.remainder())
+    {
+        *xi += di;
+        any_bad |= !di.is_finite();
+        dm = dm.max(di.abs());
+        wm = wm.max(di.abs() * wi);
+    }
+    if any_bad {
+        (f64::NAN, f64::NAN)
+    } else {
+        (dm, wm)
+    }
 }
 
 /// `(min, max)` of `v` with eight independent lanes (NaN compares false and
