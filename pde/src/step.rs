@@ -110,10 +110,10 @@ pub struct SolverOptions {
     /// the stiff content first and keeps second order.
     pub rannacher_steps: usize,
     /// Newton converges when `max |delta C| <= newton_tol`, or, for a
-    /// nonlinear problem, when every remaining error (the increment, scaled
-    /// by the observed contraction rate) is below
-    /// `newton_kappa (atol + rtol |C|)`: a small fraction of the local error
-    /// the step is allowed anyway (as in SUNDIALS).
+    /// nonlinear problem, when the increment's weighted RMS norm (weights
+    /// `1 / (atol + rtol |C|)`), times the contraction rate observed with the
+    /// current Jacobian (at most 1), is below `newton_kappa`: a small
+    /// fraction of the local error the step is allowed anyway (as CVODE does).
     pub newton_tol: f64,
     /// See `newton_tol`; 0 demands `newton_tol` always.
     pub newton_kappa: f64,
@@ -253,6 +253,8 @@ pub(crate) struct Newton {
     /// Demand `newton_tol` (no relative test): set after a step broke the
     /// bounds, so that the retry is converged to round-off.
     pub(crate) strict: bool,
+    /// Observed contraction rate of the chord iteration (1 after a new Jacobian).
+    crate_: f64,
 }
 
 impl Newton {
@@ -269,6 +271,7 @@ impl Newton {
             weights: (0.0, 0.0, 0.0),
             inv_w: vec![0.0; n],
             strict: false,
+            crate_: 1.0,
         }
     }
 
@@ -322,6 +325,7 @@ impl Newton {
         let mut need_jac = s != self.shift || !self.jac_ready;
         let mut fresh = false;
         let mut prev = f64::INFINITY;
+        let mut prev_w = f64::INFINITY;
         for it in 1..=max_it {
             if need_jac {
                 op.eval_jac(x, &mut self.fx, &mut self.jl, &mut self.jd, &mut self.ju);
@@ -335,6 +339,8 @@ impl Newton {
                 need_jac = false;
                 fresh = true;
                 prev = f64::INFINITY;
+                prev_w = f64::INFINITY;
+                self.crate_ = 1.0;
                 for (((d, &r), &f), &xi) in
                     self.delta.iter_mut().zip(rhs).zip(&self.fx).zip(x.iter())
                 {
@@ -345,11 +351,18 @@ impl Newton {
             }
             st.newton_iterations += 1;
             self.tri.solve_in_place(&mut self.delta);
-            let (dmax, wmax) = add_and_measure(x, &self.delta, &self.inv_w);
+            let (dmax, _wmax, ms) = add_and_measure(x, &self.delta, &self.inv_w);
             if !dmax.is_finite() {
                 self.jac_ready = false;
                 return None;
             }
+            let wrms = ms.sqrt();
+            if prev_w.is_finite() {
+                // contraction rate of the chord iteration, kept across solves
+                // while the Jacobian is unchanged (as CVODE does)
+                self.crate_ = (0.3 * self.crate_).max(wrms / prev_w);
+            }
+            prev_w = wrms;
             let rate = dmax / prev;
             // remaining error estimate: the increment itself on the first
             // iteration, rate/(1 - rate) times it afterwards
@@ -362,7 +375,7 @@ impl Newton {
             };
             if dmax <= tol
                 || (prev.is_finite() && dmax * factor <= tol)
-                || (kappa > 0.0 && wmax * factor <= kappa)
+                || (kappa > 0.0 && wrms * self.crate_.min(1.0) <= kappa)
             {
                 conserve(total, x, &self.delta);
                 return Some(it);
@@ -452,12 +465,14 @@ fn sum8_pair(x: &[f64], d: &[f64]) -> (f64, f64) {
     (sa, sb)
 }
 
-/// `x += d`; returns `(max |d|, max |d| w)` from eight independent lanes,
-/// NaN when an increment is not finite.
-fn add_and_measure(x: &mut [f64], d: &[f64], w: &[f64]) -> (f64, f64) {
+/// `x += d`; returns `(max |d|, max |d| w, mean (d w)^2)` from eight
+/// independent lanes, NaN when an increment is not finite.
+fn add_and_measure(x: &mut [f64], d: &[f64], w: &[f64]) -> (f64, f64, f64) {
     let mut m = [0.0f64; 8];
     let mut mw = [0.0f64; 8];
+    let mut s2 = [0.0f64; 8];
     let mut bad = [false; 8];
+    let n = x.len().max(1);
     let mut xc = x.chunks_exact_mut(8);
     let mut dc = d.chunks_exact(8);
     let mut wc = w.chunks_exact(8);
@@ -469,10 +484,12 @@ fn add_and_measure(x: &mut [f64], d: &[f64], w: &[f64]) -> (f64, f64) {
             m[k] = if a > m[k] { a } else { m[k] };
             let b = a * ws[k];
             mw[k] = if b > mw[k] { b } else { mw[k] };
+            s2[k] += b * b;
         }
     }
     let mut any_bad = bad.iter().any(|&b| b);
     let (mut dm, mut wm) = (0.0f64, 0.0f64);
+    let mut ss: f64 = s2.iter().sum();
     for k in 0..8 {
         dm = dm.max(m[k]);
         wm = wm.max(mw[k]);
@@ -487,11 +504,12 @@ fn add_and_measure(x: &mut [f64], d: &[f64], w: &[f64]) -> (f64, f64) {
         any_bad |= !di.is_finite();
         dm = dm.max(di.abs());
         wm = wm.max(di.abs() * wi);
+        ss += (di * wi) * (di * wi);
     }
     if any_bad {
-        (f64::NAN, f64::NAN)
+        (f64::NAN, f64::NAN, f64::NAN)
     } else {
-        (dm, wm)
+        (dm, wm, ss / n as f64)
     }
 }
 
