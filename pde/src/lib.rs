@@ -14,12 +14,14 @@
 //! - [`model`]: D(C) ([`Diffusion`], or any [`DiffusionModel`]), the drift
 //!   ([`Drift`]), the initial state ([`Initial`]).
 //! - [`flux`]: conservative, monotone face fluxes.
-//! - [`step`]: backward Euler, Crank-Nicolson with a Rannacher start, TR-BDF2;
-//!   Newton with an O(N) Thomas solve; adaptive steps.
+//! - [`step`]: backward Euler, Crank-Nicolson with a Rannacher start, TR-BDF2,
+//!   SDIRK4; Newton with an O(N) Thomas solve; adaptive, fixed or graded steps.
+//! - [`bdf`]: the variable-order BDF (orders 1 to 5) of ode15s.
+//! - [`thomas`]: the twisted tridiagonal solve.
 //! - [`exact`]: the Fourier series (Eq. Axial:eq_profile), the method of
 //!   images, the erf solution, slice averages, and the norm of Eq. (sigma)
 //!   and Eq. (short_t).
-//! - [`file`]: the TOML model file and tidy profile CSV.
+//! - [`file`](mod@file): the TOML model file and tidy profile CSV.
 //! - [`convergence`]: error-against-run-time ladders.
 #![warn(missing_docs)]
 

@@ -1,8 +1,9 @@
 //! Implicit time stepping of the semi-discrete system `dC/dt = f(C)`:
-//! backward Euler, Crank-Nicolson with a Rannacher start, and the L-stable
-//! second-order TR-BDF2; Newton on the nonlinear terms with an O(N) Thomas
-//! solve per iteration; adaptive step size with error control; output at the
-//! requested times.
+//! backward Euler, Crank-Nicolson with a Rannacher start, the L-stable
+//! second-order TR-BDF2 and the L-stable fourth-order SDIRK4 (the
+//! variable-order BDF lives in [`crate::bdf`]); Newton on the nonlinear terms
+//! with an O(N) Thomas solve per iteration; adaptive, fixed or graded steps;
+//! output at the requested times.
 #![allow(clippy::needless_range_loop)] // index loops over several arrays read clearer in numerical kernels
 
 use crate::error::{PdeError, Result};
@@ -102,8 +103,9 @@ pub struct SolverOptions {
     /// `dt_max_s`), a geometrically graded schedule that resolves the fast
     /// start of a step initial state and then takes long steps. 1 = uniform.
     pub dt_growth: f64,
-    /// Damped (Rannacher) start of the second-order schemes: the first
-    /// `rannacher_steps` steps are each two backward-Euler half steps. Plain
+    /// Damped (Rannacher) start of the one-step schemes (CN, TR-BDF2,
+    /// SDIRK4): the first `rannacher_steps` steps are each two backward-Euler
+    /// half steps (it caps the observed order at 2, see `convergence`). Plain
     /// CN rings on a step initial state, and TR-BDF2's stability function is
     /// negative (about `-4.8 / |dt lambda|`) for stiff modes, so both would
     /// overshoot `[0, 1]` on the first large steps; the damped start removes
