@@ -34,6 +34,10 @@ pub enum Command {
     ///
     /// Example: kiln analytic --d-cm2-s 0.022 --length-cm 7 --slices 22 --times 1,10,50 --out exact.csv
     Analytic(crate::analytic::Args),
+    /// Fits D to concentration profiles (so far the paper's norm method).
+    ///
+    /// Example: kiln fit profiles.csv --method norm --json
+    Fit(crate::fit_cmd::Args),
     /// The 1-D diffusion-drift solver.
     Pde {
         /// The subcommand.
@@ -91,6 +95,7 @@ pub fn run(cli: Cli) -> CmdResult {
     match cli.command {
         Command::Demo { out, quick } => crate::demo::run(&out, quick),
         Command::Analytic(a) => crate::analytic::run(&a),
+        Command::Fit(a) => crate::fit_cmd::run(&a),
         Command::Pde { command } => match command {
             PdeCommand::Solve { model, out, slices } => crate::pde_cmd::solve(&model, &out, slices),
             PdeCommand::Convergence { out, quick } => {

@@ -14,6 +14,7 @@ use kiln_pde::{Model, Solver, SolverOptions};
 use crate::figures::{profile, sigma, write_svg};
 use crate::paper;
 use crate::{failed, pde_err, CmdResult};
+use kiln_fits::norm::{self as norm_fit, NormOptions, Quantity};
 
 /// Runs the demo into `out`.
 pub fn run(out: &Path, quick: bool) -> CmdResult {
@@ -131,6 +132,32 @@ pub fn run(out: &Path, quick: bool) -> CmdResult {
         "| the paper's text | {:.3} +- 0.002 |",
         paper::PAPER_D_CM2_S
     );
+    // kiln's own norm fit of the digitized points (t, ratio), automatic window
+    let pts: Vec<(f64, f64)> = paper::columns(paper::FIG_SIGMA, 1, 2);
+    for (what, q) in [
+        ("||A||/||A0|| (as labelled)", Quantity::Norm),
+        ("||A||^2/||A0||^2", Quantity::SquaredNorm),
+    ] {
+        match norm_fit::fit_ratios(l, &pts, q, &NormOptions::default()) {
+            Ok(f) => {
+                let _ = writeln!(
+                    report,
+                    "| kiln's norm fit of the digitized points read as {what}: window {:.1} to {:.1} s, {} points | {:.4} +- {:.4} |",
+                    f.window_s.0,
+                    f.window_s.1,
+                    f.line.n,
+                    f.d_m2_s * 1e4,
+                    f.d_stderr_m2_s * 1e4
+                );
+            }
+            Err(e) => {
+                let _ = writeln!(
+                    report,
+                    "| kiln's norm fit of the digitized points read as {what} | {e} |"
+                );
+            }
+        }
+    }
     let _ = writeln!(report, "\nThe text's D = 0.022 does not follow from its own figure by either relation; kiln draws both D = 0.022 and D = 0.05 beside the paper's points.");
     write_atomic(&out.join("demo.md"), report.as_bytes()).map_err(pde_err)?;
     print!("{report}");

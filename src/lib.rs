@@ -9,6 +9,7 @@ pub mod bench;
 pub mod cli;
 pub mod demo;
 pub mod figures;
+pub mod fit_cmd;
 pub mod paper;
 pub mod pde_cmd;
 

@@ -273,3 +273,91 @@ fn pde_solve_starts_from_a_profile_file() {
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains("initial.t_s"));
 }
+
+#[test]
+fn fit_norm_recovers_d_and_names_bad_data() {
+    let dir = tmp("fit");
+    let data = dir.join("p.csv");
+    let times: Vec<String> = (0..=40).map(|k| format!("{}", 0.5 * k as f64)).collect();
+    let st = kiln()
+        .args([
+            "analytic",
+            "--d-cm2-s",
+            "0.03",
+            "--slices",
+            "14",
+            "--times",
+            &times.join(","),
+            "--out",
+        ])
+        .arg(&data)
+        .status()
+        .unwrap();
+    assert!(st.success());
+    let o = kiln()
+        .args(["fit"])
+        .arg(&data)
+        .args(["--method", "norm", "--json"])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let j = String::from_utf8_lossy(&o.stdout);
+    let get = |key: &str| -> f64 {
+        let i = j
+            .find(&format!("\"{key}\":"))
+            .unwrap_or_else(|| panic!("{key} missing in {j}"))
+            + key.len()
+            + 3;
+        j[i..].split([',', '}']).next().unwrap().parse().unwrap()
+    };
+    assert!((get("d_calibrated_cm2_s") - 0.03).abs() < 1e-6, "{j}");
+    assert!((get("d_cm2_s") - 0.03).abs() < 0.1 * 0.03, "{j}");
+    assert!(get("d_stderr_cm2_s") > 0.0 && get("d_stderr_cm2_s").is_finite());
+    assert!(get("d_as_stated_cm2_s") < 0.5 * get("d_cm2_s"));
+    // methods not implemented yet, and degenerate data: clear errors, exit 2
+    let o = kiln()
+        .args(["fit"])
+        .arg(&data)
+        .args(["--method", "series"])
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    let flat = dir.join("flat.csv");
+    std::fs::write(&flat, "t_s,z_cm,c\n0,-1,0.5\n0,1,0.5\n1,-1,0.5\n1,1,0.5\n").unwrap();
+    let o = kiln().args(["fit"]).arg(&flat).output().unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("constant"));
+    let one = dir.join("one.csv");
+    std::fs::write(&one, "t_s,z_cm,c\n0,-1,1\n0,1,0\n").unwrap();
+    let o = kiln().args(["fit"]).arg(&one).output().unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    assert!(!String::from_utf8_lossy(&o.stderr).contains("panicked"));
+}
+
+#[test]
+fn the_papers_fig_sigma_implies_d_near_0_05() {
+    // DEVELOPERS: the paper's Fig. sigma implies D of about 0.044 to 0.056 cm^2/s
+    let dir = tmp("paper");
+    let o = kiln()
+        .args(["demo", "--quick", "--out"])
+        .arg(&dir)
+        .output()
+        .unwrap();
+    assert!(o.status.success());
+    let md = std::fs::read_to_string(dir.join("demo.md")).unwrap();
+    let line = md
+        .lines()
+        .find(|l| l.contains("read as ||A||^2/||A0||^2"))
+        .expect("the fit line");
+    let d: f64 = line
+        .rsplit('|')
+        .nth(1)
+        .unwrap()
+        .split("+-")
+        .next()
+        .unwrap()
+        .trim()
+        .parse()
+        .unwrap();
+    assert!((0.044..=0.056).contains(&d), "{line}");
+}

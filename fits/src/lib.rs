@@ -1,16 +1,15 @@
 //! kiln-fits: macroscopic and microscopic diffusion coefficients, drift and
-//! parameter trends, with uncertainties.
+//! parameter trends, with uncertainties (issue 5).
 //!
-//! **Not implemented yet** (tracked in issue 5). This crate only reserves its
-//! place in the workspace; it depends on kiln-pde for the models it will fit.
+//! **State**: only the norm method of the paper ([`norm`]) is implemented;
+//! the series, erf and finite-volume fits, the uncertainty machinery
+//! (bootstrap, coverage), the microscopic D_m and the trends are not yet.
 #![warn(missing_docs)]
 
-pub use kiln_pde as pde;
+pub mod data;
+pub mod error;
+pub mod linreg;
+pub mod norm;
 
-/// Errors of kiln-fits.
-#[derive(Debug, thiserror::Error)]
-pub enum FitError {
-    /// The fits are not implemented yet (issue 5).
-    #[error("kiln-fits is not implemented yet (issue 5)")]
-    NotImplemented,
-}
+pub use error::{FitError, Result};
+pub use kiln_pde as pde;

@@ -1,0 +1,138 @@
+//! `kiln fit`: fit a reduced model to concentration profiles (issue 5; so
+//! far the norm method).
+
+use std::path::PathBuf;
+
+use kiln_fits::data::SliceData;
+use kiln_fits::norm::{self, NormOptions};
+use kiln_fits::FitError;
+use kiln_pde::file::Profiles;
+
+use crate::{input, pde_err, CmdError, CmdResult, EXIT_FAILED, EXIT_INPUT};
+
+/// Flags of `kiln fit`.
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    /// Profiles: tidy CSV t_s,z_cm,c at slice centres.
+    pub profiles: PathBuf,
+    /// The method: norm (implemented); series, erf, fv (not yet, issue 5).
+    #[arg(long, default_value = "norm")]
+    pub method: String,
+    /// Cylinder length in cm (default: inferred from the slice centres).
+    #[arg(long, allow_negative_numbers = true)]
+    pub length_cm: Option<f64>,
+    /// Fit window t_min,t_max in s (default: automatic, before the end caps are felt).
+    #[arg(long, value_delimiter = ',', allow_negative_numbers = true)]
+    pub window_s: Option<Vec<f64>>,
+    /// How the data sample C: slice-averages (a DEM slice) or point-values
+    /// (at the slice centres); used to remove the method's bias.
+    #[arg(long, default_value = "slice-averages")]
+    pub sampling: String,
+    /// Print one JSON object.
+    #[arg(long)]
+    pub json: bool,
+}
+
+fn fit_err(e: FitError) -> CmdError {
+    match e {
+        FitError::Pde(p) => pde_err(p),
+        FitError::Data(_) => CmdError {
+            code: EXIT_INPUT,
+            error: e.into(),
+        },
+        FitError::NotIdentifiable { .. } => CmdError {
+            code: EXIT_FAILED,
+            error: e.into(),
+        },
+    }
+}
+
+/// Runs `kiln fit`.
+pub fn run(a: &Args) -> CmdResult {
+    if a.method != "norm" {
+        return Err(input(format!(
+            "invalid `--method` = {}: implemented: norm (series, erf and fv are not implemented yet, issue 5)",
+            a.method
+        )));
+    }
+    let window_s = match &a.window_s {
+        None => None,
+        Some(v) if v.len() == 2 => Some((v[0], v[1])),
+        Some(v) => {
+            return Err(input(format!(
+                "invalid `--window-s` = {v:?}: allowed two times t_min,t_max"
+            )))
+        }
+    };
+    let sampling = match a.sampling.as_str() {
+        "slice-averages" => norm::Sampling::SliceAverages,
+        "point-values" => norm::Sampling::PointValues,
+        o => {
+            return Err(input(format!(
+                "invalid `--sampling` = {o}: allowed slice-averages | point-values"
+            )))
+        }
+    };
+    let p = Profiles::read(&a.profiles).map_err(pde_err)?;
+    let data = SliceData::from_profiles(&p, a.length_cm).map_err(fit_err)?;
+    let f = norm::fit(
+        &data,
+        &NormOptions {
+            window_s,
+            ..Default::default()
+        },
+    )
+    .map_err(fit_err)?;
+    let l = &f.line;
+    let (dc, dc_se) = norm::calibrated(&data, &f, sampling).map_err(fit_err)?;
+    if a.json {
+        println!(
+            "{{\"method\":\"norm\",\"d_cm2_s\":{:e},\"d_stderr_cm2_s\":{:e},\"d_as_stated_cm2_s\":{:e},\"d_calibrated_cm2_s\":{:e},\"d_calibrated_stderr_cm2_s\":{:e},\"slope_per_sqrt_s\":{:e},\"slope_per_sqrt_s_stderr\":{:e},\"intercept\":{:e},\"intercept_stderr\":{:e},\"correlation_intercept_slope\":{:e},\"t_min_s\":{},\"t_max_s\":{},\"points\":{},\"automatic_window\":{},\"length_cm\":{},\"relation\":\"{}\"}}",
+            f.d_m2_s * 1e4,
+            f.d_stderr_m2_s * 1e4,
+            f.d_as_stated_m2_s * 1e4,
+            dc * 1e4,
+            dc_se * 1e4,
+            l.slope,
+            l.slope_stderr,
+            l.intercept,
+            l.intercept_stderr,
+            l.correlation,
+            f.window_s.0,
+            f.window_s.1,
+            l.n,
+            f.automatic_window,
+            data.length_m * 100.0,
+            f.relation
+        );
+    } else {
+        println!(
+            "norm method ({} profiles, t = {} to {} s{}):",
+            l.n,
+            f.window_s.0,
+            f.window_s.1,
+            if f.automatic_window {
+                ", automatic window"
+            } else {
+                ""
+            }
+        );
+        println!("  relation: {}", f.relation);
+        println!(
+            "  D           = {:.5} +- {:.5} cm^2/s",
+            f.d_m2_s * 1e4,
+            f.d_stderr_m2_s * 1e4
+        );
+        println!(
+            "  slope       = {:.5e} +- {:.2e} per sqrt(s)",
+            l.slope, l.slope_stderr
+        );
+        println!(
+            "  intercept   = {:.5} +- {:.5} (correlation with the slope {:.2})",
+            l.intercept, l.intercept_stderr, l.correlation
+        );
+        println!("  calibrated  = {:.5} +- {:.5} cm^2/s (the method's bias for these slices, times and sampling removed; step at z = 0)", dc * 1e4, dc_se * 1e4);
+        println!("  the paper's text relation (Eq. short_t applied to ||A||) would give D = {:.5} cm^2/s", f.d_as_stated_m2_s * 1e4);
+    }
+    Ok(())
+}
