@@ -5,6 +5,7 @@ use std::path::PathBuf;
 
 use kiln_fits::data::SliceData;
 use kiln_fits::norm::{self, NormOptions};
+use kiln_fits::series;
 use kiln_fits::FitError;
 use kiln_pde::file::Profiles;
 
@@ -15,7 +16,7 @@ use crate::{input, pde_err, CmdError, CmdResult, EXIT_FAILED, EXIT_INPUT};
 pub struct Args {
     /// Profiles: tidy CSV t_s,z_cm,c at slice centres.
     pub profiles: PathBuf,
-    /// The method: norm (implemented); series, erf, fv (not yet, issue 5).
+    /// The method: norm or series (implemented); erf, fv (not yet, issue 5).
     #[arg(long, default_value = "norm")]
     pub method: String,
     /// Cylinder length in cm (default: inferred from the slice centres).
@@ -49,9 +50,9 @@ fn fit_err(e: FitError) -> CmdError {
 
 /// Runs `kiln fit`.
 pub fn run(a: &Args) -> CmdResult {
-    if a.method != "norm" {
+    if a.method != "norm" && a.method != "series" {
         return Err(input(format!(
-            "invalid `--method` = {}: implemented: norm (series, erf and fv are not implemented yet, issue 5)",
+            "invalid `--method` = {}: implemented: norm, series (erf and fv are not implemented yet, issue 5)",
             a.method
         )));
     }
@@ -75,6 +76,36 @@ pub fn run(a: &Args) -> CmdResult {
     };
     let p = Profiles::read(&a.profiles).map_err(pde_err)?;
     let data = SliceData::from_profiles(&p, a.length_cm).map_err(fit_err)?;
+    if a.method == "series" {
+        // first guess from the norm method (or a typical value)
+        let d0 = norm::fit(&data, &NormOptions::default())
+            .map(|f| f.d_m2_s)
+            .unwrap_or(2e-6);
+        let t0 = std::time::Instant::now();
+        let f = series::fit(&data, sampling, d0).map_err(fit_err)?;
+        let wall = t0.elapsed().as_secs_f64();
+        if a.json {
+            println!(
+                "{{\"method\":\"series\",\"d_cm2_s\":{:e},\"d_stderr_cm2_s\":{:e},\"sigma\":{:e},\"points\":{},\"iterations\":{},\"wall_s\":{:e},\"length_cm\":{}}}",
+                f.d_m2_s * 1e4,
+                f.d_stderr_m2_s * 1e4,
+                f.sigma,
+                f.points,
+                f.iterations,
+                wall,
+                data.length_m * 100.0
+            );
+        } else {
+            println!("series method ({} points, exact step solution, {} Gauss-Newton iterations, {:.2} ms):", f.points, f.iterations, wall * 1e3);
+            println!(
+                "  D     = {:.6} +- {:.6} cm^2/s",
+                f.d_m2_s * 1e4,
+                f.d_stderr_m2_s * 1e4
+            );
+            println!("  sigma = {:.4e} (residual standard deviation)", f.sigma);
+        }
+        return Ok(());
+    }
     let f = norm::fit(
         &data,
         &NormOptions {

@@ -318,7 +318,7 @@ fn fit_norm_recovers_d_and_names_bad_data() {
     let o = kiln()
         .args(["fit"])
         .arg(&data)
-        .args(["--method", "series"])
+        .args(["--method", "erf"])
         .output()
         .unwrap();
     assert_eq!(o.status.code(), Some(2));
@@ -360,4 +360,37 @@ fn the_papers_fig_sigma_implies_d_near_0_05() {
         .parse()
         .unwrap();
     assert!((0.044..=0.056).contains(&d), "{line}");
+}
+
+#[test]
+fn fit_series_recovers_d_exactly_from_exact_data() {
+    let dir = tmp("series");
+    let data = dir.join("p.csv");
+    let times: Vec<String> = (0..=20).map(|k| format!("{}", k as f64)).collect();
+    let st = kiln()
+        .args([
+            "analytic",
+            "--d-cm2-s",
+            "0.04",
+            "--slices",
+            "22",
+            "--times",
+            &times.join(","),
+            "--out",
+        ])
+        .arg(&data)
+        .status()
+        .unwrap();
+    assert!(st.success());
+    let o = kiln()
+        .args(["fit"])
+        .arg(&data)
+        .args(["--method", "series", "--json"])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let j = String::from_utf8_lossy(&o.stdout);
+    let i = j.find("\"d_cm2_s\":").unwrap() + 10;
+    let d: f64 = j[i..].split(',').next().unwrap().parse().unwrap();
+    assert!((d / 0.04 - 1.0).abs() < 1e-6, "{j}");
 }

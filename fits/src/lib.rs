@@ -1,15 +1,17 @@
 //! kiln-fits: macroscopic and microscopic diffusion coefficients, drift and
 //! parameter trends, with uncertainties (issue 5).
 //!
-//! **State**: only the norm method of the paper ([`norm`]) is implemented;
-//! the series, erf and finite-volume fits, the uncertainty machinery
-//! (bootstrap, coverage), the microscopic D_m and the trends are not yet.
+//! **State**: the norm method of the paper ([`norm`]) and the least-squares
+//! fit of the exact series ([`series`]) are implemented; the erf and
+//! finite-volume fits, the uncertainty machinery (bootstrap, coverage), the
+//! microscopic D_m and the trends are not yet.
 #![warn(missing_docs)]
 
 pub mod data;
 pub mod error;
 pub mod linreg;
 pub mod norm;
+pub mod series;
 
 pub use error::{FitError, Result};
 pub use kiln_pde as pde;

@@ -12,7 +12,7 @@
 //! `sum_{j>=M} erfc(j a) <= erfc(M a) / (1 - exp(-(2M+1) a^2))`, `a = L/sqrt(D t)`
 //! (using that `erfc(x) e^{x^2}` decreases).
 
-use super::{erf_average, StepSolution};
+use super::{erf_average, erf_average_ds, StepSolution};
 
 /// Rigorous bound on the truncation error with images `|m| <= m_max`
 /// (`m_max >= 1`; with 0 the bound is 1).
@@ -78,4 +78,49 @@ pub fn average(s: &StepSolution, a: f64, b: f64, t: f64, m_max: usize) -> f64 {
         c += 0.5 * (erf_average(xa, xb, c0 - x0, sc) - erf_average(xa, xb, c0 + x0, sc));
     }
     c
+}
+
+/// `C(z, t)` and `dC/dD` from the images `|m| <= m_max` (`s = 2 sqrt(D t)`,
+/// `d erf(v/s)/dD = -(2/sqrt(pi)) exp(-v^2/s^2) (v/s) / (2 D)`).
+pub fn point_dd(s: &StepSolution, z: f64, t: f64, m_max: usize) -> (f64, f64) {
+    let c = point(s, z, t, m_max);
+    if t <= 0.0 {
+        return (c, 0.0);
+    }
+    let l = s.length_m;
+    let x = z + 0.5 * l;
+    let x0 = s.interface_m + 0.5 * l;
+    let sc = 2.0 * (s.d_m2_s * t).sqrt();
+    let sp = std::f64::consts::PI.sqrt();
+    let g = |v: f64| {
+        let u = v / sc;
+        -(2.0 / sp) * (-u * u).exp() * u / (2.0 * s.d_m2_s)
+    };
+    let mut dc = 0.0;
+    let mm = m_max as i64;
+    for m in -mm..=mm {
+        let c0 = 2.0 * l * m as f64;
+        dc += 0.5 * (g(x - c0 + x0) - g(x - c0 - x0));
+    }
+    (c, dc)
+}
+
+/// The average over `[a, b]` and its derivative in D from the images.
+pub fn average_dd(s: &StepSolution, a: f64, b: f64, t: f64, m_max: usize) -> (f64, f64) {
+    let c = average(s, a, b, t, m_max);
+    if t <= 0.0 {
+        return (c, 0.0);
+    }
+    let l = s.length_m;
+    let (xa, xb) = (a + 0.5 * l, b + 0.5 * l);
+    let x0 = s.interface_m + 0.5 * l;
+    let sc = 2.0 * (s.d_m2_s * t).sqrt();
+    let ds_dd = sc / (2.0 * s.d_m2_s);
+    let mut dc = 0.0;
+    let mm = m_max as i64;
+    for m in -mm..=mm {
+        let c0 = 2.0 * l * m as f64;
+        dc += 0.5 * (erf_average_ds(xa, xb, c0 - x0, sc) - erf_average_ds(xa, xb, c0 + x0, sc));
+    }
+    (c, dc * ds_dd)
 }

@@ -130,6 +130,58 @@ impl StepSolution {
         }
     }
 
+    /// `C(z, t)` and `dC/dD` (m^-2 s), to accuracy `tol`, for fits.
+    pub fn point_dd(&self, z: f64, t: f64, tol: f64) -> (f64, f64) {
+        match self.choose(t, tol, 0.0) {
+            Representation::Initial => (initial_point(self, z), 0.0),
+            Representation::Series(k) => series::point_dd(self, z, t, k),
+            Representation::Images(m) => images::point_dd(self, z, t, m),
+        }
+    }
+
+    /// The average of `C(., t)` over `[a, b]` and its derivative in D.
+    pub fn average_dd(&self, a: f64, b: f64, t: f64, tol: f64) -> (f64, f64) {
+        match self.choose(t, tol, b - a) {
+            Representation::Initial => (self.average(a, b, 0.0, tol), 0.0),
+            Representation::Series(k) => series::average_dd(self, a, b, t, k),
+            Representation::Images(m) => images::average_dd(self, a, b, t, m),
+        }
+    }
+
+    /// Slice averages and their derivatives in D, writing `(value, d/dD)`
+    /// per slice into `out` (the representation is chosen once for all slices).
+    pub fn slice_averages_dd(&self, t: f64, tol: f64, out: &mut [(f64, f64)]) {
+        let slices = out.len();
+        let w = self.length_m / slices as f64;
+        let z0 = -0.5 * self.length_m;
+        let rep = self.choose(t, tol, w);
+        for (k, o) in out.iter_mut().enumerate() {
+            let (a, b) = (z0 + k as f64 * w, z0 + (k + 1) as f64 * w);
+            *o = match rep {
+                Representation::Initial => (self.average(a, b, 0.0, tol), 0.0),
+                Representation::Series(n) => series::average_dd(self, a, b, t, n),
+                Representation::Images(m) => images::average_dd(self, a, b, t, m),
+            };
+        }
+    }
+
+    /// Values at the slice centres and their derivatives in D (see
+    /// [`StepSolution::slice_averages_dd`]).
+    pub fn slice_centres_dd(&self, t: f64, tol: f64, out: &mut [(f64, f64)]) {
+        let slices = out.len();
+        let w = self.length_m / slices as f64;
+        let z0 = -0.5 * self.length_m;
+        let rep = self.choose(t, tol, 0.0);
+        for (k, o) in out.iter_mut().enumerate() {
+            let z = z0 + (k as f64 + 0.5) * w;
+            *o = match rep {
+                Representation::Initial => (initial_point(self, z), 0.0),
+                Representation::Series(n) => series::point_dd(self, z, t, n),
+                Representation::Images(m) => images::point_dd(self, z, t, m),
+            };
+        }
+    }
+
     /// Averages over `slices` equal slices of the cylinder (what a DEM slice
     /// measures), to absolute accuracy `tol`.
     pub fn slice_averages(&self, slices: usize, t: f64, tol: f64) -> Result<Vec<f64>> {
@@ -162,6 +214,41 @@ fn g_split(u: f64) -> (f64, f64) {
         v,
         (-v * v).exp() / std::f64::consts::PI.sqrt() - v * libm::erfc(v),
     )
+}
+
+/// `d/ds` of [`erf_average`]: `(exp(-ub^2) - exp(-ua^2)) / (sqrt(pi) w)`
+/// (since `d/ds [s G((x - c)/s)] = exp(-u^2)/sqrt(pi)`), or the Gauss-Legendre
+/// average of `d/ds erf((x - c)/s)` for narrow intervals.
+pub(crate) fn erf_average_ds(a: f64, b: f64, c: f64, s: f64) -> f64 {
+    let w = b - a;
+    let sp = std::f64::consts::PI.sqrt();
+    let dpoint = |x: f64| {
+        let u = (x - c) / s;
+        -2.0 / sp * (-u * u).exp() * u / s
+    };
+    if w <= 0.0 {
+        return dpoint(a);
+    }
+    if w < 0.5 * s {
+        const X: [f64; 3] = [
+            0.238_619_186_083_196_9,
+            0.661_209_386_466_264_5,
+            0.932_469_514_203_152,
+        ];
+        const W: [f64; 3] = [
+            0.467_913_934_572_691,
+            0.360_761_573_048_138_6,
+            0.171_324_492_379_170_3,
+        ];
+        let (m, r) = (0.5 * (a + b), 0.5 * w);
+        let mut acc = 0.0;
+        for k in 0..3 {
+            acc += W[k] * (dpoint(m - r * X[k]) + dpoint(m + r * X[k]));
+        }
+        return 0.5 * acc;
+    }
+    let (ua, ub) = ((a - c) / s, (b - c) / s);
+    ((-ub * ub).exp() - (-ua * ua).exp()) / (sp * w)
 }
 
 /// Average of `erf((x - c) / s)` over `x` in `[a, b]`, accurate to round-off
@@ -252,6 +339,32 @@ mod tests {
                 let q = acc * h / 3.0 / (b - a);
                 let avg = s.average(a, b, t, 1e-15);
                 assert!((avg - q).abs() < 1e-10, "t {t} [{a},{b}]: {avg} vs {q}");
+            }
+        }
+    }
+
+    #[test]
+    fn derivatives_in_d_match_finite_differences() {
+        let d = 2.2e-6;
+        let (s0, sp, sm) = (
+            StepSolution::new(0.07, d, 0.004).unwrap(),
+            StepSolution::new(0.07, d * (1.0 + 1e-6), 0.004).unwrap(),
+            StepSolution::new(0.07, d * (1.0 - 1e-6), 0.004).unwrap(),
+        );
+        for &t in &[0.01, 0.7, 20.0, 300.0] {
+            for &(a, b) in &[(-0.03, -0.025), (0.0, 0.005), (0.0039, 0.0041)] {
+                let (_, dd) = s0.average_dd(a, b, t, 1e-15);
+                let fd = (sp.average(a, b, t, 1e-15) - sm.average(a, b, t, 1e-15)) / (2e-6 * d);
+                assert!(
+                    (dd - fd).abs() <= 1e-5 * fd.abs() + 1e-3,
+                    "t {t} [{a},{b}]: {dd} vs {fd}"
+                );
+                let (_, pd) = s0.point_dd(a, t, 1e-15);
+                let fp = (sp.point(a, t, 1e-15) - sm.point(a, t, 1e-15)) / (2e-6 * d);
+                assert!(
+                    (pd - fp).abs() <= 1e-5 * fp.abs() + 1e-3,
+                    "t {t} z {a}: {pd} vs {fp}"
+                );
             }
         }
     }

@@ -90,6 +90,50 @@ pub fn average(s: &StepSolution, a: f64, b: f64, t: f64, k: usize) -> f64 {
     c
 }
 
+/// `C(z, t)` and `dC/dD` from the first `k` terms.
+pub fn point_dd(s: &StepSolution, z: f64, t: f64, k: usize) -> (f64, f64) {
+    let l = s.length_m;
+    let x = z + 0.5 * l;
+    let x0 = s.interface_m + 0.5 * l;
+    let q = PI * PI * s.d_m2_s * t / (l * l);
+    let dq = PI * PI * t / (l * l); // dq/dD
+    let (mut c, mut dc) = (x0 / l, 0.0);
+    for n in 1..=k {
+        let nf = n as f64;
+        let term = 2.0 / (nf * PI)
+            * (nf * PI * x0 / l).sin()
+            * (nf * PI * x / l).cos()
+            * (-nf * nf * q).exp();
+        c += term;
+        dc -= nf * nf * dq * term;
+    }
+    (c, dc)
+}
+
+/// The average over `[a, b]` and its derivative in D from the first `k` terms.
+pub fn average_dd(s: &StepSolution, a: f64, b: f64, t: f64, k: usize) -> (f64, f64) {
+    let l = s.length_m;
+    let (xa, xb) = (a + 0.5 * l, b + 0.5 * l);
+    let x0 = s.interface_m + 0.5 * l;
+    let q = PI * PI * s.d_m2_s * t / (l * l);
+    let dq = PI * PI * t / (l * l);
+    let (xm, hw) = (0.5 * (xa + xb), 0.5 * (xb - xa));
+    let (mut c, mut dc) = (x0 / l, 0.0);
+    for n in 1..=k {
+        let nf = n as f64;
+        let kn = nf * PI / l;
+        let amp = 2.0 / (nf * PI) * (kn * x0).sin() * (-nf * nf * q).exp();
+        let mean = if hw > 0.0 {
+            (kn * xm).cos() * (kn * hw).sin() / (kn * hw)
+        } else {
+            (kn * xm).cos()
+        };
+        c += amp * mean;
+        dc -= nf * nf * dq * amp * mean;
+    }
+    (c, dc)
+}
+
 /// The paper's Eq. (Axial:eq_profile) verbatim (interface at `z = 0`), `k` terms.
 pub fn paper_eq_profile(length_m: f64, d_m2_s: f64, z: f64, t: f64, k: usize) -> f64 {
     let l = length_m;

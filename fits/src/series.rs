@@ -1,0 +1,128 @@
+//! Least squares of the exact step solution (Eq. Axial:eq_profile and its
+//! image form, slice-averaged or at slice centres) over all profiles: one
+//! parameter, D, by Gauss-Newton in ln D with the analytic derivative.
+//!
+//! Standard error from the Jacobian and the residual variance,
+//! `var(D) = s^2 / sum (dC/dD)^2`, `s^2 = RSS / (n - 1)`. Profiles in time
+//! are correlated, so this error is optimistic when the residuals are not
+//! white (a block bootstrap is still to come, issue 5).
+
+use kiln_pde::exact::StepSolution;
+
+use crate::data::SliceData;
+use crate::error::{FitError, Result};
+use crate::norm::Sampling;
+
+/// The result of a series fit.
+#[derive(Debug, Clone)]
+pub struct SeriesFit {
+    /// D in m^2/s.
+    pub d_m2_s: f64,
+    /// Its standard error, m^2/s.
+    pub d_stderr_m2_s: f64,
+    /// Residual standard deviation.
+    pub sigma: f64,
+    /// Points fitted.
+    pub points: usize,
+    /// Gauss-Newton iterations.
+    pub iterations: usize,
+}
+
+/// Fits D; `d_start_m2_s` is the first guess (the norm method's D is a good one).
+pub fn fit(data: &SliceData, sampling: Sampling, d_start_m2_s: f64) -> Result<SeriesFit> {
+    let slices = data.c[0].len();
+    let n_pts = slices * data.times_s.len();
+    let mut buf = vec![(0.0, 0.0); slices];
+    let eval = |d: f64, buf: &mut [(f64, f64)]| -> Result<(f64, f64, f64)> {
+        // (RSS, J^T r, J^T J) with J = dC/d(ln D) = D dC/dD
+        let ex = StepSolution::paper(data.length_m, d)?;
+        let (mut rss, mut jtr, mut jtj) = (0.0, 0.0, 0.0);
+        for (&t, row) in data.times_s.iter().zip(&data.c) {
+            match sampling {
+                Sampling::SliceAverages => ex.slice_averages_dd(t, 1e-11, buf),
+                Sampling::PointValues => ex.slice_centres_dd(t, 1e-11, buf),
+            }
+            for (&(m, dm), &c) in buf.iter().zip(row) {
+                let r = c - m;
+                let j = d * dm;
+                rss += r * r;
+                jtr += j * r;
+                jtj += j * j;
+            }
+        }
+        Ok((rss, jtr, jtj))
+    };
+    if !(d_start_m2_s.is_finite() && d_start_m2_s > 0.0) {
+        return Err(FitError::Data(format!(
+            "starting D = {d_start_m2_s} m^2/s: allowed finite and > 0"
+        )));
+    }
+    let mut p = d_start_m2_s.ln();
+    let (mut rss, mut jtr, mut jtj) = eval(p.exp(), &mut buf)?;
+    let mut it = 0;
+    while it < 60 {
+        it += 1;
+        if jtj <= 0.0 {
+            return Err(FitError::NotIdentifiable {
+                parameter: "d_cm2_s".into(),
+                why: "the model does not depend on D at these times (all profiles at t = 0?)"
+                    .into(),
+            });
+        }
+        let mut step = jtr / jtj;
+        // damped Gauss-Newton: halve until the sum of squares falls
+        let mut accepted = false;
+        for _ in 0..30 {
+            let trial = p + step;
+            let (r2, a, b) = eval(trial.exp(), &mut buf)?;
+            if r2 <= rss {
+                p = trial;
+                (rss, jtr, jtj) = (r2, a, b);
+                accepted = true;
+                break;
+            }
+            step *= 0.5;
+        }
+        if !accepted || step.abs() < 1e-12 {
+            break;
+        }
+    }
+    let d = p.exp();
+    let sigma2 = rss / (n_pts as f64 - 1.0).max(1.0);
+    // var(ln D) = sigma^2 / J^T J  ->  var(D) = D^2 var(ln D)
+    let se = d * (sigma2 / jtj).sqrt();
+    if !(se.is_finite()) || se > d {
+        return Err(FitError::NotIdentifiable {
+            parameter: "d_cm2_s".into(),
+            why: format!("its standard error {:.3e} cm^2/s exceeds its value {:.3e} cm^2/s: the data do not determine D", se * 1e4, d * 1e4),
+        });
+    }
+    Ok(SeriesFit {
+        d_m2_s: d,
+        d_stderr_m2_s: se,
+        sigma: sigma2.sqrt(),
+        points: n_pts,
+        iterations: it,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn recovers_d_exactly_from_exact_data() {
+        let ex = StepSolution::paper(0.07, 2.2e-6).unwrap();
+        let times: Vec<f64> = (0..=40).map(|k| 0.5 * k as f64).collect();
+        let data = SliceData {
+            length_m: 0.07,
+            times_s: times.clone(),
+            c: times
+                .iter()
+                .map(|&t| ex.slice_averages(14, t, 1e-14).unwrap())
+                .collect(),
+        };
+        let f = fit(&data, Sampling::SliceAverages, 1.0e-6).unwrap();
+        assert!((f.d_m2_s / 2.2e-6 - 1.0).abs() < 1e-9, "{}", f.d_m2_s);
+    }
+}
