@@ -81,26 +81,28 @@ pub fn average(s: &StepSolution, a: f64, b: f64, t: f64, m_max: usize) -> f64 {
 }
 
 /// `C(z, t)` and `dC/dD` from the images `|m| <= m_max` (`s = 2 sqrt(D t)`,
-/// `d erf(v/s)/dD = -(2/sqrt(pi)) exp(-v^2/s^2) (v/s) / (2 D)`).
+/// `d erf(v/s)/dD = -(2/sqrt(pi)) exp(-v^2/s^2) (v/s) / (2 D)`), in one pass;
+/// an image whose two arguments lie beyond |u| = 6 on the same side adds
+/// nothing (erf is +-1 there to 2e-17).
 pub fn point_dd(s: &StepSolution, z: f64, t: f64, m_max: usize) -> (f64, f64) {
-    let c = point(s, z, t, m_max);
     if t <= 0.0 {
-        return (c, 0.0);
+        return (point(s, z, t, m_max), 0.0);
     }
     let l = s.length_m;
     let x = z + 0.5 * l;
     let x0 = s.interface_m + 0.5 * l;
     let sc = 2.0 * (s.d_m2_s * t).sqrt();
-    let sp = std::f64::consts::PI.sqrt();
-    let g = |v: f64| {
-        let u = v / sc;
-        -(2.0 / sp) * (-u * u).exp() * u / (2.0 * s.d_m2_s)
-    };
-    let mut dc = 0.0;
+    let k = -(2.0 / std::f64::consts::PI.sqrt()) / (2.0 * s.d_m2_s);
+    let (mut c, mut dc) = (0.0, 0.0);
     let mm = m_max as i64;
     for m in -mm..=mm {
         let c0 = 2.0 * l * m as f64;
-        dc += 0.5 * (g(x - c0 + x0) - g(x - c0 - x0));
+        let (ua, ub) = ((x - c0 + x0) / sc, (x - c0 - x0) / sc);
+        if (ua > 6.0 && ub > 6.0) || (ua < -6.0 && ub < -6.0) {
+            continue;
+        }
+        c += 0.5 * erf_diff(ua, ub);
+        dc += 0.5 * k * (ua * (-ua * ua).exp() - ub * (-ub * ub).exp());
     }
     (c, dc)
 }

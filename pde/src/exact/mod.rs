@@ -155,6 +155,10 @@ impl StepSolution {
         let w = self.length_m / slices as f64;
         let z0 = -0.5 * self.length_m;
         let rep = self.choose(t, tol, w);
+        if let Representation::Series(n) = rep {
+            series::many_dd(self, t, n, slices, w, out);
+            return;
+        }
         for (k, o) in out.iter_mut().enumerate() {
             let (a, b) = (z0 + k as f64 * w, z0 + (k + 1) as f64 * w);
             *o = match rep {
@@ -172,6 +176,10 @@ impl StepSolution {
         let w = self.length_m / slices as f64;
         let z0 = -0.5 * self.length_m;
         let rep = self.choose(t, tol, 0.0);
+        if let Representation::Series(n) = rep {
+            series::many_dd(self, t, n, slices, 0.0, out);
+            return;
+        }
         for (k, o) in out.iter_mut().enumerate() {
             let z = z0 + (k as f64 + 0.5) * w;
             *o = match rep {
@@ -365,6 +373,26 @@ mod tests {
                     (pd - fp).abs() <= 1e-5 * fp.abs() + 1e-3,
                     "t {t} z {a}: {pd} vs {fp}"
                 );
+            }
+        }
+    }
+
+    #[test]
+    fn the_fast_series_path_matches_the_plain_one() {
+        let s = StepSolution::new(0.07, 2.2e-6, 0.0).unwrap();
+        for &t in &[5.0, 50.0, 500.0] {
+            for width in [0.0, 0.07 / 22.0] {
+                let mut fast = vec![(0.0, 0.0); 22];
+                if width > 0.0 {
+                    s.slice_averages_dd(t, 1e-13, &mut fast);
+                } else {
+                    s.slice_centres_dd(t, 1e-13, &mut fast);
+                }
+                for (j, &(c, dc)) in fast.iter().enumerate() {
+                    let z = -0.035 + (j as f64 + 0.5) * 0.07 / 22.0;
+                    let (c0, d0) = if width > 0.0 { s.average_dd(z - 0.5 * width, z + 0.5 * width, t, 1e-13) } else { s.point_dd(z, t, 1e-13) };
+                    assert!((c - c0).abs() < 1e-12 && (dc - d0).abs() < 1e-6 * (1.0 + d0.abs()), "t {t} j {j}");
+                }
             }
         }
     }

@@ -134,6 +134,44 @@ pub fn average_dd(s: &StepSolution, a: f64, b: f64, t: f64, k: usize) -> (f64, f
     (c, dc)
 }
 
+/// Values and D-derivatives at the centres of `slices` equal slices
+/// (`width_m = 0`: point values; otherwise averages over that width), with
+/// the time factors computed once and `cos(n k x)` by the Chebyshev
+/// recurrence: no transcendental function per term and point.
+pub fn many_dd(s: &StepSolution, t: f64, k: usize, slices: usize, width_m: f64, out: &mut [(f64, f64)]) {
+    let l = s.length_m;
+    let x0 = s.interface_m + 0.5 * l;
+    let q = PI * PI * s.d_m2_s * t / (l * l);
+    let dq = PI * PI * t / (l * l);
+    let hw = 0.5 * width_m;
+    // per-term amplitude (with the slice-mean factor) and its D-derivative factor
+    let amp: Vec<(f64, f64)> = (1..=k)
+        .map(|n| {
+            let nf = n as f64;
+            let kn = nf * PI / l;
+            let mean = if hw > 0.0 { (kn * hw).sin() / (kn * hw) } else { 1.0 };
+            let a = 2.0 / (nf * PI) * (kn * x0).sin() * (-nf * nf * q).exp() * mean;
+            (a, -nf * nf * dq * a)
+        })
+        .collect();
+    let w = l / slices as f64;
+    for (j, o) in out.iter_mut().enumerate().take(slices) {
+        let x = (j as f64 + 0.5) * w; // slice centre, measured from -L/2
+        let th = PI * x / l;
+        let c1 = th.cos();
+        let (mut cm1, mut cn) = (1.0, c1); // cos(0), cos(th)
+        let (mut c, mut dc) = (x0 / l, 0.0);
+        for &(a, da) in &amp {
+            c += a * cn;
+            dc += da * cn;
+            let next = 2.0 * c1 * cn - cm1;
+            cm1 = cn;
+            cn = next;
+        }
+        *o = (c, dc);
+    }
+}
+
 /// The paper's Eq. (Axial:eq_profile) verbatim (interface at `z = 0`), `k` terms.
 pub fn paper_eq_profile(length_m: f64, d_m2_s: f64, z: f64, t: f64, k: usize) -> f64 {
     let l = length_m;
