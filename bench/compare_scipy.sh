@@ -9,13 +9,25 @@ work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 cp -r "$peers"/. "$work"/           # shared/ is read-only: run from a copy
 python3 -m venv "$work/.venv"
-"$work/.venv/bin/pip" install -q numpy==2.4.6 scipy==1.17.1
+"$work/.venv/bin/pip" install -q numpy==2.4.6 scipy==1.17.1 lmfit==1.3.4
 (cd "$root" && cargo build --release -q)
 "$work/.venv/bin/python" "$root/bench/scipy_baseline.py" "$work" > "$work/scipy.json"
 "$root/target/release/kiln" bench pde --json > "$work/kiln.json"
-"$work/.venv/bin/python" - "$work/scipy.json" "$work/kiln.json" <<'PY'
+# fits: SciPy curve_fit and kiln fit on the peers' synthetic profiles
+"$work/.venv/bin/python" "$root/bench/scipy_fit.py" "$work" "$work/synthetic.csv" > "$work/scipy_fit.json"
+for i in 1 2 3 4 5 6 7; do
+  "$root/target/release/kiln" fit "$work/synthetic.csv" --method series --sampling point-values --json
+done > "$work/kiln_fit.jsonl"
+"$work/.venv/bin/python" - "$work/scipy.json" "$work/kiln.json" "$work/scipy_fit.json" "$work/kiln_fit.jsonl" <<'PY'
 import json, sys
 s = json.load(open(sys.argv[1])); k = json.load(open(sys.argv[2]))
+sf = json.load(open(sys.argv[3])); kf = [json.loads(l) for l in open(sys.argv[4]) if l.strip()]
+kw = sorted(x["wall_s"] for x in kf)[len(kf) // 2]
+print("Series fit of the peers' synthetic data (574 points, point values):")
+print(f"  SciPy curve_fit: D = {sf['d_cm2_s']:.9f} +- {sf['d_stderr_cm2_s']:.6f} cm^2/s, {sf['wall_s_median']*1e3:.2f} ms (median of 7)")
+print(f"  lmfit Model.fit: D = {sf['lmfit_d_cm2_s']:.9f} +- {sf['lmfit_d_stderr_cm2_s']:.6f} cm^2/s, {sf['lmfit_wall_s_median']*1e3:.2f} ms (median of 7)")
+print(f"  kiln fit:        D = {kf[0]['d_cm2_s']:.9f} +- {kf[0]['d_stderr_cm2_s']:.6f} cm^2/s, {kw*1e3:.2f} ms (median of 7)")
+print(f"  relative difference in D (kiln vs curve_fit): {abs(kf[0]['d_cm2_s'] / sf['d_cm2_s'] - 1):.1e}; curve_fit/kiln = {sf['wall_s_median'] / kw:.0f}, lmfit/kiln = {sf['lmfit_wall_s_median'] / kw:.0f}")
 f = s["fastest"]
 print(f"Constant D, L2 error at the cell centres at t = 50 s < {s['target_l2_t50']:g} (one run, this machine):")
 print(f"  SciPy {f['method']} jac={f['jac']} N={f['N']} rtol=atol={f['tol']:g}: {f['wall_s']*1e3:.3f} ms (L2 {f['l2_t50']:.2e})")

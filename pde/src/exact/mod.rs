@@ -390,8 +390,15 @@ mod tests {
                 }
                 for (j, &(c, dc)) in fast.iter().enumerate() {
                     let z = -0.035 + (j as f64 + 0.5) * 0.07 / 22.0;
-                    let (c0, d0) = if width > 0.0 { s.average_dd(z - 0.5 * width, z + 0.5 * width, t, 1e-13) } else { s.point_dd(z, t, 1e-13) };
-                    assert!((c - c0).abs() < 1e-12 && (dc - d0).abs() < 1e-6 * (1.0 + d0.abs()), "t {t} j {j}");
+                    let (c0, d0) = if width > 0.0 {
+                        s.average_dd(z - 0.5 * width, z + 0.5 * width, t, 1e-13)
+                    } else {
+                        s.point_dd(z, t, 1e-13)
+                    };
+                    assert!(
+                        (c - c0).abs() < 1e-12 && (dc - d0).abs() < 1e-6 * (1.0 + d0.abs()),
+                        "t {t} j {j}"
+                    );
                 }
             }
         }

@@ -138,7 +138,14 @@ pub fn average_dd(s: &StepSolution, a: f64, b: f64, t: f64, k: usize) -> (f64, f
 /// (`width_m = 0`: point values; otherwise averages over that width), with
 /// the time factors computed once and `cos(n k x)` by the Chebyshev
 /// recurrence: no transcendental function per term and point.
-pub fn many_dd(s: &StepSolution, t: f64, k: usize, slices: usize, width_m: f64, out: &mut [(f64, f64)]) {
+pub fn many_dd(
+    s: &StepSolution,
+    t: f64,
+    k: usize,
+    slices: usize,
+    width_m: f64,
+    out: &mut [(f64, f64)],
+) {
     let l = s.length_m;
     let x0 = s.interface_m + 0.5 * l;
     let q = PI * PI * s.d_m2_s * t / (l * l);
@@ -149,7 +156,11 @@ pub fn many_dd(s: &StepSolution, t: f64, k: usize, slices: usize, width_m: f64, 
         .map(|n| {
             let nf = n as f64;
             let kn = nf * PI / l;
-            let mean = if hw > 0.0 { (kn * hw).sin() / (kn * hw) } else { 1.0 };
+            let mean = if hw > 0.0 {
+                (kn * hw).sin() / (kn * hw)
+            } else {
+                1.0
+            };
             let a = 2.0 / (nf * PI) * (kn * x0).sin() * (-nf * nf * q).exp() * mean;
             (a, -nf * nf * dq * a)
         })
