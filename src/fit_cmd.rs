@@ -5,8 +5,8 @@ use std::path::PathBuf;
 
 use kiln_fits::data::SliceData;
 use kiln_fits::norm::{self, NormOptions};
-use kiln_fits::series;
 use kiln_fits::FitError;
+use kiln_fits::{erf, series};
 use kiln_pde::file::Profiles;
 
 use crate::{input, pde_err, CmdError, CmdResult, EXIT_FAILED, EXIT_INPUT};
@@ -16,7 +16,7 @@ use crate::{input, pde_err, CmdError, CmdResult, EXIT_FAILED, EXIT_INPUT};
 pub struct Args {
     /// Profiles: tidy CSV t_s,z_cm,c at slice centres.
     pub profiles: PathBuf,
-    /// The method: norm or series (implemented); erf, fv (not yet, issue 5).
+    /// The method: norm, series or erf (implemented); fv (not yet, issue 5).
     #[arg(long, default_value = "norm")]
     pub method: String,
     /// Cylinder length in cm (default: inferred from the slice centres).
@@ -29,6 +29,9 @@ pub struct Args {
     /// (at the slice centres); used to remove the method's bias.
     #[arg(long, default_value = "slice-averages")]
     pub sampling: String,
+    /// erf method: the last time to fit in s (default: automatic, before the end caps are felt).
+    #[arg(long)]
+    pub t_cut_s: Option<f64>,
     /// Print one JSON object.
     #[arg(long)]
     pub json: bool,
@@ -50,9 +53,9 @@ fn fit_err(e: FitError) -> CmdError {
 
 /// Runs `kiln fit`.
 pub fn run(a: &Args) -> CmdResult {
-    if a.method != "norm" && a.method != "series" {
+    if !matches!(a.method.as_str(), "norm" | "series" | "erf") {
         return Err(input(format!(
-            "invalid `--method` = {}: implemented: norm, series (erf and fv are not implemented yet, issue 5)",
+            "invalid `--method` = {}: implemented: norm, series, erf (fv is not implemented yet, issue 5)",
             a.method
         )));
     }
@@ -76,6 +79,41 @@ pub fn run(a: &Args) -> CmdResult {
     };
     let p = Profiles::read(&a.profiles).map_err(pde_err)?;
     let data = SliceData::from_profiles(&p, a.length_cm).map_err(fit_err)?;
+    if a.method == "erf" {
+        let d0 = norm::fit(&data, &NormOptions::default())
+            .map(|f| f.d_m2_s)
+            .unwrap_or(2e-6);
+        let f = erf::fit(&data, sampling, d0, a.t_cut_s, 1e-3).map_err(fit_err)?;
+        if a.json {
+            println!(
+                "{{\"method\":\"erf\",\"d_cm2_s\":{:e},\"d_stderr_cm2_s\":{:e},\"sigma\":{:e},\"points\":{},\"t_cut_s\":{},\"length_cm\":{}}}",
+                f.d_m2_s * 1e4,
+                f.d_stderr_m2_s * 1e4,
+                f.sigma,
+                f.points,
+                f.t_cut_s,
+                data.length_m * 100.0
+            );
+        } else {
+            println!(
+                "erf method (infinite cylinder, {} points, 0 < t <= {} s{}):",
+                f.points,
+                f.t_cut_s,
+                if a.t_cut_s.is_none() {
+                    ", cut-off before the end caps are felt"
+                } else {
+                    ""
+                }
+            );
+            println!(
+                "  D     = {:.6} +- {:.6} cm^2/s",
+                f.d_m2_s * 1e4,
+                f.d_stderr_m2_s * 1e4
+            );
+            println!("  sigma = {:.4e} (residual standard deviation)", f.sigma);
+        }
+        return Ok(());
+    }
     if a.method == "series" {
         // first guess from the norm method (or a typical value)
         let d0 = norm::fit(&data, &NormOptions::default())

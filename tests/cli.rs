@@ -318,7 +318,7 @@ fn fit_norm_recovers_d_and_names_bad_data() {
     let o = kiln()
         .args(["fit"])
         .arg(&data)
-        .args(["--method", "erf"])
+        .args(["--method", "fv"])
         .output()
         .unwrap();
     assert_eq!(o.status.code(), Some(2));
@@ -393,4 +393,16 @@ fn fit_series_recovers_d_exactly_from_exact_data() {
     let i = j.find("\"d_cm2_s\":").unwrap() + 10;
     let d: f64 = j[i..].split(',').next().unwrap().parse().unwrap();
     assert!((d / 0.04 - 1.0).abs() < 1e-6, "{j}");
+    // the erf method on the same data: exact before the end caps are felt
+    let o = kiln()
+        .args(["fit"])
+        .arg(&data)
+        .args(["--method", "erf", "--json"])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let j = String::from_utf8_lossy(&o.stdout);
+    let i = j.find("\"d_cm2_s\":").unwrap() + 10;
+    let d: f64 = j[i..].split(',').next().unwrap().parse().unwrap();
+    assert!((d / 0.04 - 1.0).abs() < 1e-3, "{j}");
 }

@@ -1,14 +1,16 @@
 //! kiln-fits: macroscopic and microscopic diffusion coefficients, drift and
 //! parameter trends, with uncertainties (issue 5).
 //!
-//! **State**: the norm method of the paper ([`norm`]) and the least-squares
-//! fit of the exact series ([`series`]) are implemented; the erf and
-//! finite-volume fits, the uncertainty machinery (bootstrap, coverage), the
+//! **State**: the norm method of the paper ([`norm`]), the least-squares
+//! fit of the exact series ([`series`]) and of the erf solution ([`erf`])
+//! are implemented; the finite-volume fits, the uncertainty machinery (bootstrap, coverage), the
 //! microscopic D_m and the trends are not yet.
 #![warn(missing_docs)]
 
 pub mod data;
+pub mod erf;
 pub mod error;
+pub mod gauss_newton;
 pub mod linreg;
 pub mod norm;
 pub mod series;

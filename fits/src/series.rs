@@ -10,7 +10,7 @@
 use kiln_pde::exact::StepSolution;
 
 use crate::data::SliceData;
-use crate::error::{FitError, Result};
+use crate::error::Result;
 use crate::norm::Sampling;
 
 /// The result of a series fit.
@@ -52,57 +52,13 @@ pub fn fit(data: &SliceData, sampling: Sampling, d_start_m2_s: f64) -> Result<Se
         }
         Ok((rss, jtr, jtj))
     };
-    if !(d_start_m2_s.is_finite() && d_start_m2_s > 0.0) {
-        return Err(FitError::Data(format!(
-            "starting D = {d_start_m2_s} m^2/s: allowed finite and > 0"
-        )));
-    }
-    let mut p = d_start_m2_s.ln();
-    let (mut rss, mut jtr, mut jtj) = eval(p.exp(), &mut buf)?;
-    let mut it = 0;
-    while it < 60 {
-        it += 1;
-        if jtj <= 0.0 {
-            return Err(FitError::NotIdentifiable {
-                parameter: "d_cm2_s".into(),
-                why: "the model does not depend on D at these times (all profiles at t = 0?)"
-                    .into(),
-            });
-        }
-        let mut step = jtr / jtj;
-        // damped Gauss-Newton: halve until the sum of squares falls
-        let mut accepted = false;
-        for _ in 0..30 {
-            let trial = p + step;
-            let (r2, a, b) = eval(trial.exp(), &mut buf)?;
-            if r2 <= rss {
-                p = trial;
-                (rss, jtr, jtj) = (r2, a, b);
-                accepted = true;
-                break;
-            }
-            step *= 0.5;
-        }
-        if !accepted || step.abs() < 1e-12 {
-            break;
-        }
-    }
-    let d = p.exp();
-    let sigma2 = rss / (n_pts as f64 - 1.0).max(1.0);
-    // var(ln D) = sigma^2 / J^T J  ->  var(D) = D^2 var(ln D)
-    let se = d * (sigma2 / jtj).sqrt();
-    if !(se.is_finite()) || se > d {
-        return Err(FitError::NotIdentifiable {
-            parameter: "d_cm2_s".into(),
-            why: format!("its standard error {:.3e} cm^2/s exceeds its value {:.3e} cm^2/s: the data do not determine D", se * 1e4, d * 1e4),
-        });
-    }
+    let e = crate::gauss_newton::fit("d_cm2_s", n_pts, d_start_m2_s, |d| eval(d, &mut buf))?;
     Ok(SeriesFit {
-        d_m2_s: d,
-        d_stderr_m2_s: se,
-        sigma: sigma2.sqrt(),
+        d_m2_s: e.value,
+        d_stderr_m2_s: e.stderr,
+        sigma: e.sigma,
         points: n_pts,
-        iterations: it,
+        iterations: e.iterations,
     })
 }
 
