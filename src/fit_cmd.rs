@@ -6,7 +6,7 @@ use std::path::PathBuf;
 use kiln_fits::data::SliceData;
 use kiln_fits::norm::{self, NormOptions};
 use kiln_fits::FitError;
-use kiln_fits::{erf, series};
+use kiln_fits::{erf, fv, series};
 use kiln_pde::file::Profiles;
 
 use crate::{input, pde_err, CmdError, CmdResult, EXIT_FAILED, EXIT_INPUT};
@@ -16,7 +16,7 @@ use crate::{input, pde_err, CmdError, CmdResult, EXIT_FAILED, EXIT_INPUT};
 pub struct Args {
     /// Profiles: tidy CSV t_s,z_cm,c at slice centres.
     pub profiles: PathBuf,
-    /// The method: norm, series or erf (implemented); fv (not yet, issue 5).
+    /// The method: norm | series | erf | fv.
     #[arg(long, default_value = "norm")]
     pub method: String,
     /// Cylinder length in cm (default: inferred from the slice centres).
@@ -29,6 +29,18 @@ pub struct Args {
     /// (at the slice centres); used to remove the method's bias.
     #[arg(long, default_value = "slice-averages")]
     pub sampling: String,
+    /// fv method: the form of D(C), constant | linear.
+    #[arg(long, default_value = "constant")]
+    pub diffusion: String,
+    /// fv method: the drift, none | exchange | advective.
+    #[arg(long, default_value = "none")]
+    pub drift: String,
+    /// fv method: fit a time offset t0 too.
+    #[arg(long)]
+    pub t0: bool,
+    /// fv method: cells of the kiln-pde grid (default 40 per slice, at least 200).
+    #[arg(long)]
+    pub cells: Option<usize>,
     /// erf method: the last time to fit in s (default: automatic, before the end caps are felt).
     #[arg(long)]
     pub t_cut_s: Option<f64>,
@@ -53,9 +65,9 @@ fn fit_err(e: FitError) -> CmdError {
 
 /// Runs `kiln fit`.
 pub fn run(a: &Args) -> CmdResult {
-    if !matches!(a.method.as_str(), "norm" | "series" | "erf") {
+    if !matches!(a.method.as_str(), "norm" | "series" | "erf" | "fv") {
         return Err(input(format!(
-            "invalid `--method` = {}: implemented: norm, series, erf (fv is not implemented yet, issue 5)",
+            "invalid `--method` = {}: allowed norm | series | erf | fv",
             a.method
         )));
     }
@@ -79,6 +91,96 @@ pub fn run(a: &Args) -> CmdResult {
     };
     let p = Profiles::read(&a.profiles).map_err(pde_err)?;
     let data = SliceData::from_profiles(&p, a.length_cm).map_err(fit_err)?;
+    if a.method == "fv" {
+        let diffusion = match a.diffusion.as_str() {
+            "constant" => fv::DiffusionForm::Constant,
+            "linear" => fv::DiffusionForm::Linear,
+            o => {
+                return Err(input(format!(
+                    "invalid `--diffusion` = {o}: allowed constant | linear"
+                )))
+            }
+        };
+        let drift = match a.drift.as_str() {
+            "none" => fv::DriftForm::None,
+            "exchange" => fv::DriftForm::Exchange,
+            "advective" => fv::DriftForm::Advective,
+            o => {
+                return Err(input(format!(
+                    "invalid `--drift` = {o}: allowed none | exchange | advective"
+                )))
+            }
+        };
+        let slices = data.c[0].len();
+        let cells = a.cells.unwrap_or((40 * slices).max(200));
+        let d0 = norm::fit(&data, &NormOptions::default())
+            .map(|f| f.d_m2_s * 1e4)
+            .unwrap_or(0.02);
+        let spec = fv::FvSpec {
+            diffusion,
+            drift,
+            fit_t0: a.t0,
+            cells,
+            sampling,
+        };
+        let f = fv::fit(&data, spec, d0).map_err(fit_err)?;
+        // d_cm2_s: the single D, or D at C = 1/2 for the linear form
+        let (d, d_se) = if f.names[0] == "d_cm2_s" {
+            (f.values[0], f.stderr[0])
+        } else {
+            let c01 = f.correlation[0][1] * f.stderr[0] * f.stderr[1];
+            (
+                0.5 * (f.values[0] + f.values[1]),
+                0.5 * (f.stderr[0].powi(2) + f.stderr[1].powi(2) + 2.0 * c01)
+                    .max(0.0)
+                    .sqrt(),
+            )
+        };
+        if a.json {
+            let mut fields = vec![
+                "\"method\":\"fv\"".to_string(),
+                format!("\"diffusion\":\"{}\"", a.diffusion),
+                format!("\"drift\":\"{}\"", a.drift),
+                format!("\"d_cm2_s\":{d:e}"),
+                format!("\"d_stderr_cm2_s\":{d_se:e}"),
+            ];
+            for (i, name) in f.names.iter().enumerate() {
+                if *name != "d_cm2_s" {
+                    fields.push(format!("\"{name}\":{:e}", f.values[i]));
+                    fields.push(format!("\"{name}_stderr\":{:e}", f.stderr[i]));
+                }
+            }
+            for i in 0..f.names.len() {
+                for j in i + 1..f.names.len() {
+                    fields.push(format!(
+                        "\"corr_{}_{}\":{:.6}",
+                        f.names[i], f.names[j], f.correlation[i][j]
+                    ));
+                }
+            }
+            fields.push(format!("\"rss\":{:e},\"points\":{},\"aic\":{:.6},\"bic\":{:.6},\"iterations\":{},\"cells\":{cells}", f.rss, f.points, f.aic, f.bic, f.iterations));
+            let w: Vec<String> = f
+                .warnings
+                .iter()
+                .map(|w| format!("\"{}\"", w.replace('"', "'")))
+                .collect();
+            fields.push(format!("\"warnings\":[{}]", w.join(",")));
+            println!("{{{}}}", fields.join(","));
+        } else {
+            println!(
+                "finite-volume fit (kiln-pde, {cells} cells; {} points, {} LM iterations):",
+                f.points, f.iterations
+            );
+            for (i, name) in f.names.iter().enumerate() {
+                println!("  {name:<10} = {:.6} +- {:.6}", f.values[i], f.stderr[i]);
+            }
+            println!("  AIC {:.2}, BIC {:.2}, RSS {:.4e}", f.aic, f.bic, f.rss);
+            for w in &f.warnings {
+                println!("  warning: {w}");
+            }
+        }
+        return Ok(());
+    }
     if a.method == "erf" {
         let d0 = norm::fit(&data, &NormOptions::default())
             .map(|f| f.d_m2_s)

@@ -318,7 +318,7 @@ fn fit_norm_recovers_d_and_names_bad_data() {
     let o = kiln()
         .args(["fit"])
         .arg(&data)
-        .args(["--method", "fv"])
+        .args(["--method", "lsq"])
         .output()
         .unwrap();
     assert_eq!(o.status.code(), Some(2));
@@ -405,4 +405,60 @@ fn fit_series_recovers_d_exactly_from_exact_data() {
     let i = j.find("\"d_cm2_s\":").unwrap() + 10;
     let d: f64 = j[i..].split(',').next().unwrap().parse().unwrap();
     assert!((d / 0.04 - 1.0).abs() < 1e-3, "{j}");
+}
+
+#[test]
+fn fit_fv_recovers_d_and_reports_model_choice() {
+    let dir = tmp("fv");
+    let data = dir.join("p.csv");
+    let times: Vec<String> = (0..=20).map(|k| format!("{}", k as f64)).collect();
+    let st = kiln()
+        .args([
+            "analytic",
+            "--d-cm2-s",
+            "0.03",
+            "--slices",
+            "14",
+            "--times",
+            &times.join(","),
+            "--out",
+        ])
+        .arg(&data)
+        .status()
+        .unwrap();
+    assert!(st.success());
+    let get = |j: &str, key: &str| -> f64 {
+        let i = j
+            .find(&format!("\"{key}\":"))
+            .unwrap_or_else(|| panic!("{key} missing in {j}"))
+            + key.len()
+            + 3;
+        j[i..].split([',', '}']).next().unwrap().parse().unwrap()
+    };
+    let o = kiln()
+        .args(["fit"])
+        .arg(&data)
+        .args(["--method", "fv", "--json"])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let j = String::from_utf8_lossy(&o.stdout).to_string();
+    assert!((get(&j, "d_cm2_s") / 0.03 - 1.0).abs() < 1e-3, "{j}");
+    let o = kiln()
+        .args(["fit"])
+        .arg(&data)
+        .args(["--method", "fv", "--t0", "--json"])
+        .output()
+        .unwrap();
+    let j2 = String::from_utf8_lossy(&o.stdout).to_string();
+    assert!(get(&j2, "t0_s").abs() < 0.05, "{j2}");
+    assert!(get(&j2, "t0_s_stderr").is_finite());
+    assert!(j2.contains("\"aic\":") && j2.contains("\"bic\":") && j2.contains("corr_d_cm2_s_t0_s"));
+    let o = kiln()
+        .args(["fit"])
+        .arg(&data)
+        .args(["--method", "fv", "--diffusion", "cubic"])
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2));
 }

@@ -2,14 +2,16 @@
 //! parameter trends, with uncertainties (issue 5).
 //!
 //! **State**: the norm method of the paper ([`norm`]), the least-squares
-//! fit of the exact series ([`series`]) and of the erf solution ([`erf`])
-//! are implemented; the finite-volume fits, the uncertainty machinery (bootstrap, coverage), the
+//! fit of the exact series ([`series`]) and of the erf solution ([`erf`]),
+//! and the finite-volume model fits through kiln-pde ([`fv`]) are
+//! implemented; the uncertainty machinery (bootstrap, coverage), the
 //! microscopic D_m and the trends are not yet.
 #![warn(missing_docs)]
 
 pub mod data;
 pub mod erf;
 pub mod error;
+pub mod fv;
 pub mod gauss_newton;
 pub mod linreg;
 pub mod norm;

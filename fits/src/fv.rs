@@ -1,0 +1,465 @@
+//! Finite-volume model fits through kiln-pde: D(C) in a parametric form, a
+//! drift amplitude and a time offset t0 (the flow starts about one eighth of
+//! a revolution after the drum does), fitted to slice profiles by
+//! Levenberg-Marquardt with a forward-difference Jacobian (each evaluation
+//! is one kiln-pde solve). Standard errors and correlations from
+//! `s^2 (J^T J)^{-1}`, AIC and BIC for model choice, and warnings for
+//! parameters the data do not separate.
+#![allow(clippy::needless_range_loop)] // small dense matrices read clearer with indices
+
+use kiln_pde::grid::slice_average;
+use kiln_pde::{Diffusion, Drift, DriftProfile, Initial, Model, Scheme, Solver, SolverOptions};
+
+use crate::data::SliceData;
+use crate::error::{FitError, Result};
+use crate::norm::Sampling;
+
+/// The parametric form of D(C).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum DiffusionForm {
+    /// One D.
+    Constant,
+    /// `D0 + (D1 - D0) C`.
+    Linear,
+}
+
+/// The drift term.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum DriftForm {
+    /// None.
+    None,
+    /// `J = u C (1 - C)`, uniform u.
+    Exchange,
+    /// `J = v C`, uniform v.
+    Advective,
+}
+
+/// What to fit.
+#[derive(Debug, Clone, Copy)]
+pub struct FvSpec {
+    /// D(C).
+    pub diffusion: DiffusionForm,
+    /// Drift.
+    pub drift: DriftForm,
+    /// Fit a time offset t0 as well.
+    pub fit_t0: bool,
+    /// Cells of the kiln-pde grid (a multiple of the slices is best).
+    pub cells: usize,
+    /// How the data sample C (slice averages, or values at slice centres).
+    pub sampling: Sampling,
+}
+
+/// The fitted model.
+#[derive(Debug, Clone)]
+pub struct FvFit {
+    /// Parameter names with units (`d_cm2_s`, `d0_cm2_s`, `d1_cm2_s`, `u_cm_s`, `t0_s`).
+    pub names: Vec<&'static str>,
+    /// Values in those units.
+    pub values: Vec<f64>,
+    /// Standard errors in those units.
+    pub stderr: Vec<f64>,
+    /// Correlation matrix.
+    pub correlation: Vec<Vec<f64>>,
+    /// Residual sum of squares.
+    pub rss: f64,
+    /// Points.
+    pub points: usize,
+    /// Akaike information criterion `n ln(RSS/n) + 2k`.
+    pub aic: f64,
+    /// Bayesian information criterion `n ln(RSS/n) + k ln n`.
+    pub bic: f64,
+    /// Levenberg-Marquardt iterations.
+    pub iterations: usize,
+    /// Parameters the data do not determine or separate.
+    pub warnings: Vec<String>,
+}
+
+struct Problem<'a> {
+    data: &'a SliceData,
+    spec: FvSpec,
+    names: Vec<&'static str>,
+    /// whether the internal coordinate is a logarithm
+    log: Vec<bool>,
+}
+
+impl Problem<'_> {
+    fn model(&self, p: &[f64]) -> (Model, f64) {
+        let v = |i: usize| if self.log[i] { p[i].exp() } else { p[i] };
+        let mut i = 0;
+        let diffusion = match self.spec.diffusion {
+            DiffusionForm::Constant => {
+                i += 1;
+                Diffusion::Constant { d: v(0) * 1e-4 }
+            }
+            DiffusionForm::Linear => {
+                i += 2;
+                Diffusion::Linear {
+                    d0: v(0) * 1e-4,
+                    d1: v(1) * 1e-4,
+                }
+            }
+        };
+        let drift = match self.spec.drift {
+            DriftForm::None => Drift::None,
+            DriftForm::Exchange => {
+                i += 1;
+                Drift::Exchange {
+                    u_m_s: v(i - 1) * 1e-2,
+                    profile: DriftProfile::Uniform,
+                }
+            }
+            DriftForm::Advective => {
+                i += 1;
+                Drift::Advective {
+                    v_m_s: v(i - 1) * 1e-2,
+                    profile: DriftProfile::Uniform,
+                }
+            }
+        };
+        let t0 = if self.spec.fit_t0 { v(i) } else { 0.0 };
+        let m = Model {
+            diffusion,
+            drift,
+            initial: Initial::Step { interface_m: 0.0 },
+            ..Model::paper(self.data.length_m, 1e-6)
+        };
+        (m, t0)
+    }
+
+    /// Predicted slice values, data order (time-major).
+    fn predict(&self, p: &[f64], out: &mut Vec<f64>) -> Result<()> {
+        let (m, t0) = self.model(p);
+        let slices = self.data.c[0].len();
+        let times: Vec<f64> = self
+            .data
+            .times_s
+            .iter()
+            .map(|&t| (t - t0).max(0.0))
+            .collect();
+        let opts = SolverOptions {
+            scheme: Scheme::TrBdf2,
+            rtol: 1e-7,
+            atol: 1e-9,
+            ..Default::default()
+        };
+        let mut s = Solver::new(&m, self.spec.cells, opts)?;
+        let g = s.grid();
+        out.clear();
+        let mut err = None;
+        let sampling = self.spec.sampling;
+        let l = self.data.length_m;
+        s.run(&times, &mut |_, c| match sampling {
+            Sampling::SliceAverages => match slice_average(&g, c, slices) {
+                Ok(v) => out.extend(v),
+                Err(e) => err = Some(e),
+            },
+            Sampling::PointValues => {
+                // linear interpolation between cell centres at each slice centre
+                let h = g.h();
+                for j in 0..slices {
+                    let z = -0.5 * l + (j as f64 + 0.5) * l / slices as f64;
+                    let x = ((z - g.z_min()) / h - 0.5).clamp(0.0, (g.cells - 1) as f64);
+                    let i = (x.floor() as usize).min(g.cells.saturating_sub(2));
+                    let f = x - i as f64;
+                    let v = if g.cells == 1 {
+                        c[0]
+                    } else {
+                        (1.0 - f) * c[i] + f * c[i + 1]
+                    };
+                    out.push(v);
+                }
+            }
+        })?;
+        if let Some(e) = err {
+            return Err(e.into());
+        }
+        Ok(())
+    }
+}
+
+/// Solves the small symmetric system `a x = b` (Gaussian elimination with
+/// partial pivoting); None when singular.
+fn solve(mut a: Vec<Vec<f64>>, mut b: Vec<f64>) -> Option<Vec<f64>> {
+    let k = b.len();
+    for c in 0..k {
+        let piv = (c..k).max_by(|&i, &j| a[i][c].abs().total_cmp(&a[j][c].abs()))?;
+        if a[piv][c].abs() < 1e-300 {
+            return None;
+        }
+        a.swap(c, piv);
+        b.swap(c, piv);
+        for r in c + 1..k {
+            let f = a[r][c] / a[c][c];
+            for j in c..k {
+                a[r][j] -= f * a[c][j];
+            }
+            b[r] -= f * b[c];
+        }
+    }
+    let mut x = vec![0.0; k];
+    for i in (0..k).rev() {
+        let s: f64 = (i + 1..k).map(|j| a[i][j] * x[j]).sum();
+        x[i] = (b[i] - s) / a[i][i];
+    }
+    Some(x)
+}
+
+/// Fits the model; `d_start_cm2_s` starts D (the norm method's is good).
+pub fn fit(data: &SliceData, spec: FvSpec, d_start_cm2_s: f64) -> Result<FvFit> {
+    if spec.cells < data.c[0].len() {
+        return Err(FitError::Data(format!(
+            "cells = {}: allowed at least the number of slices, {}",
+            spec.cells,
+            data.c[0].len()
+        )));
+    }
+    let mut names = vec![];
+    let mut log = vec![];
+    let mut p = vec![];
+    match spec.diffusion {
+        DiffusionForm::Constant => {
+            names.push("d_cm2_s");
+            log.push(true);
+            p.push(d_start_cm2_s.ln());
+        }
+        DiffusionForm::Linear => {
+            names.extend(["d0_cm2_s", "d1_cm2_s"]);
+            log.extend([true, true]);
+            p.extend([d_start_cm2_s.ln(), d_start_cm2_s.ln()]);
+        }
+    }
+    if spec.drift != DriftForm::None {
+        names.push("u_cm_s");
+        log.push(false);
+        p.push(0.0);
+    }
+    if spec.fit_t0 {
+        names.push("t0_s");
+        log.push(false);
+        p.push(0.0);
+    }
+    let prob = Problem {
+        data,
+        spec,
+        names: names.clone(),
+        log: log.clone(),
+    };
+    let y: Vec<f64> = data.c.iter().flatten().copied().collect();
+    let n = y.len();
+    let k = p.len();
+    if n <= k {
+        return Err(FitError::Data(format!("{n} points for {k} parameters")));
+    }
+    let mut pred = Vec::with_capacity(n);
+    let rss_of =
+        |pred: &[f64]| -> f64 { pred.iter().zip(&y).map(|(a, b)| (b - a) * (b - a)).sum() };
+    prob.predict(&p, &mut pred)?;
+    let mut rss = rss_of(&pred);
+    let mut lambda = 1e-3;
+    let mut jac = vec![vec![0.0; n]; k];
+    let mut trial = Vec::with_capacity(n);
+    let mut iterations = 0;
+    let jacobian =
+        |p: &[f64], pred: &[f64], jac: &mut Vec<Vec<f64>>, trial: &mut Vec<f64>| -> Result<()> {
+            for i in 0..k {
+                let h = 1e-5 * p[i].abs().max(if log[i] { 1.0 } else { 1e-2 });
+                let mut q = p.to_vec();
+                q[i] += h;
+                prob.predict(&q, trial)?;
+                for (jv, (a, b)) in jac[i].iter_mut().zip(trial.iter().zip(pred)) {
+                    *jv = (a - b) / h;
+                }
+            }
+            Ok(())
+        };
+    jacobian(&p, &pred, &mut jac, &mut trial)?;
+    while iterations < 60 {
+        iterations += 1;
+        let jtj: Vec<Vec<f64>> = (0..k)
+            .map(|a| {
+                (0..k)
+                    .map(|b| jac[a].iter().zip(&jac[b]).map(|(x, z)| x * z).sum())
+                    .collect()
+            })
+            .collect();
+        let jtr: Vec<f64> = (0..k)
+            .map(|a| {
+                jac[a]
+                    .iter()
+                    .zip(y.iter().zip(&pred))
+                    .map(|(j, (yy, pp))| j * (yy - pp))
+                    .sum()
+            })
+            .collect();
+        let mut improved = false;
+        for _ in 0..12 {
+            let mut a = jtj.clone();
+            for d in 0..k {
+                a[d][d] *= 1.0 + lambda;
+            }
+            let Some(delta) = solve(a, jtr.clone()) else {
+                lambda *= 10.0;
+                continue;
+            };
+            let q: Vec<f64> = p.iter().zip(&delta).map(|(a, b)| a + b).collect();
+            if prob.predict(&q, &mut trial).is_err() {
+                lambda *= 10.0;
+                continue;
+            }
+            let r2 = rss_of(&trial);
+            if r2 < rss {
+                let rel = (rss - r2) / rss.max(1e-300);
+                p = q;
+                std::mem::swap(&mut pred, &mut trial);
+                rss = r2;
+                lambda = (lambda / 3.0).max(1e-12);
+                improved = true;
+                if rel < 1e-12 || delta.iter().all(|d| d.abs() < 1e-9) {
+                    iterations += 1000; // converged
+                }
+                break;
+            }
+            lambda *= 4.0;
+        }
+        if !improved || iterations > 1000 {
+            break;
+        }
+        jacobian(&p, &pred, &mut jac, &mut trial)?;
+    }
+    let iterations = iterations % 1000;
+    // covariance in internal coordinates, then in user units
+    jacobian(&p, &pred, &mut jac, &mut trial)?;
+    let s2 = rss / (n - k) as f64;
+    let jtj: Vec<Vec<f64>> = (0..k)
+        .map(|a| {
+            (0..k)
+                .map(|b| jac[a].iter().zip(&jac[b]).map(|(x, z)| x * z).sum())
+                .collect()
+        })
+        .collect();
+    let mut cov = vec![vec![f64::NAN; k]; k];
+    for c in 0..k {
+        let mut e = vec![0.0; k];
+        e[c] = 1.0;
+        if let Some(col) = solve(jtj.clone(), e) {
+            for r in 0..k {
+                cov[r][c] = col[r] * s2;
+            }
+        }
+    }
+    let values: Vec<f64> = (0..k)
+        .map(|i| if log[i] { p[i].exp() } else { p[i] })
+        .collect();
+    let stderr: Vec<f64> = (0..k)
+        .map(|i| cov[i][i].max(0.0).sqrt() * if log[i] { values[i] } else { 1.0 })
+        .collect();
+    let correlation: Vec<Vec<f64>> = (0..k)
+        .map(|a| {
+            (0..k)
+                .map(|b| cov[a][b] / (cov[a][a] * cov[b][b]).sqrt())
+                .collect()
+        })
+        .collect();
+    let mut warnings = vec![];
+    for i in 0..k {
+        let rel = if log[i] {
+            stderr[i] / values[i]
+        } else {
+            f64::NAN
+        };
+        if !stderr[i].is_finite() || (log[i] && rel > 1.0) {
+            warnings.push(format!("{} is not identifiable from these data (standard error {:.3e} for a value of {:.3e})", names[i], stderr[i], values[i]));
+        }
+        for j in i + 1..k {
+            if correlation[i][j].abs() > 0.95 {
+                warnings.push(format!("{} and {} are strongly correlated (rho = {:.3}): the data barely separate them", names[i], names[j], correlation[i][j]));
+            }
+        }
+    }
+    let nf = n as f64;
+    let ll = nf * (rss / nf).max(1e-300).ln();
+    let _ = &prob.names;
+    Ok(FvFit {
+        names,
+        values,
+        stderr,
+        correlation,
+        rss,
+        points: n,
+        aic: ll + 2.0 * k as f64,
+        bic: ll + k as f64 * nf.ln(),
+        iterations,
+        warnings,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn recovers_a_linear_d_with_exchange_drift_and_offset() {
+        // synthetic data from kiln-pde itself: D0 = 0.015, D1 = 0.04 cm^2/s,
+        // u = 0.03 cm/s, t0 = 0.7 s, 14 slices, t = 0..20 s
+        let times: Vec<f64> = (0..=20).map(|k| k as f64).collect();
+        let truth = Model {
+            diffusion: Diffusion::Linear {
+                d0: 1.5e-6,
+                d1: 4e-6,
+            },
+            drift: Drift::Exchange {
+                u_m_s: 3e-4,
+                profile: DriftProfile::Uniform,
+            },
+            ..Model::paper(0.07, 1e-6)
+        };
+        let shifted: Vec<f64> = times.iter().map(|&t| (t - 0.7f64).max(0.0)).collect();
+        let opts = SolverOptions {
+            rtol: 1e-9,
+            atol: 1e-11,
+            ..Default::default()
+        };
+        let sol = kiln_pde::solve(&truth, 140, &shifted, opts).unwrap();
+        let c: Vec<Vec<f64>> = sol
+            .profiles
+            .iter()
+            .map(|p| slice_average(&sol.grid, p, 14).unwrap())
+            .collect();
+        let data = SliceData {
+            length_m: 0.07,
+            times_s: times,
+            c,
+        };
+        let spec = FvSpec {
+            diffusion: DiffusionForm::Linear,
+            drift: DriftForm::Exchange,
+            fit_t0: true,
+            cells: 140,
+            sampling: Sampling::SliceAverages,
+        };
+        let f = fit(&data, spec, 0.02).unwrap();
+        let want = [0.015, 0.04, 0.03, 0.7];
+        for (i, w) in want.iter().enumerate() {
+            assert!(
+                (f.values[i] - w).abs() < 2e-3 * w.abs().max(0.1),
+                "{}: {} vs {w}",
+                f.names[i],
+                f.values[i]
+            );
+        }
+        // a constant-D model fits worse: AIC and BIC say so
+        let g = fit(
+            &data,
+            FvSpec {
+                diffusion: DiffusionForm::Constant,
+                drift: DriftForm::None,
+                fit_t0: true,
+                cells: 140,
+                sampling: Sampling::SliceAverages,
+            },
+            0.02,
+        )
+        .unwrap();
+        assert!(g.aic > f.aic && g.bic > f.bic);
+    }
+}
