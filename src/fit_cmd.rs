@@ -29,6 +29,12 @@ pub struct Args {
     /// (at the slice centres); used to remove the method's bias.
     #[arg(long, default_value = "slice-averages")]
     pub sampling: String,
+    /// series method: also a moving-block bootstrap over time with this many resamples.
+    #[arg(long, default_value_t = 0)]
+    pub bootstrap: usize,
+    /// Profiles per bootstrap block.
+    #[arg(long, default_value_t = 2)]
+    pub block: usize,
     /// fv method: the form of D(C), constant | linear.
     #[arg(long, default_value = "constant")]
     pub diffusion: String,
@@ -224,11 +230,21 @@ pub fn run(a: &Args) -> CmdResult {
         let t0 = std::time::Instant::now();
         let f = series::fit(&data, sampling, d0).map_err(fit_err)?;
         let wall = t0.elapsed().as_secs_f64();
+        let boot = match a.bootstrap {
+            0 => None,
+            n => Some(
+                kiln_fits::uncertainty::block_bootstrap(&data, a.block, n, 20240611, |d| {
+                    series::fit(d, sampling, f.d_m2_s).map(|g| g.d_m2_s)
+                })
+                .map_err(fit_err)?,
+            ),
+        };
         if a.json {
             println!(
-                "{{\"method\":\"series\",\"d_cm2_s\":{:e},\"d_stderr_cm2_s\":{:e},\"sigma\":{:e},\"points\":{},\"iterations\":{},\"wall_s\":{:e},\"length_cm\":{}}}",
+                "{{\"method\":\"series\",\"d_cm2_s\":{:e},\"d_stderr_cm2_s\":{:e},\"d_bootstrap_stderr_cm2_s\":{},\"sigma\":{:e},\"points\":{},\"iterations\":{},\"wall_s\":{:e},\"length_cm\":{}}}",
                 f.d_m2_s * 1e4,
                 f.d_stderr_m2_s * 1e4,
+                boot.map(|b| format!("{:e}", b.1 * 1e4)).unwrap_or_else(|| "null".into()),
                 f.sigma,
                 f.points,
                 f.iterations,
@@ -243,6 +259,14 @@ pub fn run(a: &Args) -> CmdResult {
                 f.d_stderr_m2_s * 1e4
             );
             println!("  sigma = {:.4e} (residual standard deviation)", f.sigma);
+            if let Some((_, sd)) = boot {
+                println!(
+                    "  block bootstrap over time ({} resamples, blocks of {}): s.e. {:.6} cm^2/s",
+                    a.bootstrap,
+                    a.block,
+                    sd * 1e4
+                );
+            }
         }
         return Ok(());
     }

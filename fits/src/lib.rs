@@ -4,8 +4,8 @@
 //! **State**: the norm method of the paper ([`norm`]), the least-squares
 //! fit of the exact series ([`series`]) and of the erf solution ([`erf`]),
 //! and the finite-volume model fits through kiln-pde ([`fv`]) are
-//! implemented; the uncertainty machinery (bootstrap, coverage), the
-//! microscopic D_m and the trends are not yet.
+//! implemented, with a block bootstrap ([`uncertainty`]); the microscopic
+//! D_m and the trends are not yet.
 #![warn(missing_docs)]
 
 pub mod data;
@@ -16,6 +16,7 @@ pub mod gauss_newton;
 pub mod linreg;
 pub mod norm;
 pub mod series;
+pub mod uncertainty;
 
 pub use error::{FitError, Result};
 pub use kiln_pde as pde;

@@ -1,0 +1,84 @@
+//! Issue 5's coverage test: on synthetic data with known D and white noise
+//! (the paper's 14 slices, t = 0 to 20 s every 0.5 s, sigma = 0.02), the 95 %
+//! intervals D +- 1.96 s.e. of the series fit must cover the true D in 93 to
+//! 97 % of the data sets. 1000 sets (the issue asks for at least 200; with
+//! 1000 the binomial spread of the coverage is 0.7 %, so a correct method
+//! passes with a margin of about three spreads).
+
+use kiln_fits::data::SliceData;
+use kiln_fits::norm::Sampling;
+use kiln_fits::series;
+use kiln_fits::uncertainty::{block_bootstrap, SplitMix64};
+use kiln_pde::exact::StepSolution;
+
+fn truth() -> (Vec<f64>, Vec<Vec<f64>>) {
+    let ex = StepSolution::paper(0.07, 2.2e-6).unwrap();
+    let times: Vec<f64> = (0..=40).map(|k| 0.5 * k as f64).collect();
+    let c = times
+        .iter()
+        .map(|&t| ex.slice_averages(14, t, 1e-14).unwrap())
+        .collect();
+    (times, c)
+}
+
+fn noisy(times: &[f64], c: &[Vec<f64>], rng: &mut SplitMix64) -> SliceData {
+    let c = c
+        .iter()
+        .map(|row| row.iter().map(|v| v + 0.02 * rng.normal()).collect())
+        .collect();
+    SliceData {
+        length_m: 0.07,
+        times_s: times.to_vec(),
+        c,
+    }
+}
+
+#[test]
+fn jacobian_intervals_cover_the_true_d() {
+    let (times, c) = truth();
+    let mut rng = SplitMix64(20240611);
+    let (mut covered, n) = (0, 1000);
+    let mut ds = vec![];
+    for _ in 0..n {
+        let data = noisy(&times, &c, &mut rng);
+        let f = series::fit(&data, Sampling::SliceAverages, 2e-6).unwrap();
+        if (f.d_m2_s - 2.2e-6).abs() <= 1.96 * f.d_stderr_m2_s {
+            covered += 1;
+        }
+        ds.push(f.d_m2_s);
+    }
+    let cov = covered as f64 / n as f64;
+    assert!((0.93..=0.97).contains(&cov), "coverage {cov}");
+    // and the estimator is unbiased to well within its spread
+    let mean = ds.iter().sum::<f64>() / n as f64;
+    assert!((mean / 2.2e-6 - 1.0).abs() < 2e-3, "mean {mean}");
+}
+
+#[test]
+fn block_bootstrap_agrees_with_the_jacobian_on_white_noise() {
+    // averaged over data sets: one bootstrap standard deviation is itself noisy
+    let (times, c) = truth();
+    let mut rng = SplitMix64(7);
+    let mut ratios = vec![];
+    for k in 0..10 {
+        let data = noisy(&times, &c, &mut rng);
+        let f = series::fit(&data, Sampling::SliceAverages, 2e-6).unwrap();
+        let (mean, sd) = block_bootstrap(&data, 2, 100, 11 + k, |d| {
+            series::fit(d, Sampling::SliceAverages, f.d_m2_s).map(|g| g.d_m2_s)
+        })
+        .unwrap();
+        assert!(
+            (mean / f.d_m2_s - 1.0).abs() < 0.03,
+            "{mean} vs {}",
+            f.d_m2_s
+        );
+        ratios.push(sd / f.d_stderr_m2_s);
+    }
+    let r = ratios.iter().sum::<f64>() / ratios.len() as f64;
+    // white noise: both estimate the same spread; the block bootstrap runs
+    // somewhat low with few blocks (40 profiles in blocks of 2)
+    assert!(
+        (0.7..1.2).contains(&r),
+        "mean bootstrap/jacobian ratio {r} ({ratios:?})"
+    );
+}
