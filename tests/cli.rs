@@ -275,66 +275,6 @@ fn pde_solve_starts_from_a_profile_file() {
 }
 
 #[test]
-fn fit_norm_recovers_d_and_names_bad_data() {
-    let dir = tmp("fit");
-    let data = dir.join("p.csv");
-    let times: Vec<String> = (0..=40).map(|k| format!("{}", 0.5 * k as f64)).collect();
-    let st = kiln()
-        .args([
-            "analytic",
-            "--d-cm2-s",
-            "0.03",
-            "--slices",
-            "14",
-            "--times",
-            &times.join(","),
-            "--out",
-        ])
-        .arg(&data)
-        .status()
-        .unwrap();
-    assert!(st.success());
-    let o = kiln()
-        .args(["fit"])
-        .arg(&data)
-        .args(["--method", "norm", "--json"])
-        .output()
-        .unwrap();
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let j = String::from_utf8_lossy(&o.stdout);
-    let get = |key: &str| -> f64 {
-        let i = j
-            .find(&format!("\"{key}\":"))
-            .unwrap_or_else(|| panic!("{key} missing in {j}"))
-            + key.len()
-            + 3;
-        j[i..].split([',', '}']).next().unwrap().parse().unwrap()
-    };
-    assert!((get("d_calibrated_cm2_s") - 0.03).abs() < 1e-6, "{j}");
-    assert!((get("d_cm2_s") - 0.03).abs() < 0.1 * 0.03, "{j}");
-    assert!(get("d_stderr_cm2_s") > 0.0 && get("d_stderr_cm2_s").is_finite());
-    assert!(get("d_as_stated_cm2_s") < 0.5 * get("d_cm2_s"));
-    // methods not implemented yet, and degenerate data: clear errors, exit 2
-    let o = kiln()
-        .args(["fit"])
-        .arg(&data)
-        .args(["--method", "lsq"])
-        .output()
-        .unwrap();
-    assert_eq!(o.status.code(), Some(2));
-    let flat = dir.join("flat.csv");
-    std::fs::write(&flat, "t_s,z_cm,c\n0,-1,0.5\n0,1,0.5\n1,-1,0.5\n1,1,0.5\n").unwrap();
-    let o = kiln().args(["fit"]).arg(&flat).output().unwrap();
-    assert_eq!(o.status.code(), Some(2));
-    assert!(String::from_utf8_lossy(&o.stderr).contains("constant"));
-    let one = dir.join("one.csv");
-    std::fs::write(&one, "t_s,z_cm,c\n0,-1,1\n0,1,0\n").unwrap();
-    let o = kiln().args(["fit"]).arg(&one).output().unwrap();
-    assert_eq!(o.status.code(), Some(2));
-    assert!(!String::from_utf8_lossy(&o.stderr).contains("panicked"));
-}
-
-#[test]
 fn the_papers_fig_sigma_implies_d_near_0_05() {
     // DEVELOPERS: the paper's Fig. sigma implies D of about 0.044 to 0.056 cm^2/s
     let dir = tmp("paper");
@@ -362,103 +302,112 @@ fn the_papers_fig_sigma_implies_d_near_0_05() {
     assert!((0.044..=0.056).contains(&d), "{line}");
 }
 
-#[test]
-fn fit_series_recovers_d_exactly_from_exact_data() {
-    let dir = tmp("series");
-    let data = dir.join("p.csv");
-    let times: Vec<String> = (0..=20).map(|k| format!("{}", k as f64)).collect();
+/// Writes the exact slice averages for D at `times` (kiln analytic).
+fn analytic(path: &std::path::Path, d_cm2_s: f64, slices: usize, times: &[f64]) {
+    let t: Vec<String> = times.iter().map(|x| format!("{x}")).collect();
     let st = kiln()
         .args([
             "analytic",
             "--d-cm2-s",
-            "0.04",
+            &d_cm2_s.to_string(),
             "--slices",
-            "22",
+            &slices.to_string(),
             "--times",
-            &times.join(","),
+            &t.join(","),
             "--out",
         ])
-        .arg(&data)
+        .arg(path)
         .status()
         .unwrap();
     assert!(st.success());
+}
+
+/// Runs `kiln fit PATH ARGS --json` and returns its one JSON object.
+fn fit_json(path: &std::path::Path, args: &[&str]) -> String {
     let o = kiln()
-        .args(["fit"])
-        .arg(&data)
-        .args(["--method", "series", "--json"])
+        .arg("fit")
+        .arg(path)
+        .args(args)
+        .arg("--json")
         .output()
         .unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let j = String::from_utf8_lossy(&o.stdout);
-    let i = j.find("\"d_cm2_s\":").unwrap() + 10;
-    let d: f64 = j[i..].split(',').next().unwrap().parse().unwrap();
-    assert!((d / 0.04 - 1.0).abs() < 1e-6, "{j}");
-    // the erf method on the same data: exact before the end caps are felt
-    let o = kiln()
-        .args(["fit"])
-        .arg(&data)
-        .args(["--method", "erf", "--json"])
-        .output()
-        .unwrap();
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let j = String::from_utf8_lossy(&o.stdout);
-    let i = j.find("\"d_cm2_s\":").unwrap() + 10;
-    let d: f64 = j[i..].split(',').next().unwrap().parse().unwrap();
-    assert!((d / 0.04 - 1.0).abs() < 1e-3, "{j}");
+    String::from_utf8_lossy(&o.stdout).to_string()
+}
+
+/// A number of a flat JSON object.
+fn json_num(j: &str, key: &str) -> f64 {
+    let i = j
+        .find(&format!("\"{key}\":"))
+        .unwrap_or_else(|| panic!("{key} missing in {j}"))
+        + key.len()
+        + 3;
+    j[i..].split([',', '}']).next().unwrap().parse().unwrap()
+}
+
+/// `kiln fit ARGS` on `path` exits with `code`; returns stderr.
+fn fit_fails(path: &std::path::Path, args: &[&str], code: i32) -> String {
+    let o = kiln().arg("fit").arg(path).args(args).output().unwrap();
+    assert_eq!(
+        o.status.code(),
+        Some(code),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let e = String::from_utf8_lossy(&o.stderr).to_string();
+    assert!(!e.contains("panicked"), "{e}");
+    e
+}
+
+#[test]
+fn fit_norm_recovers_d_and_names_bad_data() {
+    let dir = tmp("fit");
+    let data = dir.join("p.csv");
+    let times: Vec<f64> = (0..=40).map(|k| 0.5 * k as f64).collect();
+    analytic(&data, 0.03, 14, &times);
+    let j = fit_json(&data, &["--method", "norm"]);
+    assert!(
+        (json_num(&j, "d_calibrated_cm2_s") - 0.03).abs() < 1e-6,
+        "{j}"
+    );
+    assert!((json_num(&j, "d_cm2_s") - 0.03).abs() < 0.1 * 0.03, "{j}");
+    let se = json_num(&j, "d_stderr_cm2_s");
+    assert!(se > 0.0 && se.is_finite());
+    assert!(json_num(&j, "d_as_stated_cm2_s") < 0.5 * json_num(&j, "d_cm2_s"));
+    // an unknown method and degenerate data: clear errors, exit 2
+    fit_fails(&data, &["--method", "lsq"], 2);
+    let flat = dir.join("flat.csv");
+    std::fs::write(&flat, "t_s,z_cm,c\n0,-1,0.5\n0,1,0.5\n1,-1,0.5\n1,1,0.5\n").unwrap();
+    assert!(fit_fails(&flat, &[], 2).contains("constant"));
+    let one = dir.join("one.csv");
+    std::fs::write(&one, "t_s,z_cm,c\n0,-1,1\n0,1,0\n").unwrap();
+    fit_fails(&one, &[], 2);
+}
+
+#[test]
+fn fit_series_and_erf_recover_d_from_exact_data() {
+    let dir = tmp("series");
+    let data = dir.join("p.csv");
+    let times: Vec<f64> = (0..=20).map(|k| k as f64).collect();
+    analytic(&data, 0.04, 22, &times);
+    let d = json_num(&fit_json(&data, &["--method", "series"]), "d_cm2_s");
+    assert!((d / 0.04 - 1.0).abs() < 1e-6, "{d}");
+    // the erf method: exact before the end caps are felt
+    let d = json_num(&fit_json(&data, &["--method", "erf"]), "d_cm2_s");
+    assert!((d / 0.04 - 1.0).abs() < 1e-3, "{d}");
 }
 
 #[test]
 fn fit_fv_recovers_d_and_reports_model_choice() {
     let dir = tmp("fv");
     let data = dir.join("p.csv");
-    let times: Vec<String> = (0..=20).map(|k| format!("{}", k as f64)).collect();
-    let st = kiln()
-        .args([
-            "analytic",
-            "--d-cm2-s",
-            "0.03",
-            "--slices",
-            "14",
-            "--times",
-            &times.join(","),
-            "--out",
-        ])
-        .arg(&data)
-        .status()
-        .unwrap();
-    assert!(st.success());
-    let get = |j: &str, key: &str| -> f64 {
-        let i = j
-            .find(&format!("\"{key}\":"))
-            .unwrap_or_else(|| panic!("{key} missing in {j}"))
-            + key.len()
-            + 3;
-        j[i..].split([',', '}']).next().unwrap().parse().unwrap()
-    };
-    let o = kiln()
-        .args(["fit"])
-        .arg(&data)
-        .args(["--method", "fv", "--json"])
-        .output()
-        .unwrap();
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let j = String::from_utf8_lossy(&o.stdout).to_string();
-    assert!((get(&j, "d_cm2_s") / 0.03 - 1.0).abs() < 1e-3, "{j}");
-    let o = kiln()
-        .args(["fit"])
-        .arg(&data)
-        .args(["--method", "fv", "--t0", "--json"])
-        .output()
-        .unwrap();
-    let j2 = String::from_utf8_lossy(&o.stdout).to_string();
-    assert!(get(&j2, "t0_s").abs() < 0.05, "{j2}");
-    assert!(get(&j2, "t0_s_stderr").is_finite());
+    let times: Vec<f64> = (0..=20).map(|k| k as f64).collect();
+    analytic(&data, 0.03, 14, &times);
+    let j = fit_json(&data, &["--method", "fv"]);
+    assert!((json_num(&j, "d_cm2_s") / 0.03 - 1.0).abs() < 1e-3, "{j}");
+    let j2 = fit_json(&data, &["--method", "fv", "--t0"]);
+    assert!(json_num(&j2, "t0_s").abs() < 0.05, "{j2}");
+    assert!(json_num(&j2, "t0_s_stderr").is_finite());
     assert!(j2.contains("\"aic\":") && j2.contains("\"bic\":") && j2.contains("corr_d_cm2_s_t0_s"));
-    let o = kiln()
-        .args(["fit"])
-        .arg(&data)
-        .args(["--method", "fv", "--diffusion", "cubic"])
-        .output()
-        .unwrap();
-    assert_eq!(o.status.code(), Some(2));
+    fit_fails(&data, &["--method", "fv", "--diffusion", "cubic"], 2);
 }

@@ -177,6 +177,17 @@ impl Problem<'_> {
     }
 }
 
+/// `J^T J` of a Jacobian stored by parameter (rows).
+fn gram(jac: &[Vec<f64>]) -> Vec<Vec<f64>> {
+    jac.iter()
+        .map(|a| {
+            jac.iter()
+                .map(|b| a.iter().zip(b).map(|(x, z)| x * z).sum())
+                .collect()
+        })
+        .collect()
+}
+
 /// Solves the small symmetric system `a x = b` (Gaussian elimination with
 /// partial pivoting); None when singular.
 fn solve(mut a: Vec<Vec<f64>>, mut b: Vec<f64>) -> Option<Vec<f64>> {
@@ -275,13 +286,7 @@ pub fn fit(data: &SliceData, spec: FvSpec, d_start_cm2_s: f64) -> Result<FvFit> 
     jacobian(&p, &pred, &mut jac, &mut trial)?;
     while iterations < 60 {
         iterations += 1;
-        let jtj: Vec<Vec<f64>> = (0..k)
-            .map(|a| {
-                (0..k)
-                    .map(|b| jac[a].iter().zip(&jac[b]).map(|(x, z)| x * z).sum())
-                    .collect()
-            })
-            .collect();
+        let jtj = gram(&jac);
         let jtr: Vec<f64> = (0..k)
             .map(|a| {
                 jac[a]
@@ -330,13 +335,7 @@ pub fn fit(data: &SliceData, spec: FvSpec, d_start_cm2_s: f64) -> Result<FvFit> 
     // covariance in internal coordinates, then in user units
     jacobian(&p, &pred, &mut jac, &mut trial)?;
     let s2 = rss / (n - k) as f64;
-    let jtj: Vec<Vec<f64>> = (0..k)
-        .map(|a| {
-            (0..k)
-                .map(|b| jac[a].iter().zip(&jac[b]).map(|(x, z)| x * z).sum())
-                .collect()
-        })
-        .collect();
+    let jtj = gram(&jac);
     let mut cov = vec![vec![f64::NAN; k]; k];
     for c in 0..k {
         let mut e = vec![0.0; k];
