@@ -15,6 +15,69 @@ use crate::figures::{profile, sigma, write_svg};
 use crate::paper;
 use crate::{failed, pde_err, CmdResult};
 use kiln_fits::norm::{self as norm_fit, NormOptions, Quantity};
+use kiln_fits::trends;
+
+/// The paper's own trend data refitted, each beside what the paper states.
+fn paper_trends(report: &mut String) {
+    let xy = |csv: &str| -> (Vec<f64>, Vec<f64>) { paper::columns(csv, 0, 1).into_iter().unzip() };
+    let _ = writeln!(
+        report,
+        "\n## The paper's own trend data, refitted by kiln-fits\n"
+    );
+    let _ = writeln!(report, "| figure | kiln | the paper |\n|---|---|---|");
+    let (x, y) = xy(paper::FIG_DEP_OMEGA);
+    if let (Ok(o), Ok(q)) = (trends::through_origin(&x, &y), trends::quadratic(&x, &y)) {
+        let _ = writeln!(
+            report,
+            "| Fig. diff_omega, D = b Omega (Hogg) | b = {:.3e} +- {:.1e} cm^2/s per rpm | {:.3e} (drawn line) |",
+            o.values[0], o.stderr[0], paper::FIG_DEP_OMEGA_SLOPE
+        );
+        let low: (Vec<f64>, Vec<f64>) = x
+            .iter()
+            .zip(&y)
+            .filter(|p| *p.0 <= 15.5)
+            .map(|(a, b)| (*a, *b))
+            .unzip();
+        if let Ok(l) = trends::through_origin(&low.0, &low.1) {
+            let _ = writeln!(
+                report,
+                "| Fig. diff_omega, D = b Omega for Omega <= 15 rpm (where the paper says Hogg's scaling holds) | b = {:.3e} +- {:.1e} cm^2/s per rpm | {:.3e} |",
+                l.values[0], l.stderr[0], paper::FIG_DEP_OMEGA_SLOPE
+            );
+        }
+        let _ = writeln!(
+            report,
+            "| Fig. diff_omega, linear through 0 against quadratic | AIC {:.1} vs {:.1}, BIC {:.1} vs {:.1}: {} preferred | a quadratic is drawn, 'more than linear' |",
+            o.aic, q.aic, o.bic, q.bic, if q.bic < o.bic { "quadratic" } else { "linear" }
+        );
+    }
+    let (x, y) = xy(paper::FIG_DEP_RHO_INSET);
+    if let Ok(c) = trends::abs_power(&x, &y) {
+        let fit_pts = paper::columns(paper::FIG_DEP_RHO_INSET_FIT, 0, 1);
+        let rms = (fit_pts
+            .iter()
+            .map(|&(r, d)| {
+                (c.values[0] + c.values[1] * (r - 1.0f64).abs().powf(c.values[2]) - d).powi(2)
+            })
+            .sum::<f64>()
+            / fit_pts.len().max(1) as f64)
+            .sqrt();
+        let _ = writeln!(
+            report,
+            "| Fig. dep_rho inset, D = d0 + a abs(rho/rho_l - 1)^b | d0 = {:.4} +- {:.4}, a = {:.3} +- {:.3}, b = {:.2} +- {:.2} cm^2/s; RMS distance to the paper's curve {:.1e} | a 'non-linear fit', form not stated |",
+            c.values[0], c.stderr[0], c.values[1], c.stderr[1], c.values[2], c.stderr[2], rms
+        );
+    }
+    let (x, y) = xy(paper::FIG_DELTA_DM);
+    if let Ok(l) = trends::line(&x, &y) {
+        let (pa, pb) = paper::FIG_DELTA_DM_LINE;
+        let _ = writeln!(
+            report,
+            "| Fig. delta_d, Delta D_m = a + b rho/rho_l | a = {:.4} +- {:.4}, b = {:.4} +- {:.4} cm^2/s | a = {pa:.4}, b = {pb:.4} (drawn line) |",
+            l.values[0], l.stderr[0], l.values[1], l.stderr[1]
+        );
+    }
+}
 
 /// Runs the demo into `out`.
 pub fn run(out: &Path, quick: bool) -> CmdResult {
@@ -159,6 +222,7 @@ pub fn run(out: &Path, quick: bool) -> CmdResult {
         }
     }
     let _ = writeln!(report, "\nThe text's D = 0.022 does not follow from its own figure by either relation; kiln draws both D = 0.022 and D = 0.05 beside the paper's points.");
+    paper_trends(&mut report);
     write_atomic(&out.join("demo.md"), report.as_bytes()).map_err(pde_err)?;
     print!("{report}");
 
@@ -172,4 +236,42 @@ pub fn run(out: &Path, quick: bool) -> CmdResult {
         t_start.elapsed().as_secs_f64()
     );
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_papers_trend_fits_match_its_drawn_lines() {
+        let xy =
+            |csv: &str| -> (Vec<f64>, Vec<f64>) { paper::columns(csv, 0, 1).into_iter().unzip() };
+        let (x, y) = xy(paper::FIG_DELTA_DM);
+        let l = trends::line(&x, &y).unwrap();
+        let (pa, pb) = paper::FIG_DELTA_DM_LINE;
+        assert!(
+            (l.values[0] - pa).abs() < 2e-3 && (l.values[1] - pb).abs() < 1e-3,
+            "{:?}",
+            l.values
+        );
+        let (x, y) = xy(paper::FIG_DEP_OMEGA);
+        let low: (Vec<f64>, Vec<f64>) = x
+            .iter()
+            .zip(&y)
+            .filter(|p| *p.0 <= 15.5)
+            .map(|(a, b)| (*a, *b))
+            .unzip();
+        let o = trends::through_origin(&low.0, &low.1).unwrap();
+        assert!(
+            (o.values[0] / paper::FIG_DEP_OMEGA_SLOPE - 1.0).abs() < 0.05,
+            "{}",
+            o.values[0]
+        );
+        // over the whole range D(Omega) is more than linear: the quadratic wins
+        let (all_o, q) = (
+            trends::through_origin(&x, &y).unwrap(),
+            trends::quadratic(&x, &y).unwrap(),
+        );
+        assert!(q.bic < all_o.bic);
+    }
 }

@@ -28,3 +28,16 @@ pub const FIG_SIGMA_SLOPE: f64 = (0.996 - 0.230) / (7.497 - 0.377);
 
 /// D stated in the paper's text, cm^2/s.
 pub const PAPER_D_CM2_S: f64 = 0.022;
+
+/// Fig. diff_omega: (Omega in rpm, D in cm^2/s).
+pub const FIG_DEP_OMEGA: &str = include_str!("../data/paper/fig_dep_omega.csv");
+/// Hogg's line through the origin drawn in Fig. diff_omega, cm^2/s per rpm.
+pub const FIG_DEP_OMEGA_SLOPE: f64 = 8.33e-4;
+/// Fig. dep_rho(a) inset: (rho/rho_l, D in cm^2/s).
+pub const FIG_DEP_RHO_INSET: &str = include_str!("../data/paper/fig_dep_rho_inset.csv");
+/// The inset's non-linear fit curve: (rho/rho_l, D in cm^2/s).
+pub const FIG_DEP_RHO_INSET_FIT: &str = include_str!("../data/paper/fig_dep_rho_inset_fit.csv");
+/// Fig. delta_d: (rho/rho_l, Delta D_m in cm^2/s).
+pub const FIG_DELTA_DM: &str = include_str!("../data/paper/fig_delta_Dm.csv");
+/// The least-squares line drawn in Fig. delta_d: from (0, -0.0363) to (4.49, 0.1606).
+pub const FIG_DELTA_DM_LINE: (f64, f64) = (-0.0363, (0.1606 + 0.0363) / 4.49);

@@ -16,6 +16,7 @@ pub mod gauss_newton;
 pub mod linreg;
 pub mod norm;
 pub mod series;
+pub mod trends;
 pub mod uncertainty;
 
 pub use error::{FitError, Result};

@@ -1,0 +1,246 @@
+//! Trends across runs: D against a parameter (Omega, rho/rho_l, mu) in the
+//! forms the paper uses, with standard errors and AIC/BIC for model choice.
+#![allow(clippy::needless_range_loop)] // small dense matrices read clearer with indices
+
+use crate::error::{FitError, Result};
+use crate::linreg;
+
+/// A fitted curve: parameters, standard errors, residual sum of squares and
+/// information criteria.
+#[derive(Debug, Clone)]
+pub struct Curve {
+    /// Parameter names.
+    pub names: Vec<&'static str>,
+    /// Values.
+    pub values: Vec<f64>,
+    /// Standard errors.
+    pub stderr: Vec<f64>,
+    /// Residual sum of squares.
+    pub rss: f64,
+    /// AIC `n ln(RSS/n) + 2k`.
+    pub aic: f64,
+    /// BIC `n ln(RSS/n) + k ln n`.
+    pub bic: f64,
+}
+
+fn criteria(rss: f64, n: usize, k: usize) -> (f64, f64) {
+    let nf = n as f64;
+    let ll = nf * (rss / nf).max(1e-300).ln();
+    (ll + 2.0 * k as f64, ll + k as f64 * nf.ln())
+}
+
+/// `y = b x` (Hogg's scaling: D proportional to Omega).
+pub fn through_origin(x: &[f64], y: &[f64]) -> Result<Curve> {
+    let sxx: f64 = x.iter().map(|v| v * v).sum();
+    if x.len() < 2 || sxx <= 0.0 {
+        return Err(FitError::Data(
+            "through-origin line: fewer than 2 points or all x = 0".into(),
+        ));
+    }
+    let b = x.iter().zip(y).map(|(a, c)| a * c).sum::<f64>() / sxx;
+    let rss: f64 = x.iter().zip(y).map(|(a, c)| (c - b * a).powi(2)).sum();
+    let se = (rss / (x.len() - 1) as f64 / sxx).sqrt();
+    let (aic, bic) = criteria(rss, x.len(), 1);
+    Ok(Curve {
+        names: vec!["slope"],
+        values: vec![b],
+        stderr: vec![se],
+        rss,
+        aic,
+        bic,
+    })
+}
+
+/// `y = a + b x`.
+pub fn line(x: &[f64], y: &[f64]) -> Result<Curve> {
+    let l = linreg::fit(x, y)
+        .ok_or_else(|| FitError::Data("line: fewer than 3 points or no spread in x".into()))?;
+    let rss = l.sigma * l.sigma * (l.n as f64 - 2.0);
+    let (aic, bic) = criteria(rss, x.len(), 2);
+    Ok(Curve {
+        names: vec!["intercept", "slope"],
+        values: vec![l.intercept, l.slope],
+        stderr: vec![l.intercept_stderr, l.slope_stderr],
+        rss,
+        aic,
+        bic,
+    })
+}
+
+/// `y = a + b x + c x^2`.
+pub fn quadratic(x: &[f64], y: &[f64]) -> Result<Curve> {
+    let (a, b, c) = linreg::fit_quadratic(x, y)
+        .ok_or_else(|| FitError::Data("quadratic: fewer than 4 points".into()))?;
+    let p = vec![a, b, c];
+    let f = |p: &[f64], u: f64| p[0] + p[1] * u + p[2] * u * u;
+    let rss = sum_sq(&p, x, y, &f);
+    let stderr = stderr_of(&p, x, rss, &f);
+    let (aic, bic) = criteria(rss, x.len(), 3);
+    Ok(Curve {
+        names: vec!["a", "b", "c"],
+        values: p,
+        stderr,
+        rss,
+        aic,
+        bic,
+    })
+}
+
+/// `y = d0 + a |x - 1|^b`: D against the density ratio, least mixing at
+/// equal densities (the paper's inset "non-linear fit"), by
+/// Levenberg-Marquardt from `(min y, fitted slope, 1)`.
+pub fn abs_power(x: &[f64], y: &[f64]) -> Result<Curve> {
+    if x.len() < 4 {
+        return Err(FitError::Data(
+            "d0 + a |x - 1|^b: fewer than 4 points".into(),
+        ));
+    }
+    let f = |p: &[f64], u: f64| p[0] + p[1] * (u - 1.0).abs().powf(p[2]);
+    let d0 = y.iter().copied().fold(f64::INFINITY, f64::min);
+    let mut p = vec![d0, 0.3, 1.5];
+    let mut rss = sum_sq(&p, x, y, &f);
+    let mut lambda = 1e-3;
+    for _ in 0..200 {
+        let jac = jacobian(&p, x, &f);
+        let r: Vec<f64> = x.iter().zip(y).map(|(&u, &v)| v - f(&p, u)).collect();
+        let jtj = gram(&jac);
+        let jtr: Vec<f64> = jac
+            .iter()
+            .map(|j| j.iter().zip(&r).map(|(a, b)| a * b).sum())
+            .collect();
+        let mut improved = false;
+        for _ in 0..20 {
+            let mut a = jtj.clone();
+            for d in 0..3 {
+                a[d][d] *= 1.0 + lambda;
+            }
+            let Some(step) = solve(&a, &jtr) else {
+                lambda *= 10.0;
+                continue;
+            };
+            let q: Vec<f64> = p.iter().zip(&step).map(|(u, v)| u + v).collect();
+            let r2 = if q[2] > 0.0 {
+                sum_sq(&q, x, y, &f)
+            } else {
+                f64::INFINITY
+            };
+            if r2 < rss {
+                let done = (rss - r2) < 1e-14 * rss;
+                p = q;
+                rss = r2;
+                lambda = (lambda / 3.0).max(1e-12);
+                improved = !done;
+                break;
+            }
+            lambda *= 4.0;
+        }
+        if !improved {
+            break;
+        }
+    }
+    let stderr = stderr_of(&p, x, rss, &f);
+    let (aic, bic) = criteria(rss, x.len(), 3);
+    Ok(Curve {
+        names: vec!["d0", "a", "b"],
+        values: p,
+        stderr,
+        rss,
+        aic,
+        bic,
+    })
+}
+
+fn sum_sq(p: &[f64], x: &[f64], y: &[f64], f: &impl Fn(&[f64], f64) -> f64) -> f64 {
+    x.iter().zip(y).map(|(&u, &v)| (v - f(p, u)).powi(2)).sum()
+}
+
+fn jacobian(p: &[f64], x: &[f64], f: &impl Fn(&[f64], f64) -> f64) -> Vec<Vec<f64>> {
+    (0..p.len())
+        .map(|i| {
+            let h = 1e-7 * p[i].abs().max(1e-6);
+            let mut q = p.to_vec();
+            q[i] += h;
+            x.iter().map(|&u| (f(&q, u) - f(p, u)) / h).collect()
+        })
+        .collect()
+}
+
+fn gram(jac: &[Vec<f64>]) -> Vec<Vec<f64>> {
+    jac.iter()
+        .map(|a| {
+            jac.iter()
+                .map(|b| a.iter().zip(b).map(|(u, v)| u * v).sum())
+                .collect()
+        })
+        .collect()
+}
+
+/// `sqrt(diag(s^2 (J^T J)^-1))`, `s^2 = RSS / (n - k)`.
+fn stderr_of(p: &[f64], x: &[f64], rss: f64, f: &impl Fn(&[f64], f64) -> f64) -> Vec<f64> {
+    let k = p.len();
+    let jtj = gram(&jacobian(p, x, f));
+    let s2 = rss / (x.len() as f64 - k as f64).max(1.0);
+    (0..k)
+        .map(|i| {
+            let mut e = vec![0.0; k];
+            e[i] = 1.0;
+            solve(&jtj, &e)
+                .map(|c| (c[i] * s2).max(0.0).sqrt())
+                .unwrap_or(f64::NAN)
+        })
+        .collect()
+}
+
+fn solve(a: &[Vec<f64>], b: &[f64]) -> Option<Vec<f64>> {
+    let k = b.len();
+    let mut m: Vec<Vec<f64>> = a.to_vec();
+    let mut r = b.to_vec();
+    for c in 0..k {
+        let piv = (c..k).max_by(|&i, &j| m[i][c].abs().total_cmp(&m[j][c].abs()))?;
+        if m[piv][c].abs() < 1e-300 {
+            return None;
+        }
+        m.swap(c, piv);
+        r.swap(c, piv);
+        for row in c + 1..k {
+            let g = m[row][c] / m[c][c];
+            for j in c..k {
+                m[row][j] -= g * m[c][j];
+            }
+            r[row] -= g * r[c];
+        }
+    }
+    let mut x = vec![0.0; k];
+    for i in (0..k).rev() {
+        let s: f64 = (i + 1..k).map(|j| m[i][j] * x[j]).sum();
+        x[i] = (r[i] - s) / m[i][i];
+    }
+    Some(x)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn recovers_known_curves() {
+        let x: Vec<f64> = (0..12).map(|i| 0.3 + 0.25 * i as f64).collect();
+        let y: Vec<f64> = x
+            .iter()
+            .map(|&u| 0.01 + 0.2 * (u - 1.0f64).abs().powf(1.7))
+            .collect();
+        let c = abs_power(&x, &y).unwrap();
+        assert!(
+            (c.values[0] - 0.01).abs() < 1e-6
+                && (c.values[1] - 0.2).abs() < 1e-5
+                && (c.values[2] - 1.7).abs() < 1e-4,
+            "{:?}",
+            c.values
+        );
+        let yq: Vec<f64> = x.iter().map(|&u| 1.0 + 2.0 * u + 0.5 * u * u).collect();
+        let q = quadratic(&x, &yq).unwrap();
+        assert!((q.values[2] - 0.5).abs() < 1e-9);
+        let o = through_origin(&x, &x.iter().map(|u| 3.0 * u).collect::<Vec<_>>()).unwrap();
+        assert!((o.values[0] - 3.0).abs() < 1e-12);
+    }
+}
