@@ -34,6 +34,10 @@ pub enum Command {
     ///
     /// Example: kiln analytic --d-cm2-s 0.022 --length-cm 7 --slices 22 --times 1,10,50 --out exact.csv
     Analytic(crate::analytic::Args),
+    /// A LAMMPS / LIGGGHTS custom dump into profiles and D_m / drift per slice.
+    ///
+    /// Example: kiln dump run.dump --dt-s 1e-5 --z-min 0 --length 0.07 --small-type 2 --out-profiles p.csv --out-micro m.csv
+    Dump(crate::dump_cmd::Args),
     /// Fits D to concentration profiles (so far the paper's norm method).
     ///
     /// Example: kiln fit profiles.csv --method norm --json
@@ -96,6 +100,7 @@ pub fn run(cli: Cli) -> CmdResult {
         Command::Demo { out, quick } => crate::demo::run(&out, quick),
         Command::Analytic(a) => crate::analytic::run(&a),
         Command::Fit(a) => crate::fit_cmd::run(&a),
+        Command::Dump(a) => crate::dump_cmd::run(&a),
         Command::Pde { command } => match command {
             PdeCommand::Solve { model, out, slices } => crate::pde_cmd::solve(&model, &out, slices),
             PdeCommand::Convergence { out, quick } => {

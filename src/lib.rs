@@ -8,6 +8,7 @@ pub mod analytic;
 pub mod bench;
 pub mod cli;
 pub mod demo;
+pub mod dump_cmd;
 pub mod figures;
 pub mod fit_cmd;
 pub mod paper;

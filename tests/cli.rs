@@ -411,3 +411,68 @@ fn fit_fv_recovers_d_and_reports_model_choice() {
     assert!(j2.contains("\"aic\":") && j2.contains("\"bic\":") && j2.contains("corr_d_cm2_s_t0_s"));
     fit_fails(&data, &["--method", "fv", "--diffusion", "cubic"], 2);
 }
+
+#[test]
+fn a_lammps_dump_becomes_profiles_that_fit() {
+    // Walkers with D = 2.2e-6 m^2/s, reflecting end caps at z = 0 and 0.07 m,
+    // small (type 2) on the left half at t = 0; equal radii, so the volume
+    // fraction obeys the paper's diffusion problem exactly (up to counting noise).
+    let (d, l, n, snaps, dt_snap) = (2.2e-6f64, 0.07f64, 30000usize, 41usize, 0.5f64);
+    let mut rng = kiln_fits::uncertainty::SplitMix64(42);
+    let mut z: Vec<f64> = (0..n).map(|_| rng.uniform() * l).collect();
+    let types: Vec<u32> = z.iter().map(|&x| if x < 0.5 * l { 2 } else { 1 }).collect();
+    let mut text = String::new();
+    for k in 0..snaps {
+        text.push_str(&format!("ITEM: TIMESTEP\n{}\nITEM: NUMBER OF ATOMS\n{n}\nITEM: BOX BOUNDS ff ff ff\n-0.03 0.03\n-0.03 0.03\n0 0.07\nITEM: ATOMS id type radius x y z\n", k * 50_000));
+        for i in 0..n {
+            text.push_str(&format!("{} {} 0.001 0 0 {}\n", i + 1, types[i], z[i]));
+        }
+        for zi in z.iter_mut() {
+            let mut x = *zi + (2.0 * d * dt_snap).sqrt() * rng.normal();
+            while !(0.0..=l).contains(&x) {
+                x = if x < 0.0 { -x } else { 2.0 * l - x };
+            }
+            *zi = x;
+        }
+    }
+    let dir = tmp("dump");
+    let dump = dir.join("run.dump");
+    std::fs::write(&dump, text).unwrap();
+    let (p, m) = (dir.join("p.csv"), dir.join("m.csv"));
+    let o = kiln()
+        .arg("dump")
+        .arg(&dump)
+        .args([
+            "--dt-s",
+            "1e-5",
+            "--z-min",
+            "0",
+            "--length",
+            "0.07",
+            "--slices",
+            "14",
+            "--small-type",
+            "2",
+            "--out-profiles",
+        ])
+        .arg(&p)
+        .arg("--out-micro")
+        .arg(&m)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let j = fit_json(&p, &["--method", "series"]);
+    let d_fit = json_num(&j, "d_cm2_s");
+    assert!((d_fit / 0.022 - 1.0).abs() < 0.1, "{j}");
+    // micro: D_m of all particles in the middle slices near 0.022 cm^2/s
+    let micro = std::fs::read_to_string(&m).unwrap();
+    let mids: Vec<f64> = micro
+        .lines()
+        .filter(|r| r.starts_with("all,"))
+        .skip(4)
+        .take(6)
+        .map(|r| r.split(',').nth(3).unwrap().parse().unwrap())
+        .collect();
+    let mean = mids.iter().sum::<f64>() / mids.len() as f64;
+    assert!((mean / 0.022 - 1.0).abs() < 0.15, "{micro}");
+}

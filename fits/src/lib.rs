@@ -9,11 +9,13 @@
 #![warn(missing_docs)]
 
 pub mod data;
+pub mod dump;
 pub mod erf;
 pub mod error;
 pub mod fv;
 pub mod gauss_newton;
 pub mod linreg;
+pub mod micro;
 pub mod norm;
 pub mod series;
 pub mod trends;
