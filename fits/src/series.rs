@@ -53,6 +53,29 @@ pub fn fit(data: &SliceData, sampling: Sampling, d_start_m2_s: f64) -> Result<Se
         Ok((rss, jtr, jtj))
     };
     let e = crate::gauss_newton::fit("d_cm2_s", n_pts, d_start_m2_s, |d| eval(d, &mut buf))?;
+    // Mixed before the data: if even the first profile after t = 0 departs
+    // from the uniform state by less than three noise levels at the fitted
+    // D, the data only bound D from below.
+    if let Some(&t1) = data.times_s.iter().find(|&&t| t > 0.0) {
+        let ex = StepSolution::paper(data.length_m, e.value)?;
+        let mut first = vec![(0.0, 0.0); slices];
+        match sampling {
+            Sampling::SliceAverages => ex.slice_averages_dd(t1, 1e-11, &mut first),
+            Sampling::PointValues => ex.slice_centres_dd(t1, 1e-11, &mut first),
+        }
+        let mean = first.iter().map(|p| p.0).sum::<f64>() / slices as f64;
+        let signal = first.iter().map(|p| (p.0 - mean).abs()).fold(0.0, f64::max);
+        if signal < 3.0 * e.sigma {
+            return Err(crate::error::FitError::NotIdentifiable {
+                parameter: "d_cm2_s".into(),
+                why: format!(
+                    "the profiles are mixed from t = {t1} s on (largest departure from uniform {signal:.2e} against noise {:.2e}): D is larger than about {:.3} cm^2/s but not determined",
+                    e.sigma,
+                    e.value * 1e4
+                ),
+            });
+        }
+    }
     Ok(SeriesFit {
         d_m2_s: e.value,
         d_stderr_m2_s: e.stderr,
