@@ -132,6 +132,14 @@ pub fn run(a: &Args) -> CmdResult {
             }
         }
         write_atomic(path, csv.as_bytes()).map_err(pde_err)?;
+        let large = micro::per_slice(&snaps, &lay, a.micro_start, a.dt_s, Species::Large)
+            .map_err(fit_err)?;
+        let small = micro::per_slice(&snaps, &lay, a.micro_start, a.dt_s, Species::Small)
+            .map_err(fit_err)?;
+        eprintln!(
+            "kiln dump: Delta D_m (max large - max small) = {:.4e} cm^2/s",
+            micro::delta_dm(&large, &small) * cm * cm
+        );
     }
     eprintln!(
         "kiln dump: {} snapshots of {} particles -> {}",

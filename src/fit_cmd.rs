@@ -35,7 +35,7 @@ pub struct Args {
     /// Profiles per bootstrap block.
     #[arg(long, default_value_t = 2)]
     pub block: usize,
-    /// fv method: the form of D(C), constant | linear.
+    /// fv method: the form of D(C), constant | linear | exponential.
     #[arg(long, default_value = "constant")]
     pub diffusion: String,
     /// fv method: the drift, none | exchange | advective.
@@ -130,9 +130,23 @@ pub fn run(a: &Args) -> CmdResult {
             sampling,
         };
         let f = fv::fit(&data, spec, d0).map_err(fit_err)?;
-        // d_cm2_s: the single D, or D at C = 1/2 for the linear form
+        // d_cm2_s: the single D, or D at C = 1/2 for the two-parameter forms
         let (d, d_se) = if f.names[0] == "d_cm2_s" {
             (f.values[0], f.stderr[0])
+        } else if f.names[1] == "beta" {
+            // D(1/2) = d0 exp(beta/2): delta method
+            let (d0, b) = (f.values[0], f.values[1]);
+            let v = d0 * (0.5 * b).exp();
+            let (g0, g1) = (v / d0, 0.5 * v);
+            let c01 = f.correlation[0][1] * f.stderr[0] * f.stderr[1];
+            (
+                v,
+                (g0 * g0 * f.stderr[0].powi(2)
+                    + g1 * g1 * f.stderr[1].powi(2)
+                    + 2.0 * g0 * g1 * c01)
+                    .max(0.0)
+                    .sqrt(),
+            )
         } else {
             let c01 = f.correlation[0][1] * f.stderr[0] * f.stderr[1];
             (

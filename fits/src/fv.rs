@@ -21,6 +21,8 @@ pub enum DiffusionForm {
     Constant,
     /// `D0 + (D1 - D0) C`.
     Linear,
+    /// `D0 exp(beta C)`.
+    Exponential,
 }
 
 /// The drift term.
@@ -96,6 +98,13 @@ impl Problem<'_> {
                 Diffusion::Linear {
                     d0: v(0) * 1e-4,
                     d1: v(1) * 1e-4,
+                }
+            }
+            DiffusionForm::Exponential => {
+                i += 2;
+                Diffusion::Exponential {
+                    d0: v(0) * 1e-4,
+                    beta: v(1),
                 }
             }
         };
@@ -237,6 +246,11 @@ pub fn fit(data: &SliceData, spec: FvSpec, d_start_cm2_s: f64) -> Result<FvFit> 
             names.extend(["d0_cm2_s", "d1_cm2_s"]);
             log.extend([true, true]);
             p.extend([d_start_cm2_s.ln(), d_start_cm2_s.ln()]);
+        }
+        DiffusionForm::Exponential => {
+            names.extend(["d0_cm2_s", "beta"]);
+            log.extend([true, false]);
+            p.extend([d_start_cm2_s.ln(), 0.0]);
         }
     }
     if spec.drift != DriftForm::None {
@@ -460,5 +474,51 @@ mod tests {
         )
         .unwrap();
         assert!(g.aic > f.aic && g.bic > f.bic);
+    }
+
+    #[test]
+    fn recovers_an_exponential_d() {
+        let times: Vec<f64> = (0..=20).map(|k| k as f64).collect();
+        let truth = Model {
+            diffusion: Diffusion::Exponential {
+                d0: 1.2e-6,
+                beta: 1.1,
+            },
+            ..Model::paper(0.07, 1e-6)
+        };
+        let sol = kiln_pde::solve(
+            &truth,
+            140,
+            &times,
+            SolverOptions {
+                rtol: 1e-9,
+                atol: 1e-11,
+                ..Default::default()
+            },
+        )
+        .unwrap();
+        let c: Vec<Vec<f64>> = sol
+            .profiles
+            .iter()
+            .map(|p| slice_average(&sol.grid, p, 14).unwrap())
+            .collect();
+        let data = SliceData {
+            length_m: 0.07,
+            times_s: times,
+            c,
+        };
+        let spec = FvSpec {
+            diffusion: DiffusionForm::Exponential,
+            drift: DriftForm::None,
+            fit_t0: false,
+            cells: 140,
+            sampling: Sampling::SliceAverages,
+        };
+        let f = fit(&data, spec, 0.02).unwrap();
+        assert!(
+            (f.values[0] - 0.012).abs() < 1e-4 && (f.values[1] - 1.1).abs() < 1e-2,
+            "{:?}",
+            f.values
+        );
     }
 }

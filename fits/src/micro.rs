@@ -112,6 +112,18 @@ pub fn per_slice(
     Ok(out)
 }
 
+/// The paper's Delta D_m of one run: the largest D_m of the large particles
+/// minus the largest of the small ones (NaN slices skipped).
+pub fn delta_dm(large: &[SliceMicro], small: &[SliceMicro]) -> f64 {
+    let max = |v: &[SliceMicro]| {
+        v.iter()
+            .map(|s| s.dm)
+            .filter(|d| d.is_finite())
+            .fold(f64::NEG_INFINITY, f64::max)
+    };
+    max(large) - max(small)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

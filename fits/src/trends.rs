@@ -150,6 +150,79 @@ pub fn abs_power(x: &[f64], y: &[f64]) -> Result<Curve> {
     })
 }
 
+/// The drift amplitude against the hydrostatic picture of Eq. (pressure):
+/// `u = K |rho/rho_l - 1| (1 - exp(-h_d / c))`, from runs at several density
+/// ratios and filling depths `h_d` (m); gives the prefactor K and the
+/// length c (m). With a single h_d only the product is determined (c is then
+/// reported as not identifiable through its standard error).
+pub fn hydrostatic(rho_ratio: &[f64], h_d_m: &[f64], u: &[f64]) -> Result<Curve> {
+    let n = u.len();
+    if n < 3 || rho_ratio.len() != n || h_d_m.len() != n {
+        return Err(FitError::Data(format!(
+            "hydrostatic fit: {n} runs (need at least 3, with rho_ratio, h_d and u for each)"
+        )));
+    }
+    // x packs (rho, h) per run through its index
+    let idx: Vec<f64> = (0..n).map(|i| i as f64).collect();
+    let f = |p: &[f64], i: f64| {
+        let k = i as usize;
+        p[0] * (rho_ratio[k] - 1.0).abs() * (1.0 - (-h_d_m[k] / p[1].abs().max(1e-12)).exp())
+    };
+    let h_mean = h_d_m.iter().sum::<f64>() / n as f64;
+    let mut p = vec![1.0, h_mean];
+    // K is linear given c: start from its least-squares value
+    let g: Vec<f64> = (0..n).map(|k| f(&[1.0, p[1]], k as f64)).collect();
+    p[0] = g.iter().zip(u).map(|(a, b)| a * b).sum::<f64>()
+        / g.iter().map(|a| a * a).sum::<f64>().max(1e-300);
+    let mut rss = sum_sq(&p, &idx, u, &f);
+    let mut lambda = 1e-3;
+    for _ in 0..200 {
+        let jac = jacobian(&p, &idx, &f);
+        let r: Vec<f64> = idx.iter().zip(u).map(|(&x, &v)| v - f(&p, x)).collect();
+        let jtj = gram(&jac);
+        let jtr: Vec<f64> = jac
+            .iter()
+            .map(|j| j.iter().zip(&r).map(|(a, b)| a * b).sum())
+            .collect();
+        let mut improved = false;
+        for _ in 0..20 {
+            let mut a = jtj.clone();
+            for d in 0..2 {
+                a[d][d] *= 1.0 + lambda;
+            }
+            let Some(step) = solve(&a, &jtr) else {
+                lambda *= 10.0;
+                continue;
+            };
+            let q: Vec<f64> = p.iter().zip(&step).map(|(x, y)| x + y).collect();
+            let r2 = sum_sq(&q, &idx, u, &f);
+            if r2 < rss {
+                let done = (rss - r2) < 1e-14 * rss;
+                p = q;
+                rss = r2;
+                lambda = (lambda / 3.0).max(1e-12);
+                improved = !done;
+                break;
+            }
+            lambda *= 4.0;
+        }
+        if !improved {
+            break;
+        }
+    }
+    p[1] = p[1].abs();
+    let stderr = stderr_of(&p, &idx, rss, &f);
+    let (aic, bic) = criteria(rss, n, 2);
+    Ok(Curve {
+        names: vec!["prefactor", "c_m"],
+        values: p,
+        stderr,
+        rss,
+        aic,
+        bic,
+    })
+}
+
 fn sum_sq(p: &[f64], x: &[f64], y: &[f64], f: &impl Fn(&[f64], f64) -> f64) -> f64 {
     x.iter().zip(y).map(|(&u, &v)| (v - f(p, u)).powi(2)).sum()
 }
@@ -242,5 +315,20 @@ mod tests {
         assert!((q.values[2] - 0.5).abs() < 1e-9);
         let o = through_origin(&x, &x.iter().map(|u| 3.0 * u).collect::<Vec<_>>()).unwrap();
         assert!((o.values[0] - 3.0).abs() < 1e-12);
+        // hydrostatic: runs at three fills and four density ratios
+        let (mut r, mut h, mut u) = (vec![], vec![], vec![]);
+        for &hd in &[0.01, 0.02, 0.04] {
+            for &rr in &[0.5, 0.8, 1.5, 3.0] {
+                r.push(rr);
+                h.push(hd);
+                u.push(0.05 * (rr - 1.0f64).abs() * (1.0 - (-hd / 0.015f64).exp()));
+            }
+        }
+        let hy = hydrostatic(&r, &h, &u).unwrap();
+        assert!(
+            (hy.values[0] - 0.05).abs() < 1e-6 && (hy.values[1] - 0.015).abs() < 1e-6,
+            "{:?}",
+            hy.values
+        );
     }
 }
