@@ -35,12 +35,15 @@ pub struct Args {
     /// Profiles per bootstrap block.
     #[arg(long, default_value_t = 2)]
     pub block: usize,
-    /// fv method: the form of D(C), constant | linear | exponential.
+    /// fv method: the form of D(C), constant | linear | exponential | table2..table5 (nodes).
     #[arg(long, default_value = "constant")]
     pub diffusion: String,
     /// fv method: the drift, none | exchange | advective.
     #[arg(long, default_value = "none")]
     pub drift: String,
+    /// fv method: a Gaussian drift profile of this width (cm) at the interface (default: uniform).
+    #[arg(long)]
+    pub drift_width_cm: Option<f64>,
     /// fv method: fit a time offset t0 too.
     #[arg(long)]
     pub t0: bool,
@@ -128,11 +131,26 @@ pub fn run(a: &Args) -> CmdResult {
             fit_t0: a.t0,
             cells,
             sampling,
+            drift_width_cm: a.drift_width_cm,
         };
         let f = fv::fit(&data, spec, d0).map_err(fit_err)?;
         // d_cm2_s: the single D, or D at C = 1/2 for the two-parameter forms
         let (d, d_se) = if f.names[0] == "d_cm2_s" {
             (f.values[0], f.stderr[0])
+        } else if f.names[0] == "d_node0_cm2_s" {
+            // D at C = 1/2 of the table: interpolate between the nodes around it
+            let k = f.names.iter().filter(|n| n.starts_with("d_node")).count();
+            let x = 0.5 * (k - 1) as f64;
+            let (j, w) = (
+                (x.floor() as usize).min(k - 2),
+                x - x.floor().min((k - 2) as f64),
+            );
+            let v = (1.0 - w) * f.values[j] + w * f.values[j + 1];
+            let c = f.correlation[j][j + 1] * f.stderr[j] * f.stderr[j + 1];
+            let var = (1.0 - w).powi(2) * f.stderr[j].powi(2)
+                + w * w * f.stderr[j + 1].powi(2)
+                + 2.0 * w * (1.0 - w) * c;
+            (v, var.max(0.0).sqrt())
         } else if f.names[1] == "beta" {
             // D(1/2) = d0 exp(beta/2): delta method
             let (d0, b) = (f.values[0], f.values[1]);

@@ -23,7 +23,18 @@ pub enum DiffusionForm {
     Linear,
     /// `D0 exp(beta C)`.
     Exponential,
+    /// Piecewise linear through 2 to 5 equally spaced nodes in C (each
+    /// node's D a parameter): D(C) as the data show it.
+    Table(usize),
 }
+
+const NODE_NAMES: [&str; 5] = [
+    "d_node0_cm2_s",
+    "d_node1_cm2_s",
+    "d_node2_cm2_s",
+    "d_node3_cm2_s",
+    "d_node4_cm2_s",
+];
 
 /// The drift term.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -49,6 +60,9 @@ pub struct FvSpec {
     pub cells: usize,
     /// How the data sample C (slice averages, or values at slice centres).
     pub sampling: Sampling,
+    /// The drift's shape: uniform (None), or a Gaussian bump of this width
+    /// (cm) at the initial interface, its amplitude fitted.
+    pub drift_width_cm: Option<f64>,
 }
 
 /// The fitted model.
@@ -85,6 +99,16 @@ struct Problem<'a> {
 }
 
 impl Problem<'_> {
+    fn profile(&self) -> DriftProfile {
+        match self.spec.drift_width_cm {
+            None => DriftProfile::Uniform,
+            Some(w) => DriftProfile::Gaussian {
+                centre_m: 0.0,
+                width_m: w * 1e-2,
+            },
+        }
+    }
+
     fn model(&self, p: &[f64]) -> (Model, f64) {
         let v = |i: usize| if self.log[i] { p[i].exp() } else { p[i] };
         let mut i = 0;
@@ -98,6 +122,13 @@ impl Problem<'_> {
                 Diffusion::Linear {
                     d0: v(0) * 1e-4,
                     d1: v(1) * 1e-4,
+                }
+            }
+            DiffusionForm::Table(k) => {
+                i += k;
+                Diffusion::Table {
+                    c: (0..k).map(|j| j as f64 / (k - 1) as f64).collect(),
+                    d: (0..k).map(|j| v(j) * 1e-4).collect(),
                 }
             }
             DiffusionForm::Exponential => {
@@ -114,14 +145,14 @@ impl Problem<'_> {
                 i += 1;
                 Drift::Exchange {
                     u_m_s: v(i - 1) * 1e-2,
-                    profile: DriftProfile::Uniform,
+                    profile: self.profile(),
                 }
             }
             DriftForm::Advective => {
                 i += 1;
                 Drift::Advective {
                     v_m_s: v(i - 1) * 1e-2,
-                    profile: DriftProfile::Uniform,
+                    profile: self.profile(),
                 }
             }
         };
@@ -246,6 +277,16 @@ pub fn fit(data: &SliceData, spec: FvSpec, d_start_cm2_s: f64) -> Result<FvFit> 
             names.extend(["d0_cm2_s", "d1_cm2_s"]);
             log.extend([true, true]);
             p.extend([d_start_cm2_s.ln(), d_start_cm2_s.ln()]);
+        }
+        DiffusionForm::Table(k) => {
+            if !(2..=5).contains(&k) {
+                return Err(FitError::Data(format!(
+                    "table with {k} nodes: allowed 2 to 5"
+                )));
+            }
+            names.extend(&NODE_NAMES[..k]);
+            log.extend(std::iter::repeat_n(true, k));
+            p.extend(std::iter::repeat_n(d_start_cm2_s.ln(), k));
         }
         DiffusionForm::Exponential => {
             names.extend(["d0_cm2_s", "beta"]);
@@ -449,6 +490,7 @@ mod tests {
             fit_t0: true,
             cells: 140,
             sampling: Sampling::SliceAverages,
+            drift_width_cm: None,
         };
         let f = fit(&data, spec, 0.02).unwrap();
         let want = [0.015, 0.04, 0.03, 0.7];
@@ -469,11 +511,84 @@ mod tests {
                 fit_t0: true,
                 cells: 140,
                 sampling: Sampling::SliceAverages,
+                drift_width_cm: None,
             },
             0.02,
         )
         .unwrap();
         assert!(g.aic > f.aic && g.bic > f.bic);
+    }
+
+    fn synthetic(truth: &Model, times: &[f64]) -> SliceData {
+        let sol = kiln_pde::solve(
+            truth,
+            140,
+            times,
+            SolverOptions {
+                rtol: 1e-9,
+                atol: 1e-11,
+                ..Default::default()
+            },
+        )
+        .unwrap();
+        let c: Vec<Vec<f64>> = sol
+            .profiles
+            .iter()
+            .map(|p| slice_average(&sol.grid, p, 14).unwrap())
+            .collect();
+        SliceData {
+            length_m: 0.07,
+            times_s: times.to_vec(),
+            c,
+        }
+    }
+
+    #[test]
+    fn a_table_recovers_a_linear_d_and_a_gaussian_drift_its_amplitude() {
+        let times: Vec<f64> = (0..=20).map(|k| k as f64).collect();
+        let lin = Model {
+            diffusion: Diffusion::Linear {
+                d0: 1.5e-6,
+                d1: 4e-6,
+            },
+            ..Model::paper(0.07, 1e-6)
+        };
+        let spec = FvSpec {
+            diffusion: DiffusionForm::Table(3),
+            drift: DriftForm::None,
+            fit_t0: false,
+            cells: 140,
+            sampling: Sampling::SliceAverages,
+            drift_width_cm: None,
+        };
+        let f = fit(&synthetic(&lin, &times), spec, 0.02).unwrap();
+        for (v, w) in f.values.iter().zip([0.015, 0.0275, 0.04]) {
+            assert!((v - w).abs() < 1e-3 * w / 0.01, "{:?}", f.values);
+        }
+        let gauss = Model {
+            drift: Drift::Exchange {
+                u_m_s: 5e-4,
+                profile: DriftProfile::Gaussian {
+                    centre_m: 0.0,
+                    width_m: 0.01,
+                },
+            },
+            ..Model::paper(0.07, 2.2e-6)
+        };
+        let spec = FvSpec {
+            diffusion: DiffusionForm::Constant,
+            drift: DriftForm::Exchange,
+            fit_t0: false,
+            cells: 140,
+            sampling: Sampling::SliceAverages,
+            drift_width_cm: Some(1.0),
+        };
+        let g = fit(&synthetic(&gauss, &times), spec, 0.02).unwrap();
+        assert!(
+            (g.values[0] - 0.022).abs() < 1e-4 && (g.values[1] - 0.05).abs() < 1e-3,
+            "{:?}",
+            g.values
+        );
     }
 
     #[test]
@@ -513,6 +628,7 @@ mod tests {
             fit_t0: false,
             cells: 140,
             sampling: Sampling::SliceAverages,
+            drift_width_cm: None,
         };
         let f = fit(&data, spec, 0.02).unwrap();
         assert!(

@@ -70,6 +70,7 @@ fn correlated_parameters_are_reported() {
         fit_t0: true,
         cells: 140,
         sampling: Sampling::SliceAverages,
+        drift_width_cm: None,
     };
     let f = fv::fit(&d, spec, 0.02).unwrap();
     assert!(f.correlation[0][1].abs() > 0.8, "{:?}", f.correlation);
