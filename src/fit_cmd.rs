@@ -104,11 +104,15 @@ pub fn run(a: &Args) -> CmdResult {
         let diffusion = match a.diffusion.as_str() {
             "constant" => fv::DiffusionForm::Constant,
             "linear" => fv::DiffusionForm::Linear,
-            o => {
-                return Err(input(format!(
-                    "invalid `--diffusion` = {o}: allowed constant | linear"
-                )))
-            }
+            "exponential" => fv::DiffusionForm::Exponential,
+            o => match o.strip_prefix("table").and_then(|k| k.parse::<usize>().ok()) {
+                Some(k) if (2..=5).contains(&k) => fv::DiffusionForm::Table(k),
+                _ => {
+                    return Err(input(format!(
+                        "invalid `--diffusion` = {o}: allowed constant | linear | exponential | table2 .. table5"
+                    )))
+                }
+            },
         };
         let drift = match a.drift.as_str() {
             "none" => fv::DriftForm::None,

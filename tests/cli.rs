@@ -410,6 +410,26 @@ fn fit_fv_recovers_d_and_reports_model_choice() {
     assert!(json_num(&j2, "t0_s_stderr").is_finite());
     assert!(j2.contains("\"aic\":") && j2.contains("\"bic\":") && j2.contains("corr_d_cm2_s_t0_s"));
     fit_fails(&data, &["--method", "fv", "--diffusion", "cubic"], 2);
+    fit_fails(&data, &["--method", "fv", "--diffusion", "table9"], 2);
+    let jt = fit_json(&data, &["--method", "fv", "--diffusion", "table3"]);
+    assert!(
+        (json_num(&jt, "d_node1_cm2_s") / 0.03 - 1.0).abs() < 1e-2,
+        "{jt}"
+    );
+    let je = fit_json(&data, &["--method", "fv", "--diffusion", "exponential"]);
+    assert!(json_num(&je, "beta").abs() < 0.05, "{je}");
+    let jg = fit_json(
+        &data,
+        &[
+            "--method",
+            "fv",
+            "--drift",
+            "exchange",
+            "--drift-width-cm",
+            "1",
+        ],
+    );
+    assert!(json_num(&jg, "u_cm_s").abs() < 1e-3, "{jg}");
 }
 
 #[test]
