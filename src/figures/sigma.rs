@@ -26,7 +26,7 @@ pub fn svg(length_m: f64, ds_m2_s: &[f64], t_max_s: f64, paper: &[(f64, f64)]) -
             dashed: false,
         });
         series.push(Series {
-            label: format!("exact ||A||/||A0||, D = {dcm:.3} cm^2/s"),
+            label: format!("exact ||A||/||A0||, D = {dcm:.3} cm^2/s (dashed)"),
             points: pts.iter().map(|&(x, y)| (x, y.sqrt())).collect(),
             colour: 2 * k,
             markers: false,
@@ -40,7 +40,7 @@ pub fn svg(length_m: f64, ds_m2_s: &[f64], t_max_s: f64, paper: &[(f64, f64)]) -
             .filter(|p| p.1 > 0.0)
             .collect();
         series.push(Series {
-            label: format!("Eq. (short_t) for ||A||^2, D = {dcm:.3} cm^2/s"),
+            label: format!("Eq. (short_t) for ||A||^2, D = {dcm:.3} cm^2/s (dashed)"),
             points: short,
             colour: 2 * k + 1,
             markers: false,
