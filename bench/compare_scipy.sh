@@ -18,6 +18,11 @@ python3 -m venv "$work/.venv"
 for i in 1 2 3 4 5 6 7; do
   "$root/target/release/kiln" fit "$work/synthetic.csv" --method series --sampling point-values --json
 done > "$work/kiln_fit.jsonl"
+echo "kiln fit on the same data (point values), every method:"
+for m in "norm" "erf" "erf --t-cut-s 10" "fv" "fv --t0"; do
+  printf '  --method %-18s ' "$m"
+  "$root/target/release/kiln" fit "$work/synthetic.csv" --method $m --sampling point-values --json
+done
 "$work/.venv/bin/python" - "$work/scipy.json" "$work/kiln.json" "$work/scipy_fit.json" "$work/kiln_fit.jsonl" <<'PY'
 import json, sys
 s = json.load(open(sys.argv[1])); k = json.load(open(sys.argv[2]))
@@ -45,5 +50,5 @@ for case in ["driftsat", "a100"]:
             print(f"  {case}: SciPy LSODA tol {a['tol']:g}: {a['wall_s']*1e3:.2f} ms, deviation {dev:.1e}; no kiln run of the ladder is as accurate")
             continue
         b = min(ok, key=lambda r: r["wall_s"])
-        print(f"  {case}: SciPy LSODA tol {a['tol']:g}: {a['wall_s']*1e3:.2f} ms (deviation {dev:.1e}); kiln {b['scheme']} tol {b['tol']:g}: {b['wall_s']*1e3:.3f} ms (deviation {b['max_dev_t50']:.1e}): SciPy/kiln = {a['wall_s']/b['wall_s']:.1f}")
+        print(f"  {case}: SciPy LSODA tol {a['tol']:g}: {a['wall_s']*1e3:.2f} ms, {a['nfev']} rhs (deviation {dev:.1e}); kiln {b['scheme']} tol {b['tol']:g}: {b['wall_s']*1e3:.3f} ms, {b['newton_iterations']} Newton iterations (deviation {b['max_dev_t50']:.1e}): SciPy/kiln = {a['wall_s']/b['wall_s']:.1f}")
 PY

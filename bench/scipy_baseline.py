@@ -36,6 +36,6 @@ for name, spec in [("driftsat", dict(D0=0.022, a=0.0, drift="sat", v0=v0)),
     for tol in [1e-4, 1e-5, 1e-6, 1e-7, 1e-8]:
         wall, r, _ = best_of(lambda: run_mol(400, spec, "LSODA", tol, tol, "banded", [0.1, 1.0, 10.0, 50.0]),
                              min_total=0.5, max_rep=5)
-        out["nonlinear"].append(dict(case=name, method="LSODA banded", N=400, tol=tol, wall_s=wall,
+        out["nonlinear"].append(dict(case=name, method="LSODA banded", N=400, tol=tol, wall_s=wall, nfev=int(r["steps"]),
                                      c_t50=[float(x) for x in r["out"][50.0]]))
 print(json.dumps(out))

@@ -267,7 +267,7 @@ pub fn pde(a: &PdeArgs) -> CmdResult {
             .map(|(n, ladder, r50)| {
                 let runs: Vec<String> = ladder
                     .iter()
-                    .map(|(sc, damp, tol, w, d, st)| format!("{{\"scheme\":\"{}{}\",\"tol\":{tol:e},\"wall_s\":{w:e},\"max_dev_t50\":{d:e},\"steps\":{},\"c_min\":{:e},\"c_max\":{:e}}}", sc.name(), damp.map(|d| format!(" damped start {d} s")).unwrap_or_default(), st.steps, st.c_min, st.c_max))
+                    .map(|(sc, damp, tol, w, d, st)| format!("{{\"scheme\":\"{}{}\",\"tol\":{tol:e},\"wall_s\":{w:e},\"max_dev_t50\":{d:e},\"steps\":{},\"newton_iterations\":{},\"c_min\":{:e},\"c_max\":{:e}}}", sc.name(), damp.map(|d| format!(" damped start {d} s")).unwrap_or_default(), st.steps, st.newton_iterations, st.c_min, st.c_max))
                     .collect();
                 let r: Vec<String> = r50.iter().map(|x| format!("{x:e}")).collect();
                 format!("{{\"case\":\"{n}\",\"cells\":400,\"runs\":[{}],\"reference_t50\":[{}]}}", runs.join(","), r.join(","))

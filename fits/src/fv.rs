@@ -12,6 +12,7 @@ use kiln_pde::{Diffusion, Drift, DriftProfile, Initial, Model, Scheme, Solver, S
 
 use crate::data::SliceData;
 use crate::error::{FitError, Result};
+use crate::lm;
 use crate::norm::Sampling;
 
 /// The parametric form of D(C).
@@ -93,7 +94,6 @@ pub struct FvFit {
 struct Problem<'a> {
     data: &'a SliceData,
     spec: FvSpec,
-    names: Vec<&'static str>,
     /// whether the internal coordinate is a logarithm
     log: Vec<bool>,
 }
@@ -217,44 +217,6 @@ impl Problem<'_> {
     }
 }
 
-/// `J^T J` of a Jacobian stored by parameter (rows).
-fn gram(jac: &[Vec<f64>]) -> Vec<Vec<f64>> {
-    jac.iter()
-        .map(|a| {
-            jac.iter()
-                .map(|b| a.iter().zip(b).map(|(x, z)| x * z).sum())
-                .collect()
-        })
-        .collect()
-}
-
-/// Solves the small symmetric system `a x = b` (Gaussian elimination with
-/// partial pivoting); None when singular.
-fn solve(mut a: Vec<Vec<f64>>, mut b: Vec<f64>) -> Option<Vec<f64>> {
-    let k = b.len();
-    for c in 0..k {
-        let piv = (c..k).max_by(|&i, &j| a[i][c].abs().total_cmp(&a[j][c].abs()))?;
-        if a[piv][c].abs() < 1e-300 {
-            return None;
-        }
-        a.swap(c, piv);
-        b.swap(c, piv);
-        for r in c + 1..k {
-            let f = a[r][c] / a[c][c];
-            for j in c..k {
-                a[r][j] -= f * a[c][j];
-            }
-            b[r] -= f * b[c];
-        }
-    }
-    let mut x = vec![0.0; k];
-    for i in (0..k).rev() {
-        let s: f64 = (i + 1..k).map(|j| a[i][j] * x[j]).sum();
-        x[i] = (b[i] - s) / a[i][i];
-    }
-    Some(x)
-}
-
 /// Fits the model; `d_start_cm2_s` starts D (the norm method's is good).
 pub fn fit(data: &SliceData, spec: FvSpec, d_start_cm2_s: f64) -> Result<FvFit> {
     if spec.cells < data.c[0].len() {
@@ -307,7 +269,6 @@ pub fn fit(data: &SliceData, spec: FvSpec, d_start_cm2_s: f64) -> Result<FvFit> 
     let prob = Problem {
         data,
         spec,
-        names: names.clone(),
         log: log.clone(),
     };
     let y: Vec<f64> = data.c.iter().flatten().copied().collect();
@@ -316,91 +277,16 @@ pub fn fit(data: &SliceData, spec: FvSpec, d_start_cm2_s: f64) -> Result<FvFit> 
     if n <= k {
         return Err(FitError::Data(format!("{n} points for {k} parameters")));
     }
-    let mut pred = Vec::with_capacity(n);
-    let rss_of =
-        |pred: &[f64]| -> f64 { pred.iter().zip(&y).map(|(a, b)| (b - a) * (b - a)).sum() };
-    prob.predict(&p, &mut pred)?;
-    let mut rss = rss_of(&pred);
-    let mut lambda = 1e-3;
-    let mut jac = vec![vec![0.0; n]; k];
-    let mut trial = Vec::with_capacity(n);
-    let mut iterations = 0;
-    let jacobian =
-        |p: &[f64], pred: &[f64], jac: &mut Vec<Vec<f64>>, trial: &mut Vec<f64>| -> Result<()> {
-            for i in 0..k {
-                let h = 1e-5 * p[i].abs().max(if log[i] { 1.0 } else { 1e-2 });
-                let mut q = p.to_vec();
-                q[i] += h;
-                prob.predict(&q, trial)?;
-                for (jv, (a, b)) in jac[i].iter_mut().zip(trial.iter().zip(pred)) {
-                    *jv = (a - b) / h;
-                }
-            }
-            Ok(())
-        };
-    jacobian(&p, &pred, &mut jac, &mut trial)?;
-    while iterations < 60 {
-        iterations += 1;
-        let jtj = gram(&jac);
-        let jtr: Vec<f64> = (0..k)
-            .map(|a| {
-                jac[a]
-                    .iter()
-                    .zip(y.iter().zip(&pred))
-                    .map(|(j, (yy, pp))| j * (yy - pp))
-                    .sum()
-            })
-            .collect();
-        let mut improved = false;
-        for _ in 0..12 {
-            let mut a = jtj.clone();
-            for d in 0..k {
-                a[d][d] *= 1.0 + lambda;
-            }
-            let Some(delta) = solve(a, jtr.clone()) else {
-                lambda *= 10.0;
-                continue;
-            };
-            let q: Vec<f64> = p.iter().zip(&delta).map(|(a, b)| a + b).collect();
-            if prob.predict(&q, &mut trial).is_err() {
-                lambda *= 10.0;
-                continue;
-            }
-            let r2 = rss_of(&trial);
-            if r2 < rss {
-                let rel = (rss - r2) / rss.max(1e-300);
-                p = q;
-                std::mem::swap(&mut pred, &mut trial);
-                rss = r2;
-                lambda = (lambda / 3.0).max(1e-12);
-                improved = true;
-                if rel < 1e-12 || delta.iter().all(|d| d.abs() < 1e-9) {
-                    iterations += 1000; // converged
-                }
-                break;
-            }
-            lambda *= 4.0;
-        }
-        if !improved || iterations > 1000 {
-            break;
-        }
-        jacobian(&p, &pred, &mut jac, &mut trial)?;
-    }
-    let iterations = iterations % 1000;
+    let m = lm::levenberg_marquardt(
+        p,
+        &y,
+        |i, v| 1e-5 * v.abs().max(if log[i] { 1.0 } else { 1e-2 }),
+        |q, out| prob.predict(q, out),
+        60,
+    )?;
+    let (p, rss, iterations) = (m.p, m.rss, m.iterations);
     // covariance in internal coordinates, then in user units
-    jacobian(&p, &pred, &mut jac, &mut trial)?;
-    let s2 = rss / (n - k) as f64;
-    let jtj = gram(&jac);
-    let mut cov = vec![vec![f64::NAN; k]; k];
-    for c in 0..k {
-        let mut e = vec![0.0; k];
-        e[c] = 1.0;
-        if let Some(col) = solve(jtj.clone(), e) {
-            for r in 0..k {
-                cov[r][c] = col[r] * s2;
-            }
-        }
-    }
+    let cov = lm::covariance(&m.jac, rss / (n - k) as f64);
     let values: Vec<f64> = (0..k)
         .map(|i| if log[i] { p[i].exp() } else { p[i] })
         .collect();
@@ -432,7 +318,6 @@ pub fn fit(data: &SliceData, spec: FvSpec, d_start_cm2_s: f64) -> Result<FvFit> 
     }
     let nf = n as f64;
     let ll = nf * (rss / nf).max(1e-300).ln();
-    let _ = &prob.names;
     Ok(FvFit {
         names,
         values,

@@ -15,6 +15,7 @@ pub mod error;
 pub mod fv;
 pub mod gauss_newton;
 pub mod linreg;
+pub mod lm;
 pub mod micro;
 pub mod norm;
 pub mod series;

@@ -61,7 +61,6 @@ pub fn fit(x: &[f64], y: &[f64]) -> Option<Line> {
     })
 }
 
-#[allow(clippy::needless_range_loop)] // a 3 x 3 elimination reads clearer with indices
 /// Least-squares parabola `y = a + b x + c x^2`; returns `(a, b, c)`, None
 /// with fewer than 4 points or a singular system.
 pub fn fit_quadratic(x: &[f64], y: &[f64]) -> Option<(f64, f64, f64)> {
@@ -87,27 +86,8 @@ pub fn fit_quadratic(x: &[f64], y: &[f64]) -> Option<(f64, f64, f64)> {
             r[i] += p[i] * yi;
         }
     }
-    // Gaussian elimination with partial pivoting
-    for col in 0..3 {
-        let piv = (col..3).max_by(|&a, &b| m[a][col].abs().total_cmp(&m[b][col].abs()))?;
-        if m[piv][col].abs() < 1e-14 {
-            return None;
-        }
-        m.swap(col, piv);
-        r.swap(col, piv);
-        for row in col + 1..3 {
-            let f = m[row][col] / m[col][col];
-            for k in col..3 {
-                m[row][k] -= f * m[col][k];
-            }
-            r[row] -= f * r[col];
-        }
-    }
-    let mut q = [0.0f64; 3];
-    for i in (0..3).rev() {
-        let s: f64 = (i + 1..3).map(|k| m[i][k] * q[k]).sum();
-        q[i] = (r[i] - s) / m[i][i];
-    }
+    let mv: Vec<Vec<f64>> = m.iter().map(|row| row.to_vec()).collect();
+    let q = crate::lm::solve_dense(&mv, &r)?;
     // back to x: y = q0 + q1 u + q2 u^2, u = (x - mx)/sx
     let c = q[2] / (sx * sx);
     let b = q[1] / sx - 2.0 * c * mx;

@@ -4,6 +4,7 @@
 
 use crate::error::{FitError, Result};
 use crate::linreg;
+use crate::lm;
 
 /// A fitted curve: parameters, standard errors, residual sum of squares and
 /// information criteria.
@@ -73,8 +74,8 @@ pub fn quadratic(x: &[f64], y: &[f64]) -> Result<Curve> {
         .ok_or_else(|| FitError::Data("quadratic: fewer than 4 points".into()))?;
     let p = vec![a, b, c];
     let f = |p: &[f64], u: f64| p[0] + p[1] * u + p[2] * u * u;
-    let rss = sum_sq(&p, x, y, &f);
-    let stderr = stderr_of(&p, x, rss, &f);
+    let rss: f64 = x.iter().zip(y).map(|(&u, &v)| (v - f(&p, u)).powi(2)).sum();
+    let stderr = stderr_from(&jacobian(&p, x, &f), rss, x.len());
     let (aic, bic) = criteria(rss, x.len(), 3);
     Ok(Curve {
         names: vec!["a", "b", "c"],
@@ -97,56 +98,8 @@ pub fn abs_power(x: &[f64], y: &[f64]) -> Result<Curve> {
     }
     let f = |p: &[f64], u: f64| p[0] + p[1] * (u - 1.0).abs().powf(p[2]);
     let d0 = y.iter().copied().fold(f64::INFINITY, f64::min);
-    let mut p = vec![d0, 0.3, 1.5];
-    let mut rss = sum_sq(&p, x, y, &f);
-    let mut lambda = 1e-3;
-    for _ in 0..200 {
-        let jac = jacobian(&p, x, &f);
-        let r: Vec<f64> = x.iter().zip(y).map(|(&u, &v)| v - f(&p, u)).collect();
-        let jtj = gram(&jac);
-        let jtr: Vec<f64> = jac
-            .iter()
-            .map(|j| j.iter().zip(&r).map(|(a, b)| a * b).sum())
-            .collect();
-        let mut improved = false;
-        for _ in 0..20 {
-            let mut a = jtj.clone();
-            for d in 0..3 {
-                a[d][d] *= 1.0 + lambda;
-            }
-            let Some(step) = solve(&a, &jtr) else {
-                lambda *= 10.0;
-                continue;
-            };
-            let q: Vec<f64> = p.iter().zip(&step).map(|(u, v)| u + v).collect();
-            let r2 = if q[2] > 0.0 {
-                sum_sq(&q, x, y, &f)
-            } else {
-                f64::INFINITY
-            };
-            if r2 < rss {
-                let done = (rss - r2) < 1e-14 * rss;
-                p = q;
-                rss = r2;
-                lambda = (lambda / 3.0).max(1e-12);
-                improved = !done;
-                break;
-            }
-            lambda *= 4.0;
-        }
-        if !improved {
-            break;
-        }
-    }
-    let stderr = stderr_of(&p, x, rss, &f);
-    let (aic, bic) = criteria(rss, x.len(), 3);
-    Ok(Curve {
-        names: vec!["d0", "a", "b"],
-        values: p,
-        stderr,
-        rss,
-        aic,
-        bic,
+    curve_fit(vec!["d0", "a", "b"], vec![d0, 0.3, 1.5], x, y, f, |p| {
+        p[2] > 0.0
     })
 }
 
@@ -169,62 +122,63 @@ pub fn hydrostatic(rho_ratio: &[f64], h_d_m: &[f64], u: &[f64]) -> Result<Curve>
         p[0] * (rho_ratio[k] - 1.0).abs() * (1.0 - (-h_d_m[k] / p[1].abs().max(1e-12)).exp())
     };
     let h_mean = h_d_m.iter().sum::<f64>() / n as f64;
-    let mut p = vec![1.0, h_mean];
     // K is linear given c: start from its least-squares value
-    let g: Vec<f64> = (0..n).map(|k| f(&[1.0, p[1]], k as f64)).collect();
-    p[0] = g.iter().zip(u).map(|(a, b)| a * b).sum::<f64>()
+    let g: Vec<f64> = (0..n).map(|k| f(&[1.0, h_mean], k as f64)).collect();
+    let k0 = g.iter().zip(u).map(|(a, b)| a * b).sum::<f64>()
         / g.iter().map(|a| a * a).sum::<f64>().max(1e-300);
-    let mut rss = sum_sq(&p, &idx, u, &f);
-    let mut lambda = 1e-3;
-    for _ in 0..200 {
-        let jac = jacobian(&p, &idx, &f);
-        let r: Vec<f64> = idx.iter().zip(u).map(|(&x, &v)| v - f(&p, x)).collect();
-        let jtj = gram(&jac);
-        let jtr: Vec<f64> = jac
-            .iter()
-            .map(|j| j.iter().zip(&r).map(|(a, b)| a * b).sum())
-            .collect();
-        let mut improved = false;
-        for _ in 0..20 {
-            let mut a = jtj.clone();
-            for d in 0..2 {
-                a[d][d] *= 1.0 + lambda;
+    let mut c = curve_fit(
+        vec!["prefactor", "c_m"],
+        vec![k0, h_mean],
+        &idx,
+        u,
+        f,
+        |_| true,
+    )?;
+    c.values[1] = c.values[1].abs();
+    Ok(c)
+}
+
+/// Least squares of `y = f(p, x)` by Levenberg-Marquardt (`valid` rejects
+/// trial parameters), with standard errors and information criteria.
+fn curve_fit(
+    names: Vec<&'static str>,
+    p0: Vec<f64>,
+    x: &[f64],
+    y: &[f64],
+    f: impl Fn(&[f64], f64) -> f64,
+    valid: impl Fn(&[f64]) -> bool,
+) -> Result<Curve> {
+    let m = lm::levenberg_marquardt(
+        p0,
+        y,
+        |_, v| 1e-7 * v.abs().max(1e-6),
+        |p, out| {
+            if !valid(p) {
+                return Err(FitError::Data("parameters out of range".into()));
             }
-            let Some(step) = solve(&a, &jtr) else {
-                lambda *= 10.0;
-                continue;
-            };
-            let q: Vec<f64> = p.iter().zip(&step).map(|(x, y)| x + y).collect();
-            let r2 = sum_sq(&q, &idx, u, &f);
-            if r2 < rss {
-                let done = (rss - r2) < 1e-14 * rss;
-                p = q;
-                rss = r2;
-                lambda = (lambda / 3.0).max(1e-12);
-                improved = !done;
-                break;
-            }
-            lambda *= 4.0;
-        }
-        if !improved {
-            break;
-        }
-    }
-    p[1] = p[1].abs();
-    let stderr = stderr_of(&p, &idx, rss, &f);
-    let (aic, bic) = criteria(rss, n, 2);
+            out.clear();
+            out.extend(x.iter().map(|&u| f(p, u)));
+            Ok(())
+        },
+        200,
+    )?;
+    let stderr = stderr_from(&m.jac, m.rss, x.len());
+    let (aic, bic) = criteria(m.rss, x.len(), m.p.len());
     Ok(Curve {
-        names: vec!["prefactor", "c_m"],
-        values: p,
+        names,
+        values: m.p,
         stderr,
-        rss,
+        rss: m.rss,
         aic,
         bic,
     })
 }
 
-fn sum_sq(p: &[f64], x: &[f64], y: &[f64], f: &impl Fn(&[f64], f64) -> f64) -> f64 {
-    x.iter().zip(y).map(|(&u, &v)| (v - f(p, u)).powi(2)).sum()
+/// `sqrt(diag(s^2 (J^T J)^-1))`, `s^2 = RSS / (n - k)`.
+fn stderr_from(jac: &[Vec<f64>], rss: f64, n: usize) -> Vec<f64> {
+    let k = jac.len();
+    let cov = lm::covariance(jac, rss / (n as f64 - k as f64).max(1.0));
+    (0..k).map(|i| cov[i][i].max(0.0).sqrt()).collect()
 }
 
 fn jacobian(p: &[f64], x: &[f64], f: &impl Fn(&[f64], f64) -> f64) -> Vec<Vec<f64>> {
@@ -236,59 +190,6 @@ fn jacobian(p: &[f64], x: &[f64], f: &impl Fn(&[f64], f64) -> f64) -> Vec<Vec<f6
             x.iter().map(|&u| (f(&q, u) - f(p, u)) / h).collect()
         })
         .collect()
-}
-
-fn gram(jac: &[Vec<f64>]) -> Vec<Vec<f64>> {
-    jac.iter()
-        .map(|a| {
-            jac.iter()
-                .map(|b| a.iter().zip(b).map(|(u, v)| u * v).sum())
-                .collect()
-        })
-        .collect()
-}
-
-/// `sqrt(diag(s^2 (J^T J)^-1))`, `s^2 = RSS / (n - k)`.
-fn stderr_of(p: &[f64], x: &[f64], rss: f64, f: &impl Fn(&[f64], f64) -> f64) -> Vec<f64> {
-    let k = p.len();
-    let jtj = gram(&jacobian(p, x, f));
-    let s2 = rss / (x.len() as f64 - k as f64).max(1.0);
-    (0..k)
-        .map(|i| {
-            let mut e = vec![0.0; k];
-            e[i] = 1.0;
-            solve(&jtj, &e)
-                .map(|c| (c[i] * s2).max(0.0).sqrt())
-                .unwrap_or(f64::NAN)
-        })
-        .collect()
-}
-
-fn solve(a: &[Vec<f64>], b: &[f64]) -> Option<Vec<f64>> {
-    let k = b.len();
-    let mut m: Vec<Vec<f64>> = a.to_vec();
-    let mut r = b.to_vec();
-    for c in 0..k {
-        let piv = (c..k).max_by(|&i, &j| m[i][c].abs().total_cmp(&m[j][c].abs()))?;
-        if m[piv][c].abs() < 1e-300 {
-            return None;
-        }
-        m.swap(c, piv);
-        r.swap(c, piv);
-        for row in c + 1..k {
-            let g = m[row][c] / m[c][c];
-            for j in c..k {
-                m[row][j] -= g * m[c][j];
-            }
-            r[row] -= g * r[c];
-        }
-    }
-    let mut x = vec![0.0; k];
-    for i in (0..k).rev() {
-        let s: f64 = (i + 1..k).map(|j| m[i][j] * x[j]).sum();
-        x[i] = (r[i] - s) / m[i][i];
-    }
-    Some(x)
 }
 
 #[cfg(test)]

@@ -162,7 +162,6 @@ impl Solver {
         }
         let mut dif: Vec<Vec<f64>> = (0..MAXK + 2).map(|_| vec![0.0; n]).collect();
         let mut scratch: Vec<Vec<f64>> = (0..MAXK + 2).map(|_| vec![0.0; n]).collect();
-        let mut interp = vec![0.0; n];
         let mut inv_w = vec![0.0; n];
         for (d, &f) in dif[0].iter_mut().zip(&self.f0) {
             *d = h * f;
@@ -283,19 +282,10 @@ impl Solver {
             if landed {
                 t = times_s[out];
             }
-            // output for the requested times in (t - h, t]: the state itself
-            // when the step landed on it, the interpolant otherwise
+            // every output time is landed on (or passed by less than 1e-12
+            // of itself): the outputs are solver states
             while out < times_s.len() && times_s[out] <= t {
-                let s = (times_s[out] - t) / h; // in (-1, 0]
-                interp.copy_from_slice(&self.u);
-                let mut c = 1.0;
-                for j in 0..k {
-                    c *= (s + j as f64) / (j + 1) as f64;
-                    for (o, &d) in interp.iter_mut().zip(&dif[j]) {
-                        *o += c * d;
-                    }
-                }
-                sink(times_s[out], &interp);
+                sink(times_s[out], &self.u);
                 out += 1;
             }
             if out == times_s.len() {

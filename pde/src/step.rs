@@ -353,7 +353,7 @@ impl Newton {
             }
             st.newton_iterations += 1;
             self.tri.solve_in_place(&mut self.delta);
-            let (dmax, _wmax, ms) = add_and_measure(x, &self.delta, &self.inv_w);
+            let (dmax, ms) = add_and_measure(x, &self.delta, &self.inv_w);
             if !dmax.is_finite() {
                 self.jac_ready = false;
                 return None;
@@ -467,11 +467,10 @@ fn sum8_pair(x: &[f64], d: &[f64]) -> (f64, f64) {
     (sa, sb)
 }
 
-/// `x += d`; returns `(max |d|, max |d| w, mean (d w)^2)` from eight
-/// independent lanes, NaN when an increment is not finite.
-fn add_and_measure(x: &mut [f64], d: &[f64], w: &[f64]) -> (f64, f64, f64) {
+/// `x += d`; returns `(max |d|, mean (d w)^2)` from eight independent lanes,
+/// NaN when an increment is not finite.
+fn add_and_measure(x: &mut [f64], d: &[f64], w: &[f64]) -> (f64, f64) {
     let mut m = [0.0f64; 8];
-    let mut mw = [0.0f64; 8];
     let mut s2 = [0.0f64; 8];
     let mut bad = [false; 8];
     let n = x.len().max(1);
@@ -485,17 +484,12 @@ fn add_and_measure(x: &mut [f64], d: &[f64], w: &[f64]) -> (f64, f64, f64) {
             bad[k] |= !a.is_finite();
             m[k] = if a > m[k] { a } else { m[k] };
             let b = a * ws[k];
-            mw[k] = if b > mw[k] { b } else { mw[k] };
             s2[k] += b * b;
         }
     }
     let mut any_bad = bad.iter().any(|&b| b);
-    let (mut dm, mut wm) = (0.0f64, 0.0f64);
+    let mut dm = m.iter().copied().fold(0.0f64, f64::max);
     let mut ss: f64 = s2.iter().sum();
-    for k in 0..8 {
-        dm = dm.max(m[k]);
-        wm = wm.max(mw[k]);
-    }
     for ((xi, &di), &wi) in xc
         .into_remainder()
         .iter_mut()
@@ -505,13 +499,12 @@ fn add_and_measure(x: &mut [f64], d: &[f64], w: &[f64]) -> (f64, f64, f64) {
         *xi += di;
         any_bad |= !di.is_finite();
         dm = dm.max(di.abs());
-        wm = wm.max(di.abs() * wi);
         ss += (di * wi) * (di * wi);
     }
     if any_bad {
-        (f64::NAN, f64::NAN, f64::NAN)
+        (f64::NAN, f64::NAN)
     } else {
-        (dm, wm, ss / n as f64)
+        (dm, ss / n as f64)
     }
 }
 

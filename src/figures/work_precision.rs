@@ -15,6 +15,26 @@ fn scheme_colour(s: Scheme) -> usize {
     }
 }
 
+/// The points as markers (labelled) joined by an unlabelled line.
+fn markers_and_line(label: String, points: Vec<(f64, f64)>, colour: usize) -> [Series; 2] {
+    [
+        Series {
+            label,
+            points: points.clone(),
+            colour,
+            markers: true,
+            dashed: false,
+        },
+        Series {
+            label: String::new(),
+            points,
+            colour,
+            markers: false,
+            dashed: false,
+        },
+    ]
+}
+
 /// L2 (or max) error at time index `k` against wall time, one curve per
 /// scheme and grid.
 pub fn work_svg(runs: &[Run], k: usize, t_s: f64, max_norm: bool) -> Result<String> {
@@ -22,14 +42,13 @@ pub fn work_svg(runs: &[Run], k: usize, t_s: f64, max_norm: bool) -> Result<Stri
     let mut keys: Vec<(Scheme, usize)> = runs.iter().map(|r| (r.scheme, r.cells)).collect();
     keys.dedup();
     let mut labelled = vec![];
-    for (si, &(scheme, cells)) in keys.iter().enumerate() {
+    for &(scheme, cells) in &keys {
         let mut pts: Vec<(f64, f64)> = runs
             .iter()
             .filter(|r| r.scheme == scheme && r.cells == cells)
             .map(|r| (r.wall_s, if max_norm { r.max[k] } else { r.l2[k] }))
             .collect();
         pts.sort_by(|a, b| a.0.total_cmp(&b.0));
-        let _ = si;
         let cells_of: Vec<usize> = keys.iter().filter(|k| k.0 == scheme).map(|k| k.1).collect();
         let label = if labelled.contains(&scheme) {
             String::new()
@@ -37,20 +56,7 @@ pub fn work_svg(runs: &[Run], k: usize, t_s: f64, max_norm: bool) -> Result<Stri
             labelled.push(scheme);
             format!("{} (lines: N = {:?})", scheme.name(), cells_of)
         };
-        series.push(Series {
-            label,
-            points: pts.clone(),
-            colour: scheme_colour(scheme),
-            markers: true,
-            dashed: false,
-        });
-        series.push(Series {
-            label: String::new(),
-            points: pts,
-            colour: scheme_colour(scheme),
-            markers: false,
-            dashed: false,
-        });
+        series.extend(markers_and_line(label, pts, scheme_colour(scheme)));
     }
     let x = range(runs.iter().map(|r| r.wall_s), true);
     let y = range(
@@ -99,20 +105,11 @@ pub fn order_svg(
         let o = order
             .map(|o| format!("{o:.2}"))
             .unwrap_or_else(|| "n/a".into());
-        series.push(Series {
-            label: format!("{} (observed order {o})", scheme.name()),
-            points: pts.clone(),
-            colour: scheme_colour(scheme),
-            markers: true,
-            dashed: false,
-        });
-        series.push(Series {
-            label: String::new(),
-            points: pts,
-            colour: scheme_colour(scheme),
-            markers: false,
-            dashed: false,
-        });
+        series.extend(markers_and_line(
+            format!("{} (observed order {o})", scheme.name()),
+            pts,
+            scheme_colour(scheme),
+        ));
     }
     let xs = runs
         .iter()

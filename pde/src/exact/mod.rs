@@ -151,41 +151,34 @@ impl StepSolution {
     /// Slice averages and their derivatives in D, writing `(value, d/dD)`
     /// per slice into `out` (the representation is chosen once for all slices).
     pub fn slice_averages_dd(&self, t: f64, tol: f64, out: &mut [(f64, f64)]) {
-        let slices = out.len();
-        let w = self.length_m / slices as f64;
-        let z0 = -0.5 * self.length_m;
-        let rep = self.choose(t, tol, w);
-        if let Representation::Series(n) = rep {
-            series::many_dd(self, t, n, slices, w, out);
-            return;
-        }
-        for (k, o) in out.iter_mut().enumerate() {
-            let (a, b) = (z0 + k as f64 * w, z0 + (k + 1) as f64 * w);
-            *o = match rep {
-                Representation::Initial => (self.average(a, b, 0.0, tol), 0.0),
-                Representation::Series(n) => series::average_dd(self, a, b, t, n),
-                Representation::Images(m) => images::average_dd(self, a, b, t, m),
-            };
-        }
+        self.slices_dd(t, tol, true, out);
     }
 
     /// Values at the slice centres and their derivatives in D (see
     /// [`StepSolution::slice_averages_dd`]).
     pub fn slice_centres_dd(&self, t: f64, tol: f64, out: &mut [(f64, f64)]) {
+        self.slices_dd(t, tol, false, out);
+    }
+
+    fn slices_dd(&self, t: f64, tol: f64, averaged: bool, out: &mut [(f64, f64)]) {
         let slices = out.len();
         let w = self.length_m / slices as f64;
         let z0 = -0.5 * self.length_m;
-        let rep = self.choose(t, tol, 0.0);
+        let width = if averaged { w } else { 0.0 };
+        let rep = self.choose(t, tol, width);
         if let Representation::Series(n) = rep {
-            series::many_dd(self, t, n, slices, 0.0, out);
+            series::many_dd(self, t, n, slices, width, out);
             return;
         }
         for (k, o) in out.iter_mut().enumerate() {
-            let z = z0 + (k as f64 + 0.5) * w;
-            *o = match rep {
-                Representation::Initial => (initial_point(self, z), 0.0),
-                Representation::Series(n) => series::point_dd(self, z, t, n),
-                Representation::Images(m) => images::point_dd(self, z, t, m),
+            let (a, b) = (z0 + k as f64 * w, z0 + (k + 1) as f64 * w);
+            let z = 0.5 * (a + b);
+            *o = match (rep, averaged) {
+                (Representation::Initial, true) => (self.average(a, b, 0.0, tol), 0.0),
+                (Representation::Initial, false) => (initial_point(self, z), 0.0),
+                (Representation::Images(m), true) => images::average_dd(self, a, b, t, m),
+                (Representation::Images(m), false) => images::point_dd(self, z, t, m),
+                (Representation::Series(_), _) => unreachable!("handled above"),
             };
         }
     }
@@ -224,6 +217,24 @@ fn g_split(u: f64) -> (f64, f64) {
     )
 }
 
+/// The mean of `f` over `[a, b]` by 6-point Gauss-Legendre.
+fn gauss_legendre6(a: f64, b: f64, f: impl Fn(f64) -> f64) -> f64 {
+    const X: [f64; 3] = [
+        0.238_619_186_083_196_9,
+        0.661_209_386_466_264_5,
+        0.932_469_514_203_152,
+    ];
+    const W: [f64; 3] = [
+        0.467_913_934_572_691,
+        0.360_761_573_048_138_6,
+        0.171_324_492_379_170_3,
+    ];
+    let (m, r) = (0.5 * (a + b), 0.5 * (b - a));
+    0.5 * (0..3)
+        .map(|k| W[k] * (f(m - r * X[k]) + f(m + r * X[k])))
+        .sum::<f64>()
+}
+
 /// `d/ds` of [`erf_average`]: `(exp(-ub^2) - exp(-ua^2)) / (sqrt(pi) w)`
 /// (since `d/ds [s G((x - c)/s)] = exp(-u^2)/sqrt(pi)`), or the Gauss-Legendre
 /// average of `d/ds erf((x - c)/s)` for narrow intervals.
@@ -238,22 +249,7 @@ pub(crate) fn erf_average_ds(a: f64, b: f64, c: f64, s: f64) -> f64 {
         return dpoint(a);
     }
     if w < 0.5 * s {
-        const X: [f64; 3] = [
-            0.238_619_186_083_196_9,
-            0.661_209_386_466_264_5,
-            0.932_469_514_203_152,
-        ];
-        const W: [f64; 3] = [
-            0.467_913_934_572_691,
-            0.360_761_573_048_138_6,
-            0.171_324_492_379_170_3,
-        ];
-        let (m, r) = (0.5 * (a + b), 0.5 * w);
-        let mut acc = 0.0;
-        for k in 0..3 {
-            acc += W[k] * (dpoint(m - r * X[k]) + dpoint(m + r * X[k]));
-        }
-        return 0.5 * acc;
+        return gauss_legendre6(a, b, dpoint);
     }
     let (ua, ub) = ((a - c) / s, (b - c) / s);
     ((-ub * ub).exp() - (-ua * ua).exp()) / (sp * w)
@@ -267,24 +263,9 @@ pub(crate) fn erf_average(a: f64, b: f64, c: f64, s: f64) -> f64 {
         return libm::erf((a - c) / s);
     }
     if w < 0.5 * s {
-        // Gauss-Legendre, 6 points: erf is entire with derivatives O(1/s^k),
-        // so the error is far below round-off for w < s/2.
-        const X: [f64; 3] = [
-            0.238_619_186_083_196_9,
-            0.661_209_386_466_264_5,
-            0.932_469_514_203_152,
-        ];
-        const W: [f64; 3] = [
-            0.467_913_934_572_691,
-            0.360_761_573_048_138_6,
-            0.171_324_492_379_170_3,
-        ];
-        let (m, r) = (0.5 * (a + b), 0.5 * w);
-        let mut acc = 0.0;
-        for k in 0..3 {
-            acc += W[k] * (libm::erf((m - r * X[k] - c) / s) + libm::erf((m + r * X[k] - c) / s));
-        }
-        return 0.5 * acc;
+        // erf is entire with derivatives O(1/s^k), so the 6-point rule is
+        // exact far below round-off for w < s/2
+        return gauss_legendre6(a, b, |x| libm::erf((x - c) / s));
     }
     let (pa, ha) = g_split((a - c) / s);
     let (pb, hb) = g_split((b - c) / s);
