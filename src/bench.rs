@@ -313,3 +313,108 @@ pub fn pde(a: &PdeArgs) -> CmdResult {
     }
     Ok(())
 }
+
+/// Flags of `kiln bench dem`.
+#[derive(Debug, clap::Args)]
+pub struct DemArgs {
+    /// Worker threads (0: one per core).
+    #[arg(long, default_value_t = 1)]
+    pub threads: usize,
+    /// Settling steps before the measured runs (the drum turns from step 0).
+    #[arg(long, default_value_t = 50_000)]
+    pub settle_steps: u64,
+    /// Steps of each of the three measured runs (the best counts).
+    #[arg(long, default_value_t = 10_000)]
+    pub steps: u64,
+    /// Print one JSON object.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// `kiln bench dem`: the drum benchmark of issue 4 (the same case as
+/// shared/peers/lammps/in.drum_lammps), particle-steps per second.
+pub fn dem(a: &DemArgs) -> CmdResult {
+    use kiln_dem::measure::energy::energies;
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(a.threads)
+        .build()
+        .map_err(|e| crate::input(format!("invalid `--threads` = {}: {e}", a.threads)))?;
+    let threads = pool.current_num_threads();
+    let (scene, p) = kiln_dem::bench::drum_case();
+    let n = p.len();
+    let opts = kiln_dem::SimOptions {
+        parallel: threads > 1,
+        ..Default::default()
+    };
+    let mut sim = pool.install(|| kiln_dem::Simulation::from_particles(scene, p, 0, opts));
+    let t0 = Instant::now();
+    pool.install(|| {
+        for _ in 0..a.settle_steps {
+            sim.step();
+        }
+    });
+    let settle_wall = t0.elapsed().as_secs_f64();
+    sim.check().map_err(crate::dem_cmd::dem_err)?;
+    let e = energies(
+        &sim.p,
+        &sim.nl,
+        &sim.scene.pairs,
+        &sim.walls,
+        sim.scene.gravity_m_s2,
+    );
+    let mut best = f64::INFINITY;
+    let timers0 = sim.timers;
+    for _ in 0..3 {
+        let t = Instant::now();
+        pool.install(|| {
+            for _ in 0..a.steps {
+                sim.step();
+            }
+        });
+        best = best.min(t.elapsed().as_secs_f64());
+    }
+    let rate = n as f64 * a.steps as f64 / best;
+    let tm = sim.timers;
+    let share = |x: std::time::Duration, y: std::time::Duration| (x - y).as_secs_f64();
+    let (fi, fn_, ff) = (
+        share(tm.integrate, timers0.integrate),
+        share(tm.neighbor, timers0.neighbor),
+        share(tm.forces, timers0.forces),
+    );
+    let tot = fi + fn_ + ff;
+    if a.json {
+        println!(
+            "{{\"particle_steps_per_s\":{rate:e},\"threads\":{threads},\"particles\":{n},\"steps\":{},\"settle_steps\":{},\"best_wall_s\":{best:e},\"settle_wall_s\":{settle_wall:e},\"kinetic_energy_j\":{:e},\"rotational_energy_j\":{:e},\"contacts_per_particle\":{},\"pairs_per_particle\":{},\"stage_share\":{{\"forces\":{:.3},\"neighbor\":{:.3},\"integrate\":{:.3}}}}}",
+            a.steps,
+            a.settle_steps,
+            e.kinetic_j,
+            e.rotational_j,
+            2.0 * e.contacts as f64 / n as f64,
+            sim.nl.pairs() as f64 / n as f64,
+            ff / tot,
+            fn_ / tot,
+            fi / tot
+        );
+    } else {
+        println!("kiln bench dem: the drum benchmark (issue 4; the case of shared/peers/lammps/in.drum_lammps)");
+        println!(
+            "  {n} particles, dt = 4e-6 s, {} settling steps ({settle_wall:.1} s), then 3 x {} steps",
+            a.settle_steps, a.steps
+        );
+        println!(
+            "  after settling: kinetic energy {:.3e} J (rotational {:.3e} J), {:.2} contacts per particle, {:.2} list pairs per particle",
+            e.kinetic_j,
+            e.rotational_j,
+            2.0 * e.contacts as f64 / n as f64,
+            sim.nl.pairs() as f64 / n as f64
+        );
+        println!("  best of 3: {best:.3} s -> {rate:.3e} particle-steps/s on {threads} thread(s)");
+        println!(
+            "  stages: forces {:.0}%, neighbour {:.0}%, integration {:.0}%",
+            100.0 * ff / tot,
+            100.0 * fn_ / tot,
+            100.0 * fi / tot
+        );
+    }
+    Ok(())
+}

@@ -38,6 +38,11 @@ pub enum Command {
     ///
     /// Example: kiln dump run.dump --dt-s 1e-5 --z-min 0 --length 0.07 --small-type 2 --out-profiles p.csv --out-micro m.csv
     Dump(crate::dump_cmd::Args),
+    /// The DEM stage: a scene (TOML) or the embedded demo into a run folder
+    /// (profiles.csv, run.json, angles, energy, tracks, VTK snapshots, checkpoints).
+    ///
+    /// Example: kiln dem scenes/paper.toml --out runs/paper   (or: kiln dem --demo --out runs/demo)
+    Dem(crate::dem_cmd::Args),
     /// Fits D to concentration profiles (so far the paper's norm method).
     ///
     /// Example: kiln fit profiles.csv --method norm --json
@@ -92,6 +97,10 @@ pub enum BenchCommand {
     ///
     /// Example: kiln bench pde --json
     Pde(crate::bench::PdeArgs),
+    /// kiln-dem: particle-steps per second on the drum benchmark (the LAMMPS peer's case).
+    ///
+    /// Example: kiln bench dem --threads 2 --json
+    Dem(crate::bench::DemArgs),
 }
 
 /// Runs a parsed command line.
@@ -101,6 +110,7 @@ pub fn run(cli: Cli) -> CmdResult {
         Command::Analytic(a) => crate::analytic::run(&a),
         Command::Fit(a) => crate::fit_cmd::run(&a),
         Command::Dump(a) => crate::dump_cmd::run(&a),
+        Command::Dem(a) => crate::dem_cmd::run(&a),
         Command::Pde { command } => match command {
             PdeCommand::Solve { model, out, slices } => crate::pde_cmd::solve(&model, &out, slices),
             PdeCommand::Convergence { out, quick } => {
@@ -109,6 +119,7 @@ pub fn run(cli: Cli) -> CmdResult {
         },
         Command::Bench { command } => match command {
             BenchCommand::Pde(a) => crate::bench::pde(&a),
+            BenchCommand::Dem(a) => crate::bench::dem(&a),
         },
     }
 }

@@ -7,6 +7,7 @@
 pub mod analytic;
 pub mod bench;
 pub mod cli;
+pub mod dem_cmd;
 pub mod demo;
 pub mod dump_cmd;
 pub mod figures;

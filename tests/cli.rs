@@ -496,3 +496,109 @@ fn a_lammps_dump_becomes_profiles_that_fit() {
     let mean = mids.iter().sum::<f64>() / mids.len() as f64;
     assert!((mean / 0.022 - 1.0).abs() < 0.15, "{micro}");
 }
+
+#[test]
+fn dem_demo_writes_profiles_and_run_json() {
+    let dir = tmp("dem-demo");
+    let out = kiln()
+        .args(["dem", "--demo", "--duration-s", "0.6", "--quiet", "--out"])
+        .arg(&dir)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let p = kiln_pde::file::Profiles::read(&dir.join("profiles.csv")).unwrap();
+    assert_eq!(p.z_cm.len(), 14);
+    assert_eq!(p.times_s, vec![0.0, 0.25, 0.5]);
+    // The segregated start: the small particles left, the large right.
+    assert!(p.c[0][0] > 0.9 && p.c[0][13] < 0.1, "{:?}", p.c[0]);
+    let j: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("run.json")).unwrap()).unwrap();
+    for key in [
+        "particle_steps_per_s",
+        "wall_s",
+        "particles",
+        "scene_hash",
+        "dt_s",
+    ] {
+        assert!(!j[key].is_null(), "run.json lacks {key}");
+    }
+    assert!(j["particle_steps_per_s"].as_f64().unwrap() > 0.0);
+    for f in [
+        "energy.csv",
+        "angles_mean.csv",
+        "tracks.dump",
+        "section_000.csv",
+        "snapshots.pvd",
+    ] {
+        assert!(dir.join(f).exists(), "{f} missing");
+    }
+    let vtp = std::fs::read_dir(dir.join("snapshots")).unwrap().count();
+    assert!(vtp >= 1);
+    // The trajectories read as a LAMMPS dump.
+    let text = std::fs::read_to_string(dir.join("tracks.dump")).unwrap();
+    let snaps = kiln_fits::dump::parse(&text, "z").unwrap();
+    assert_eq!(
+        snaps[0].ids.len(),
+        j["particles"].as_u64().unwrap() as usize
+    );
+}
+
+#[test]
+fn dem_bad_scenes_exit_2_naming_the_key() {
+    let dir = tmp("dem-bad");
+    let demo =
+        std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/scenes/demo.toml")).unwrap();
+    for (old, new, key) in [
+        ("radius_mm = 20.0", "radius_mm = 20.0\nradius = 3", "radius"),
+        (
+            "diameter_mm = 3.0",
+            "diameter_mm = -3.0",
+            "species[0].diameter_mm",
+        ),
+        ("radius_mm = 20.0", "radius_mm = 1.0", "drum.radius_mm"),
+        (
+            "duration_s = 4.0",
+            "duration_s = 4.0\ndt_s = 0.01",
+            "time.dt_s",
+        ),
+    ] {
+        let scene = dir.join("bad.toml");
+        std::fs::write(&scene, demo.replacen(old, new, 1)).unwrap();
+        let out = kiln()
+            .arg("dem")
+            .arg(&scene)
+            .arg("--out")
+            .arg(dir.join("o"))
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{key}: {err}");
+        assert!(err.contains(key), "{key}: {err}");
+        assert!(!err.contains("panicked"), "{err}");
+    }
+    let out = kiln()
+        .args(["dem", "--out"])
+        .arg(dir.join("o"))
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    let out = kiln()
+        .args(["dem", "--demo", "--duration-s", "-1", "--out"])
+        .arg(dir.join("o"))
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(err.contains("--duration-s"), "{err}");
+    let out = kiln()
+        .args(["dem", "--demo", "--resume", "--out"])
+        .arg(dir.join("nothing-here"))
+        .output()
+        .unwrap();
+    assert_ne!(out.status.code(), Some(0));
+    assert!(!String::from_utf8_lossy(&out.stderr).contains("panicked"));
+}

@@ -1,0 +1,338 @@
+//! The contact laws of Section "Numerical Model": Eq. (fn) in the normal
+//! direction, Eq. (fric1) between particles, Eq. (fric2) at the walls, and a
+//! rolling resistance, each for one contact.
+//!
+//! Conventions: `n` is the unit normal from particle i towards its partner
+//! (the other particle, or the wall); the overlap is delta = R_i + R_j -
+//! |r_ij| (R_i - distance to the wall for a wall); `v_rel` is the velocity of
+//! i's contact point minus its partner's, so v_n = v_rel . n > 0 while the
+//! contact closes.
+
+use crate::species::PairParams;
+
+/// a . b
+#[inline(always)]
+pub fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
+    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+}
+
+/// a x b
+#[inline(always)]
+pub fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
+    [
+        a[1] * b[2] - a[2] * b[1],
+        a[2] * b[0] - a[0] * b[2],
+        a[0] * b[1] - a[1] * b[0],
+    ]
+}
+
+/// The force and torques of one particle-particle contact.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct PairForce {
+    /// Force on i (the force on j is its negative), N.
+    pub f: [f64; 3],
+    /// Torque on i, N m.
+    pub ti: [f64; 3],
+    /// Torque on j, N m.
+    pub tj: [f64; 3],
+    /// Power dissipated by the damping, friction and rolling resistance, W.
+    pub dissipation_w: f64,
+}
+
+/// Eq. (fn) and Eq. (fric1) for the pair (i, j), with rolling resistance;
+/// `None` when the spheres do not touch. See [`touching`].
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+pub fn pair<const E: bool>(
+    xi: [f64; 3],
+    xj: [f64; 3],
+    vi: [f64; 3],
+    vj: [f64; 3],
+    wi: [f64; 3],
+    wj: [f64; 3],
+    ri: f64,
+    rj: f64,
+    inv_ii: f64,
+    inv_ij: f64,
+    p: &PairParams,
+    dt: f64,
+) -> Option<PairForce> {
+    let d = [xj[0] - xi[0], xj[1] - xi[1], xj[2] - xi[2]];
+    let rs = ri + rj;
+    if dot(d, d) >= rs * rs {
+        return None;
+    }
+    Some(touching::<E>(
+        d, vi, vj, wi, wj, ri, rj, inv_ii, inv_ij, p, dt,
+    ))
+}
+
+/// Eq. (fn) and Eq. (fric1) for two spheres that touch (|d| < R_i + R_j,
+/// d = x_j - x_i), with rolling resistance:
+///
+/// - Eq. (fn): F_n = -Y~ (R_i + R_j - r_ij . n) - gamma_n v_rel . n, along n;
+/// - Eq. (fric1): F_s = -min(gamma_s |v_s|, mu |F_n|) along the sliding
+///   direction s = v_s / |v_s|, with v_s = v_rel - (v_rel . n) n;
+/// - rolling: a torque -min(mu_r R_eff |F_n|, c |w_r|) w_r / |w_r| on i (and
+///   its negative on j) against w_r = w_i - w_j, R_eff = R_i R_j / (R_i +
+///   R_j); the viscous branch c = I_eff / (2 dt) keeps the torque from
+///   reversing the relative spin within one step.
+///
+/// Branch-free (the caps are selects), so that consecutive contacts overlap
+/// in the pipeline. `E` turns on the dissipated power (energy output only).
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+pub fn touching<const E: bool>(
+    d: [f64; 3],
+    vi: [f64; 3],
+    vj: [f64; 3],
+    wi: [f64; 3],
+    wj: [f64; 3],
+    ri: f64,
+    rj: f64,
+    inv_ii: f64,
+    inv_ij: f64,
+    p: &PairParams,
+    dt: f64,
+) -> PairForce {
+    const TINY: f64 = 1e-300;
+    let rs = ri + rj;
+    let r = dot(d, d).sqrt();
+    let inv_r = 1.0 / r;
+    let n = [d[0] * inv_r, d[1] * inv_r, d[2] * inv_r];
+    let delta = rs - r;
+    let w = [
+        ri * wi[0] + rj * wj[0],
+        ri * wi[1] + rj * wj[1],
+        ri * wi[2] + rj * wj[2],
+    ];
+    let wxn = cross(w, n);
+    let vr = [
+        vi[0] - vj[0] + wxn[0],
+        vi[1] - vj[1] + wxn[1],
+        vi[2] - vj[2] + wxn[2],
+    ];
+    let vn = dot(vr, n);
+    // Eq. (fn): repulsive when positive.
+    let fn_mag = p.k_n * delta + p.gamma_n * vn;
+    let vt = [vr[0] - vn * n[0], vr[1] - vn * n[1], vr[2] - vn * n[2]];
+    // Eq. (fric1): velocity-proportional, Coulomb-capped.
+    let vt_mag = dot(vt, vt).sqrt();
+    let ft_mag = (p.gamma_s * vt_mag).min(p.mu * fn_mag.abs());
+    let s = -ft_mag / vt_mag.max(TINY);
+    let ft = [s * vt[0], s * vt[1], s * vt[2]];
+    let mut out = PairForce {
+        f: [
+            -fn_mag * n[0] + ft[0],
+            -fn_mag * n[1] + ft[1],
+            -fn_mag * n[2] + ft[2],
+        ],
+        ..Default::default()
+    };
+    let nxf = cross(n, ft);
+    out.ti = [ri * nxf[0], ri * nxf[1], ri * nxf[2]];
+    out.tj = [rj * nxf[0], rj * nxf[1], rj * nxf[2]];
+    let mut roll_power = 0.0;
+    if p.mu_roll > 0.0 {
+        let wr = [wi[0] - wj[0], wi[1] - wj[1], wi[2] - wj[2]];
+        let wr_mag = dot(wr, wr).sqrt();
+        let reff = ri * rj / rs;
+        let i_eff = 1.0 / (inv_ii + inv_ij);
+        let t_mag = (p.mu_roll * reff * fn_mag.abs()).min(0.5 * i_eff / dt * wr_mag);
+        let s = -t_mag / wr_mag.max(TINY);
+        for k in 0..3 {
+            out.ti[k] += s * wr[k];
+            out.tj[k] -= s * wr[k];
+        }
+        roll_power = t_mag * wr_mag;
+    }
+    if E {
+        out.dissipation_w = p.gamma_n * vn * vn + ft_mag * vt_mag + roll_power;
+    }
+    out
+}
+
+/// The force and torque of one particle-wall contact.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct WallForce {
+    /// Force on the particle, N.
+    pub f: [f64; 3],
+    /// Torque on the particle, N m.
+    pub t: [f64; 3],
+    /// Power dissipated, W (energy output only).
+    pub dissipation_w: f64,
+    /// Power the moving wall delivers to the particle, W (energy output only).
+    pub wall_power_w: f64,
+}
+
+/// Eq. (fn) and Eq. (fric2) for a particle touching a wall: the wall is a
+/// particle of infinite mass and radius moving with velocity `vw` at the
+/// contact point and spinning at `ww`. `xi` is the contact's tangential
+/// spring history: it is turned into the current tangent plane (keeping its
+/// length), advanced by v_s dt, and cut back to the Coulomb limit,
+///
+///   F_s = -min(|k_s xi + gamma_t v_s|, mu |F_n|) (direction of k_s xi + gamma_t v_s),
+///
+/// which is Eq. (fric2) for gamma_t = 0 (`contact.wall_gamma_s_ratio`).
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+pub fn wall<const E: bool>(
+    n: [f64; 3],
+    delta: f64,
+    v: [f64; 3],
+    w: [f64; 3],
+    r: f64,
+    inv_i: f64,
+    vw: [f64; 3],
+    ww: [f64; 3],
+    xi: &mut [f64],
+    p: &PairParams,
+    dt: f64,
+) -> WallForce {
+    let rn = [r * n[0], r * n[1], r * n[2]];
+    let wxr = cross(w, rn);
+    let vr = [
+        v[0] + wxr[0] - vw[0],
+        v[1] + wxr[1] - vw[1],
+        v[2] + wxr[2] - vw[2],
+    ];
+    let vn = dot(vr, n);
+    let fn_mag = p.k_n * delta + p.gamma_n * vn;
+    let vt = [vr[0] - vn * n[0], vr[1] - vn * n[1], vr[2] - vn * n[2]];
+    // Turn the history into the tangent plane, keeping its length.
+    let mut h = [xi[0], xi[1], xi[2]];
+    let h2 = dot(h, h);
+    let mut e_old = 0.0;
+    if h2 > 0.0 {
+        let hn = dot(h, n);
+        let hp = [h[0] - hn * n[0], h[1] - hn * n[1], h[2] - hn * n[2]];
+        let hp2 = dot(hp, hp);
+        let s = if hp2 > 0.0 { (h2 / hp2).sqrt() } else { 0.0 };
+        h = [s * hp[0], s * hp[1], s * hp[2]];
+        if E {
+            e_old = 0.5 * p.k_s * h2;
+        }
+    }
+    for k in 0..3 {
+        h[k] += vt[k] * dt;
+    }
+    let mut ft = [
+        -p.k_s * h[0] - p.gamma_s * vt[0],
+        -p.k_s * h[1] - p.gamma_s * vt[1],
+        -p.k_s * h[2] - p.gamma_s * vt[2],
+    ];
+    let ft2 = dot(ft, ft);
+    let cap = p.mu * fn_mag.abs();
+    if ft2 > cap * cap {
+        let s = cap / ft2.sqrt();
+        ft = [s * ft[0], s * ft[1], s * ft[2]];
+        if p.k_s > 0.0 {
+            // Sliding: the spring holds what the Coulomb limit allows.
+            let inv = 1.0 / p.k_s;
+            h = [
+                -(ft[0] + p.gamma_s * vt[0]) * inv,
+                -(ft[1] + p.gamma_s * vt[1]) * inv,
+                -(ft[2] + p.gamma_s * vt[2]) * inv,
+            ];
+        }
+    }
+    if p.k_s > 0.0 {
+        xi[..3].copy_from_slice(&h);
+    }
+    let mut out = WallForce {
+        f: [
+            -fn_mag * n[0] + ft[0],
+            -fn_mag * n[1] + ft[1],
+            -fn_mag * n[2] + ft[2],
+        ],
+        t: cross(rn, ft),
+        ..Default::default()
+    };
+    let mut roll = [0.0; 3];
+    if p.mu_roll > 0.0 {
+        let wr = [w[0] - ww[0], w[1] - ww[1], w[2] - ww[2]];
+        let wr2 = dot(wr, wr);
+        if wr2 > 0.0 {
+            let wr_mag = wr2.sqrt();
+            let t_mag = (p.mu_roll * r * fn_mag.abs()).min(0.5 / (inv_i * dt) * wr_mag);
+            let s = -t_mag / wr_mag;
+            roll = [s * wr[0], s * wr[1], s * wr[2]];
+            for k in 0..3 {
+                out.t[k] += roll[k];
+            }
+        }
+    }
+    if E {
+        let e_new = 0.5 * p.k_s * dot(h, h);
+        let wr = [w[0] - ww[0], w[1] - ww[1], w[2] - ww[2]];
+        out.dissipation_w =
+            p.gamma_n * vn * vn - dot(ft, vt) - (e_new - e_old) / dt - dot(roll, wr);
+        out.wall_power_w = dot(out.f, vw) + dot(roll, ww);
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::species::{contact_time, gamma_for_restitution};
+
+    fn params(mu: f64) -> PairParams {
+        let m = 1e-5;
+        let g = gamma_for_restitution(8e3, m, 0.58);
+        PairParams {
+            k_n: 8e3,
+            gamma_n: g,
+            gamma_s: 0.5 * g,
+            k_s: 0.0,
+            mu,
+            mu_roll: 0.0,
+            m_eff: m,
+            restitution: 0.58,
+            contact_time_s: contact_time(8e3, m, g),
+        }
+    }
+
+    #[test]
+    fn newtons_third_law_and_the_coulomb_cap() {
+        let p = params(0.3);
+        let f = pair::<true>(
+            [0.0; 3],
+            [0.0019, 0.0, 0.0],
+            [0.0, 30.0, 0.0],
+            [0.0; 3],
+            [10.0, 0.0, 5.0],
+            [0.0, -4.0, 0.0],
+            0.001,
+            0.001,
+            1.0,
+            1.0,
+            &p,
+            1e-6,
+        )
+        .unwrap();
+        let fnorm = f.f[0].abs();
+        let ft = (f.f[1].powi(2) + f.f[2].powi(2)).sqrt();
+        assert!(ft <= 0.3 * fnorm * (1.0 + 1e-12), "{ft} > mu {fnorm}");
+        assert!(
+            (ft - 0.3 * fnorm).abs() < 1e-12 * fnorm,
+            "fast sliding is at the cap"
+        );
+        assert!(f.dissipation_w > 0.0);
+        assert!(pair::<false>(
+            [0.0; 3],
+            [0.0021, 0.0, 0.0],
+            [0.0; 3],
+            [0.0; 3],
+            [0.0; 3],
+            [0.0; 3],
+            0.001,
+            0.001,
+            1.0,
+            1.0,
+            &p,
+            1e-6
+        )
+        .is_none());
+    }
+}

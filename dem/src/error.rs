@@ -1,0 +1,74 @@
+//! The error type of kiln-dem.
+
+/// Everything that can go wrong in kiln-dem. Scene errors name the key (as
+/// written in the scene file, with its unit suffix), the value and the
+/// allowed range, so that a CLI can print them as they are.
+#[derive(Debug, thiserror::Error)]
+pub enum DemError {
+    /// A scene value is outside its allowed range.
+    #[error("scene key `{key}` = {value}: allowed {allowed}")]
+    InvalidScene {
+        /// The key, e.g. `drum.radius_mm`.
+        key: String,
+        /// The offending value, printed.
+        value: String,
+        /// The allowed range, in words.
+        allowed: String,
+    },
+    /// A scene or checkpoint file could not be parsed.
+    #[error("{path}: {message}")]
+    Parse {
+        /// File that failed.
+        path: String,
+        /// What was wrong with it.
+        message: String,
+    },
+    /// A file could not be read or written.
+    #[error("{path}: {source}")]
+    Io {
+        /// File that failed.
+        path: String,
+        /// The underlying error.
+        source: std::io::Error,
+    },
+    /// The run became unphysical (NaN, a particle outside the drum); the
+    /// last good checkpoint, if any, is kept.
+    #[error("run stopped at t = {t_s} s (step {step}): {reason}{}", checkpoint_note(.checkpoint))]
+    Unstable {
+        /// Simulated time of the failure, in seconds (negative while settling).
+        t_s: f64,
+        /// Step number.
+        step: u64,
+        /// What happened.
+        reason: String,
+        /// The last good checkpoint.
+        checkpoint: Option<String>,
+    },
+}
+
+fn checkpoint_note(c: &Option<String>) -> String {
+    match c {
+        Some(p) => format!("; the last good checkpoint is {p} (resume with --resume)"),
+        None => "; no checkpoint was written before it".into(),
+    }
+}
+
+/// Result alias.
+pub type Result<T> = std::result::Result<T, DemError>;
+
+/// Shorthand for an [`DemError::InvalidScene`].
+pub(crate) fn invalid(key: &str, value: impl std::fmt::Display, allowed: &str) -> DemError {
+    DemError::InvalidScene {
+        key: key.into(),
+        value: value.to_string(),
+        allowed: allowed.into(),
+    }
+}
+
+/// Shorthand for an [`DemError::Io`].
+pub(crate) fn io(path: &std::path::Path) -> impl FnOnce(std::io::Error) -> DemError + '_ {
+    move |source| DemError::Io {
+        path: path.display().to_string(),
+        source,
+    }
+}

@@ -1,0 +1,113 @@
+//! Velocity Verlet for translation and rotation (second order, symplectic
+//! for position-dependent forces; the velocity-dependent forces use the
+//! half-step velocities, as LAMMPS's `fix nve/sphere` does):
+//!
+//!   v(t + dt/2) = v(t) + dt/2 (F(t)/m + g),   w(t + dt/2) = w(t) + dt/2 T(t)/I,
+//!   x(t + dt)   = x(t) + dt v(t + dt/2),
+//!   (forces at t + dt)
+//!   v(t + dt)   = v(t + dt/2) + dt/2 (F(t + dt)/m + g),  likewise w.
+
+use rayon::prelude::*;
+
+use crate::state::Particles;
+
+const CHUNK: usize = 256;
+
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+fn kick_drift_chunk(
+    x: &mut [[f64; 3]],
+    v: &mut [[f64; 3]],
+    w: &mut [[f64; 3]],
+    ft: &[[f64; 6]],
+    im: &[f64],
+    ii: &[f64],
+    dt: f64,
+    g: [f64; 3],
+) {
+    kick_chunk(v, w, ft, im, ii, dt, g);
+    // A flat loop: no 24-byte strides for the vectoriser to trip over.
+    for (x, v) in x.as_flattened_mut().iter_mut().zip(v.as_flattened().iter()) {
+        *x += dt * v;
+    }
+}
+
+#[inline(always)]
+fn kick_chunk(
+    v: &mut [[f64; 3]],
+    w: &mut [[f64; 3]],
+    ft: &[[f64; 6]],
+    im: &[f64],
+    ii: &[f64],
+    dt: f64,
+    g: [f64; 3],
+) {
+    let h = 0.5 * dt;
+    let hg = [h * g[0], h * g[1], h * g[2]];
+    for ((v, w), (ft, (&im, &ii))) in v
+        .iter_mut()
+        .zip(w.iter_mut())
+        .zip(ft.iter().zip(im.iter().zip(ii)))
+    {
+        let a = h * im;
+        let b = h * ii;
+        *v = [
+            v[0] + a * ft[0] + hg[0],
+            v[1] + a * ft[1] + hg[1],
+            v[2] + a * ft[2] + hg[2],
+        ];
+        *w = [w[0] + b * ft[3], w[1] + b * ft[4], w[2] + b * ft[5]];
+    }
+}
+
+/// First half: kick by dt/2, then drift by dt.
+pub fn kick_drift(p: &mut Particles, dt: f64, g: [f64; 3], parallel: bool) {
+    if parallel && p.len() > CHUNK {
+        p.pos
+            .par_chunks_mut(CHUNK)
+            .zip(p.vel.par_chunks_mut(CHUNK))
+            .zip(p.omega.par_chunks_mut(CHUNK))
+            .zip(
+                p.ft.par_chunks(CHUNK)
+                    .zip(p.inv_mass.par_chunks(CHUNK))
+                    .zip(p.inv_inertia.par_chunks(CHUNK)),
+            )
+            .for_each(|(((x, v), w), ((ft, im), ii))| kick_drift_chunk(x, v, w, ft, im, ii, dt, g));
+    } else {
+        kick_drift_chunk(
+            &mut p.pos,
+            &mut p.vel,
+            &mut p.omega,
+            &p.ft,
+            &p.inv_mass,
+            &p.inv_inertia,
+            dt,
+            g,
+        );
+    }
+}
+
+/// Second half: kick by dt/2 with the new forces.
+pub fn kick(p: &mut Particles, dt: f64, g: [f64; 3], parallel: bool) {
+    if parallel && p.len() > CHUNK {
+        p.vel
+            .par_chunks_mut(CHUNK)
+            .zip(p.omega.par_chunks_mut(CHUNK))
+            .zip(
+                p.ft.par_chunks(CHUNK)
+                    .zip(p.inv_mass.par_chunks(CHUNK))
+                    .zip(p.inv_inertia.par_chunks(CHUNK)),
+            )
+            .for_each(|((v, w), ((ft, im), ii))| kick_chunk(v, w, ft, im, ii, dt, g));
+    } else {
+        kick_chunk(
+            &mut p.vel,
+            &mut p.omega,
+            &p.ft,
+            &p.inv_mass,
+            &p.inv_inertia,
+            dt,
+            g,
+        );
+    }
+}

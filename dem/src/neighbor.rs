@@ -1,0 +1,258 @@
+//! Neighbour search: a cell list that also orders the particles in space,
+//! and a Verlet list with a skin, rebuilt when some particle has moved more
+//! than half the skin since the last build.
+//!
+//! The list is a *half* list (each pair once, j > i) in compressed rows:
+//! the neighbours of slot i are `nbr[offsets[i]..offsets[i + 1]]`. Slots are
+//! grouped in fixed blocks of [`BLOCK`] particles; the force stage runs the
+//! blocks in parallel and a pair whose j lies in a later block is a *cross*
+//! pair, whose reaction on j goes through a slot of its own
+//! (`cross_offsets`, `cross_target`). Because the blocks do not depend on
+//! the number of threads, neither does the order of any floating-point sum.
+
+use crate::state::Particles;
+
+/// Particles per block of the force stage (fixed: results must not depend on
+/// the thread count).
+pub const BLOCK: usize = 128;
+
+/// A cell list and Verlet list over an axis-aligned box.
+#[derive(Debug, Clone)]
+pub struct NeighborList {
+    /// Verlet skin, m.
+    pub skin_m: f64,
+    lo: [f64; 3],
+    inv_h: f64,
+    dims: [usize; 3],
+    cell: Vec<u32>,
+    cell_start: Vec<u32>,
+    order: Vec<u32>,
+    /// Row offsets into `nbr`, one per slot plus one.
+    pub offsets: Vec<u32>,
+    /// Neighbour slots (j > i).
+    pub nbr: Vec<u32>,
+    /// Start of each block's cross slots, one per block plus one.
+    pub cross_offsets: Vec<u32>,
+    /// The j of each cross slot.
+    pub cross_target: Vec<u32>,
+    /// For each pair of `nbr`: its cross slot, or `u32::MAX` when j lies in
+    /// the same block as i.
+    pub slot: Vec<u32>,
+    x_build: Vec<[f64; 3]>,
+    back: Particles,
+    /// Number of builds so far.
+    pub builds: u64,
+    /// Rebuild at the next update whatever the displacements.
+    pub force_rebuild: bool,
+}
+
+impl NeighborList {
+    /// A list over the box `lo..hi` for particles of radius at most `r_max`.
+    pub fn new(lo: [f64; 3], hi: [f64; 3], r_max: f64, skin_m: f64) -> NeighborList {
+        let h = 2.0 * r_max + skin_m;
+        let dims = [0, 1, 2].map(|k| (((hi[k] - lo[k]) / h).floor() as usize).max(1));
+        // Cells at least h wide: stretch them to tile the box exactly.
+        let inv_h = (0..3)
+            .map(|k| dims[k] as f64 / (hi[k] - lo[k]))
+            .fold(f64::INFINITY, f64::min);
+        NeighborList {
+            skin_m,
+            lo,
+            inv_h,
+            dims,
+            cell: vec![],
+            cell_start: vec![0; dims[0] * dims[1] * dims[2] + 1],
+            order: vec![],
+            offsets: vec![],
+            nbr: vec![],
+            cross_offsets: vec![],
+            cross_target: vec![],
+            slot: vec![],
+            x_build: vec![],
+            back: Particles::default(),
+            builds: 0,
+            force_rebuild: true,
+        }
+    }
+
+    /// Number of blocks for `n` particles.
+    pub fn blocks(n: usize) -> usize {
+        n.div_ceil(BLOCK)
+    }
+
+    /// True when the list must be rebuilt: forced, the particle count
+    /// changed, or a particle moved more than half the skin.
+    pub fn needs_rebuild(&self, p: &Particles) -> bool {
+        if self.force_rebuild || self.x_build.len() != p.len() {
+            return true;
+        }
+        let lim = 0.25 * self.skin_m * self.skin_m;
+        p.pos.iter().zip(&self.x_build).any(|(a, b)| {
+            let d = [a[0] - b[0], a[1] - b[1], a[2] - b[2]];
+            d[0] * d[0] + d[1] * d[1] + d[2] * d[2] > lim
+        })
+    }
+
+    fn cell_coords(&self, x: &[f64; 3]) -> [usize; 3] {
+        [0, 1, 2].map(|k| {
+            let c = ((x[k] - self.lo[k]) * self.inv_h).floor();
+            (c.max(0.0) as usize).min(self.dims[k] - 1)
+        })
+    }
+
+    /// Sorts the particles by cell (a stable counting sort, so the order is
+    /// a function of the state alone) and builds the Verlet list.
+    pub fn rebuild(&mut self, p: &mut Particles) {
+        let n = p.len();
+        let [nx, ny, nz] = self.dims;
+        let ncell = nx * ny * nz;
+        self.cell.clear();
+        for x in &p.pos {
+            let [ix, iy, iz] = self.cell_coords(x);
+            self.cell.push(((iz * ny + iy) * nx + ix) as u32);
+        }
+        self.cell_start.clear();
+        self.cell_start.resize(ncell + 1, 0);
+        for &c in &self.cell {
+            self.cell_start[c as usize + 1] += 1;
+        }
+        for c in 0..ncell {
+            self.cell_start[c + 1] += self.cell_start[c];
+        }
+        self.order.clear();
+        self.order.resize(n, 0);
+        {
+            // Stable placement: fill each cell in the current slot order.
+            let mut next: Vec<u32> = self.cell_start[..ncell].to_vec();
+            for (i, &c) in self.cell.iter().enumerate() {
+                self.order[next[c as usize] as usize] = i as u32;
+                next[c as usize] += 1;
+            }
+        }
+        p.permute(&self.order, &mut self.back);
+
+        // Half list: the own cell (j > i) and the 13 cells after it in the
+        // linear order.
+        self.offsets.clear();
+        self.nbr.clear();
+        self.cross_offsets.clear();
+        self.cross_target.clear();
+        self.slot.clear();
+        self.offsets.push(0);
+        let skin = self.skin_m;
+        let mut cross = 0u32;
+        for b in 0..Self::blocks(n) {
+            self.cross_offsets.push(cross);
+            let block_end = ((b + 1) * BLOCK).min(n);
+            for i in b * BLOCK..block_end {
+                let xi = p.pos[i];
+                let ri = p.radius[i];
+                let [ix, iy, iz] = self.cell_coords(&xi);
+                for dz in 0..=1i64 {
+                    for dy in -1..=1i64 {
+                        for dx in -1..=1i64 {
+                            if dz == 0 && (dy < 0 || (dy == 0 && dx < 0)) {
+                                continue;
+                            }
+                            let (jx, jy, jz) = (ix as i64 + dx, iy as i64 + dy, iz as i64 + dz);
+                            if jx < 0
+                                || jy < 0
+                                || jx >= nx as i64
+                                || jy >= ny as i64
+                                || jz >= nz as i64
+                            {
+                                continue;
+                            }
+                            let c = ((jz as usize * ny + jy as usize) * nx) + jx as usize;
+                            let (s, e) =
+                                (self.cell_start[c] as usize, self.cell_start[c + 1] as usize);
+                            let s = if dz == 0 && dy == 0 && dx == 0 {
+                                i + 1
+                            } else {
+                                s
+                            };
+                            for j in s..e {
+                                let xj = p.pos[j];
+                                let d = [xj[0] - xi[0], xj[1] - xi[1], xj[2] - xi[2]];
+                                let cut = ri + p.radius[j] + skin;
+                                if d[0] * d[0] + d[1] * d[1] + d[2] * d[2] < cut * cut {
+                                    self.nbr.push(j as u32);
+                                    if j >= block_end {
+                                        self.slot.push(cross);
+                                        self.cross_target.push(j as u32);
+                                        cross += 1;
+                                    } else {
+                                        self.slot.push(u32::MAX);
+                                    }
+                                }
+                            }
+                        }
+                    }
+                }
+                self.offsets.push(self.nbr.len() as u32);
+            }
+        }
+        self.cross_offsets.push(cross);
+        self.x_build.clear();
+        self.x_build.extend_from_slice(&p.pos);
+        self.builds += 1;
+        self.force_rebuild = false;
+    }
+
+    /// Number of pairs in the list.
+    pub fn pairs(&self) -> usize {
+        self.nbr.len()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::rng::SplitMix64;
+
+    #[test]
+    fn the_half_list_holds_every_close_pair_once() {
+        let mut p = Particles::default();
+        let mut rng = SplitMix64::new(7);
+        for _ in 0..1500 {
+            let x = [
+                rng.uniform() * 0.03,
+                rng.uniform() * 0.02,
+                rng.uniform() * 0.05,
+            ];
+            p.push(x, 0.001 + 0.0005 * rng.uniform(), 1e-5, 0);
+        }
+        let mut nl = NeighborList::new([0.0; 3], [0.03, 0.02, 0.05], 0.0015, 0.0004);
+        nl.rebuild(&mut p);
+        let mut listed = std::collections::HashSet::new();
+        for i in 0..p.len() {
+            for &j in &nl.nbr[nl.offsets[i] as usize..nl.offsets[i + 1] as usize] {
+                assert!(j as usize > i);
+                assert!(listed.insert((p.tag[i], p.tag[j as usize])));
+            }
+        }
+        let mut brute = 0;
+        for i in 0..p.len() {
+            for j in i + 1..p.len() {
+                let d: f64 = (0..3).map(|k| (p.pos[i][k] - p.pos[j][k]).powi(2)).sum();
+                let cut = p.radius[i] + p.radius[j] + 0.0004;
+                if d < cut * cut {
+                    brute += 1;
+                    let (a, b) = (p.tag[i], p.tag[j]);
+                    assert!(listed.contains(&(a, b)) || listed.contains(&(b, a)));
+                }
+            }
+        }
+        assert_eq!(brute, listed.len());
+        let cross: usize = (0..p.len())
+            .map(|i| {
+                let end = ((i / BLOCK + 1) * BLOCK).min(p.len());
+                nl.nbr[nl.offsets[i] as usize..nl.offsets[i + 1] as usize]
+                    .iter()
+                    .filter(|&&j| j as usize >= end)
+                    .count()
+            })
+            .sum();
+        assert_eq!(cross, nl.cross_target.len());
+    }
+}

@@ -1,0 +1,316 @@
+//! A whole run: insertion (or a settled bed), settling, rotation with the
+//! measurements, checkpoints, stability checks, and run.json.
+
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use crate::checkpoint::{write_atomic, Checkpoint};
+use crate::error::{io, DemError, Result};
+use crate::measure::Recorder;
+use crate::scene::Scene;
+use crate::sim::{SimOptions, Simulation};
+
+/// Options of a run that do not change its physics.
+#[derive(Debug, Clone, Default)]
+pub struct RunOptions {
+    /// Worker threads (0: one per core). The result does not depend on it.
+    pub threads: usize,
+    /// Continue from `DIR/checkpoint.ckpt`.
+    pub resume: bool,
+    /// Start from this settled bed (a `settled.ckpt` of an earlier run with
+    /// the same particles) instead of inserting and settling.
+    pub settled: Option<PathBuf>,
+    /// Verlet skin, m.
+    pub skin_m: Option<f64>,
+    /// Stop after this many steps of this process without finishing, as if
+    /// killed (tests of `resume`).
+    pub stop_after_steps: Option<u64>,
+}
+
+/// What a progress callback sees.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Progress {
+    /// Simulated time since the drum started, s (negative while settling).
+    pub t_s: f64,
+    /// Settling time, s.
+    pub settle_s: f64,
+    /// Duration of the rotation, s.
+    pub duration_s: f64,
+    /// Particle-steps per second so far.
+    pub particle_steps_per_s: f64,
+    /// Estimated wall time left, s.
+    pub eta_s: f64,
+}
+
+/// The outcome of a run.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RunSummary {
+    /// Particles.
+    pub particles: usize,
+    /// Steps run by this process.
+    pub steps: u64,
+    /// Wall time of this process, s.
+    pub wall_s: f64,
+    /// Particle-steps per second.
+    pub particle_steps_per_s: f64,
+    /// True when the run reached its end (false after `stop_after_steps`).
+    pub finished: bool,
+    /// Files written (relative to the run folder).
+    pub files: Vec<String>,
+}
+
+/// Runs `scene` into `dir`. `progress` is called about four times a second.
+pub fn run(
+    scene: Scene,
+    dir: &Path,
+    opts: &RunOptions,
+    progress: &mut dyn FnMut(&Progress),
+) -> Result<RunSummary> {
+    std::fs::create_dir_all(dir).map_err(io(dir))?;
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(opts.threads)
+        .build()
+        .map_err(|e| crate::error::invalid("--threads", opts.threads, &e.to_string()))?;
+    let threads = pool.current_num_threads();
+    let sim_opts = SimOptions {
+        skin_m: opts.skin_m,
+        parallel: threads > 1,
+        track_energy: scene.file.output.energy_every_s.is_some(),
+    };
+    let ckpt_path = dir.join("checkpoint.ckpt");
+    let hash = scene.hash();
+    let (mut sim, mut rec) = if opts.resume {
+        let c = Checkpoint::read(&ckpt_path)?;
+        if c.scene_hash != hash {
+            return Err(DemError::Parse {
+                path: ckpt_path.display().to_string(),
+                message: format!(
+                    "the checkpoint belongs to scene {} but this scene hashes to {hash}",
+                    c.scene_hash
+                ),
+            });
+        }
+        let mut sim = Simulation::with_state(scene, c.particles, c.step, sim_opts);
+        sim.energy = c.energy;
+        let rec = Recorder::resume(&sim, dir, &c.recorder)?;
+        (sim, rec)
+    } else {
+        let sim = match &opts.settled {
+            Some(path) => {
+                let c = Checkpoint::read(path)?;
+                check_settled(&scene, &c, path)?;
+                let settle = (scene.file.fill.settle_s / scene.dt_s).round() as u64;
+                Simulation::from_particles(scene, c.particles, settle, sim_opts)
+            }
+            None => pool.install(|| Simulation::new(scene, sim_opts))?,
+        };
+        let rec = Recorder::new(&sim, dir)?;
+        (sim, rec)
+    };
+    let n = sim.p.len();
+    let drum_steps = (sim.scene.duration_s / sim.dt).round() as u64;
+    let total = sim.settle_steps + drum_steps;
+    let ckpt_every = sim
+        .scene
+        .file
+        .output
+        .checkpoint_every_s
+        .map(|c| ((c / sim.dt).round() as u64).max(1));
+    let mut last_ckpt: Option<String> = ckpt_path.exists().then(|| ckpt_path.display().to_string());
+    if !opts.resume && sim.drum_steps() == Some(0) {
+        rec.sample(&sim)?;
+    }
+    let start = Instant::now();
+    let mut last_report = start;
+    let first_step = sim.step;
+    let unstable = |e: DemError, last: &Option<String>| match e {
+        DemError::Unstable {
+            t_s, step, reason, ..
+        } => DemError::Unstable {
+            t_s,
+            step,
+            reason,
+            checkpoint: last.clone(),
+        },
+        e => e,
+    };
+    while sim.step < total {
+        pool.install(|| sim.step());
+        let tm = Instant::now();
+        if sim.step % 200 == 0 || sim.step == total {
+            sim.check().map_err(|e| unstable(e, &last_ckpt))?;
+        }
+        if sim.step == sim.settle_steps && opts.settled.is_none() && !opts.resume {
+            sim.check().map_err(|e| unstable(e, &last_ckpt))?;
+            Checkpoint {
+                scene_hash: hash.clone(),
+                step: sim.step,
+                particles: sim.p.clone(),
+                energy: sim.energy,
+                recorder: String::new(),
+            }
+            .write(&dir.join("settled.ckpt"))?;
+        }
+        rec.sample(&sim)?;
+        if let (Some(ce), Some(k)) = (ckpt_every, sim.drum_steps()) {
+            if k > 0 && k % ce == 0 && sim.step < total {
+                sim.check().map_err(|e| unstable(e, &last_ckpt))?;
+                let state = rec.checkpoint_state()?;
+                Checkpoint {
+                    scene_hash: hash.clone(),
+                    step: sim.step,
+                    particles: sim.p.clone(),
+                    energy: sim.energy,
+                    recorder: state,
+                }
+                .write(&ckpt_path)?;
+                // Both this run and a resumed one rebuild here.
+                sim.nl.force_rebuild = true;
+                last_ckpt = Some(ckpt_path.display().to_string());
+            }
+        }
+        sim.timers.measure += tm.elapsed();
+        let done = sim.step - first_step;
+        if tm.duration_since(last_report).as_secs_f64() > 0.25 || sim.step == total {
+            last_report = tm;
+            let el = tm.duration_since(start).as_secs_f64().max(1e-9);
+            let rate = done as f64 / el;
+            progress(&Progress {
+                t_s: sim.t_s(),
+                settle_s: sim.settle_steps as f64 * sim.dt,
+                duration_s: sim.scene.duration_s,
+                particle_steps_per_s: rate * n as f64,
+                eta_s: (total - sim.step) as f64 / rate.max(1e-9),
+            });
+        }
+        if opts.stop_after_steps == Some(done) {
+            let wall = start.elapsed().as_secs_f64();
+            return Ok(RunSummary {
+                particles: n,
+                steps: done,
+                wall_s: wall,
+                particle_steps_per_s: done as f64 * n as f64 / wall.max(1e-9),
+                finished: false,
+                files: vec![],
+            });
+        }
+    }
+    let wall = start.elapsed().as_secs_f64();
+    let steps = sim.step - first_step;
+    let mut files = rec.finish(&sim)?;
+    files.push("run.json".into());
+    let summary = RunSummary {
+        particles: n,
+        steps,
+        wall_s: wall,
+        particle_steps_per_s: steps as f64 * n as f64 / wall.max(1e-9),
+        finished: true,
+        files,
+    };
+    write_run_json(&sim, dir, &summary, threads, opts)?;
+    Ok(summary)
+}
+
+fn check_settled(scene: &Scene, c: &Checkpoint, path: &Path) -> Result<()> {
+    let want: Vec<(usize, f64)> = scene
+        .species
+        .iter()
+        .map(|s| (s.count, s.radius_m))
+        .collect();
+    let mut have = vec![(0usize, 0.0f64); scene.species.len()];
+    for i in 0..c.particles.len() {
+        let s = c.particles.species[i] as usize;
+        if s >= have.len() {
+            return Err(DemError::Parse {
+                path: path.display().to_string(),
+                message: format!("settled bed has species {s}; the scene has {}", have.len()),
+            });
+        }
+        have[s].0 += 1;
+        have[s].1 = c.particles.radius[i];
+    }
+    for (k, (w, h)) in want.iter().zip(&have).enumerate() {
+        if w.0 != h.0 || (w.0 > 0 && (w.1 - h.1).abs() > 1e-12) {
+            return Err(DemError::Parse {
+                path: path.display().to_string(),
+                message: format!(
+                    "settled bed has {} particles of radius {} m for species {k}; the scene wants {} of {} m",
+                    h.0, h.1, w.0, w.1
+                ),
+            });
+        }
+    }
+    Ok(())
+}
+
+fn write_run_json(
+    sim: &Simulation,
+    dir: &Path,
+    s: &RunSummary,
+    threads: usize,
+    opts: &RunOptions,
+) -> Result<()> {
+    let sc = &sim.scene;
+    let names: Vec<&str> = sc.species.iter().map(|s| s.name.as_str()).collect();
+    let mut pairs = vec![];
+    for a in 0..sc.species.len() {
+        for b in a..sc.species.len() {
+            let p = sc.pairs.pair(a, b);
+            pairs.push(serde_json::json!({
+                "pair": format!("{}-{}", names[a], names[b]),
+                "m_eff_kg": p.m_eff, "gamma_n_kg_s": p.gamma_n, "gamma_s_kg_s": p.gamma_s,
+                "mu": p.mu, "restitution": p.restitution, "contact_time_s": p.contact_time_s,
+            }));
+        }
+        let p = &sc.pairs.wall[a];
+        pairs.push(serde_json::json!({
+            "pair": format!("{}-wall", names[a]),
+            "m_eff_kg": p.m_eff, "gamma_n_kg_s": p.gamma_n, "gamma_s_kg_s": p.gamma_s,
+            "k_s_n_m": p.k_s, "mu": p.mu, "restitution": p.restitution,
+            "contact_time_s": p.contact_time_s,
+        }));
+    }
+    let t = &sim.timers;
+    let j = serde_json::json!({
+        "kiln_version": env!("CARGO_PKG_VERSION"),
+        "scene_hash": sc.hash(),
+        "scene": sc.file,
+        "scene_toml": sc.to_toml(),
+        "particles": s.particles,
+        "species": sc.species.iter().map(|s| serde_json::json!({
+            "name": s.name, "count": s.count, "diameter_mm": 2e3 * s.radius_m,
+            "density_kg_m3": s.density_kg_m3, "mass_kg": s.mass_kg, "mu": s.mu})).collect::<Vec<_>>(),
+        "dt_s": sim.dt,
+        "settle_steps": sim.settle_steps,
+        "steps_total": sim.step,
+        "steps": s.steps,
+        "duration_s": sc.duration_s,
+        "length_cm": sc.length_m * 100.0,
+        "radius_cm": sc.radius_m * 100.0,
+        "slices": sc.file.output.slices,
+        "interface_z_cm": (sc.interface_m - 0.5 * sc.length_m) * 100.0,
+        "froude": sc.froude(),
+        "wall_s": s.wall_s,
+        "particle_steps_per_s": s.particle_steps_per_s,
+        "threads": threads,
+        "resumed": opts.resume,
+        "settled_from": opts.settled.as_ref().map(|p| p.display().to_string()),
+        "stage_wall_s": {
+            "integrate": t.integrate.as_secs_f64(), "neighbor": t.neighbor.as_secs_f64(),
+            "forces": t.forces.as_secs_f64(), "measure": t.measure.as_secs_f64(),
+        },
+        "neighbor_builds": sim.nl.builds,
+        "neighbor_pairs_per_particle": sim.nl.pairs() as f64 / s.particles.max(1) as f64,
+        "pairs": pairs,
+        "shortest_contact_time_s": sc.pairs.shortest_contact_time_s(),
+        "paper_contact_time_s": 8.5e-5,
+        "kinetic_energy_j": sim.kinetic_energy(),
+        "dissipated_j": sim.energy.dissipated_j,
+        "wall_work_j": sim.energy.wall_work_j,
+        "files": s.files,
+    });
+    write_atomic(
+        &dir.join("run.json"),
+        serde_json::to_string_pretty(&j).expect("json").as_bytes(),
+    )
+}

@@ -1,0 +1,84 @@
+//! The particles as a structure of arrays: one array per quantity, indexed by
+//! the particle's current slot. Slots are reordered along a space-filling
+//! order at neighbour-list rebuilds ([`Particles::permute`]); `tag` keeps
+//! each particle's permanent identity.
+
+/// Per-particle state. Vectors are 3-arrays (x, y, z); `ft` holds the force
+/// (0..3) and torque (3..6) accumulated in a step.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Particles {
+    /// Positions, m.
+    pub pos: Vec<[f64; 3]>,
+    /// Velocities, m/s.
+    pub vel: Vec<[f64; 3]>,
+    /// Angular velocities, rad/s.
+    pub omega: Vec<[f64; 3]>,
+    /// Force (N) and torque (N m) on each particle.
+    pub ft: Vec<[f64; 6]>,
+    /// Radii, m.
+    pub radius: Vec<f64>,
+    /// 1 / mass, 1/kg.
+    pub inv_mass: Vec<f64>,
+    /// 1 / moment of inertia (2/5 m r^2 for a solid sphere), 1/(kg m^2).
+    pub inv_inertia: Vec<f64>,
+    /// Species index.
+    pub species: Vec<u8>,
+    /// Permanent particle id (0-based).
+    pub tag: Vec<u32>,
+    /// Tangential spring history of Eq. (fric2), m: mantle (0..3), left end
+    /// cap (3..6), right end cap (6..9); zero out of contact.
+    pub wall_xi: Vec<[f64; 9]>,
+}
+
+impl Particles {
+    /// Number of particles.
+    pub fn len(&self) -> usize {
+        self.pos.len()
+    }
+
+    /// True when there are none.
+    pub fn is_empty(&self) -> bool {
+        self.pos.is_empty()
+    }
+
+    /// Adds one particle at rest.
+    pub fn push(&mut self, pos: [f64; 3], radius: f64, mass: f64, species: u8) {
+        let tag = self.pos.len() as u32;
+        self.pos.push(pos);
+        self.vel.push([0.0; 3]);
+        self.omega.push([0.0; 3]);
+        self.ft.push([0.0; 6]);
+        self.radius.push(radius);
+        self.inv_mass.push(1.0 / mass);
+        self.inv_inertia.push(1.0 / (0.4 * mass * radius * radius));
+        self.species.push(species);
+        self.tag.push(tag);
+        self.wall_xi.push([0.0; 9]);
+    }
+
+    /// Mass of slot i, kg.
+    pub fn mass(&self, i: usize) -> f64 {
+        1.0 / self.inv_mass[i]
+    }
+
+    /// Reorders every array so that new slot k holds old slot `order[k]`.
+    /// `back` is a second buffer whose capacity is reused (double
+    /// buffering), so that a rebuild allocates nothing once warm.
+    pub fn permute(&mut self, order: &[u32], back: &mut Particles) {
+        fn gather<T: Copy>(src: &[T], order: &[u32], dst: &mut Vec<T>) {
+            dst.clear();
+            dst.extend(order.iter().map(|&k| src[k as usize]));
+        }
+        gather(&self.pos, order, &mut back.pos);
+        gather(&self.vel, order, &mut back.vel);
+        gather(&self.omega, order, &mut back.omega);
+        gather(&self.ft, order, &mut back.ft);
+        gather(&self.radius, order, &mut back.radius);
+        gather(&self.inv_mass, order, &mut back.inv_mass);
+        gather(&self.inv_inertia, order, &mut back.inv_inertia);
+        gather(&self.species, order, &mut back.species);
+        gather(&self.tag, order, &mut back.tag);
+        gather(&self.wall_xi, order, &mut back.wall_xi);
+        std::mem::swap(self, back);
+    }
+}

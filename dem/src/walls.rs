@@ -1,0 +1,90 @@
+//! The drum: a cylindrical mantle of radius R about the z axis and two flat
+//! end caps at z = 0 and z = L, all rotating rigidly at omega about +z. A
+//! wall point p moves with omega z^ x p.
+
+use crate::contact::{wall, WallForce};
+use crate::species::PairParams;
+
+/// The rotating cylinder.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Walls {
+    /// Inner radius, m.
+    pub radius_m: f64,
+    /// Inner length, m.
+    pub length_m: f64,
+    /// Angular velocity about +z, rad/s.
+    pub omega_rad_s: f64,
+    /// False removes the walls (free particles, for tests).
+    pub enabled: bool,
+}
+
+impl Walls {
+    /// Velocity of the wall point p.
+    #[inline(always)]
+    pub fn velocity(&self, p: [f64; 3]) -> [f64; 3] {
+        [-self.omega_rad_s * p[1], self.omega_rad_s * p[0], 0.0]
+    }
+
+    /// Eq. (fn) + Eq. (fric2) for one particle against the mantle and both
+    /// caps; `xi` is its history (mantle, left, right), cleared for a wall
+    /// it does not touch.
+    #[allow(clippy::too_many_arguments)]
+    #[inline(always)]
+    pub fn forces<const E: bool>(
+        &self,
+        x: [f64; 3],
+        v: [f64; 3],
+        w: [f64; 3],
+        r: f64,
+        inv_i: f64,
+        xi: &mut [f64; 9],
+        p: &PairParams,
+        dt: f64,
+    ) -> WallForce {
+        let mut out = WallForce::default();
+        if !self.enabled {
+            return out;
+        }
+        let ww = [0.0, 0.0, self.omega_rad_s];
+        let mut add = |n: [f64; 3], delta: f64, slot: usize, out: &mut WallForce| {
+            let h = &mut xi[3 * slot..3 * slot + 3];
+            if delta > 0.0 {
+                let p_c = [x[0] + r * n[0], x[1] + r * n[1], x[2] + r * n[2]];
+                let f = wall::<E>(n, delta, v, w, r, inv_i, self.velocity(p_c), ww, h, p, dt);
+                for k in 0..3 {
+                    out.f[k] += f.f[k];
+                    out.t[k] += f.t[k];
+                }
+                out.dissipation_w += f.dissipation_w;
+                out.wall_power_w += f.wall_power_w;
+            } else {
+                h.fill(0.0);
+            }
+        };
+        let rho2 = x[0] * x[0] + x[1] * x[1];
+        let reach = self.radius_m - r;
+        if rho2 > reach * reach {
+            let rho = rho2.sqrt();
+            add([x[0] / rho, x[1] / rho, 0.0], rho - reach, 0, &mut out);
+        } else {
+            add([0.0; 3], 0.0, 0, &mut out);
+        }
+        add([0.0, 0.0, -1.0], r - x[2], 1, &mut out);
+        add([0.0, 0.0, 1.0], r - (self.length_m - x[2]), 2, &mut out);
+        out
+    }
+
+    /// True when the centre of a particle of radius r lies where no
+    /// particle can be (beyond the walls by more than its radius), or is NaN.
+    pub fn escaped(&self, x: [f64; 3], r: f64) -> bool {
+        if !(x[0].is_finite() && x[1].is_finite() && x[2].is_finite()) {
+            return true;
+        }
+        if !self.enabled {
+            return false;
+        }
+        let rho2 = x[0] * x[0] + x[1] * x[1];
+        let lim = self.radius_m + r;
+        rho2 > lim * lim || x[2] < -r || x[2] > self.length_m + r
+    }
+}

@@ -1,0 +1,226 @@
+//! Whole runs in the rotating drum (issue 3): the angle of repose rises
+//! with friction, extreme scenes stay stable, the result does not depend on
+//! the thread count, and a killed run resumes bit for bit.
+
+use std::path::PathBuf;
+
+use kiln_dem::{run, RunOptions, Scene, SimOptions, Simulation};
+
+fn tmp(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("kiln-dem-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    d
+}
+
+/// A small binary drum: 4.5 mm and 3 mm particles (fewer, with longer
+/// contact times) so that each run takes seconds.
+#[allow(clippy::too_many_arguments)]
+fn drum(
+    radius_mm: f64,
+    length_mm: f64,
+    omega_rpm: f64,
+    rho_small: f64,
+    mu: f64,
+    steps_per_contact: f64,
+    duration_s: f64,
+    output: &str,
+) -> Scene {
+    let text = format!(
+        r#"
+[drum]
+radius_mm = {radius_mm}
+length_mm = {length_mm}
+omega_rpm = {omega_rpm}
+[[species]]
+name = "small"
+diameter_mm = 3.0
+density_kg_m3 = {rho_small}
+mu = {mu}
+volume_share = 0.5
+[[species]]
+name = "large"
+diameter_mm = 4.5
+density_kg_m3 = 1300.0
+mu = {mu}
+volume_share = 0.5
+[fill]
+fill_fraction = 0.5
+arrangement = "segregated"
+settle_s = 0.25
+[contact]
+rolling_friction = 0.01
+[time]
+steps_per_contact = {steps_per_contact}
+duration_s = {duration_s}
+[output]
+slices = 4
+profiles_every_s = 0.1
+{output}
+"#
+    );
+    Scene::from_toml(&text, "test").unwrap()
+}
+
+fn quiet() -> impl FnMut(&kiln_dem::Progress) {
+    |_| {}
+}
+
+#[test]
+fn the_angle_of_repose_rises_with_friction() {
+    let mut angles = vec![];
+    for mu in [0.05, 0.4] {
+        let text = format!(
+            r#"
+[drum]
+radius_mm = 20.0
+length_mm = 15.0
+omega_rpm = 15.0
+[[species]]
+name = "beads"
+diameter_mm = 3.0
+density_kg_m3 = 1300.0
+mu = {mu}
+volume_share = 1.0
+[fill]
+fill_fraction = 0.5
+arrangement = "unary"
+settle_s = 0.3
+[contact]
+rolling_friction = 0.01
+[time]
+duration_s = 1.6
+[output]
+slices = 1
+profiles_every_s = 0.4
+angle = {{ slices = 1, every_s = 0.02, average_from_s = 0.8, average_s = 0.8 }}
+"#
+        );
+        let sc = Scene::from_toml(&text, "test").unwrap();
+        let dir = tmp(&format!("angle-{mu}"));
+        run(sc, &dir, &RunOptions::default(), &mut quiet()).unwrap();
+        let mean = std::fs::read_to_string(dir.join("angles_mean.csv")).unwrap();
+        let row: Vec<f64> = mean
+            .lines()
+            .nth(1)
+            .unwrap()
+            .split(',')
+            .map(|v| v.parse().unwrap())
+            .collect();
+        eprintln!("mu = {mu}: angle {:.1} +- {:.1} deg", row[1], row[2]);
+        angles.push(row[1]);
+    }
+    assert!(
+        angles[0] > 3.0 && angles[0] < 40.0,
+        "mu = 0.05: {}",
+        angles[0]
+    );
+    assert!(
+        angles[1] > angles[0] + 8.0,
+        "the angle rises with mu: {angles:?}"
+    );
+}
+
+#[test]
+fn extreme_scenes_stay_stable() {
+    // (what, omega rpm, rho of the small species, mu, steps per contact)
+    let cases = [
+        ("rho/rho_l = 0.1", 15.0, 130.0, 0.2, 15.0),
+        ("rho/rho_l = 4", 15.0, 5200.0, 0.2, 15.0),
+        ("45 rpm", 45.0, 1066.0, 0.2, 15.0),
+        ("centrifuging, Fr = 2", 300.0, 1066.0, 0.2, 15.0),
+        ("mu = 0.05", 15.0, 1066.0, 0.05, 15.0),
+        ("mu = 0.4", 15.0, 1066.0, 0.4, 15.0),
+        ("dt = t_c / 10", 15.0, 1066.0, 0.2, 10.0),
+    ];
+    for (what, rpm, rho, mu, spc) in cases {
+        let sc = drum(15.0, 20.0, rpm, rho, mu, spc, 0.3, "");
+        let omega = sc.omega_rad_s;
+        let mass: f64 = sc.species.iter().map(|s| s.count as f64 * s.mass_kg).sum();
+        let dir = tmp(&format!(
+            "extreme-{}",
+            what.replace([' ', '/', '=', ','], "_")
+        ));
+        let s = run(sc, &dir, &RunOptions::default(), &mut quiet())
+            .unwrap_or_else(|e| panic!("{what}: {e}"));
+        assert!(s.finished);
+        let j: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(dir.join("run.json")).unwrap()).unwrap();
+        let ke = j["kinetic_energy_j"].as_f64().unwrap();
+        // Bounded by the drum's rim speed and a fall across the drum.
+        let bound = 2.0 * (0.5 * mass * (omega * 0.015).powi(2) + mass * 9.81 * 0.03);
+        assert!(
+            ke.is_finite() && ke < bound,
+            "{what}: kinetic energy {ke} J > {bound} J"
+        );
+    }
+}
+
+#[test]
+fn results_do_not_depend_on_the_thread_count() {
+    let state = |threads: usize, parallel: bool| {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        let (scene, p) = kiln_dem::bench::drum_case();
+        let opts = SimOptions {
+            parallel,
+            ..Default::default()
+        };
+        pool.install(|| {
+            let mut sim = Simulation::from_particles(scene, p, 0, opts);
+            for _ in 0..600 {
+                sim.step();
+            }
+            assert!(kiln_dem::neighbor::NeighborList::blocks(sim.p.len()) > 2);
+            (sim.p.pos, sim.p.vel, sim.p.omega, sim.p.tag)
+        })
+    };
+    let serial = state(1, false);
+    for threads in [1, 2, 3] {
+        let s = state(threads, true);
+        assert!(s == serial, "{threads} threads differ from the serial run");
+    }
+}
+
+#[test]
+fn a_killed_run_resumes_bit_for_bit() {
+    let out = "energy_every_s = 0.05\ncheckpoint_every_s = 0.1\ntracks = { every_s = 0.05 }";
+    let sc = drum(15.0, 20.0, 15.0, 1066.0, 0.2, 15.0, 0.35, out);
+    let whole = tmp("whole");
+    run(sc.clone(), &whole, &RunOptions::default(), &mut quiet()).unwrap();
+    let part = tmp("part");
+    // Killed between the second and third checkpoints.
+    let settle = (sc.file.fill.settle_s / sc.dt_s).round() as u64;
+    let kill = settle + (0.25 / sc.dt_s) as u64;
+    let stopped = run(
+        sc.clone(),
+        &part,
+        &RunOptions {
+            stop_after_steps: Some(kill),
+            ..Default::default()
+        },
+        &mut quiet(),
+    )
+    .unwrap();
+    assert!(!stopped.finished);
+    assert!(
+        !part.join("profiles.csv").exists(),
+        "no final file before the end"
+    );
+    run(
+        sc,
+        &part,
+        &RunOptions {
+            resume: true,
+            ..Default::default()
+        },
+        &mut quiet(),
+    )
+    .unwrap();
+    for f in ["profiles.csv", "energy.csv", "tracks.dump"] {
+        let a = std::fs::read(whole.join(f)).unwrap();
+        let b = std::fs::read(part.join(f)).unwrap();
+        assert!(a == b, "{f} differs after resuming");
+    }
+}
