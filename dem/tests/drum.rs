@@ -224,3 +224,20 @@ fn a_killed_run_resumes_bit_for_bit() {
         assert!(a == b, "{f} differs after resuming");
     }
 }
+
+#[test]
+fn a_particle_leaving_the_drum_stops_the_run_with_a_clear_error() {
+    let sc = drum(15.0, 20.0, 15.0, 1066.0, 0.2, 15.0, 0.1, "");
+    let mut sim = Simulation::new(sc, SimOptions::default()).unwrap();
+    sim.step();
+    assert!(sim.check().is_ok());
+    let tag = sim.p.tag[3];
+    sim.p.pos[3] = [0.5, 0.0, 0.01];
+    let e = sim.check().unwrap_err().to_string();
+    assert!(
+        e.contains(&format!("particle {tag}")) && e.contains("outside the drum"),
+        "{e}"
+    );
+    sim.p.pos[3] = [0.0, f64::NAN, 0.01];
+    assert!(sim.check().unwrap_err().to_string().contains("NaN"));
+}
