@@ -348,11 +348,7 @@ pub fn dem(a: &DemArgs) -> CmdResult {
     };
     let mut sim = pool.install(|| kiln_dem::Simulation::from_particles(scene, p, 0, opts));
     let t0 = Instant::now();
-    pool.install(|| {
-        for _ in 0..a.settle_steps {
-            sim.step();
-        }
-    });
+    pool.install(|| sim.advance(a.settle_steps));
     let settle_wall = t0.elapsed().as_secs_f64();
     sim.check().map_err(crate::dem_cmd::dem_err)?;
     let e = energies(
@@ -366,11 +362,7 @@ pub fn dem(a: &DemArgs) -> CmdResult {
     let timers0 = sim.timers;
     for _ in 0..3 {
         let t = Instant::now();
-        pool.install(|| {
-            for _ in 0..a.steps {
-                sim.step();
-            }
-        });
+        pool.install(|| sim.advance(a.steps));
         best = best.min(t.elapsed().as_secs_f64());
     }
     let rate = n as f64 * a.steps as f64 / best;

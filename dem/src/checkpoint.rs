@@ -142,6 +142,7 @@ impl Checkpoint {
         p.tag = (0..n)
             .map(|_| Ok(u32::from_le_bytes(r.take(4)?.try_into().unwrap())))
             .collect::<Result<_>>()?;
+        p.refresh_wall_flags();
         let energy = EnergyBook {
             dissipated_j: r.f64()?,
             wall_work_j: r.f64()?,
@@ -202,6 +203,7 @@ mod tests {
         p.push([1.0 / 3.0, 0.0, 1e-300], 1.5e-3, 3e-5, 0);
         p.vel[1] = [f64::MIN_POSITIVE, -0.0, 7.0];
         p.wall_xi[0][4] = 1e-7;
+        p.wall_on[0] = 2;
         let c = Checkpoint {
             scene_hash: "abc".into(),
             step: 42,

@@ -152,6 +152,116 @@ pub fn touching<const E: bool>(
     out
 }
 
+/// Contacts computed together, one per SIMD lane.
+pub const LANES: usize = 4;
+
+/// The inputs of [`LANES`] particle-particle contacts, one per lane
+/// (structure of arrays, so that the kernel vectorises).
+#[derive(Debug, Clone, Copy, Default)]
+pub struct Lanes {
+    /// x_j - x_i.
+    pub d: [[f64; LANES]; 3],
+    /// v_i - v_j.
+    pub dv: [[f64; LANES]; 3],
+    /// w_i.
+    pub wi: [[f64; LANES]; 3],
+    /// w_j.
+    pub wj: [[f64; LANES]; 3],
+    /// R_i.
+    pub ri: [f64; LANES],
+    /// R_j.
+    pub rj: [f64; LANES],
+    /// 1 / I_i + 1 / I_j.
+    pub inv_i_sum: [f64; LANES],
+    /// Y~.
+    pub k_n: [f64; LANES],
+    /// gamma_n.
+    pub gamma_n: [f64; LANES],
+    /// gamma_s.
+    pub gamma_s: [f64; LANES],
+    /// mu.
+    pub mu: [f64; LANES],
+    /// mu_r.
+    pub mu_roll: [f64; LANES],
+}
+
+/// The outputs of [`touching_lanes`].
+#[derive(Debug, Clone, Copy, Default)]
+pub struct LaneForces {
+    /// Force on i.
+    pub f: [[f64; LANES]; 3],
+    /// Torque on i.
+    pub ti: [[f64; LANES]; 3],
+    /// Torque on j.
+    pub tj: [[f64; LANES]; 3],
+    /// Dissipated power (energy output only).
+    pub dissipation_w: [f64; LANES],
+}
+
+/// [`touching`] for [`LANES`] contacts at once in packed SIMD (`wide`'s
+/// f64x4), with the same arithmetic in the same order, so that each lane
+/// gives the scalar result bit for bit (rolling resistance is always
+/// evaluated: with mu_r = 0 it is exactly zero). Consecutive contacts no
+/// longer wait on each other's square roots and divisions.
+#[inline(always)]
+pub fn touching_lanes<const E: bool>(c: &Lanes, dt: f64) -> LaneForces {
+    type V = wide::f64x4;
+    let v = V::new;
+    let v3 = |a: &[[f64; LANES]; 3]| [v(a[0]), v(a[1]), v(a[2])];
+    let dot3 = |a: &[V; 3], b: &[V; 3]| a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+    let cross3 = |a: &[V; 3], b: &[V; 3]| {
+        [
+            a[1] * b[2] - a[2] * b[1],
+            a[2] * b[0] - a[0] * b[2],
+            a[0] * b[1] - a[1] * b[0],
+        ]
+    };
+    let tiny = V::splat(1e-300);
+    let (ri, rj) = (v(c.ri), v(c.rj));
+    let d = v3(&c.d);
+    let rs = ri + rj;
+    let r = dot3(&d, &d).sqrt();
+    let inv_r = V::splat(1.0) / r;
+    let n = [d[0] * inv_r, d[1] * inv_r, d[2] * inv_r];
+    let delta = rs - r;
+    let wi = v3(&c.wi);
+    let wj = v3(&c.wj);
+    let w = [
+        ri * wi[0] + rj * wj[0],
+        ri * wi[1] + rj * wj[1],
+        ri * wi[2] + rj * wj[2],
+    ];
+    let wxn = cross3(&w, &n);
+    let dv = v3(&c.dv);
+    let vr = [dv[0] + wxn[0], dv[1] + wxn[1], dv[2] + wxn[2]];
+    let vn = dot3(&vr, &n);
+    let (k_n, gamma_n) = (v(c.k_n), v(c.gamma_n));
+    let fn_mag = k_n * delta + gamma_n * vn;
+    let vt = [vr[0] - vn * n[0], vr[1] - vn * n[1], vr[2] - vn * n[2]];
+    let vt_mag = dot3(&vt, &vt).sqrt();
+    let ft_mag = (v(c.gamma_s) * vt_mag).min(v(c.mu) * fn_mag.abs());
+    let s = -ft_mag / vt_mag.max(tiny);
+    let ft = [s * vt[0], s * vt[1], s * vt[2]];
+    let nxf = cross3(&n, &ft);
+    let wr = [wi[0] - wj[0], wi[1] - wj[1], wi[2] - wj[2]];
+    let wr_mag = dot3(&wr, &wr).sqrt();
+    let reff = ri * rj / rs;
+    let i_eff = V::splat(1.0) / v(c.inv_i_sum);
+    let t_mag =
+        (v(c.mu_roll) * reff * fn_mag.abs()).min(V::splat(0.5) * i_eff / V::splat(dt) * wr_mag);
+    let sr = -t_mag / wr_mag.max(tiny);
+    let mut o = LaneForces::default();
+    for k in 0..3 {
+        o.f[k] = (-fn_mag * n[k] + ft[k]).to_array();
+        o.ti[k] = (ri * nxf[k] + sr * wr[k]).to_array();
+        o.tj[k] = (rj * nxf[k] - sr * wr[k]).to_array();
+    }
+    if E {
+        o.dissipation_w = (gamma_n * vn * vn + ft_mag * vt_mag + t_mag * wr_mag).to_array();
+    }
+    o
+}
+
 /// The force and torque of one particle-wall contact.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct WallForce {

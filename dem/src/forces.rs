@@ -9,7 +9,7 @@
 
 use rayon::prelude::*;
 
-use crate::contact::touching;
+use crate::contact::{touching_lanes, LaneForces, Lanes, LANES};
 use crate::neighbor::{NeighborList, BLOCK};
 use crate::species::PairTable;
 use crate::state::Particles;
@@ -62,6 +62,7 @@ pub fn compute<const E: bool>(
     let run_block = |b: usize,
                      ft: &mut [[f64; 6]],
                      xi: &mut [[f64; 9]],
+                     on: &mut [u8],
                      cross: &mut [[f64; 6]],
                      power: &mut [f64; 3]| {
         let lo = b * BLOCK;
@@ -69,64 +70,92 @@ pub fn compute<const E: bool>(
         ft.fill([0.0; 6]);
         let cross_base = nl.cross_offsets[b] as usize;
         let mut pair_diss = 0.0;
-        // Phase 1 compacts the touching pairs of a row without branches;
-        // phase 2 computes their forces, iterations independent of each other.
-        let mut touch = [0u32; 64];
-        for i in lo..hi {
-            let (xi_, vi, wi, ri, ii) = (pos[i], vel[i], omega[i], radius[i], inv_i[i]);
-            let si = species[i] as usize * ns;
-            let mut acc = ft[i - lo];
-            let (r0, r1) = (nl.offsets[i] as usize, nl.offsets[i + 1] as usize);
-            let mut start = r0;
-            while start < r1 {
-                let end = (start + touch.len()).min(r1);
-                let mut cnt = 0;
-                for q in start..end {
-                    let j = nl.nbr[q] as usize;
+        // 1. Find the touching pairs of the block, in list order, a chunk at
+        //    a time (branch-free compaction).
+        // 2. Compute their forces LANES at a time (packed SIMD).
+        // 3. Add them to both particles in list order, so that every sum
+        //    runs in the order of the list.
+        const CHUNK: usize = 256;
+        let mut ci = [0u32; CHUNK];
+        let mut cq = [0u32; CHUNK];
+        let mut out = [LaneForces::default(); CHUNK / LANES];
+        let mut i = lo;
+        let mut q = nl.offsets[lo] as usize;
+        let q_end = nl.offsets[hi] as usize;
+        while q < q_end {
+            let mut cnt = 0;
+            while q < q_end && cnt < CHUNK {
+                while q >= nl.offsets[i + 1] as usize {
+                    i += 1;
+                }
+                let row_end = (nl.offsets[i + 1] as usize).min(q + (CHUNK - cnt));
+                let (xi_, ri) = (pos[i], radius[i]);
+                for qq in q..row_end {
+                    let j = nl.nbr[qq] as usize;
                     let xj = pos[j];
                     let d = [xj[0] - xi_[0], xj[1] - xi_[1], xj[2] - xi_[2]];
                     let rs = ri + radius[j];
-                    touch[cnt] = q as u32;
+                    ci[cnt] = i as u32;
+                    cq[cnt] = qq as u32;
                     cnt += (d[0] * d[0] + d[1] * d[1] + d[2] * d[2] < rs * rs) as usize;
                 }
-                for &q in &touch[..cnt] {
-                    let q = q as usize;
-                    let j = nl.nbr[q] as usize;
-                    let xj = pos[j];
-                    let c = touching::<E>(
-                        [xj[0] - xi_[0], xj[1] - xi_[1], xj[2] - xi_[2]],
-                        vi,
-                        vel[j],
-                        wi,
-                        omega[j],
-                        ri,
-                        radius[j],
-                        ii,
-                        inv_i[j],
-                        &table.pp[si + species[j] as usize],
-                        dt,
-                    );
-                    for k in 0..3 {
-                        acc[k] += c.f[k];
-                        acc[3 + k] += c.ti[k];
-                    }
-                    if E {
-                        pair_diss += c.dissipation_w;
-                    }
-                    let react = [-c.f[0], -c.f[1], -c.f[2], c.tj[0], c.tj[1], c.tj[2]];
-                    let s = nl.slot[q];
-                    if s == u32::MAX {
-                        let t = &mut ft[j - lo];
-                        for k in 0..6 {
-                            t[k] += react[k];
-                        }
-                    } else {
-                        cross[s as usize - cross_base] = react;
-                    }
-                }
-                start = end;
+                q = row_end;
             }
-            ft[i - lo] = acc;
+            for g in 0..cnt.div_ceil(LANES) {
+                let mut c = Lanes::default();
+                for l in 0..LANES {
+                    // Pad the last group with its first contact.
+                    let m = if g * LANES + l < cnt {
+                        g * LANES + l
+                    } else {
+                        g * LANES
+                    };
+                    let (a, bq) = (ci[m] as usize, cq[m] as usize);
+                    let bj = nl.nbr[bq] as usize;
+                    let pp = &table.pp[species[a] as usize * ns + species[bj] as usize];
+                    for k in 0..3 {
+                        c.d[k][l] = pos[bj][k] - pos[a][k];
+                        c.dv[k][l] = vel[a][k] - vel[bj][k];
+                        c.wi[k][l] = omega[a][k];
+                        c.wj[k][l] = omega[bj][k];
+                    }
+                    c.ri[l] = radius[a];
+                    c.rj[l] = radius[bj];
+                    c.inv_i_sum[l] = inv_i[a] + inv_i[bj];
+                    c.k_n[l] = pp.k_n;
+                    c.gamma_n[l] = pp.gamma_n;
+                    c.gamma_s[l] = pp.gamma_s;
+                    c.mu[l] = pp.mu;
+                    c.mu_roll[l] = pp.mu_roll;
+                }
+                out[g] = touching_lanes::<E>(&c, dt);
+            }
+            for m in 0..cnt {
+                let (a, bq) = (ci[m] as usize, cq[m] as usize);
+                let bj = nl.nbr[bq] as usize;
+                let o = &out[m / LANES];
+                let l = m % LANES;
+                let t = &mut ft[a - lo];
+                for k in 0..3 {
+                    t[k] += o.f[k][l];
+                    t[3 + k] += o.ti[k][l];
+                }
+                if E {
+                    pair_diss += o.dissipation_w[l];
+                }
+                let react = [
+                    -o.f[0][l], -o.f[1][l], -o.f[2][l], o.tj[0][l], o.tj[1][l], o.tj[2][l],
+                ];
+                let s = nl.slot[bq];
+                if s == u32::MAX {
+                    let t = &mut ft[bj - lo];
+                    for k in 0..6 {
+                        t[k] += react[k];
+                    }
+                } else {
+                    cross[s as usize - cross_base] = react;
+                }
+            }
         }
         let mut wall_diss = 0.0;
         let mut wall_power = 0.0;
@@ -138,17 +167,14 @@ pub fn compute<const E: bool>(
                 radius[i],
                 inv_i[i],
                 &mut xi[i - lo],
+                &mut on[i - lo],
                 &table.wall[species[i] as usize],
                 dt,
+                &mut ft[i - lo],
             );
-            let t = &mut ft[i - lo];
-            for k in 0..3 {
-                t[k] += w.f[k];
-                t[3 + k] += w.t[k];
-            }
             if E {
-                wall_diss += w.dissipation_w;
-                wall_power += w.wall_power_w;
+                wall_diss += w[0];
+                wall_power += w[1];
             }
         }
         *power = [pair_diss, wall_diss, wall_power];
@@ -160,6 +186,7 @@ pub fn compute<const E: bool>(
         let mut rest: &mut [[f64; 6]] = &mut ws.cross;
         let mut ft_rest: &mut [[f64; 6]] = &mut p.ft;
         let mut xi_rest: &mut [[f64; 9]] = &mut p.wall_xi;
+        let mut on_rest: &mut [u8] = &mut p.wall_on;
         let mut pw_rest: &mut [[f64; 3]] = &mut ws.block_power;
         for b in 0..nb {
             let len = (nl.cross_offsets[b + 1] - nl.cross_offsets[b]) as usize;
@@ -170,17 +197,19 @@ pub fn compute<const E: bool>(
             ft_rest = fr;
             let (x, xr) = std::mem::take(&mut xi_rest).split_at_mut(m);
             xi_rest = xr;
+            let (o, or) = std::mem::take(&mut on_rest).split_at_mut(m);
+            on_rest = or;
             let (pw, pr) = std::mem::take(&mut pw_rest).split_at_mut(1);
             pw_rest = pr;
-            jobs.push((b, f, x, c, &mut pw[0]));
+            jobs.push((b, f, x, o, c, &mut pw[0]));
         }
     }
     if parallel && nb > 1 {
         jobs.into_par_iter()
-            .for_each(|(b, f, x, c, pw)| run_block(b, f, x, c, pw));
+            .for_each(|(b, f, x, o, c, pw)| run_block(b, f, x, o, c, pw));
     } else {
-        for (b, f, x, c, pw) in jobs {
-            run_block(b, f, x, c, pw);
+        for (b, f, x, o, c, pw) in jobs {
+            run_block(b, f, x, o, c, pw);
         }
     }
     for (s, &j) in nl.cross_target.iter().enumerate() {

@@ -24,12 +24,22 @@ fn kick_drift_chunk(
     ii: &[f64],
     dt: f64,
     g: [f64; 3],
-) {
+) -> f64 {
     kick_chunk(v, w, ft, im, ii, dt, g);
+    drift_chunk(x, v, dt)
+}
+
+/// x += dt v; returns the largest |v|^2 (for the neighbour list's bound on
+/// the distance travelled).
+#[inline(always)]
+fn drift_chunk(x: &mut [[f64; 3]], v: &[[f64; 3]], dt: f64) -> f64 {
     // A flat loop: no 24-byte strides for the vectoriser to trip over.
     for (x, v) in x.as_flattened_mut().iter_mut().zip(v.as_flattened().iter()) {
         *x += dt * v;
     }
+    v.iter()
+        .map(|v| v[0] * v[0] + v[1] * v[1] + v[2] * v[2])
+        .fold(0.0, f64::max)
 }
 
 #[inline(always)]
@@ -60,9 +70,22 @@ fn kick_chunk(
     }
 }
 
-/// First half: kick by dt/2, then drift by dt.
-pub fn kick_drift(p: &mut Particles, dt: f64, g: [f64; 3], parallel: bool) {
-    if parallel && p.len() > CHUNK {
+/// First half: kick by dt/2 (twice when `double`: the second half of the
+/// previous step and the first of this one, fused into one pass with the
+/// same arithmetic), then drift by dt. Returns the largest speed.
+pub fn kick_drift(p: &mut Particles, dt: f64, g: [f64; 3], parallel: bool, double: bool) -> f64 {
+    let f = |x: &mut [[f64; 3]],
+             v: &mut [[f64; 3]],
+             w: &mut [[f64; 3]],
+             ft: &[[f64; 6]],
+             im: &[f64],
+             ii: &[f64]| {
+        if double {
+            kick_chunk(v, w, ft, im, ii, dt, g);
+        }
+        kick_drift_chunk(x, v, w, ft, im, ii, dt, g)
+    };
+    let v2 = if parallel && p.len() > CHUNK {
         p.pos
             .par_chunks_mut(CHUNK)
             .zip(p.vel.par_chunks_mut(CHUNK))
@@ -72,19 +95,19 @@ pub fn kick_drift(p: &mut Particles, dt: f64, g: [f64; 3], parallel: bool) {
                     .zip(p.inv_mass.par_chunks(CHUNK))
                     .zip(p.inv_inertia.par_chunks(CHUNK)),
             )
-            .for_each(|(((x, v), w), ((ft, im), ii))| kick_drift_chunk(x, v, w, ft, im, ii, dt, g));
+            .map(|(((x, v), w), ((ft, im), ii))| f(x, v, w, ft, im, ii))
+            .reduce(|| 0.0, f64::max)
     } else {
-        kick_drift_chunk(
+        f(
             &mut p.pos,
             &mut p.vel,
             &mut p.omega,
             &p.ft,
             &p.inv_mass,
             &p.inv_inertia,
-            dt,
-            g,
-        );
-    }
+        )
+    };
+    v2.sqrt()
 }
 
 /// Second half: kick by dt/2 with the new forces.

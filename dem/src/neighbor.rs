@@ -2,6 +2,11 @@
 //! and a Verlet list with a skin, rebuilt when some particle has moved more
 //! than half the skin since the last build.
 //!
+//! The distance travelled is bounded by the largest speed times the time
+//! since the build (the integrator reports the speed), so that no pass over
+//! the positions is needed to decide on a rebuild. After moving particles by
+//! hand, set `force_rebuild`.
+//!
 //! The list is a *half* list (each pair once, j > i) in compressed rows:
 //! the neighbours of slot i are `nbr[offsets[i]..offsets[i + 1]]`. Slots are
 //! grouped in fixed blocks of [`BLOCK`] particles; the force stage runs the
@@ -38,7 +43,9 @@ pub struct NeighborList {
     /// For each pair of `nbr`: its cross slot, or `u32::MAX` when j lies in
     /// the same block as i.
     pub slot: Vec<u32>,
-    x_build: Vec<[f64; 3]>,
+    /// Upper bound on how far any particle has moved since the build, m.
+    pub travel_m: f64,
+    n_built: usize,
     back: Particles,
     /// Number of builds so far.
     pub builds: u64,
@@ -68,7 +75,8 @@ impl NeighborList {
             cross_offsets: vec![],
             cross_target: vec![],
             slot: vec![],
-            x_build: vec![],
+            travel_m: 0.0,
+            n_built: 0,
             back: Particles::default(),
             builds: 0,
             force_rebuild: true,
@@ -80,17 +88,15 @@ impl NeighborList {
         n.div_ceil(BLOCK)
     }
 
+    /// Records that no particle moved more than `d` metres (a step).
+    pub fn moved(&mut self, d: f64) {
+        self.travel_m += d;
+    }
+
     /// True when the list must be rebuilt: forced, the particle count
-    /// changed, or a particle moved more than half the skin.
+    /// changed, or a particle may have moved more than half the skin.
     pub fn needs_rebuild(&self, p: &Particles) -> bool {
-        if self.force_rebuild || self.x_build.len() != p.len() {
-            return true;
-        }
-        let lim = 0.25 * self.skin_m * self.skin_m;
-        p.pos.iter().zip(&self.x_build).any(|(a, b)| {
-            let d = [a[0] - b[0], a[1] - b[1], a[2] - b[2]];
-            d[0] * d[0] + d[1] * d[1] + d[2] * d[2] > lim
-        })
+        self.force_rebuild || self.n_built != p.len() || 2.0 * self.travel_m > self.skin_m
     }
 
     fn cell_coords(&self, x: &[f64; 3]) -> [usize; 3] {
@@ -193,8 +199,8 @@ impl NeighborList {
             }
         }
         self.cross_offsets.push(cross);
-        self.x_build.clear();
-        self.x_build.extend_from_slice(&p.pos);
+        self.travel_m = 0.0;
+        self.n_built = n;
         self.builds += 1;
         self.force_rebuild = false;
     }

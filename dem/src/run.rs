@@ -135,7 +135,24 @@ pub fn run(
         e => e,
     };
     while sim.step < total {
-        pool.install(|| sim.step());
+        // Advance to the next step where anything happens (a sample, a
+        // check, a checkpoint, the end of settling), fused into one call.
+        let mut target = (sim.step + 256).min(total);
+        target = target.min((sim.step / 200 + 1) * 200);
+        if let Some(stop) = opts.stop_after_steps {
+            target = target.min(first_step + stop);
+        }
+        if sim.step < sim.settle_steps {
+            target = target.min(sim.settle_steps);
+        } else {
+            let k = sim.step - sim.settle_steps;
+            target = target.min(sim.settle_steps + rec.next_due(k));
+            if let Some(ce) = ckpt_every {
+                target = target.min(sim.settle_steps + (k / ce + 1) * ce);
+            }
+        }
+        let n_adv = target.max(sim.step + 1) - sim.step;
+        pool.install(|| sim.advance(n_adv));
         let tm = Instant::now();
         if sim.step % 200 == 0 || sim.step == total {
             sim.check().map_err(|e| unstable(e, &last_ckpt))?;

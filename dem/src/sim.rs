@@ -174,33 +174,49 @@ impl Simulation {
         }
     }
 
-    /// One time step of velocity Verlet, in stages:
+    /// One time step of velocity Verlet; see [`Simulation::advance`].
+    pub fn step(&mut self) {
+        self.advance(1);
+    }
+
+    /// `n` time steps of velocity Verlet, each in stages:
     ///
-    /// 1. `integrate`: half kick with the current forces, then drift;
-    /// 2. `neighbor`: if a particle moved more than half the skin, sort the
-    ///    particles in space and rebuild the Verlet list;
+    /// 1. `integrate`: half kick with the current forces, then drift (the
+    ///    second half kick of the step before is fused into this pass, with
+    ///    the same arithmetic, so `advance(n)` equals n calls of `step`
+    ///    bit for bit);
+    /// 2. `neighbor`: if a particle may have moved more than half the skin,
+    ///    sort the particles in space and rebuild the Verlet list;
     /// 3. `forces`: Eq. (fn), Eq. (fric1) and rolling resistance for every
     ///    pair, Eq. (fn) and Eq. (fric2) at the walls (which rotate once the
     ///    settling is over);
-    /// 4. `integrate`: the second half kick.
-    pub fn step(&mut self) {
-        let par = self.options.parallel;
-        let t0 = Instant::now();
-        integrate::kick_drift(&mut self.p, self.dt, self.gravity, par);
-        let t1 = Instant::now();
-        if self.nl.needs_rebuild(&self.p) {
-            self.nl.rebuild(&mut self.p);
+    ///
+    /// and, after the last, 4. `integrate`: the second half kick.
+    pub fn advance(&mut self, n: u64) {
+        if n == 0 {
+            return;
         }
-        let t2 = Instant::now();
-        self.step += 1;
-        self.update_omega();
-        self.compute_forces();
+        let par = self.options.parallel;
+        for s in 0..n {
+            let t0 = Instant::now();
+            let vmax = integrate::kick_drift(&mut self.p, self.dt, self.gravity, par, s > 0);
+            self.nl.moved(vmax * self.dt);
+            let t1 = Instant::now();
+            if self.nl.needs_rebuild(&self.p) {
+                self.nl.rebuild(&mut self.p);
+            }
+            let t2 = Instant::now();
+            self.step += 1;
+            self.update_omega();
+            self.compute_forces();
+            let t3 = Instant::now();
+            self.timers.integrate += t1 - t0;
+            self.timers.neighbor += t2 - t1;
+            self.timers.forces += t3 - t2;
+        }
         let t3 = Instant::now();
         integrate::kick(&mut self.p, self.dt, self.gravity, par);
-        let t4 = Instant::now();
-        self.timers.integrate += (t1 - t0) + (t4 - t3);
-        self.timers.neighbor += t2 - t1;
-        self.timers.forces += t3 - t2;
+        self.timers.integrate += t3.elapsed();
     }
 
     /// An error if a particle is NaN or outside the drum.

@@ -28,6 +28,10 @@ pub struct Particles {
     /// Tangential spring history of Eq. (fric2), m: mantle (0..3), left end
     /// cap (3..6), right end cap (6..9); zero out of contact.
     pub wall_xi: Vec<[f64; 9]>,
+    /// Which history slots of `wall_xi` may be non-zero (bits 0, 1, 2): the
+    /// force stage reads a particle's history only when it touches a wall
+    /// or this is set, so a particle far from the walls costs one byte.
+    pub wall_on: Vec<u8>,
 }
 
 impl Particles {
@@ -54,6 +58,20 @@ impl Particles {
         self.species.push(species);
         self.tag.push(tag);
         self.wall_xi.push([0.0; 9]);
+        self.wall_on.push(0);
+    }
+
+    /// Rebuilds `wall_on` from the histories (after reading a checkpoint).
+    pub fn refresh_wall_flags(&mut self) {
+        self.wall_on = self
+            .wall_xi
+            .iter()
+            .map(|h| {
+                (0..3)
+                    .filter(|&s| h[3 * s..3 * s + 3].iter().any(|&v| v != 0.0))
+                    .fold(0u8, |a, s| a | (1 << s))
+            })
+            .collect();
     }
 
     /// Mass of slot i, kg.
@@ -79,6 +97,7 @@ impl Particles {
         gather(&self.species, order, &mut back.species);
         gather(&self.tag, order, &mut back.tag);
         gather(&self.wall_xi, order, &mut back.wall_xi);
+        gather(&self.wall_on, order, &mut back.wall_on);
         std::mem::swap(self, back);
     }
 }

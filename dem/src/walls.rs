@@ -26,8 +26,11 @@ impl Walls {
     }
 
     /// Eq. (fn) + Eq. (fric2) for one particle against the mantle and both
-    /// caps; `xi` is its history (mantle, left, right), cleared for a wall
-    /// it does not touch.
+    /// caps; `xi` is its history (mantle, left, right) and `on` the bits of
+    /// the slots that may be non-zero. A slot it no longer touches is
+    /// cleared; a particle that touches nothing and has no history returns
+    /// at once, without reading `xi`. Adds the force and torque to `ft` and
+    /// returns the dissipated power and the wall's power (energy output).
     #[allow(clippy::too_many_arguments)]
     #[inline(always)]
     pub fn forces<const E: bool>(
@@ -38,40 +41,60 @@ impl Walls {
         r: f64,
         inv_i: f64,
         xi: &mut [f64; 9],
+        on: &mut u8,
         p: &PairParams,
         dt: f64,
-    ) -> WallForce {
-        let mut out = WallForce::default();
+        ft: &mut [f64; 6],
+    ) -> [f64; 2] {
         if !self.enabled {
-            return out;
+            return [0.0; 2];
         }
+        let rho2 = x[0] * x[0] + x[1] * x[1];
+        let reach = self.radius_m - r;
+        let touch = (rho2 > reach * reach) as u8
+            | (((x[2] < r) as u8) << 1)
+            | (((x[2] > self.length_m - r) as u8) << 2);
+        if touch == 0 && *on == 0 {
+            return [0.0; 2];
+        }
+        let mut out = WallForce::default();
+        let stale = *on & !touch;
+        for s in 0..3 {
+            if stale & (1 << s) != 0 {
+                xi[3 * s..3 * s + 3].fill(0.0);
+            }
+        }
+        *on &= touch;
         let ww = [0.0, 0.0, self.omega_rad_s];
         let mut add = |n: [f64; 3], delta: f64, slot: usize, out: &mut WallForce| {
             let h = &mut xi[3 * slot..3 * slot + 3];
-            if delta > 0.0 {
-                let p_c = [x[0] + r * n[0], x[1] + r * n[1], x[2] + r * n[2]];
-                let f = wall::<E>(n, delta, v, w, r, inv_i, self.velocity(p_c), ww, h, p, dt);
-                for k in 0..3 {
-                    out.f[k] += f.f[k];
-                    out.t[k] += f.t[k];
-                }
-                out.dissipation_w += f.dissipation_w;
-                out.wall_power_w += f.wall_power_w;
-            } else {
-                h.fill(0.0);
+            let p_c = [x[0] + r * n[0], x[1] + r * n[1], x[2] + r * n[2]];
+            let f = wall::<E>(n, delta, v, w, r, inv_i, self.velocity(p_c), ww, h, p, dt);
+            for k in 0..3 {
+                out.f[k] += f.f[k];
+                out.t[k] += f.t[k];
             }
+            out.dissipation_w += f.dissipation_w;
+            out.wall_power_w += f.wall_power_w;
         };
-        let rho2 = x[0] * x[0] + x[1] * x[1];
-        let reach = self.radius_m - r;
-        if rho2 > reach * reach {
+        if touch & 1 != 0 {
             let rho = rho2.sqrt();
             add([x[0] / rho, x[1] / rho, 0.0], rho - reach, 0, &mut out);
-        } else {
-            add([0.0; 3], 0.0, 0, &mut out);
         }
-        add([0.0, 0.0, -1.0], r - x[2], 1, &mut out);
-        add([0.0, 0.0, 1.0], r - (self.length_m - x[2]), 2, &mut out);
-        out
+        if touch & 2 != 0 {
+            add([0.0, 0.0, -1.0], r - x[2], 1, &mut out);
+        }
+        if touch & 4 != 0 {
+            add([0.0, 0.0, 1.0], r - (self.length_m - x[2]), 2, &mut out);
+        }
+        if p.k_s > 0.0 {
+            *on |= touch;
+        }
+        for k in 0..3 {
+            ft[k] += out.f[k];
+            ft[3 + k] += out.t[k];
+        }
+        [out.dissipation_w, out.wall_power_w]
     }
 
     /// True when the centre of a particle of radius r lies where no

@@ -241,3 +241,20 @@ fn a_particle_leaving_the_drum_stops_the_run_with_a_clear_error() {
     sim.p.pos[3] = [0.0, f64::NAN, 0.01];
     assert!(sim.check().unwrap_err().to_string().contains("NaN"));
 }
+
+#[test]
+fn advance_n_equals_n_steps_bit_for_bit() {
+    let run = |fused: bool| {
+        let (scene, p) = kiln_dem::bench::drum_case();
+        let mut sim = Simulation::from_particles(scene, p, 0, SimOptions::default());
+        if fused {
+            sim.advance(300);
+        } else {
+            for _ in 0..300 {
+                sim.step();
+            }
+        }
+        (sim.p.pos, sim.p.vel, sim.p.omega)
+    };
+    assert!(run(true) == run(false));
+}

@@ -257,6 +257,38 @@ impl Recorder {
         Ok(())
     }
 
+    /// The first drum step after `k` at which something is due.
+    pub fn next_due(&self, k: u64) -> u64 {
+        let next = |every: u64, from: u64| {
+            if k < from {
+                from
+            } else {
+                from + ((k - from) / every + 1) * every
+            }
+        };
+        let mut m = next(self.profile_every, 0);
+        for ev in [
+            self.angle.map(|a| a.0),
+            self.radial,
+            self.energy_every,
+            self.vtk_every,
+        ]
+        .into_iter()
+        .flatten()
+        {
+            m = m.min(next(ev, 0));
+        }
+        if let Some((ev, from)) = self.tracks {
+            m = m.min(next(ev, from));
+        }
+        for &s in &self.sections {
+            if s > k {
+                m = m.min(s);
+            }
+        }
+        m
+    }
+
     /// Records whatever is due at the simulation's current step.
     pub fn sample(&mut self, sim: &Simulation) -> Result<()> {
         let Some(k) = sim.drum_steps() else {

@@ -1,0 +1,88 @@
+//! Probe: time of the force stage alone on the settled drum benchmark,
+//! repeated on the same state (hot caches).
+use std::time::Instant;
+fn main() {
+    let (scene, p) = kiln_dem::bench::drum_case();
+    let opts = kiln_dem::SimOptions {
+        parallel: false,
+        ..Default::default()
+    };
+    let mut sim = kiln_dem::Simulation::from_particles(scene, p, 0, opts);
+    for _ in 0..20000 {
+        sim.step();
+    }
+    let n = sim.p.len() as f64;
+    let mut ws = kiln_dem::forces::ForceWorkspace::default();
+    let reps = 2000;
+    let t = Instant::now();
+    for _ in 0..reps {
+        kiln_dem::forces::compute::<false>(
+            &mut sim.p,
+            &sim.nl,
+            &sim.scene.pairs,
+            &sim.walls,
+            sim.dt,
+            false,
+            &mut ws,
+        );
+    }
+    println!(
+        "forces, hot: {:.1} ns per particle",
+        t.elapsed().as_secs_f64() / reps as f64 / n * 1e9
+    );
+    let mut w2 = sim.walls;
+    w2.enabled = false;
+    let t = Instant::now();
+    for _ in 0..reps {
+        kiln_dem::forces::compute::<false>(
+            &mut sim.p,
+            &sim.nl,
+            &sim.scene.pairs,
+            &w2,
+            sim.dt,
+            false,
+            &mut ws,
+        );
+    }
+    println!(
+        "pairs only, hot: {:.1} ns per particle",
+        t.elapsed().as_secs_f64() / reps as f64 / n * 1e9
+    );
+    let t = Instant::now();
+    let mut c = 0;
+    for _ in 0..reps {
+        c += phase1(&sim);
+    }
+    println!(
+        "distance checks only: {:.1} ns per particle ({} contacts)",
+        t.elapsed().as_secs_f64() / reps as f64 / n * 1e9,
+        c / reps
+    );
+    let t = Instant::now();
+    for _ in 0..reps {
+        sim.step();
+    }
+    println!(
+        "full step: {:.1} ns per particle",
+        t.elapsed().as_secs_f64() / reps as f64 / n * 1e9
+    );
+}
+
+#[allow(dead_code)]
+fn phase1(sim: &kiln_dem::Simulation) -> usize {
+    let p = &sim.p;
+    let nl = &sim.nl;
+    let mut cnt = 0;
+    for i in 0..p.len() {
+        let xi = p.pos[i];
+        let ri = p.radius[i];
+        for &j in &nl.nbr[nl.offsets[i] as usize..nl.offsets[i + 1] as usize] {
+            let j = j as usize;
+            let xj = p.pos[j];
+            let d = [xj[0] - xi[0], xj[1] - xi[1], xj[2] - xi[2]];
+            let rs = ri + p.radius[j];
+            cnt += (d[0] * d[0] + d[1] * d[1] + d[2] * d[2] < rs * rs) as usize;
+        }
+    }
+    cnt
+}
