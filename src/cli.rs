@@ -18,17 +18,22 @@ pub struct Cli {
 /// Commands.
 #[derive(Debug, Subcommand)]
 pub enum Command {
-    /// The main job: exact solutions, the PDE solver and the paper's data on
-    /// the embedded default (the paper's constant-D problem); writes figures.
+    /// The main job: the paper's constant-D problem (exact solutions, the PDE
+    /// solver, the paper's data) and the embedded DEM demo scene through the
+    /// whole pipeline (DEM, reduced model, prediction); writes figures and
+    /// index.html.
     ///
     /// Example: kiln demo --out figures
     Demo {
         /// Output folder.
         #[arg(long, default_value = "figures")]
         out: PathBuf,
-        /// Skip the (slower) convergence ladders.
+        /// Skip the (slower) convergence ladders and run the DEM for 1 s only.
         #[arg(long)]
         quick: bool,
+        /// Leave out the DEM demo (and its pipeline).
+        #[arg(long)]
+        no_dem: bool,
     },
     /// Exact slice averages of the step problem with constant D (tidy CSV t_s,z_cm,c).
     ///
@@ -43,6 +48,27 @@ pub enum Command {
     ///
     /// Example: kiln dem scenes/paper.toml --out runs/paper   (or: kiln dem --demo --out runs/demo)
     Dem(crate::dem_cmd::Args),
+    /// The whole pipeline: DEM, profiles, the fitted reduced model (model.json),
+    /// its long-time prediction, the error against continued DEM, every figure
+    /// and index.html, in one folder.
+    ///
+    /// Example: kiln run scenes/paper.toml --out runs/paper --until 600   (or: kiln run --demo --out runs/demo)
+    Run(crate::run_cmd::RunArgs),
+    /// Long-time mixing from a fitted model without DEM: profiles, interface
+    /// position and width, the time to a mixing index of 0.95.
+    ///
+    /// Example: kiln predict runs/demo/model.json --until 600 --out runs/predict
+    Predict(crate::run_cmd::PredictArgs),
+    /// Redraws every figure (and index.html) of a run folder from its files.
+    ///
+    /// Example: kiln figures runs/demo
+    Figures {
+        /// The run folder.
+        dir: PathBuf,
+        /// Predict up to this time (s).
+        #[arg(long, default_value_t = 600.0)]
+        until: f64,
+    },
     /// Fits D to concentration profiles (so far the paper's norm method).
     ///
     /// Example: kiln fit profiles.csv --method norm --json
@@ -106,11 +132,14 @@ pub enum BenchCommand {
 /// Runs a parsed command line.
 pub fn run(cli: Cli) -> CmdResult {
     match cli.command {
-        Command::Demo { out, quick } => crate::demo::run(&out, quick),
+        Command::Demo { out, quick, no_dem } => crate::demo::run(&out, quick, !no_dem),
         Command::Analytic(a) => crate::analytic::run(&a),
         Command::Fit(a) => crate::fit_cmd::run(&a),
         Command::Dump(a) => crate::dump_cmd::run(&a),
         Command::Dem(a) => crate::dem_cmd::run(&a),
+        Command::Run(a) => crate::run_cmd::run(&a),
+        Command::Predict(a) => crate::run_cmd::predict(&a),
+        Command::Figures { dir, until } => crate::run_cmd::figures(&dir, until),
         Command::Pde { command } => match command {
             PdeCommand::Solve { model, out, slices } => crate::pde_cmd::solve(&model, &out, slices),
             PdeCommand::Convergence { out, quick } => {

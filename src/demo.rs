@@ -80,7 +80,7 @@ fn paper_trends(report: &mut String) {
 }
 
 /// Runs the demo into `out`.
-pub fn run(out: &Path, quick: bool) -> CmdResult {
+pub fn run(out: &Path, quick: bool, dem: bool) -> CmdResult {
     let t_start = std::time::Instant::now();
     let (l_cm, d_cm2_s) = (7.0, paper::PAPER_D_CM2_S);
     let (l, d) = (l_cm * 1e-2, d_cm2_s * 1e-4);
@@ -230,6 +230,69 @@ pub fn run(out: &Path, quick: bool) -> CmdResult {
         let r = crate::pde_cmd::convergence(out, false)?;
         let _ = r;
     }
+
+    // The DEM of the embedded demo scene through the whole pipeline
+    // (kiln run --demo), into out/run.
+    let mut run_figs = vec![];
+    if dem {
+        let mut f = kiln_dem::Scene::demo().file;
+        if quick {
+            f.time.duration_s = 1.0;
+        }
+        let sc = kiln_dem::Scene::from_file(f).map_err(crate::dem_cmd::dem_err)?;
+        let dir = out.join("run");
+        let mut bar = crate::dem_cmd::progress_bar(false);
+        let s = kiln_dem::run(sc, &dir, &kiln_dem::RunOptions::default(), &mut *bar)
+            .map_err(crate::dem_cmd::dem_err)?;
+        eprintln!(
+            "kiln demo: DEM of the demo scene, {} particles, {} steps in {:.1} s",
+            s.particles, s.steps, s.wall_s
+        );
+        run_figs = crate::run_cmd::figures_for_run(&dir, 600.0, true).map_err(failed)?;
+    }
+    let mut figs: Vec<(String, String)> = vec![
+        ("fig_profile.svg".into(), "The paper's t = 10 s profile (digitized) with the exact solutions for D = 0.022 (the text) and 0.05 cm^2/s, and kiln-pde (Fig. profile).".into()),
+        ("fig_sigma.svg".into(), "||A||^2 against sqrt(t): the paper's digitized Fig. sigma with the exact squared norm for D = 0.022 and 0.05 cm^2/s.".into()),
+    ];
+    for (f, c) in [
+        (
+            "pde_work_precision_t50.svg",
+            "kiln-pde: L2 error at t = 50 s against wall time, per scheme (work-precision).",
+        ),
+        (
+            "pde_work_precision_t1.svg",
+            "kiln-pde: L2 error at t = 1 s against wall time.",
+        ),
+        (
+            "pde_grid_convergence_t50.svg",
+            "kiln-pde: error against cells (order 2).",
+        ),
+        (
+            "pde_time_convergence_t50.svg",
+            "kiln-pde: error against time step, per scheme.",
+        ),
+        (
+            "exact_terms.svg",
+            "Exact solutions: error against the number of terms (series and images).",
+        ),
+    ] {
+        if out.join(f).exists() {
+            figs.push((f.into(), c.into()));
+        }
+    }
+    for (f, c) in run_figs {
+        figs.push((format!("run/{f}"), format!("DEM demo: {c}")));
+    }
+    crate::report::index_html(
+        out,
+        "kiln demo",
+        &[
+            "The paper's constant-D problem: exact solutions, kiln-pde, the paper's digitized figures (demo.md).".into(),
+            "The embedded DEM demo scene through the pipeline: DEM, reduced model, prediction (run/index.html).".into(),
+        ],
+        &figs,
+    )
+    .map_err(failed)?;
     eprintln!(
         "kiln demo: wrote {} in {:.1} s",
         out.display(),

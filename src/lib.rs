@@ -14,6 +14,9 @@ pub mod figures;
 pub mod fit_cmd;
 pub mod paper;
 pub mod pde_cmd;
+pub mod pipeline;
+pub mod report;
+pub mod run_cmd;
 
 pub use kiln_pde as pde;
 

@@ -184,7 +184,7 @@ fn bad_input_exits_2_with_a_message_naming_the_field() {
 fn demo_quick_writes_parsable_figures() {
     let dir = tmp("demo");
     let o = kiln()
-        .args(["demo", "--quick", "--out"])
+        .args(["demo", "--quick", "--no-dem", "--out"])
         .arg(&dir)
         .output()
         .unwrap();
@@ -279,7 +279,7 @@ fn the_papers_fig_sigma_implies_d_near_0_05() {
     // DEVELOPERS: the paper's Fig. sigma implies D of about 0.044 to 0.056 cm^2/s
     let dir = tmp("paper");
     let o = kiln()
-        .args(["demo", "--quick", "--out"])
+        .args(["demo", "--quick", "--no-dem", "--out"])
         .arg(&dir)
         .output()
         .unwrap();

@@ -1,6 +1,7 @@
 //! SVG figures (plotters), one file per figure, named after the paper's label.
 
 pub mod profile;
+pub mod run;
 pub mod sigma;
 pub mod work_precision;
 

@@ -1,0 +1,316 @@
+//! The pipeline after the DEM: the reduced model fitted to a run's
+//! profiles (model.json), its long-time prediction, the error of the
+//! reduced model against continued DEM, and the figures with index.html.
+//!
+//! The reduced model is the paper's: constant D (Eq. Axial:eq_diff) with
+//! the flow starting at t0 (fitted; the paper starts its measurements one
+//! eighth of a revolution in), fitted by finite volumes through kiln-pde
+//! (`kiln fit --method fv --t0`); the paper's norm method is fitted beside it
+//! and both are recorded. The prediction uses the exact slice averages of
+//! the constant-D step problem (kiln-pde's exact solutions), so it is exact
+//! for the fitted model at any time.
+
+use std::path::Path;
+
+use anyhow::{anyhow, Context, Result};
+use kiln_fits::data::SliceData;
+use kiln_fits::norm::{self, NormOptions, Sampling};
+use kiln_fits::{fv, FitError};
+use kiln_pde::exact::StepSolution;
+use kiln_pde::file::{write_atomic, Profiles};
+use serde::{Deserialize, Serialize};
+
+/// A fitted value with its standard error.
+#[derive(Debug, Clone, Copy, Serialize, Deserialize, PartialEq)]
+pub struct Estimate {
+    /// Value.
+    pub value: f64,
+    /// Standard error.
+    pub stderr: f64,
+}
+
+/// model.json: the reduced model and how it was obtained.
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct ReducedModel {
+    /// kiln's version.
+    pub kiln_version: String,
+    /// Cylinder length.
+    pub length_cm: f64,
+    /// Slices of the data (predictions are slice averages on the same slices).
+    pub slices: usize,
+    /// D(C) form (`constant`).
+    pub diffusion: String,
+    /// D.
+    pub d_cm2_s: Estimate,
+    /// Time at which the diffusive flow starts.
+    pub t0_s: Estimate,
+    /// The paper's norm method on the same data (for comparison).
+    pub d_norm_cm2_s: Option<Estimate>,
+    /// Method of the model's D.
+    pub method: String,
+    /// Data fitted: first and last time.
+    pub data_t_s: (f64, f64),
+    /// Profiles fitted.
+    pub data_profiles: usize,
+    /// Root mean square residual of the fit.
+    pub rms_residual: f64,
+    /// Warnings of the fit.
+    pub warnings: Vec<String>,
+}
+
+fn fit_err(e: FitError) -> anyhow::Error {
+    anyhow!("{e}")
+}
+
+impl ReducedModel {
+    /// Fits the model to profiles (times >= 0), using only those up to `t_max_s`.
+    pub fn fit(p: &Profiles, length_cm: f64, t_max_s: Option<f64>) -> Result<ReducedModel> {
+        let keep: Vec<usize> = (0..p.times_s.len())
+            .filter(|&k| t_max_s.is_none_or(|t| p.times_s[k] <= t + 1e-9))
+            .collect();
+        let sub = Profiles {
+            times_s: keep.iter().map(|&k| p.times_s[k]).collect(),
+            z_cm: p.z_cm.clone(),
+            c: keep.iter().map(|&k| p.c[k].clone()).collect(),
+        };
+        let data = SliceData::from_profiles(&sub, Some(length_cm)).map_err(fit_err)?;
+        let slices = p.z_cm.len();
+        let nf = norm::fit(&data, &NormOptions::default()).ok();
+        let d_norm = nf.as_ref().and_then(|f| {
+            norm::calibrated(&data, f, Sampling::SliceAverages)
+                .ok()
+                .map(|(d, se)| Estimate {
+                    value: d * 1e4,
+                    stderr: se * 1e4,
+                })
+        });
+        let start = d_norm.map(|e| e.value).filter(|d| *d > 0.0).unwrap_or(0.03);
+        let spec = fv::FvSpec {
+            diffusion: fv::DiffusionForm::Constant,
+            drift: fv::DriftForm::None,
+            fit_t0: true,
+            cells: (20 * slices).max(200),
+            sampling: Sampling::SliceAverages,
+            drift_width_cm: None,
+        };
+        let f = fv::fit(&data, spec, start).map_err(fit_err)?;
+        let get = |name: &str| {
+            f.names
+                .iter()
+                .position(|n| *n == name)
+                .map(|i| Estimate {
+                    value: f.values[i],
+                    stderr: f.stderr[i],
+                })
+                .ok_or_else(|| anyhow!("the fit has no parameter {name}"))
+        };
+        Ok(ReducedModel {
+            kiln_version: env!("CARGO_PKG_VERSION").into(),
+            length_cm,
+            slices,
+            diffusion: "constant".into(),
+            d_cm2_s: get("d_cm2_s")?,
+            t0_s: get("t0_s")?,
+            d_norm_cm2_s: d_norm,
+            method: "fv (kiln-pde finite volumes, Levenberg-Marquardt, t0 fitted)".into(),
+            data_t_s: (
+                *sub.times_s.first().unwrap_or(&0.0),
+                *sub.times_s.last().unwrap_or(&0.0),
+            ),
+            data_profiles: sub.times_s.len(),
+            rms_residual: (f.rss / f.points.max(1) as f64).sqrt(),
+            warnings: f.warnings.clone(),
+        })
+    }
+
+    /// Reads model.json.
+    pub fn read(path: &Path) -> Result<ReducedModel> {
+        let text =
+            std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
+        let m: ReducedModel = serde_json::from_str(&text)
+            .with_context(|| format!("{}: not a kiln model.json", path.display()))?;
+        if !(m.d_cm2_s.value.is_finite() && m.d_cm2_s.value > 0.0) {
+            return Err(anyhow!(
+                "{}: invalid `d_cm2_s.value` = {}: allowed a finite number > 0",
+                path.display(),
+                m.d_cm2_s.value
+            ));
+        }
+        if !(m.length_cm.is_finite() && m.length_cm > 0.0) || m.slices == 0 {
+            return Err(anyhow!(
+                "{}: invalid `length_cm` = {} or `slices` = {}: allowed a length > 0 and slices >= 1",
+                path.display(),
+                m.length_cm,
+                m.slices
+            ));
+        }
+        Ok(m)
+    }
+
+    /// Writes model.json atomically.
+    pub fn write(&self, path: &Path) -> Result<()> {
+        let s = serde_json::to_string_pretty(self).expect("json");
+        write_atomic(path, s.as_bytes()).map_err(|e| anyhow!("{e}"))
+    }
+
+    /// Slice averages of the prediction at DEM time `t_s` (model time t - t0).
+    pub fn predict(&self, t_s: f64) -> Result<Vec<f64>> {
+        let s = StepSolution::paper(self.length_cm * 1e-2, self.d_cm2_s.value * 1e-4)
+            .map_err(|e| anyhow!("{e}"))?;
+        s.slice_averages(self.slices, (t_s - self.t0_s.value).max(0.0), 1e-12)
+            .map_err(|e| anyhow!("{e}"))
+    }
+}
+
+/// Mixing index of slice concentrations: 1 - std(C) / std of the fully
+/// segregated start (1/2): 0 segregated, 1 mixed.
+pub fn mixing_index(c: &[f64]) -> f64 {
+    let n = c.len() as f64;
+    let mean = c.iter().sum::<f64>() / n;
+    let var = c.iter().map(|x| (x - mean) * (x - mean)).sum::<f64>() / n;
+    1.0 - var.sqrt() / 0.5
+}
+
+/// Interface position (where C crosses 1/2, linear between slice centres)
+/// and width (between the crossings of 0.84 and 0.16, which is 2 sigma for
+/// an erf profile), in cm; None where C does not cross.
+pub fn interface(z_cm: &[f64], c: &[f64]) -> (Option<f64>, Option<f64>) {
+    let cross = |level: f64| {
+        (0..c.len().saturating_sub(1)).find_map(|k| {
+            let (a, b) = (c[k] - level, c[k + 1] - level);
+            (a >= 0.0 && b < 0.0).then(|| z_cm[k] + a / (a - b) * (z_cm[k + 1] - z_cm[k]))
+        })
+    };
+    let w = match (cross(0.84), cross(0.16)) {
+        (Some(a), Some(b)) => Some(b - a),
+        _ => None,
+    };
+    (cross(0.5), w)
+}
+
+/// The long-time prediction of a model.
+#[derive(Debug, Clone)]
+pub struct Prediction {
+    /// Times, s (DEM clock).
+    pub times_s: Vec<f64>,
+    /// Slice centres, cm from the middle.
+    pub z_cm: Vec<f64>,
+    /// Slice averages per time.
+    pub c: Vec<Vec<f64>>,
+    /// Mixing index per time.
+    pub mixing: Vec<f64>,
+    /// Time at which the mixing index reaches 0.95, if before `until`.
+    pub t95_s: Option<f64>,
+}
+
+/// Predicts from 0 to `until_s` at `points` times, and finds when the
+/// mixing index reaches 0.95 (bisection on the exact solution).
+pub fn predict(m: &ReducedModel, until_s: f64, points: usize) -> Result<Prediction> {
+    if !(until_s.is_finite() && until_s > 0.0) {
+        return Err(anyhow!(
+            "invalid `--until` = {until_s}: allowed a time > 0 s"
+        ));
+    }
+    let n = points.max(2);
+    let times_s: Vec<f64> = (0..n)
+        .map(|k| until_s * k as f64 / (n - 1) as f64)
+        .collect();
+    let h = m.length_cm / m.slices as f64;
+    let z_cm = (0..m.slices)
+        .map(|k| (k as f64 + 0.5) * h - 0.5 * m.length_cm)
+        .collect();
+    let c: Vec<Vec<f64>> = times_s
+        .iter()
+        .map(|&t| m.predict(t))
+        .collect::<Result<_>>()?;
+    let mixing: Vec<f64> = c.iter().map(|c| mixing_index(c)).collect();
+    let mi = |t: f64| m.predict(t).map(|c| mixing_index(&c));
+    let t95_s = if mi(until_s)? < 0.95 {
+        None
+    } else {
+        let (mut lo, mut hi) = (0.0, until_s);
+        for _ in 0..60 {
+            let mid = 0.5 * (lo + hi);
+            if mi(mid)? < 0.95 {
+                lo = mid
+            } else {
+                hi = mid
+            }
+        }
+        Some(hi)
+    };
+    Ok(Prediction {
+        times_s,
+        z_cm,
+        c,
+        mixing,
+        t95_s,
+    })
+}
+
+/// One row of the method's error against the DEM time it saves.
+#[derive(Debug, Clone, Copy, Serialize)]
+pub struct SavingRow {
+    /// The model was fitted on DEM data up to this time, s.
+    pub t1_s: f64,
+    /// It predicted to this time, s (the end of the DEM run).
+    pub t2_s: f64,
+    /// Fitted D.
+    pub d_cm2_s: f64,
+    /// RMS error of the predicted slice concentrations against the DEM's
+    /// for t1 < t <= t2.
+    pub rms_error: f64,
+    /// The largest error over those slices and times.
+    pub max_error: f64,
+    /// DEM wall time the prediction replaced, s.
+    pub dem_wall_saved_s: f64,
+    /// Wall time of the fit and the prediction, s.
+    pub model_wall_s: f64,
+}
+
+/// Fit on DEM up to t1 for several t1, predict to the end, compare.
+pub fn savings(p: &Profiles, length_cm: f64, dem_wall_per_sim_s: f64) -> Vec<SavingRow> {
+    let t2 = *p.times_s.last().unwrap_or(&0.0);
+    let mut rows = vec![];
+    for frac in [0.25, 0.5, 0.75] {
+        let t1 = t2 * frac;
+        let start = std::time::Instant::now();
+        let Ok(m) = ReducedModel::fit(p, length_cm, Some(t1)) else {
+            continue;
+        };
+        let mut sq = 0.0;
+        let mut n = 0usize;
+        let mut worst: f64 = 0.0;
+        for (k, &t) in p.times_s.iter().enumerate() {
+            if t <= t1 + 1e-9 {
+                continue;
+            }
+            let Ok(c) = m.predict(t) else { continue };
+            for (a, b) in c.iter().zip(&p.c[k]) {
+                sq += (a - b) * (a - b);
+                worst = worst.max((a - b).abs());
+                n += 1;
+            }
+        }
+        rows.push(SavingRow {
+            t1_s: t1,
+            t2_s: t2,
+            d_cm2_s: m.d_cm2_s.value,
+            rms_error: (sq / n.max(1) as f64).sqrt(),
+            max_error: worst,
+            dem_wall_saved_s: (t2 - t1) * dem_wall_per_sim_s,
+            model_wall_s: start.elapsed().as_secs_f64(),
+        });
+    }
+    rows
+}
+
+/// The prediction as tidy CSV (`t_s,z_cm,c`).
+pub fn prediction_profiles(pr: &Prediction) -> Profiles {
+    Profiles {
+        times_s: pr.times_s.clone(),
+        z_cm: pr.z_cm.clone(),
+        c: pr.c.clone(),
+    }
+}

@@ -1,0 +1,419 @@
+//! `kiln run` (DEM, fit, prediction, figures), `kiln predict` (long-time
+//! mixing from a model.json) and `kiln figures` (redraw a run folder).
+
+use std::path::{Path, PathBuf};
+
+use anyhow::{anyhow, Context, Result};
+use kiln_pde::file::Profiles;
+
+use crate::dem_cmd::{dem_err, progress_bar, scene_of};
+use crate::figures::{run as fig, write_svg};
+use crate::pipeline::{self, ReducedModel};
+use crate::{failed, input, CmdResult};
+
+/// Flags of `kiln run`.
+#[derive(Debug, clap::Args)]
+pub struct RunArgs {
+    /// The scene (TOML); see scenes/paper.toml.
+    pub scene: Option<PathBuf>,
+    /// Run the embedded demo scene instead of a file.
+    #[arg(long, conflicts_with = "scene")]
+    pub demo: bool,
+    /// Output folder.
+    #[arg(long)]
+    pub out: PathBuf,
+    /// Predict the mixing up to this time (s).
+    #[arg(long, default_value_t = 600.0)]
+    pub until: f64,
+    /// Worker threads of the DEM (0: one per core).
+    #[arg(long, default_value_t = 0)]
+    pub threads: usize,
+    /// Override the scene's time.duration_s.
+    #[arg(long, allow_negative_numbers = true)]
+    pub duration_s: Option<f64>,
+    /// Continue a killed DEM run from OUT/checkpoint.ckpt.
+    #[arg(long)]
+    pub resume: bool,
+    /// No progress bar.
+    #[arg(long)]
+    pub quiet: bool,
+}
+
+/// Flags of `kiln predict`.
+#[derive(Debug, clap::Args)]
+pub struct PredictArgs {
+    /// The fitted model (model.json of a run).
+    pub model: PathBuf,
+    /// Predict up to this time (s).
+    #[arg(long, default_value_t = 600.0, allow_negative_numbers = true)]
+    pub until: f64,
+    /// Output folder.
+    #[arg(long)]
+    pub out: PathBuf,
+}
+
+fn rows(path: &Path, cols: &[&str]) -> Result<Vec<Vec<String>>> {
+    let text =
+        std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
+    let mut lines = text.lines();
+    let head: Vec<&str> = lines.next().unwrap_or("").split(',').collect();
+    let idx: Vec<usize> = cols
+        .iter()
+        .map(|c| {
+            head.iter()
+                .position(|h| h == c)
+                .ok_or_else(|| anyhow!("{}: no column `{c}`", path.display()))
+        })
+        .collect::<Result<_>>()?;
+    Ok(lines
+        .filter(|l| !l.trim().is_empty())
+        .map(|l| {
+            let f: Vec<&str> = l.split(',').collect();
+            idx.iter()
+                .map(|&i| f.get(i).unwrap_or(&"").to_string())
+                .collect()
+        })
+        .collect())
+}
+
+fn num(s: &str) -> f64 {
+    s.trim().parse().unwrap_or(f64::NAN)
+}
+
+/// Writes the prediction files: prediction.csv, predict.json, and their figures.
+fn write_prediction(dir: &Path, m: &ReducedModel, until: f64) -> Result<pipeline::Prediction> {
+    let pr = pipeline::predict(m, until, 61)?;
+    pipeline::prediction_profiles(&pr)
+        .write(&dir.join("prediction.csv"))
+        .map_err(|e| anyhow!("{e}"))?;
+    let interfaces: Vec<serde_json::Value> = pr
+        .times_s
+        .iter()
+        .zip(&pr.c)
+        .zip(&pr.mixing)
+        .map(|((&t, c), &mi)| {
+            let (z, w) = pipeline::interface(&pr.z_cm, c);
+            serde_json::json!({"t_s": t, "interface_z_cm": z, "interface_width_cm": w, "mixing_index": mi})
+        })
+        .collect();
+    let j = serde_json::json!({
+        "model": m,
+        "until_s": until,
+        "t_mixing_index_0_95_s": pr.t95_s,
+        "times": interfaces,
+    });
+    kiln_pde::file::write_atomic(
+        &dir.join("predict.json"),
+        serde_json::to_string_pretty(&j).expect("json").as_bytes(),
+    )
+    .map_err(|e| anyhow!("{e}"))?;
+    write_svg(
+        &dir.join("prediction_conc_t.svg"),
+        &fig::conc_t_svg(&pipeline::prediction_profiles(&pr), m.length_cm)?.replace(
+            "C(z, t) of the DEM (Fig. conc_t)",
+            "C(z, t) predicted by the reduced model",
+        ),
+    )?;
+    Ok(pr)
+}
+
+/// Fits (unless model.json exists), predicts and draws every figure of a
+/// run folder; writes index.html. Returns the figure files.
+pub fn figures_for_run(dir: &Path, until: f64, refit: bool) -> Result<Vec<(String, String)>> {
+    let run: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(dir.join("run.json"))
+            .with_context(|| format!("{}: not a kiln run folder (no run.json)", dir.display()))?,
+    )?;
+    let length_cm = run["length_cm"]
+        .as_f64()
+        .ok_or_else(|| anyhow!("run.json lacks length_cm"))?;
+    let p = Profiles::read(&dir.join("profiles.csv")).map_err(|e| anyhow!("{e}"))?;
+    let model_path = dir.join("model.json");
+    let m = if model_path.exists() && !refit {
+        ReducedModel::read(&model_path)?
+    } else {
+        let m = ReducedModel::fit(&p, length_cm, None)?;
+        m.write(&model_path)?;
+        m
+    };
+    let mut figs: Vec<(String, String)> = vec![];
+    let mut put = |name: &str, caption: String, svg: Result<String>| -> Result<()> {
+        write_svg(&dir.join(name), &svg?)?;
+        figs.push((name.to_string(), caption));
+        Ok(())
+    };
+    put(
+        "conc_t.svg",
+        "C(z, t) of the DEM, small particles dark (Fig. conc_t).".into(),
+        fig::conc_t_svg(&p, length_cm),
+    )?;
+    put(
+        "profile.svg",
+        format!(
+            "DEM slice concentrations and the fitted reduced model (constant D = {:.4} +- {:.4} cm^2/s, t0 = {:.2} s) at four times (Fig. profile).",
+            m.d_cm2_s.value, m.d_cm2_s.stderr, m.t0_s.value
+        ),
+        fig::profiles_svg(&p, &m),
+    )?;
+    put(
+        "sigma.svg",
+        format!(
+            "||A||^2 of the DEM against sqrt(t), and of the model (Fig. sigma). The paper's norm method gives D = {}.",
+            m.d_norm_cm2_s
+                .map(|e| format!("{:.4} +- {:.4} cm^2/s", e.value, e.stderr))
+                .unwrap_or_else(|| "nothing (no linear window)".into())
+        ),
+        fig::sigma_svg(&p, &m),
+    )?;
+    if dir.join("angles_mean.csv").exists() {
+        let r: Vec<(f64, f64, f64, f64)> = rows(
+            &dir.join("angles_mean.csv"),
+            &["z_cm", "angle_deg", "std_deg", "c"],
+        )?
+        .iter()
+        .map(|r| (num(&r[0]), num(&r[1]), num(&r[2]), num(&r[3])))
+        .filter(|r| r.1.is_finite())
+        .collect();
+        if !r.is_empty() {
+            put(
+                "angles.svg",
+                "Dynamic angle of repose per slice by the centre-of-mass method, averaged over the scene's window (Fig. conc_z).".into(),
+                fig::angles_svg(&r, length_cm),
+            )?;
+        }
+    }
+    if dir.join("energy.csv").exists() {
+        let r: Vec<(f64, f64, f64)> = rows(
+            &dir.join("energy.csv"),
+            &["t_s", "kinetic_j", "rotational_j"],
+        )?
+        .iter()
+        .map(|r| (num(&r[0]), num(&r[1]), num(&r[2])))
+        .collect();
+        if !r.is_empty() {
+            put(
+                "energy.svg",
+                "Kinetic energy of the bed (translational and rotational).".into(),
+                fig::energy_svg(&r),
+            )?;
+        }
+    }
+    let names: Vec<String> = run["species"]
+        .as_array()
+        .map(|a| {
+            a.iter()
+                .filter_map(|s| s["name"].as_str().map(String::from))
+                .collect()
+        })
+        .unwrap_or_default();
+    let radius_mm = run["radius_cm"].as_f64().unwrap_or(3.5) * 10.0;
+    for k in 0..100 {
+        let f = dir.join(format!("section_{k:03}.csv"));
+        if !f.exists() {
+            break;
+        }
+        let r = rows(&f, &["t_s", "x_mm", "y_mm", "radius_mm", "species"])?;
+        let t = r.first().map(|r| num(&r[0])).unwrap_or(f64::NAN);
+        let pts: Vec<(f64, f64, f64, usize)> = r
+            .iter()
+            .map(|r| {
+                (
+                    num(&r[1]),
+                    num(&r[2]),
+                    num(&r[3]),
+                    names.iter().position(|n| *n == r[4]).unwrap_or(0),
+                )
+            })
+            .collect();
+        put(
+            &format!("section_{k:03}.svg"),
+            format!("Cross-section of the drum at the interface, t = {t} s, coloured by species (Fig. axial_08)."),
+            fig::section_svg(&pts, &names, radius_mm, t),
+        )?;
+    }
+    let pr = write_prediction(dir, &m, until)?;
+    put(
+        "mixing.svg",
+        format!(
+            "Mixing index predicted by the reduced model to {until} s, with the DEM's; it reaches 0.95 {}.",
+            pr.t95_s.map(|t| format!("at t = {t:.0} s")).unwrap_or_else(|| format!("after {until} s"))
+        ),
+        fig::mixing_svg(&pr, &p),
+    )?;
+    let pred_caption = format!("C(z, t) predicted by the reduced model to {until} s.");
+    let sim_s = run["duration_s"].as_f64().unwrap_or(0.0)
+        + run["settle_steps"].as_f64().unwrap_or(0.0) * run["dt_s"].as_f64().unwrap_or(0.0);
+    let wall_per_sim = run["wall_s"].as_f64().unwrap_or(0.0) / sim_s.max(1e-9);
+    let sv = pipeline::savings(&p, length_cm, wall_per_sim);
+    let mut csv =
+        String::from("t1_s,t2_s,d_cm2_s,rms_error,max_error,dem_wall_saved_s,model_wall_s\n");
+    for r in &sv {
+        csv.push_str(&format!(
+            "{},{},{},{},{},{},{}\n",
+            r.t1_s, r.t2_s, r.d_cm2_s, r.rms_error, r.max_error, r.dem_wall_saved_s, r.model_wall_s
+        ));
+    }
+    kiln_pde::file::write_atomic(&dir.join("savings.csv"), csv.as_bytes())
+        .map_err(|e| anyhow!("{e}"))?;
+    if !sv.is_empty() {
+        put(
+            "savings.svg",
+            "The reduced model fitted on the DEM up to t1 and run to the end of the DEM: its error against the DEM wall time it replaced (savings.csv).".into(),
+            fig::savings_svg(&sv),
+        )?;
+    }
+    figs.push(("prediction_conc_t.svg".into(), pred_caption));
+    let mut summary = vec![
+        format!(
+            "{} particles, {} s of rotation, {:.0} s of wall time ({:.2e} particle-steps/s)",
+            run["particles"],
+            run["duration_s"],
+            run["wall_s"].as_f64().unwrap_or(0.0),
+            run["particle_steps_per_s"].as_f64().unwrap_or(0.0)
+        ),
+        format!(
+            "reduced model (model.json): D = {:.4} +- {:.4} cm^2/s, t0 = {:.2} +- {:.2} s ({})",
+            m.d_cm2_s.value, m.d_cm2_s.stderr, m.t0_s.value, m.t0_s.stderr, m.method
+        ),
+        format!(
+            "time to a mixing index of 0.95: {}",
+            pr.t95_s
+                .map(|t| format!("{t:.0} s"))
+                .unwrap_or_else(|| format!("beyond {until} s"))
+        ),
+    ];
+    for r in &sv {
+        summary.push(format!(
+            "fit on DEM to t1 = {:.2} s, predict to {:.2} s: RMS error {:.3}, largest {:.3}, saving {:.0} s of DEM",
+            r.t1_s, r.t2_s, r.rms_error, r.max_error, r.dem_wall_saved_s
+        ));
+    }
+    crate::report::index_html(dir, "kiln run", &summary, &figs)?;
+    Ok(figs)
+}
+
+/// `kiln run`.
+pub fn run(a: &RunArgs) -> CmdResult {
+    if !(a.until.is_finite() && a.until > 0.0) {
+        return Err(input(format!(
+            "invalid `--until` = {}: allowed a time > 0 s",
+            a.until
+        )));
+    }
+    let sc = scene_of(&a.scene, a.demo, a.duration_s)?;
+    let scene_arg = a
+        .scene
+        .as_ref()
+        .map(|p| p.display().to_string())
+        .unwrap_or_else(|| "--demo".into());
+    let opts = kiln_dem::RunOptions {
+        threads: a.threads,
+        resume: a.resume,
+        ..Default::default()
+    };
+    let mut bar = progress_bar(a.quiet);
+    let s = kiln_dem::run(sc, &a.out, &opts, &mut *bar).map_err(dem_err)?;
+    let figs = figures_for_run(&a.out, a.until, true).map_err(failed)?;
+    // run.json: what the pipeline did and how to repeat it.
+    let path = a.out.join("run.json");
+    let mut j: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&path).map_err(|e| failed(e.into()))?)
+            .map_err(|e| failed(e.into()))?;
+    j["pipeline"] = serde_json::json!({
+        "command": format!("kiln run {scene_arg} --out {} --until {}", a.out.display(), a.until),
+        "model": "model.json",
+        "until_s": a.until,
+        "figures": figs.iter().map(|f| f.0.clone()).collect::<Vec<_>>(),
+    });
+    kiln_pde::file::write_atomic(
+        &path,
+        serde_json::to_string_pretty(&j).expect("json").as_bytes(),
+    )
+    .map_err(|e| failed(anyhow!("{e}")))?;
+    println!(
+        "kiln run: {} particles, {} steps in {:.1} s; {} figures and index.html in {}",
+        s.particles,
+        s.steps,
+        s.wall_s,
+        figs.len(),
+        a.out.display()
+    );
+    Ok(())
+}
+
+/// `kiln predict`.
+pub fn predict(a: &PredictArgs) -> CmdResult {
+    let m = ReducedModel::read(&a.model).map_err(|e| input(format!("{e:#}")))?;
+    if !(a.until.is_finite() && a.until > 0.0) {
+        return Err(input(format!(
+            "invalid `--until` = {}: allowed a time > 0 s",
+            a.until
+        )));
+    }
+    std::fs::create_dir_all(&a.out).map_err(|e| failed(e.into()))?;
+    let pr = write_prediction(&a.out, &m, a.until).map_err(failed)?;
+    let dem = Profiles {
+        times_s: vec![],
+        z_cm: pr.z_cm.clone(),
+        c: vec![],
+    };
+    write_svg(
+        &a.out.join("mixing.svg"),
+        &fig::mixing_svg(&pr, &dem).map_err(failed)?,
+    )
+    .map_err(failed)?;
+    crate::report::index_html(
+        &a.out,
+        "kiln predict",
+        &[
+            format!(
+                "model {}: D = {:.4} cm^2/s, t0 = {:.2} s",
+                a.model.display(),
+                m.d_cm2_s.value,
+                m.t0_s.value
+            ),
+            format!(
+                "time to a mixing index of 0.95: {}",
+                pr.t95_s
+                    .map(|t| format!("{t:.0} s"))
+                    .unwrap_or_else(|| format!("beyond {} s", a.until))
+            ),
+        ],
+        &[
+            (
+                "mixing.svg".into(),
+                "Mixing index predicted by the reduced model.".into(),
+            ),
+            (
+                "prediction_conc_t.svg".into(),
+                "C(z, t) predicted by the reduced model.".into(),
+            ),
+        ],
+    )
+    .map_err(failed)?;
+    println!(
+        "kiln predict: D = {:.4} cm^2/s to {} s; mixing index 0.95 {}; wrote prediction.csv, predict.json, mixing.svg, prediction_conc_t.svg, index.html in {}",
+        m.d_cm2_s.value,
+        a.until,
+        pr.t95_s.map(|t| format!("at {t:.0} s")).unwrap_or_else(|| "not reached".into()),
+        a.out.display()
+    );
+    Ok(())
+}
+
+/// `kiln figures DIR`.
+pub fn figures(dir: &Path, until: f64) -> CmdResult {
+    if !dir.join("run.json").exists() {
+        return Err(input(format!(
+            "{}: not a kiln run folder (no run.json)",
+            dir.display()
+        )));
+    }
+    let figs = figures_for_run(dir, until, false).map_err(failed)?;
+    println!(
+        "kiln figures: {} figures and index.html in {}",
+        figs.len(),
+        dir.display()
+    );
+    Ok(())
+}

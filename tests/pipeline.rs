@@ -1,0 +1,177 @@
+//! End to end (issue 6): a tiny scene through DEM, fit, prediction and
+//! figures; every SVG parses and holds its data; the fitted D is finite and
+//! positive with a finite error; `kiln predict` and `kiln figures` work from
+//! the files alone.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+fn kiln() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_kiln"))
+}
+
+fn tmp(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("kiln-pipe-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+const TINY: &str = r#"
+[drum]
+radius_mm = 15.0
+length_mm = 30.0
+omega_rpm = 30.0
+[[species]]
+name = "small"
+diameter_mm = 3.0
+density_kg_m3 = 1066.0
+mu = 0.2
+volume_share = 0.5
+[[species]]
+name = "large"
+diameter_mm = 4.5
+density_kg_m3 = 1300.0
+mu = 0.2
+volume_share = 0.5
+[fill]
+fill_fraction = 0.5
+arrangement = "segregated"
+settle_s = 0.25
+[contact]
+rolling_friction = 0.01
+[time]
+duration_s = 1.2
+[output]
+slices = 6
+profiles_every_s = 0.1
+energy_every_s = 0.1
+angle = { slices = 6, every_s = 0.05, average_from_s = 0.4, average_s = 0.8 }
+section = { times_s = [1.2], thickness_mm = 4.5 }
+"#;
+
+fn svg_elements(path: &Path, tag: &str) -> usize {
+    let text = std::fs::read_to_string(path).unwrap();
+    let doc = roxmltree::Document::parse(&text)
+        .unwrap_or_else(|e| panic!("{} does not parse: {e}", path.display()));
+    doc.descendants().filter(|n| n.has_tag_name(tag)).count()
+}
+
+#[test]
+fn a_tiny_scene_goes_through_dem_fit_prediction_and_figures() {
+    let dir = tmp("run");
+    let scene = dir.join("tiny.toml");
+    std::fs::write(&scene, TINY).unwrap();
+    let out = dir.join("out");
+    let o = kiln()
+        .arg("run")
+        .arg(&scene)
+        .args(["--quiet", "--until", "300", "--out"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+
+    // The fitted model.
+    let m: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("model.json")).unwrap()).unwrap();
+    let d = m["d_cm2_s"]["value"].as_f64().unwrap();
+    let se = m["d_cm2_s"]["stderr"].as_f64().unwrap();
+    assert!(
+        d.is_finite() && d > 0.0 && se.is_finite() && se > 0.0,
+        "D = {d} +- {se}"
+    );
+
+    // Every SVG parses and holds its data.
+    let p = kiln_pde::file::Profiles::read(&out.join("profiles.csv")).unwrap();
+    assert_eq!(p.z_cm.len(), 6);
+    let rects = svg_elements(&out.join("conc_t.svg"), "rect");
+    assert!(rects >= 6 * p.times_s.len(), "{rects} cells in conc_t.svg");
+    let circles = svg_elements(&out.join("profile.svg"), "circle");
+    assert!(circles >= 6 * 2, "{circles} markers in profile.svg");
+    let sec = std::fs::read_to_string(out.join("section_000.csv")).unwrap();
+    let n_sec = sec.lines().count() - 1;
+    assert!(svg_elements(&out.join("section_000.svg"), "circle") >= n_sec);
+    for f in std::fs::read_dir(&out).unwrap() {
+        let f = f.unwrap().path();
+        if f.extension().is_some_and(|e| e == "svg") {
+            assert!(svg_elements(&f, "svg") >= 1);
+        }
+    }
+    // index.html shows every figure it names, and they exist.
+    let html = std::fs::read_to_string(out.join("index.html")).unwrap();
+    for name in [
+        "conc_t.svg",
+        "profile.svg",
+        "sigma.svg",
+        "angles.svg",
+        "energy.svg",
+        "section_000.svg",
+        "mixing.svg",
+        "prediction_conc_t.svg",
+        "savings.svg",
+    ] {
+        assert!(
+            html.contains(&format!("src=\"{name}\"")),
+            "index.html lacks {name}"
+        );
+        assert!(out.join(name).exists(), "{name} missing");
+    }
+    let run: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("run.json")).unwrap()).unwrap();
+    assert!(run["pipeline"]["command"]
+        .as_str()
+        .unwrap()
+        .starts_with("kiln run"));
+
+    // kiln predict from model.json alone.
+    let pdir = dir.join("predict");
+    let o = kiln()
+        .arg("predict")
+        .arg(out.join("model.json"))
+        .args(["--until", "100", "--out"])
+        .arg(&pdir)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let pr = kiln_pde::file::Profiles::read(&pdir.join("prediction.csv")).unwrap();
+    assert_eq!(*pr.times_s.last().unwrap(), 100.0);
+    // The prediction mixes: the last profile is flatter than the first.
+    let spread = |c: &[f64]| {
+        c.iter().cloned().fold(f64::MIN, f64::max) - c.iter().cloned().fold(f64::MAX, f64::min)
+    };
+    assert!(spread(pr.c.last().unwrap()) < spread(&pr.c[0]));
+
+    // kiln figures redraws from the files.
+    std::fs::remove_file(out.join("sigma.svg")).unwrap();
+    let o = kiln().arg("figures").arg(&out).output().unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(out.join("sigma.svg").exists());
+
+    // Bad input: exit 2 with the field named.
+    std::fs::write(dir.join("bad.json"), "{\"length_cm\": 7}").unwrap();
+    let o = kiln()
+        .arg("predict")
+        .arg(dir.join("bad.json"))
+        .args(["--out"])
+        .arg(dir.join("x"))
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    let o = kiln()
+        .arg("predict")
+        .arg(out.join("model.json"))
+        .args(["--until", "-5", "--out"])
+        .arg(dir.join("x"))
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(err.contains("--until"), "{err}");
+    let o = kiln()
+        .arg("figures")
+        .arg(dir.join("nothing"))
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2));
+}
