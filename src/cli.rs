@@ -59,6 +59,13 @@ pub enum Command {
     ///
     /// Example: kiln predict runs/demo/model.json --until 600 --out runs/predict
     Predict(crate::run_cmd::PredictArgs),
+    /// Parameter sweeps (mu, Omega, rho/rho_l, fill) as independent, resumable
+    /// points run in parallel; --shard i/n splits them across machines (a
+    /// Slurm job array: --shard $SLURM_ARRAY_TASK_ID/$SLURM_ARRAY_TASK_COUNT);
+    /// --collect gathers the points and fits the trend.
+    ///
+    /// Example: kiln sweep sweeps/omega.toml --out runs/omega && kiln sweep --collect runs/omega
+    Sweep(crate::sweep_cmd::Args),
     /// Redraws every figure (and index.html) of a run folder from its files.
     ///
     /// Example: kiln figures runs/demo
@@ -139,6 +146,7 @@ pub fn run(cli: Cli) -> CmdResult {
         Command::Dem(a) => crate::dem_cmd::run(&a),
         Command::Run(a) => crate::run_cmd::run(&a),
         Command::Predict(a) => crate::run_cmd::predict(&a),
+        Command::Sweep(a) => crate::sweep_cmd::run(&a),
         Command::Figures { dir, until } => crate::run_cmd::figures(&dir, until),
         Command::Pde { command } => match command {
             PdeCommand::Solve { model, out, slices } => crate::pde_cmd::solve(&model, &out, slices),

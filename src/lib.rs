@@ -17,6 +17,7 @@ pub mod pde_cmd;
 pub mod pipeline;
 pub mod report;
 pub mod run_cmd;
+pub mod sweep_cmd;
 
 pub use kiln_pde as pde;
 

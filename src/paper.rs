@@ -29,6 +29,10 @@ pub const FIG_SIGMA_SLOPE: f64 = (0.996 - 0.230) / (7.497 - 0.377);
 /// D stated in the paper's text, cm^2/s.
 pub const PAPER_D_CM2_S: f64 = 0.022;
 
+/// Fig. dep_mu: (mu of the small particles, D in cm^2/s, lower, upper).
+pub const FIG_DEP_MU: &str = include_str!("../data/paper/fig_dep_mu.csv");
+/// Fig. dep_rho(a): (rho/rho_l, D in cm^2/s, lower, upper).
+pub const FIG_DEP_RHO: &str = include_str!("../data/paper/fig_dep_rho_a.csv");
 /// Fig. diff_omega: (Omega in rpm, D in cm^2/s).
 pub const FIG_DEP_OMEGA: &str = include_str!("../data/paper/fig_dep_omega.csv");
 /// Hogg's line through the origin drawn in Fig. diff_omega, cm^2/s per rpm.

@@ -231,6 +231,25 @@ pub fn figures_for_run(dir: &Path, until: f64, refit: bool) -> Result<Vec<(Strin
             fig::section_svg(&pts, &names, radius_mm, t),
         )?;
     }
+    if dir.join("tracks.dump").exists() {
+        if let Some((csv, svgs, ddm)) = micro(dir, &run, length_cm)? {
+            kiln_pde::file::write_atomic(&dir.join("micro.csv"), csv.as_bytes())
+                .map_err(|e| anyhow!("{e}"))?;
+            let [dm, v] = svgs;
+            put(
+                "micro_dm.svg",
+                format!(
+                    "Microscopic D_m per slice of origin, from the trajectories, per species (Fig. micro_1); Delta D_m = max D_m(large) - max D_m(small) = {ddm:.4} cm^2/s (Fig. delta_d)."
+                ),
+                Ok(dm),
+            )?;
+            put(
+                "micro_drift.svg",
+                "Drift velocity v per slice of origin, per species (Fig. micro_3).".into(),
+                Ok(v),
+            )?;
+        }
+    }
     let pr = write_prediction(dir, &m, until)?;
     put(
         "mixing.svg",
@@ -290,6 +309,117 @@ pub fn figures_for_run(dir: &Path, until: f64, refit: bool) -> Result<Vec<(Strin
     }
     crate::report::index_html(dir, "kiln run", &summary, &figs)?;
     Ok(figs)
+}
+
+/// D_m and drift per slice of origin from tracks.dump (kiln-fits micro):
+/// micro.csv, the two figures, and Delta D_m; None when too few snapshots.
+#[allow(clippy::type_complexity)]
+fn micro(
+    dir: &Path,
+    run: &serde_json::Value,
+    length_cm: f64,
+) -> Result<Option<(String, [String; 2], f64)>> {
+    use kiln_fits::micro::{self, Species};
+    let text = std::fs::read_to_string(dir.join("tracks.dump"))?;
+    let snaps = kiln_fits::dump::parse(&text, "z").map_err(|e| anyhow!("tracks.dump: {e}"))?;
+    if snaps.len() < 3 {
+        return Ok(None);
+    }
+    let slices = run["slices"].as_u64().unwrap_or(14) as usize;
+    let dt = run["dt_s"]
+        .as_f64()
+        .ok_or_else(|| anyhow!("run.json lacks dt_s"))?;
+    let lay = kiln_fits::dump::Layout {
+        z_min: 0.0,
+        length: length_cm * 1e-2,
+        slices,
+        small_type: 1,
+    };
+    let binary = run["species"].as_array().is_some_and(|a| a.len() > 1);
+    let kinds: Vec<(&str, Species)> = if binary {
+        vec![
+            ("all", Species::All),
+            ("small", Species::Small),
+            ("large", Species::Large),
+        ]
+    } else {
+        vec![("all", Species::All)]
+    };
+    let mut csv =
+        String::from("species,z_cm,particles,dm_cm2_s,dm_stderr_cm2_s,v_cm_s,v_stderr_cm_s\n");
+    let (mut dm_series, mut v_series) = (vec![], vec![]);
+    let mut per = vec![];
+    for (n, (name, sp)) in kinds.iter().enumerate() {
+        let m = micro::per_slice(&snaps, &lay, 0, dt, *sp).map_err(|e| anyhow!("{e}"))?;
+        let z = |s: &micro::SliceMicro| s.z_centre * 100.0 - 0.5 * length_cm;
+        for s in &m {
+            csv.push_str(&format!(
+                "{name},{},{},{:e},{:e},{:e},{:e}\n",
+                z(s),
+                s.particles,
+                s.dm * 1e4,
+                s.dm_stderr * 1e4,
+                s.v * 1e2,
+                s.v_stderr * 1e2
+            ));
+        }
+        let pts = |f: &dyn Fn(&micro::SliceMicro) -> f64| -> Vec<(f64, f64)> {
+            m.iter()
+                .filter(|s| s.particles > 1 && f(s).is_finite())
+                .map(|s| (z(s), f(s)))
+                .collect()
+        };
+        dm_series.push(crate::figures::Series {
+            label: format!("{name} particles"),
+            points: pts(&|s| s.dm * 1e4),
+            colour: n,
+            markers: true,
+            dashed: false,
+        });
+        v_series.push(crate::figures::Series {
+            label: format!("{name} particles"),
+            points: pts(&|s| s.v * 1e2),
+            colour: n,
+            markers: true,
+            dashed: false,
+        });
+        per.push(m);
+    }
+    let ddm = if binary {
+        micro::delta_dm(&per[2], &per[1]) * 1e4
+    } else {
+        f64::NAN
+    };
+    let h = 0.5 * length_cm;
+    let axes = |title: &str, y: &str, s: &[crate::figures::Series]| crate::figures::Axes {
+        title: title.into(),
+        x_label: "z of the slice of origin (cm), interface at 0".into(),
+        y_label: y.into(),
+        x: (-h, h),
+        y: crate::figures::range(s.iter().flat_map(|s| s.points.iter().map(|p| p.1)), false),
+        log_x: false,
+        log_y: false,
+        legend: plotters::prelude::SeriesLabelPosition::UpperRight,
+    };
+    let dm = crate::figures::chart_svg(
+        &axes(
+            "Microscopic D_m per slice (Fig. micro_1)",
+            "D_m (cm^2/s)",
+            &dm_series,
+        ),
+        &dm_series,
+        None,
+    )?;
+    let v = crate::figures::chart_svg(
+        &axes(
+            "Drift velocity per slice (Fig. micro_3)",
+            "v (cm/s)",
+            &v_series,
+        ),
+        &v_series,
+        None,
+    )?;
+    Ok(Some((csv, [dm, v], ddm)))
 }
 
 /// `kiln run`.

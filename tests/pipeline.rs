@@ -175,3 +175,76 @@ fn a_tiny_scene_goes_through_dem_fit_prediction_and_figures() {
         .unwrap();
     assert_eq!(o.status.code(), Some(2));
 }
+
+#[test]
+fn a_sweep_runs_in_shards_resumes_and_collects_a_trend() {
+    let dir = tmp("sweep");
+    std::fs::write(
+        dir.join("tiny.toml"),
+        TINY.replace("duration_s = 1.2", "duration_s = 0.8"),
+    )
+    .unwrap();
+    std::fs::write(
+        dir.join("sweep.toml"),
+        "scene = \"tiny.toml\"\nparameter = \"omega_rpm\"\nvalues = [20.0, 40.0]\nuntil_s = 200.0\n",
+    )
+    .unwrap();
+    let out = dir.join("out");
+    for shard in ["0/2", "1/2"] {
+        let o = kiln()
+            .arg("sweep")
+            .arg(dir.join("sweep.toml"))
+            .args(["--quiet", "--jobs", "1", "--shard", shard, "--out"])
+            .arg(&out)
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    }
+    assert!(
+        out.join("settled.ckpt").exists(),
+        "one settled bed for all points"
+    );
+    // Done points are not run again.
+    let t = std::time::Instant::now();
+    let o = kiln()
+        .arg("sweep")
+        .arg(dir.join("sweep.toml"))
+        .args(["--quiet", "--out"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(o.status.success());
+    assert!(
+        t.elapsed().as_secs_f64() < 5.0,
+        "a finished sweep reruns nothing"
+    );
+    let o = kiln()
+        .args(["sweep", "--collect"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let trends = std::fs::read_to_string(out.join("trends.csv")).unwrap();
+    assert_eq!(trends.lines().count(), 3, "{trends}");
+    for line in trends.lines().skip(1) {
+        let d: f64 = line.split(',').nth(1).unwrap().parse().unwrap();
+        assert!(d.is_finite() && d > 0.0, "{line}");
+    }
+    // The paper's Fig. diff_omega points are drawn beside kiln's.
+    assert!(svg_elements(&out.join("dep_omega_rpm.svg"), "circle") >= 2 + 5);
+    // A bad parameter names the key.
+    std::fs::write(
+        dir.join("bad.toml"),
+        "scene = \"tiny.toml\"\nparameter = \"speed\"\nvalues = [1.0]\n",
+    )
+    .unwrap();
+    let o = kiln()
+        .arg("sweep")
+        .arg(dir.join("bad.toml"))
+        .arg("--out")
+        .arg(dir.join("bad"))
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("parameter"));
+}
