@@ -40,6 +40,15 @@ pub fn index_html(
             c = esc(caption)
         );
     }
+    // A browser marks on <body> whether every figure loaded (the test reads it).
+    h.push_str(
+        "<script>window.addEventListener('load', function () {\n\
+         var imgs = Array.prototype.slice.call(document.images);\n\
+         var bad = imgs.filter(function (i) { return !(i.complete && i.naturalWidth > 0); })\n\
+         .map(function (i) { return i.getAttribute('src'); });\n\
+         document.body.setAttribute('data-figures', bad.length ? 'broken ' + bad.join(' ') : 'ok ' + imgs.length);\n\
+         });</script>\n",
+    );
     h.push_str("</body></html>\n");
     kiln_pde::file::write_atomic(&dir.join("index.html"), h.as_bytes()).map_err(|e| anyhow!("{e}"))
 }

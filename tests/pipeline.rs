@@ -57,6 +57,51 @@ fn svg_elements(path: &Path, tag: &str) -> usize {
     doc.descendants().filter(|n| n.has_tag_name(tag)).count()
 }
 
+/// Opens `index` in headless Chromium and checks that its `n` figures all
+/// loaded (index.html marks its body). Without Chromium the check is skipped,
+/// unless KILN_REQUIRE_CHROMIUM is set (CI sets it).
+fn renders_in_chromium(index: &Path, n: usize) {
+    let browser = ["chromium", "chromium-browser", "google-chrome"]
+        .into_iter()
+        .find(|b| {
+            Command::new(b)
+                .arg("--version")
+                .output()
+                .is_ok_and(|o| o.status.success())
+        });
+    let Some(browser) = browser else {
+        assert!(
+            std::env::var_os("KILN_REQUIRE_CHROMIUM").is_none(),
+            "KILN_REQUIRE_CHROMIUM is set but no chromium is installed"
+        );
+        eprintln!(
+            "headless Chromium check skipped: no chromium on the PATH (apt-get install chromium)"
+        );
+        return;
+    };
+    let url = format!("file://{}", index.canonicalize().unwrap().display());
+    let o = Command::new(browser)
+        .args([
+            "--headless",
+            "--no-sandbox",
+            "--disable-gpu",
+            "--allow-file-access-from-files",
+            "--virtual-time-budget=10000",
+            "--dump-dom",
+        ])
+        .arg(&url)
+        .output()
+        .unwrap();
+    let dom = String::from_utf8_lossy(&o.stdout);
+    let want = format!("data-figures=\"ok {n}\"");
+    assert!(
+        dom.contains(&want),
+        "Chromium: {want} not found; body says {:?}",
+        dom.find("data-figures")
+            .map(|i| &dom[i..(i + 200).min(dom.len())])
+    );
+}
+
 #[test]
 fn a_tiny_scene_goes_through_dem_fit_prediction_and_figures() {
     let dir = tmp("run");
@@ -117,6 +162,7 @@ fn a_tiny_scene_goes_through_dem_fit_prediction_and_figures() {
         );
         assert!(out.join(name).exists(), "{name} missing");
     }
+    renders_in_chromium(&out.join("index.html"), html.matches("<img ").count());
     let run: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("run.json")).unwrap()).unwrap();
     assert!(run["pipeline"]["command"]
@@ -232,6 +278,37 @@ fn a_sweep_runs_in_shards_resumes_and_collects_a_trend() {
     }
     // The paper's Fig. diff_omega points are drawn beside kiln's.
     assert!(svg_elements(&out.join("dep_omega_rpm.svg"), "circle") >= 2 + 5);
+    // A prediction between the fitted points interpolates D.
+    let ds: Vec<f64> = trends
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').nth(1).unwrap().parse().unwrap())
+        .collect();
+    let o = kiln()
+        .arg("predict")
+        .arg(&out)
+        .args(["--at", "30", "--until", "100", "--out"])
+        .arg(dir.join("between"))
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let pj: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("between/predict.json")).unwrap())
+            .unwrap();
+    let d = pj["model"]["d_cm2_s"]["value"].as_f64().unwrap();
+    assert!(
+        (d - 0.5 * (ds[0] + ds[1])).abs() < 1e-12,
+        "{d} between {ds:?}"
+    );
+    let o = kiln()
+        .arg("predict")
+        .arg(&out)
+        .args(["--at", "50", "--out"])
+        .arg(dir.join("outside"))
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("--at"));
     // A bad parameter names the key.
     std::fs::write(
         dir.join("bad.toml"),
