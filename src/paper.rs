@@ -33,6 +33,8 @@ pub const PAPER_D_CM2_S: f64 = 0.022;
 pub const FIG_DEP_MU: &str = include_str!("../data/paper/fig_dep_mu.csv");
 /// Fig. dep_rho(a): (rho/rho_l, D in cm^2/s, lower, upper).
 pub const FIG_DEP_RHO: &str = include_str!("../data/paper/fig_dep_rho_a.csv");
+/// Fig. dep_rho(b): (rho/rho_l, q_inf, lower, upper).
+pub const FIG_DEP_RHO_Q: &str = include_str!("../data/paper/fig_dep_rho_q_inf.csv");
 /// Fig. diff_omega: (Omega in rpm, D in cm^2/s).
 pub const FIG_DEP_OMEGA: &str = include_str!("../data/paper/fig_dep_omega.csv");
 /// Hogg's line through the origin drawn in Fig. diff_omega, cm^2/s per rpm.

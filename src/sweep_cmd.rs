@@ -283,6 +283,45 @@ pub struct TrendRow {
     pub t0_s: f64,
     /// D by the paper's norm method.
     pub d_norm_cm2_s: f64,
+    /// Radial segregation q at the end of the run (segregation.csv), NaN if not measured.
+    pub q_final: f64,
+    /// Dynamic angle of repose over the central slices (all but the three at
+    /// each end, as the paper's 16 of 22), NaN if not measured.
+    pub angle_central_deg: f64,
+}
+
+fn last_q(path: &Path) -> f64 {
+    std::fs::read_to_string(path)
+        .ok()
+        .and_then(|t| {
+            t.lines()
+                .last()
+                .and_then(|l| l.split(',').nth(1))
+                .and_then(|q| q.parse().ok())
+        })
+        .unwrap_or(f64::NAN)
+}
+
+fn central_angle(path: &Path) -> f64 {
+    let Ok(t) = std::fs::read_to_string(path) else {
+        return f64::NAN;
+    };
+    let a: Vec<f64> = t
+        .lines()
+        .skip(1)
+        .filter_map(|l| l.split(',').nth(1).and_then(|v| v.parse().ok()))
+        .collect();
+    let cut = if a.len() > 8 { 3 } else { 0 };
+    let mid: Vec<f64> = a[cut..a.len() - cut]
+        .iter()
+        .copied()
+        .filter(|v: &f64| v.is_finite())
+        .collect();
+    if mid.is_empty() {
+        f64::NAN
+    } else {
+        mid.iter().sum::<f64>() / mid.len() as f64
+    }
 }
 
 fn collect(dir: &Path) -> CmdResult {
@@ -298,6 +337,10 @@ fn collect(dir: &Path) -> CmdResult {
                 d_stderr_cm2_s: m.d_cm2_s.stderr,
                 t0_s: m.t0_s.value,
                 d_norm_cm2_s: m.d_norm_cm2_s.map(|e| e.value).unwrap_or(f64::NAN),
+                q_final: last_q(&dir.join(format!("point_{k:03}/segregation.csv"))),
+                angle_central_deg: central_angle(
+                    &dir.join(format!("point_{k:03}/angles_mean.csv")),
+                ),
             }),
             Err(_) => missing.push(k),
         }
@@ -308,11 +351,18 @@ fn collect(dir: &Path) -> CmdResult {
             dir.display()
         )));
     }
-    let mut csv = String::from("value,d_cm2_s,d_stderr_cm2_s,t0_s,d_norm_cm2_s\n");
+    let mut csv =
+        String::from("value,d_cm2_s,d_stderr_cm2_s,t0_s,d_norm_cm2_s,q_final,angle_central_deg\n");
     for r in &rows {
         csv.push_str(&format!(
-            "{},{},{},{},{}\n",
-            r.value, r.d_cm2_s, r.d_stderr_cm2_s, r.t0_s, r.d_norm_cm2_s
+            "{},{},{},{},{},{},{}\n",
+            r.value,
+            r.d_cm2_s,
+            r.d_stderr_cm2_s,
+            r.t0_s,
+            r.d_norm_cm2_s,
+            r.q_final,
+            r.angle_central_deg
         ));
     }
     kiln_pde::file::write_atomic(&dir.join("trends.csv"), csv.as_bytes())
@@ -360,11 +410,52 @@ fn collect(dir: &Path) -> CmdResult {
             .as_bytes(),
     )
     .map_err(|e| failed(anyhow!("{e}")))?;
+    let mut figs = vec![(name.clone(), format!("D of the reduced model against {} (points with standard errors), with the paper's digitized data where it has them.", sw.parameter))];
+    let q_of: fn(&TrendRow) -> f64 = |r| r.q_final;
+    let angle_of: fn(&TrendRow) -> f64 = |r| r.angle_central_deg;
+    for (what, get, paper, file, caption) in [
+        (
+            "q at the end of the run",
+            q_of,
+            if sw.parameter == "density_ratio" { crate::paper::FIG_DEP_RHO_Q } else { "" },
+            format!("dep_{}_q.svg", sw.parameter),
+            format!("Radial segregation q at the end of each run against {} (for the density ratio beside the paper's q_inf, Fig. dep_rho(b)).", sw.parameter),
+        ),
+        (
+            "dynamic angle of repose, central slices (degrees)",
+            angle_of,
+            "",
+            format!("dep_{}_angle.svg", sw.parameter),
+            format!("Dynamic angle of repose over the central slices against {} (Figs. conc_z, conc_c).", sw.parameter),
+        ),
+    ] {
+        let pts: Vec<(f64, f64)> = rows.iter().map(|r| (r.value, get(r))).filter(|p| p.1.is_finite()).collect();
+        if pts.is_empty() {
+            continue;
+        }
+        let paper_pts = crate::paper::columns(paper, 0, 1);
+        let mut series = vec![Series { label: "kiln".into(), points: pts.clone(), colour: 0, markers: true, dashed: false }];
+        if !paper_pts.is_empty() {
+            series.push(Series { label: "the paper (digitized)".into(), points: paper_pts.clone(), colour: 1, markers: true, dashed: false });
+        }
+        let axes = Axes {
+            title: format!("{what} against {}", sw.parameter),
+            x_label: sw.parameter.clone(),
+            y_label: what.into(),
+            x: range(pts.iter().chain(&paper_pts).map(|p| p.0), false),
+            y: range(pts.iter().chain(&paper_pts).map(|p| p.1), false),
+            log_x: false,
+            log_y: false,
+            legend: plotters::prelude::SeriesLabelPosition::UpperLeft,
+        };
+        write_svg(&dir.join(&file), &chart_svg(&axes, &series, None).map_err(failed)?).map_err(failed)?;
+        figs.push((file, caption));
+    }
     crate::report::index_html(
         dir,
         &format!("kiln sweep over {}", sw.parameter),
         &summary,
-        &[(name.clone(), format!("D of the reduced model against {} (points with standard errors), with the paper's digitized data where it has them.", sw.parameter))],
+        &figs,
     )
     .map_err(failed)?;
     println!(

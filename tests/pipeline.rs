@@ -276,6 +276,12 @@ fn a_sweep_runs_in_shards_resumes_and_collects_a_trend() {
         let d: f64 = line.split(',').nth(1).unwrap().parse().unwrap();
         assert!(d.is_finite() && d > 0.0, "{line}");
     }
+    // The angle of repose of every point is gathered too.
+    for line in trends.lines().skip(1) {
+        let a: f64 = line.split(',').nth(6).unwrap().parse().unwrap();
+        assert!(a.is_finite() && a > 0.0 && a < 80.0, "{line}");
+    }
+    assert!(svg_elements(&out.join("dep_omega_rpm_angle.svg"), "circle") >= 2);
     // The paper's Fig. diff_omega points are drawn beside kiln's.
     assert!(svg_elements(&out.join("dep_omega_rpm.svg"), "circle") >= 2 + 5);
     // A prediction between the fitted points interpolates D.
