@@ -2,7 +2,21 @@
 //! repeated on the same state (hot caches).
 use std::time::Instant;
 fn main() {
-    let (scene, p) = kiln_dem::bench::drum_case();
+    let (scene, mut p) = kiln_dem::bench::drum_case();
+    // KILN_PROBE_ZMAX: keep only the particles below this z (m), a smaller working set.
+    if let Some(zmax) = std::env::var("KILN_PROBE_ZMAX")
+        .ok()
+        .and_then(|v| v.parse::<f64>().ok())
+    {
+        let mut q = kiln_dem::state::Particles::default();
+        for i in 0..p.len() {
+            if p.pos[i][2] < zmax {
+                q.push(p.pos[i], p.radius[i], p.mass(i), p.species[i]);
+            }
+        }
+        p = q;
+    }
+    println!("{} particles", p.len());
     let opts = kiln_dem::SimOptions {
         parallel: false,
         ..Default::default()

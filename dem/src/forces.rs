@@ -1,9 +1,9 @@
 //! The force stage: every pair of the Verlet list (Eq. fn, Eq. fric1,
 //! rolling) and every wall contact (Eq. fn, Eq. fric2), block by block.
 //!
-//! A block owns the forces of its own slots. The reaction of a pair whose j
-//! lies in a later block is written to that pair's cross slot and added
-//! after all blocks are done, in slot order. Every floating-point sum thus
+//! A block owns the forces of its own slots. The reaction of a touching pair
+//! whose j lies in a later block goes to the block's cross list, and the
+//! lists are added after all blocks are done, in block and pair order. Every floating-point sum thus
 //! runs in one fixed order whatever the number of threads, and the
 //! trajectory is the same bit for bit on 1 or n threads.
 
@@ -18,7 +18,7 @@ use crate::walls::Walls;
 /// Buffers of the force stage, allocated once and reused.
 #[derive(Debug, Clone, Default)]
 pub struct ForceWorkspace {
-    cross: Vec<[f64; 6]>,
+    cross: Vec<Vec<(u32, [f64; 6])>>,
     block_power: Vec<[f64; 3]>,
 }
 
@@ -47,8 +47,7 @@ pub fn compute<const E: bool>(
 ) -> ForcePowers {
     let n = p.len();
     let nb = NeighborList::blocks(n);
-    ws.cross.clear();
-    ws.cross.resize(nl.cross_target.len(), [0.0; 6]);
+    ws.cross.resize_with(nb, Vec::new);
     ws.block_power.clear();
     ws.block_power.resize(nb, [0.0; 3]);
     let pos = &p.pos;
@@ -63,75 +62,98 @@ pub fn compute<const E: bool>(
                      ft: &mut [[f64; 6]],
                      xi: &mut [[f64; 9]],
                      on: &mut [u8],
-                     cross: &mut [[f64; 6]],
+                     cross: &mut Vec<(u32, [f64; 6])>,
                      power: &mut [f64; 3]| {
         let lo = b * BLOCK;
         let hi = lo + ft.len();
         ft.fill([0.0; 6]);
-        let cross_base = nl.cross_offsets[b] as usize;
+        cross.clear();
         let mut pair_diss = 0.0;
         // 1. Find the touching pairs of the block, in list order, a chunk at
         //    a time (branch-free compaction).
         // 2. Compute their forces LANES at a time (packed SIMD).
         // 3. Add them to both particles in list order, so that every sum
         //    runs in the order of the list.
-        const CHUNK: usize = 256;
-        let mut ci = [0u32; CHUNK];
-        let mut cq = [0u32; CHUNK];
+        const CHUNK: usize = 64;
+        // (i << 32) | q of each touching pair: one store per candidate.
+        let mut cp = [0u64; CHUNK];
         let mut out = [LaneForces::default(); CHUNK / LANES];
-        let mut i = lo;
         let mut q = nl.offsets[lo] as usize;
         let q_end = nl.offsets[hi] as usize;
         while q < q_end {
+            // One flat loop over the block's pairs (no rows: no exits to mispredict).
             let mut cnt = 0;
-            while q < q_end && cnt < CHUNK {
-                while q >= nl.offsets[i + 1] as usize {
-                    i += 1;
-                }
-                let row_end = (nl.offsets[i + 1] as usize).min(q + (CHUNK - cnt));
-                let (xi_, ri) = (pos[i], radius[i]);
-                for qq in q..row_end {
-                    let j = nl.nbr[qq] as usize;
-                    let xj = pos[j];
-                    let d = [xj[0] - xi_[0], xj[1] - xi_[1], xj[2] - xi_[2]];
-                    let rs = ri + radius[j];
-                    ci[cnt] = i as u32;
-                    cq[cnt] = qq as u32;
-                    cnt += (d[0] * d[0] + d[1] * d[1] + d[2] * d[2] < rs * rs) as usize;
-                }
-                q = row_end;
+            let end = (q + CHUNK).min(q_end);
+            for qq in q..end {
+                let i = nl.pair_i[qq] as usize;
+                let j = nl.nbr[qq] as usize;
+                let (xi_, xj) = (pos[i], pos[j]);
+                let d = [xj[0] - xi_[0], xj[1] - xi_[1], xj[2] - xi_[2]];
+                let rs = radius[i] + radius[j];
+                cp[cnt] = ((i as u64) << 32) | qq as u64;
+                cnt += (d[0] * d[0] + d[1] * d[1] + d[2] * d[2] < rs * rs) as usize;
             }
+            q = end;
             for g in 0..cnt.div_ceil(LANES) {
-                let mut c = Lanes::default();
-                for l in 0..LANES {
-                    // Pad the last group with its first contact.
-                    let m = if g * LANES + l < cnt {
+                // Pad the last group with its first contact.
+                let m: [usize; LANES] = std::array::from_fn(|l| {
+                    if g * LANES + l < cnt {
                         g * LANES + l
                     } else {
                         g * LANES
-                    };
-                    let (a, bq) = (ci[m] as usize, cq[m] as usize);
-                    let bj = nl.nbr[bq] as usize;
-                    let pp = &table.pp[species[a] as usize * ns + species[bj] as usize];
-                    for k in 0..3 {
-                        c.d[k][l] = pos[bj][k] - pos[a][k];
-                        c.dv[k][l] = vel[a][k] - vel[bj][k];
-                        c.wi[k][l] = omega[a][k];
-                        c.wj[k][l] = omega[bj][k];
                     }
-                    c.ri[l] = radius[a];
-                    c.rj[l] = radius[bj];
-                    c.inv_i_sum[l] = inv_i[a] + inv_i[bj];
-                    c.k_n[l] = pp.k_n;
-                    c.gamma_n[l] = pp.gamma_n;
-                    c.gamma_s[l] = pp.gamma_s;
-                    c.mu[l] = pp.mu;
-                    c.mu_roll[l] = pp.mu_roll;
+                });
+                let a: [usize; LANES] = m.map(|m| (cp[m] >> 32) as usize);
+                let b: [usize; LANES] = m.map(|m| nl.nbr[(cp[m] & 0xffff_ffff) as usize] as usize);
+                let pp: [&crate::species::PairParams; LANES] = std::array::from_fn(|l| {
+                    &table.pp[species[a[l]] as usize * ns + species[b[l]] as usize]
+                });
+                // Built lane by lane in registers (no stores then wide loads).
+                macro_rules! lanes {
+                    ($l:ident => $e:expr) => {
+                        [
+                            {
+                                let $l = 0;
+                                $e
+                            },
+                            {
+                                let $l = 1;
+                                $e
+                            },
+                            {
+                                let $l = 2;
+                                $e
+                            },
+                            {
+                                let $l = 3;
+                                $e
+                            },
+                        ]
+                    };
                 }
+                macro_rules! vec3 {
+                    ($k:ident, $l:ident => $e:expr) => {
+                        [{ let $k = 0; lanes!($l => $e) }, { let $k = 1; lanes!($l => $e) }, { let $k = 2; lanes!($l => $e) }]
+                    };
+                }
+                let c = Lanes {
+                    d: vec3!(k, l => pos[b[l]][k] - pos[a[l]][k]),
+                    dv: vec3!(k, l => vel[a[l]][k] - vel[b[l]][k]),
+                    wi: vec3!(k, l => omega[a[l]][k]),
+                    wj: vec3!(k, l => omega[b[l]][k]),
+                    ri: lanes!(l => radius[a[l]]),
+                    rj: lanes!(l => radius[b[l]]),
+                    inv_i_sum: lanes!(l => inv_i[a[l]] + inv_i[b[l]]),
+                    k_n: lanes!(l => pp[l].k_n),
+                    gamma_n: lanes!(l => pp[l].gamma_n),
+                    gamma_s: lanes!(l => pp[l].gamma_s),
+                    mu: lanes!(l => pp[l].mu),
+                    mu_roll: lanes!(l => pp[l].mu_roll),
+                };
                 out[g] = touching_lanes::<E>(&c, dt);
             }
             for m in 0..cnt {
-                let (a, bq) = (ci[m] as usize, cq[m] as usize);
+                let (a, bq) = ((cp[m] >> 32) as usize, (cp[m] & 0xffff_ffff) as usize);
                 let bj = nl.nbr[bq] as usize;
                 let o = &out[m / LANES];
                 let l = m % LANES;
@@ -146,14 +168,13 @@ pub fn compute<const E: bool>(
                 let react = [
                     -o.f[0][l], -o.f[1][l], -o.f[2][l], o.tj[0][l], o.tj[1][l], o.tj[2][l],
                 ];
-                let s = nl.slot[bq];
-                if s == u32::MAX {
+                if bj < hi {
                     let t = &mut ft[bj - lo];
                     for k in 0..6 {
                         t[k] += react[k];
                     }
                 } else {
-                    cross[s as usize - cross_base] = react;
+                    cross.push((bj as u32, react));
                 }
             }
         }
@@ -183,15 +204,15 @@ pub fn compute<const E: bool>(
     // Split the cross buffer by block (fixed ranges from the list).
     let mut jobs = Vec::with_capacity(nb);
     {
-        let mut rest: &mut [[f64; 6]] = &mut ws.cross;
+        let mut rest: &mut [Vec<(u32, [f64; 6])>] = &mut ws.cross;
         let mut ft_rest: &mut [[f64; 6]] = &mut p.ft;
         let mut xi_rest: &mut [[f64; 9]] = &mut p.wall_xi;
         let mut on_rest: &mut [u8] = &mut p.wall_on;
         let mut pw_rest: &mut [[f64; 3]] = &mut ws.block_power;
         for b in 0..nb {
-            let len = (nl.cross_offsets[b + 1] - nl.cross_offsets[b]) as usize;
-            let (c, r) = std::mem::take(&mut rest).split_at_mut(len);
+            let (c, r) = std::mem::take(&mut rest).split_at_mut(1);
             rest = r;
+            let c = &mut c[0];
             let m = BLOCK.min(ft_rest.len());
             let (f, fr) = std::mem::take(&mut ft_rest).split_at_mut(m);
             ft_rest = fr;
@@ -212,11 +233,12 @@ pub fn compute<const E: bool>(
             run_block(b, f, x, o, c, pw);
         }
     }
-    for (s, &j) in nl.cross_target.iter().enumerate() {
-        let t = &mut p.ft[j as usize];
-        let c = ws.cross[s];
-        for k in 0..6 {
-            t[k] += c[k];
+    for list in &ws.cross {
+        for (j, c) in list {
+            let t = &mut p.ft[*j as usize];
+            for k in 0..6 {
+                t[k] += c[k];
+            }
         }
     }
     let mut out = ForcePowers::default();

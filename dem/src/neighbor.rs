@@ -10,9 +10,8 @@
 //! The list is a *half* list (each pair once, j > i) in compressed rows:
 //! the neighbours of slot i are `nbr[offsets[i]..offsets[i + 1]]`. Slots are
 //! grouped in fixed blocks of [`BLOCK`] particles; the force stage runs the
-//! blocks in parallel and a pair whose j lies in a later block is a *cross*
-//! pair, whose reaction on j goes through a slot of its own
-//! (`cross_offsets`, `cross_target`). Because the blocks do not depend on
+//! blocks in parallel, and the reaction on a j in a later block is added
+//! after them (see [`crate::forces`]). Because the blocks do not depend on
 //! the number of threads, neither does the order of any floating-point sum.
 
 use crate::state::Particles;
@@ -36,13 +35,8 @@ pub struct NeighborList {
     pub offsets: Vec<u32>,
     /// Neighbour slots (j > i).
     pub nbr: Vec<u32>,
-    /// Start of each block's cross slots, one per block plus one.
-    pub cross_offsets: Vec<u32>,
-    /// The j of each cross slot.
-    pub cross_target: Vec<u32>,
-    /// For each pair of `nbr`: its cross slot, or `u32::MAX` when j lies in
-    /// the same block as i.
-    pub slot: Vec<u32>,
+    /// The i of each pair of `nbr` (so that the force stage runs one flat loop).
+    pub pair_i: Vec<u32>,
     /// Upper bound on how far any particle has moved since the build, m.
     pub travel_m: f64,
     n_built: usize,
@@ -72,9 +66,7 @@ impl NeighborList {
             order: vec![],
             offsets: vec![],
             nbr: vec![],
-            cross_offsets: vec![],
-            cross_target: vec![],
-            slot: vec![],
+            pair_i: vec![],
             travel_m: 0.0,
             n_built: 0,
             back: Particles::default(),
@@ -141,14 +133,10 @@ impl NeighborList {
         // linear order.
         self.offsets.clear();
         self.nbr.clear();
-        self.cross_offsets.clear();
-        self.cross_target.clear();
-        self.slot.clear();
+        self.pair_i.clear();
         self.offsets.push(0);
         let skin = self.skin_m;
-        let mut cross = 0u32;
         for b in 0..Self::blocks(n) {
-            self.cross_offsets.push(cross);
             let block_end = ((b + 1) * BLOCK).min(n);
             for i in b * BLOCK..block_end {
                 let xi = p.pos[i];
@@ -183,13 +171,7 @@ impl NeighborList {
                                 let cut = ri + p.radius[j] + skin;
                                 if d[0] * d[0] + d[1] * d[1] + d[2] * d[2] < cut * cut {
                                     self.nbr.push(j as u32);
-                                    if j >= block_end {
-                                        self.slot.push(cross);
-                                        self.cross_target.push(j as u32);
-                                        cross += 1;
-                                    } else {
-                                        self.slot.push(u32::MAX);
-                                    }
+                                    self.pair_i.push(i as u32);
                                 }
                             }
                         }
@@ -198,7 +180,6 @@ impl NeighborList {
                 self.offsets.push(self.nbr.len() as u32);
             }
         }
-        self.cross_offsets.push(cross);
         self.travel_m = 0.0;
         self.n_built = n;
         self.builds += 1;
@@ -250,15 +231,6 @@ mod tests {
             }
         }
         assert_eq!(brute, listed.len());
-        let cross: usize = (0..p.len())
-            .map(|i| {
-                let end = ((i / BLOCK + 1) * BLOCK).min(p.len());
-                nl.nbr[nl.offsets[i] as usize..nl.offsets[i + 1] as usize]
-                    .iter()
-                    .filter(|&&j| j as usize >= end)
-                    .count()
-            })
-            .sum();
-        assert_eq!(cross, nl.cross_target.len());
+        assert_eq!(nl.pair_i.len(), nl.nbr.len());
     }
 }
