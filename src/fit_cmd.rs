@@ -35,7 +35,7 @@ pub struct Args {
     /// Profiles per bootstrap block.
     #[arg(long, default_value_t = 2)]
     pub block: usize,
-    /// fv method: the form of D(C), constant | linear | exponential | table2..table5 (nodes).
+    /// fv method: the form of D(C), constant | linear | exponential | power | table2..table5 (nodes).
     #[arg(long, default_value = "constant")]
     pub diffusion: String,
     /// fv method: the drift, none | exchange | advective.
@@ -105,11 +105,12 @@ pub fn run(a: &Args) -> CmdResult {
             "constant" => fv::DiffusionForm::Constant,
             "linear" => fv::DiffusionForm::Linear,
             "exponential" => fv::DiffusionForm::Exponential,
+            "power" => fv::DiffusionForm::Power,
             o => match o.strip_prefix("table").and_then(|k| k.parse::<usize>().ok()) {
                 Some(k) if (2..=5).contains(&k) => fv::DiffusionForm::Table(k),
                 _ => {
                     return Err(input(format!(
-                        "invalid `--diffusion` = {o}: allowed constant | linear | exponential | table2 .. table5"
+                        "invalid `--diffusion` = {o}: allowed constant | linear | exponential | power | table2 .. table5"
                     )))
                 }
             },
@@ -155,6 +156,18 @@ pub fn run(a: &Args) -> CmdResult {
                 + w * w * f.stderr[j + 1].powi(2)
                 + 2.0 * w * (1.0 - w) * c;
             (v, var.max(0.0).sqrt())
+        } else if f.names.get(2) == Some(&"n") {
+            // D(1/2) = d0 + d1 2^-n: delta method
+            let (d1, n) = (f.values[1], f.values[2]);
+            let h = 0.5f64.powf(n);
+            let g = [1.0, h, d1 * h * 0.5f64.ln()];
+            let mut var = 0.0;
+            for a in 0..3 {
+                for b in 0..3 {
+                    var += g[a] * g[b] * f.correlation[a][b] * f.stderr[a] * f.stderr[b];
+                }
+            }
+            (f.values[0] + d1 * h, var.max(0.0).sqrt())
         } else if f.names[1] == "beta" {
             // D(1/2) = d0 exp(beta/2): delta method
             let (d0, b) = (f.values[0], f.values[1]);

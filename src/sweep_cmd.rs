@@ -400,7 +400,34 @@ fn collect(dir: &Path) -> CmdResult {
     }
     if rows.len() >= 3 {
         if let Ok(q) = kiln_fits::trends::quadratic(&x, &y) {
+            if sw.parameter == "omega_rpm" {
+                if let Ok(h) = kiln_fits::trends::through_origin(&x, &y) {
+                    let best = if h.aic <= q.aic {
+                        "Hogg's line through the origin"
+                    } else {
+                        "the quadratic"
+                    };
+                    summary.push(format!(
+                        "AIC: line through the origin {:.2}, quadratic {:.2}: the data support {best}",
+                        h.aic, q.aic
+                    ));
+                }
+            }
             fits.insert("quadratic".into(), serde_json::json!({"names": q.names, "values": q.values, "stderr": q.stderr, "aic": q.aic}));
+        }
+        if sw.parameter == "density_ratio" {
+            if let Ok(c) = kiln_fits::trends::abs_power(&x, &y) {
+                summary.push(format!(
+                    "D = {} (the paper's inset form D0 + a |rho/rho_l - 1|^b)",
+                    c.names
+                        .iter()
+                        .zip(&c.values)
+                        .map(|(n, v)| format!("{n} {v:.4}"))
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                ));
+                fits.insert("abs_power".into(), serde_json::json!({"names": c.names, "values": c.values, "stderr": c.stderr, "aic": c.aic}));
+            }
         }
     }
     kiln_pde::file::write_atomic(

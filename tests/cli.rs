@@ -418,6 +418,11 @@ fn fit_fv_recovers_d_and_reports_model_choice() {
     );
     let je = fit_json(&data, &["--method", "fv", "--diffusion", "exponential"]);
     assert!(json_num(&je, "beta").abs() < 0.05, "{je}");
+    let jp = fit_json(&data, &["--method", "fv", "--diffusion", "power"]);
+    assert!(
+        (json_num(&jp, "d_cm2_s") / 0.03 - 1.0).abs() < 2e-2,
+        "D(1/2) of the power law: {jp}"
+    );
     let jg = fit_json(
         &data,
         &[

@@ -18,9 +18,23 @@ use crate::walls::Walls;
 /// Buffers of the force stage, allocated once and reused.
 #[derive(Debug, Clone, Default)]
 pub struct ForceWorkspace {
-    cross: Vec<Vec<(u32, [f64; 6])>>,
+    blocks: Vec<BlockScratch>,
     block_power: Vec<[f64; 3]>,
 }
+
+/// Per-block scratch, kept between steps so that no step allocates or clears it.
+#[derive(Debug, Clone, Default)]
+struct BlockScratch {
+    /// Reactions on particles of later blocks, in pair order.
+    cross: Vec<(u32, [f64; 6])>,
+    /// (i << 32) | q of each touching pair of a chunk.
+    touching: Vec<u64>,
+    /// The forces of a chunk's touching pairs, LANES at a time.
+    out: Vec<LaneForces>,
+}
+
+/// Touching pairs per chunk of the force stage.
+const CHUNK: usize = 64;
 
 /// What one evaluation of the forces measured (energy output only).
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
@@ -47,7 +61,11 @@ pub fn compute<const E: bool>(
 ) -> ForcePowers {
     let n = p.len();
     let nb = NeighborList::blocks(n);
-    ws.cross.resize_with(nb, Vec::new);
+    ws.blocks.resize_with(nb, || BlockScratch {
+        cross: vec![],
+        touching: vec![0; CHUNK],
+        out: vec![LaneForces::default(); CHUNK / LANES],
+    });
     ws.block_power.clear();
     ws.block_power.resize(nb, [0.0; 3]);
     let pos = &p.pos;
@@ -62,22 +80,23 @@ pub fn compute<const E: bool>(
                      ft: &mut [[f64; 6]],
                      xi: &mut [[f64; 9]],
                      on: &mut [u8],
-                     cross: &mut Vec<(u32, [f64; 6])>,
+                     scratch: &mut BlockScratch,
                      power: &mut [f64; 3]| {
         let lo = b * BLOCK;
         let hi = lo + ft.len();
         ft.fill([0.0; 6]);
-        cross.clear();
         let mut pair_diss = 0.0;
         // 1. Find the touching pairs of the block, in list order, a chunk at
         //    a time (branch-free compaction).
         // 2. Compute their forces LANES at a time (packed SIMD).
         // 3. Add them to both particles in list order, so that every sum
         //    runs in the order of the list.
-        const CHUNK: usize = 64;
-        // (i << 32) | q of each touching pair: one store per candidate.
-        let mut cp = [0u64; CHUNK];
-        let mut out = [LaneForces::default(); CHUNK / LANES];
+        let BlockScratch {
+            cross,
+            touching: cp,
+            out,
+        } = scratch;
+        cross.clear();
         let mut q = nl.offsets[lo] as usize;
         let q_end = nl.offsets[hi] as usize;
         while q < q_end {
@@ -204,7 +223,7 @@ pub fn compute<const E: bool>(
     // Split the cross buffer by block (fixed ranges from the list).
     let mut jobs = Vec::with_capacity(nb);
     {
-        let mut rest: &mut [Vec<(u32, [f64; 6])>] = &mut ws.cross;
+        let mut rest: &mut [BlockScratch] = &mut ws.blocks;
         let mut ft_rest: &mut [[f64; 6]] = &mut p.ft;
         let mut xi_rest: &mut [[f64; 9]] = &mut p.wall_xi;
         let mut on_rest: &mut [u8] = &mut p.wall_on;
@@ -233,8 +252,8 @@ pub fn compute<const E: bool>(
             run_block(b, f, x, o, c, pw);
         }
     }
-    for list in &ws.cross {
-        for (j, c) in list {
+    for b in &ws.blocks {
+        for (j, c) in &b.cross {
             let t = &mut p.ft[*j as usize];
             for k in 0..6 {
                 t[k] += c[k];

@@ -24,6 +24,9 @@ pub enum DiffusionForm {
     Linear,
     /// `D0 exp(beta C)`.
     Exponential,
+    /// `D0 + D1 C^n` (kiln-pde's power law; D0 = 0 would vanish in the pure
+    /// large-particle region), n > 0.
+    Power,
     /// Piecewise linear through 2 to 5 equally spaced nodes in C (each
     /// node's D a parameter): D(C) as the data show it.
     Table(usize),
@@ -136,6 +139,14 @@ impl Problem<'_> {
                 Diffusion::Exponential {
                     d0: v(0) * 1e-4,
                     beta: v(1),
+                }
+            }
+            DiffusionForm::Power => {
+                i += 3;
+                Diffusion::Power {
+                    d0: v(0) * 1e-4,
+                    d1: v(1) * 1e-4,
+                    exponent: v(2),
                 }
             }
         };
@@ -254,6 +265,11 @@ pub fn fit(data: &SliceData, spec: FvSpec, d_start_cm2_s: f64) -> Result<FvFit> 
             names.extend(["d0_cm2_s", "beta"]);
             log.extend([true, false]);
             p.extend([d_start_cm2_s.ln(), 0.0]);
+        }
+        DiffusionForm::Power => {
+            names.extend(["d0_cm2_s", "d1_cm2_s", "n"]);
+            log.extend([true, true, true]);
+            p.extend([(0.5 * d_start_cm2_s).ln(), (0.5 * d_start_cm2_s).ln(), 0.0]);
         }
     }
     if spec.drift != DriftForm::None {
@@ -402,6 +418,38 @@ mod tests {
         )
         .unwrap();
         assert!(g.aic > f.aic && g.bic > f.bic);
+    }
+
+    #[test]
+    fn recovers_a_power_law_d() {
+        // D = 0.01 + 0.04 C^2 cm^2/s, 14 slices, t = 0..30 s
+        let times: Vec<f64> = (0..=30).map(|k| k as f64).collect();
+        let truth = Model {
+            diffusion: Diffusion::Power {
+                d0: 1e-6,
+                d1: 4e-6,
+                exponent: 2.0,
+            },
+            ..Model::paper(0.07, 1e-6)
+        };
+        let data = synthetic(&truth, &times);
+        let spec = FvSpec {
+            diffusion: DiffusionForm::Power,
+            drift: DriftForm::None,
+            fit_t0: false,
+            cells: 140,
+            sampling: Sampling::SliceAverages,
+            drift_width_cm: None,
+        };
+        let f = fit(&data, spec, 0.02).unwrap();
+        for (i, w) in [0.01, 0.04, 2.0].iter().enumerate() {
+            assert!(
+                (f.values[i] - w).abs() < 1e-2 * w,
+                "{}: {} vs {w}",
+                f.names[i],
+                f.values[i]
+            );
+        }
     }
 
     fn synthetic(truth: &Model, times: &[f64]) -> SliceData {
