@@ -516,6 +516,62 @@ fn trend_svg(parameter: &str, rows: &[TrendRow]) -> Result<String> {
             dashed: false,
         });
     }
+    // The fitted trends, drawn over the swept range.
+    let x: Vec<f64> = rows.iter().map(|r| r.value).collect();
+    let y: Vec<f64> = rows.iter().map(|r| r.d_cm2_s).collect();
+    let (x0, x1) = x.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |a, &v| {
+        (a.0.min(v), a.1.max(v))
+    });
+    let curve = |f: &dyn Fn(f64) -> f64, from: f64| -> Vec<(f64, f64)> {
+        (0..=60)
+            .map(|k| from + (x1 - from) * k as f64 / 60.0)
+            .map(|u| (u, f(u)))
+            .collect()
+    };
+    // (label, points, dashed)
+    type Fitted = (String, Vec<(f64, f64)>, bool);
+    let mut fits: Vec<Fitted> = vec![];
+    if let Ok(l) = kiln_fits::trends::line(&x, &y) {
+        let v = l.values.clone();
+        fits.push(("line fit".into(), curve(&|u| v[0] + v[1] * u, x0), false));
+    }
+    if parameter == "omega_rpm" {
+        if let Ok(h) = kiln_fits::trends::through_origin(&x, &y) {
+            let b = h.values[0];
+            fits.push((
+                "Hogg: D proportional to Omega".into(),
+                curve(&|u| b * u, 0.0),
+                true,
+            ));
+        }
+        if let Ok(q) = kiln_fits::trends::quadratic(&x, &y) {
+            let v = q.values.clone();
+            fits.push((
+                "quadratic fit".into(),
+                curve(&|u| v[0] + v[1] * u + v[2] * u * u, x0),
+                false,
+            ));
+        }
+    }
+    if parameter == "density_ratio" {
+        if let Ok(c) = kiln_fits::trends::abs_power(&x, &y) {
+            let v = c.values.clone();
+            fits.push((
+                "D0 + a |x - 1|^b".into(),
+                curve(&|u| v[0] + v[1] * (u - 1.0).abs().powf(v[2]), x0),
+                false,
+            ));
+        }
+    }
+    for (k, (label, points, dashed)) in fits.into_iter().enumerate() {
+        series.push(Series {
+            label,
+            points,
+            colour: 2 + k,
+            markers: false,
+            dashed,
+        });
+    }
     let (paper, x_label, fig) = match parameter {
         "mu" => (
             crate::paper::FIG_DEP_MU,
