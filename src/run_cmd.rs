@@ -154,7 +154,7 @@ pub fn figures_for_run(dir: &Path, until: f64, refit: bool) -> Result<Vec<(Strin
     put(
         "profile.svg",
         format!(
-            "DEM slice concentrations and the fitted reduced model (constant D = {:.4} +- {:.4} cm^2/s, t0 = {:.2} s) at four times (Fig. profile).",
+            "DEM slice concentrations and the fitted reduced model (constant D = {:.4} +- {:.4} cm^2/s, t0 = {:.2} s) at four times; shaded, the area between the last DEM profile and 1/2 on the small particles' side, whose square integral is ||A||^2 (Fig. profile).",
             m.d_cm2_s.value, m.d_cm2_s.stderr, m.t0_s.value
         ),
         fig::profiles_svg(&p, &m),

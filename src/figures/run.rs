@@ -167,7 +167,7 @@ pub fn profiles_svg(p: &Profiles, m: &ReducedModel) -> Result<String> {
     }
     let h = 0.5 * m.length_cm;
     let axes = Axes {
-        title: "Concentration profiles: DEM and the fitted model (Fig. profile)".into(),
+        title: "Profiles: DEM and the fitted model, ||A|| of the last shaded (Fig. profile)".into(),
         x_label: "z (cm), interface at 0".into(),
         y_label: "C, volume fraction of small particles".into(),
         x: (-h, h),
@@ -176,7 +176,18 @@ pub fn profiles_svg(p: &Profiles, m: &ReducedModel) -> Result<String> {
         log_y: false,
         legend: SeriesLabelPosition::UpperRight,
     };
-    chart_svg(&axes, &series, None)
+    // ||A|| of the last DEM profile: the area between C and 1/2 over the
+    // left half (the norm integrates its square), shaded.
+    let last = nt - 1;
+    // Slice averages are drawn as steps, one per slice.
+    let dz = m.length_cm / m.slices as f64;
+    let mut area: Vec<(f64, f64)> = vec![(-h, 0.5)];
+    for (&z, &c) in p.z_cm.iter().zip(&p.c[last]).filter(|(z, _)| **z < 0.0) {
+        area.push((z - 0.5 * dz, c));
+        area.push((z + 0.5 * dz, c));
+    }
+    area.push((0.0, 0.5));
+    chart_svg(&axes, &series, Some(&area))
 }
 
 /// The dynamic angle of repose per slice (Fig. conc_z at one mu), from
