@@ -90,7 +90,7 @@ fn phase1(sim: &kiln_dem::Simulation) -> usize {
     for i in 0..p.len() {
         let xi = p.pos[i];
         let ri = p.radius[i];
-        for &j in &nl.nbr[nl.offsets[i] as usize..nl.offsets[i + 1] as usize] {
+        for &j in nl.neighbours(i) {
             let j = j as usize;
             let xj = p.pos[j];
             let d = [xj[0] - xi[0], xj[1] - xi[1], xj[2] - xi[2]];

@@ -33,6 +33,17 @@ struct BlockScratch {
     out: Vec<LaneForces>,
 }
 
+/// `s[i]` without a bounds check (the pair loop's gathers).
+///
+/// # Safety
+/// `i < s.len()`.
+#[inline(always)]
+unsafe fn at<T: Copy>(s: &[T], i: usize) -> T {
+    debug_assert!(i < s.len());
+    // SAFETY: the caller guarantees i < s.len().
+    unsafe { *s.get_unchecked(i) }
+}
+
 /// Touching pairs per chunk of the force stage.
 const CHUNK: usize = 64;
 
@@ -60,6 +71,8 @@ pub fn compute<const E: bool>(
     ws: &mut ForceWorkspace,
 ) -> ForcePowers {
     let n = p.len();
+    // The list's indices are below the particle count it was built for.
+    assert_eq!(nl.built_for(), n, "the neighbour list is stale: rebuild it");
     let nb = NeighborList::blocks(n);
     ws.blocks.resize_with(nb, || BlockScratch {
         cross: vec![],
@@ -99,16 +112,22 @@ pub fn compute<const E: bool>(
         cross.clear();
         let mut q = nl.offsets[lo] as usize;
         let q_end = nl.offsets[hi] as usize;
+        assert!(q_end <= nl.nbr.len() && q_end <= nl.pair_i.len());
         while q < q_end {
             // One flat loop over the block's pairs (no rows: no exits to mispredict).
             let mut cnt = 0;
             let end = (q + CHUNK).min(q_end);
             for qq in q..end {
-                let i = nl.pair_i[qq] as usize;
-                let j = nl.nbr[qq] as usize;
-                let (xi_, xj) = (pos[i], pos[j]);
+                // SAFETY: qq < q_end <= the list's length (asserted above), and
+                // every i and j of the list is below its build's particle
+                // count, which `compute` asserted equals `n`.
+                let (i, xi_, xj, ri, rj) = unsafe {
+                    let i = at(&nl.pair_i, qq) as usize;
+                    let j = at(&nl.nbr, qq) as usize;
+                    (i, at(pos, i), at(pos, j), at(radius, i), at(radius, j))
+                };
                 let d = [xj[0] - xi_[0], xj[1] - xi_[1], xj[2] - xi_[2]];
-                let rs = radius[i] + radius[j];
+                let rs = ri + rj;
                 cp[cnt] = ((i as u64) << 32) | qq as u64;
                 cnt += (d[0] * d[0] + d[1] * d[1] + d[2] * d[2] < rs * rs) as usize;
             }
@@ -155,19 +174,22 @@ pub fn compute<const E: bool>(
                         [{ let $k = 0; lanes!($l => $e) }, { let $k = 1; lanes!($l => $e) }, { let $k = 2; lanes!($l => $e) }]
                     };
                 }
-                let c = Lanes {
-                    d: vec3!(k, l => pos[b[l]][k] - pos[a[l]][k]),
-                    dv: vec3!(k, l => vel[a[l]][k] - vel[b[l]][k]),
-                    wi: vec3!(k, l => omega[a[l]][k]),
-                    wj: vec3!(k, l => omega[b[l]][k]),
-                    ri: lanes!(l => radius[a[l]]),
-                    rj: lanes!(l => radius[b[l]]),
-                    inv_i_sum: lanes!(l => inv_i[a[l]] + inv_i[b[l]]),
-                    k_n: lanes!(l => pp[l].k_n),
-                    gamma_n: lanes!(l => pp[l].gamma_n),
-                    gamma_s: lanes!(l => pp[l].gamma_s),
-                    mu: lanes!(l => pp[l].mu),
-                    mu_roll: lanes!(l => pp[l].mu_roll),
+                // SAFETY: a and b come from the list (below n, see phase 1).
+                let c = unsafe {
+                    Lanes {
+                        d: vec3!(k, l => at(pos, b[l])[k] - at(pos, a[l])[k]),
+                        dv: vec3!(k, l => at(vel, a[l])[k] - at(vel, b[l])[k]),
+                        wi: vec3!(k, l => at(omega, a[l])[k]),
+                        wj: vec3!(k, l => at(omega, b[l])[k]),
+                        ri: lanes!(l => at(radius, a[l])),
+                        rj: lanes!(l => at(radius, b[l])),
+                        inv_i_sum: lanes!(l => at(inv_i, a[l]) + at(inv_i, b[l])),
+                        k_n: lanes!(l => pp[l].k_n),
+                        gamma_n: lanes!(l => pp[l].gamma_n),
+                        gamma_s: lanes!(l => pp[l].gamma_s),
+                        mu: lanes!(l => pp[l].mu),
+                        mu_roll: lanes!(l => pp[l].mu_roll),
+                    }
                 };
                 out[g] = touching_lanes::<E>(&c, dt);
             }

@@ -32,11 +32,11 @@ pub struct NeighborList {
     cell_start: Vec<u32>,
     order: Vec<u32>,
     /// Row offsets into `nbr`, one per slot plus one.
-    pub offsets: Vec<u32>,
+    pub(crate) offsets: Vec<u32>,
     /// Neighbour slots (j > i).
-    pub nbr: Vec<u32>,
+    pub(crate) nbr: Vec<u32>,
     /// The i of each pair of `nbr` (so that the force stage runs one flat loop).
-    pub pair_i: Vec<u32>,
+    pub(crate) pair_i: Vec<u32>,
     /// Upper bound on how far any particle has moved since the build, m.
     pub travel_m: f64,
     n_built: usize,
@@ -78,6 +78,11 @@ impl NeighborList {
     /// Number of blocks for `n` particles.
     pub fn blocks(n: usize) -> usize {
         n.div_ceil(BLOCK)
+    }
+
+    /// The particle count of the last build (every index of the list is below it).
+    pub fn built_for(&self) -> usize {
+        self.n_built
     }
 
     /// Records that no particle moved more than `d` metres (a step).
@@ -184,6 +189,11 @@ impl NeighborList {
         self.n_built = n;
         self.builds += 1;
         self.force_rebuild = false;
+    }
+
+    /// The neighbours j > i of slot i.
+    pub fn neighbours(&self, i: usize) -> &[u32] {
+        &self.nbr[self.offsets[i] as usize..self.offsets[i + 1] as usize]
     }
 
     /// Number of pairs in the list.
