@@ -177,8 +177,9 @@ pub fn run(a: &Args) -> CmdResult {
     )
     .map_err(|e| failed(anyhow!("{e}")))?;
 
-    // One settled bed for every point, unless the fill changes the particles.
-    let settled = if sw.parameter != "fill_fraction" {
+    // One settled bed for every point, unless the fill changes the particles
+    // (or the scene does not settle).
+    let settled = if sw.parameter != "fill_fraction" && base.file.fill.settle_s > 0.0 {
         let p = out.join("settled.ckpt");
         if !p.exists() {
             let mut f = base.file.clone();
