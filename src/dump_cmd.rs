@@ -110,35 +110,17 @@ pub fn run(a: &Args) -> CmdResult {
     .write(&a.out_profiles)
     .map_err(pde_err)?;
     if let Some(path) = &a.out_micro {
-        let mut csv =
-            String::from("species,z_cm,particles,dm_cm2_s,dm_stderr_cm2_s,v_cm_s,v_stderr_cm_s\n");
-        for (name, sp) in [
+        let kinds = [
             ("all", Species::All),
             ("small", Species::Small),
             ("large", Species::Large),
-        ] {
-            let m = micro::per_slice(&snaps, &lay, a.micro_start, a.dt_s, sp).map_err(fit_err)?;
-            for (k, s) in m.iter().enumerate() {
-                let _ = writeln!(
-                    csv,
-                    "{name},{},{},{:e},{:e},{:e},{:e}",
-                    z_cm[k],
-                    s.particles,
-                    s.dm * cm * cm,
-                    s.dm_stderr * cm * cm,
-                    s.v * cm,
-                    s.v_stderr * cm
-                );
-            }
-        }
+        ];
+        let (csv, per) =
+            micro_table(&snaps, &lay, a.micro_start, a.dt_s, &kinds, &z_cm, cm).map_err(fit_err)?;
         write_atomic(path, csv.as_bytes()).map_err(pde_err)?;
-        let large = micro::per_slice(&snaps, &lay, a.micro_start, a.dt_s, Species::Large)
-            .map_err(fit_err)?;
-        let small = micro::per_slice(&snaps, &lay, a.micro_start, a.dt_s, Species::Small)
-            .map_err(fit_err)?;
         eprintln!(
             "kiln dump: Delta D_m (max large - max small) = {:.4e} cm^2/s",
-            micro::delta_dm(&large, &small) * cm * cm
+            micro::delta_dm(&per[2], &per[1]) * cm * cm
         );
     }
     eprintln!(
@@ -148,4 +130,38 @@ pub fn run(a: &Args) -> CmdResult {
         a.out_profiles.display()
     );
     Ok(())
+}
+
+/// D_m and drift per slice of origin for each kind of particle (kiln-fits
+/// micro), and the CSV `species,z_cm,particles,dm_cm2_s,dm_stderr_cm2_s,v_cm_s,v_stderr_cm_s`;
+/// `z_cm` are the slice centres to print, `cm` centimetres per length unit.
+pub fn micro_table(
+    snaps: &[dump::Snapshot],
+    lay: &Layout,
+    start: usize,
+    dt_s: f64,
+    kinds: &[(&str, Species)],
+    z_cm: &[f64],
+    cm: f64,
+) -> Result<(String, Vec<Vec<micro::SliceMicro>>), FitError> {
+    let mut csv =
+        String::from("species,z_cm,particles,dm_cm2_s,dm_stderr_cm2_s,v_cm_s,v_stderr_cm_s\n");
+    let mut per = vec![];
+    for &(name, sp) in kinds {
+        let m = micro::per_slice(snaps, lay, start, dt_s, sp)?;
+        for (k, s) in m.iter().enumerate() {
+            let _ = writeln!(
+                csv,
+                "{name},{},{},{:e},{:e},{:e},{:e}",
+                z_cm[k],
+                s.particles,
+                s.dm * cm * cm,
+                s.dm_stderr * cm * cm,
+                s.v * cm,
+                s.v_stderr * cm
+            );
+        }
+        per.push(m);
+    }
+    Ok((csv, per))
 }

@@ -56,7 +56,8 @@ pub struct PredictArgs {
     pub out: PathBuf,
 }
 
-fn rows(path: &Path, cols: &[&str]) -> Result<Vec<Vec<String>>> {
+/// The named columns of a CSV file with a header, as strings.
+pub(crate) fn rows(path: &Path, cols: &[&str]) -> Result<Vec<Vec<String>>> {
     let text =
         std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
     let mut lines = text.lines();
@@ -80,7 +81,8 @@ fn rows(path: &Path, cols: &[&str]) -> Result<Vec<Vec<String>>> {
         .collect())
 }
 
-fn num(s: &str) -> f64 {
+/// A CSV field as a number (NaN when it is none).
+pub(crate) fn num(s: &str) -> f64 {
     s.trim().parse().unwrap_or(f64::NAN)
 }
 
@@ -349,28 +351,18 @@ fn micro(
     } else {
         vec![("all", Species::All)]
     };
-    let mut csv =
-        String::from("species,z_cm,particles,dm_cm2_s,dm_stderr_cm2_s,v_cm_s,v_stderr_cm_s\n");
+    let z_cm: Vec<f64> = (0..slices)
+        .map(|k| (k as f64 + 0.5) * length_cm / slices as f64 - 0.5 * length_cm)
+        .collect();
+    let (csv, per) = crate::dump_cmd::micro_table(&snaps, &lay, 0, dt, &kinds, &z_cm, 100.0)
+        .map_err(|e| anyhow!("{e}"))?;
     let (mut dm_series, mut v_series) = (vec![], vec![]);
-    let mut per = vec![];
-    for (n, (name, sp)) in kinds.iter().enumerate() {
-        let m = micro::per_slice(&snaps, &lay, 0, dt, *sp).map_err(|e| anyhow!("{e}"))?;
-        let z = |s: &micro::SliceMicro| s.z_centre * 100.0 - 0.5 * length_cm;
-        for s in &m {
-            csv.push_str(&format!(
-                "{name},{},{},{:e},{:e},{:e},{:e}\n",
-                z(s),
-                s.particles,
-                s.dm * 1e4,
-                s.dm_stderr * 1e4,
-                s.v * 1e2,
-                s.v_stderr * 1e2
-            ));
-        }
+    for (n, ((name, _), m)) in kinds.iter().zip(&per).enumerate() {
         let pts = |f: &dyn Fn(&micro::SliceMicro) -> f64| -> Vec<(f64, f64)> {
             m.iter()
-                .filter(|s| s.particles > 1 && f(s).is_finite())
-                .map(|s| (z(s), f(s)))
+                .zip(&z_cm)
+                .filter(|(s, _)| s.particles > 1 && f(s).is_finite())
+                .map(|(s, &z)| (z, f(s)))
                 .collect()
         };
         dm_series.push(crate::figures::Series {
@@ -387,7 +379,6 @@ fn micro(
             markers: true,
             dashed: false,
         });
-        per.push(m);
     }
     let ddm = if binary {
         micro::delta_dm(&per[2], &per[1]) * 1e4

@@ -292,26 +292,17 @@ pub struct TrendRow {
 }
 
 fn last_q(path: &Path) -> f64 {
-    std::fs::read_to_string(path)
+    crate::run_cmd::rows(path, &["q"])
         .ok()
-        .and_then(|t| {
-            t.lines()
-                .last()
-                .and_then(|l| l.split(',').nth(1))
-                .and_then(|q| q.parse().ok())
-        })
+        .and_then(|r| r.last().map(|r| crate::run_cmd::num(&r[0])))
         .unwrap_or(f64::NAN)
 }
 
 fn central_angle(path: &Path) -> f64 {
-    let Ok(t) = std::fs::read_to_string(path) else {
+    let Ok(r) = crate::run_cmd::rows(path, &["angle_deg"]) else {
         return f64::NAN;
     };
-    let a: Vec<f64> = t
-        .lines()
-        .skip(1)
-        .filter_map(|l| l.split(',').nth(1).and_then(|v| v.parse().ok()))
-        .collect();
+    let a: Vec<f64> = r.iter().map(|r| crate::run_cmd::num(&r[0])).collect();
     let cut = if a.len() > 8 { 3 } else { 0 };
     let mid: Vec<f64> = a[cut..a.len() - cut]
         .iter()

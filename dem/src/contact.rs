@@ -40,7 +40,7 @@ pub struct PairForce {
 }
 
 /// Eq. (fn) and Eq. (fric1) for the pair (i, j), with rolling resistance;
-/// `None` when the spheres do not touch. See [`touching`].
+/// `None` when the spheres do not touch. See [`touching_lanes`].
 #[allow(clippy::too_many_arguments)]
 #[inline(always)]
 pub fn pair<const E: bool>(
@@ -62,94 +62,28 @@ pub fn pair<const E: bool>(
     if dot(d, d) >= rs * rs {
         return None;
     }
-    Some(touching::<E>(
-        d, vi, vj, wi, wj, ri, rj, inv_ii, inv_ij, p, dt,
-    ))
-}
-
-/// Eq. (fn) and Eq. (fric1) for two spheres that touch (|d| < R_i + R_j,
-/// d = x_j - x_i), with rolling resistance:
-///
-/// - Eq. (fn): F_n = -Y~ (R_i + R_j - r_ij . n) - gamma_n v_rel . n, along n;
-/// - Eq. (fric1): F_s = -min(gamma_s |v_s|, mu |F_n|) along the sliding
-///   direction s = v_s / |v_s|, with v_s = v_rel - (v_rel . n) n;
-/// - rolling: a torque -min(mu_r R_eff |F_n|, c |w_r|) w_r / |w_r| on i (and
-///   its negative on j) against w_r = w_i - w_j, R_eff = R_i R_j / (R_i +
-///   R_j); the viscous branch c = I_eff / (2 dt) keeps the torque from
-///   reversing the relative spin within one step.
-///
-/// Branch-free (the caps are selects), so that consecutive contacts overlap
-/// in the pipeline. `E` turns on the dissipated power (energy output only).
-#[allow(clippy::too_many_arguments)]
-#[inline(always)]
-pub fn touching<const E: bool>(
-    d: [f64; 3],
-    vi: [f64; 3],
-    vj: [f64; 3],
-    wi: [f64; 3],
-    wj: [f64; 3],
-    ri: f64,
-    rj: f64,
-    inv_ii: f64,
-    inv_ij: f64,
-    p: &PairParams,
-    dt: f64,
-) -> PairForce {
-    const TINY: f64 = 1e-300;
-    let rs = ri + rj;
-    let r = dot(d, d).sqrt();
-    let inv_r = 1.0 / r;
-    let n = [d[0] * inv_r, d[1] * inv_r, d[2] * inv_r];
-    let delta = rs - r;
-    let w = [
-        ri * wi[0] + rj * wj[0],
-        ri * wi[1] + rj * wj[1],
-        ri * wi[2] + rj * wj[2],
-    ];
-    let wxn = cross(w, n);
-    let vr = [
-        vi[0] - vj[0] + wxn[0],
-        vi[1] - vj[1] + wxn[1],
-        vi[2] - vj[2] + wxn[2],
-    ];
-    let vn = dot(vr, n);
-    // Eq. (fn): repulsive when positive.
-    let fn_mag = p.k_n * delta + p.gamma_n * vn;
-    let vt = [vr[0] - vn * n[0], vr[1] - vn * n[1], vr[2] - vn * n[2]];
-    // Eq. (fric1): velocity-proportional, Coulomb-capped.
-    let vt_mag = dot(vt, vt).sqrt();
-    let ft_mag = (p.gamma_s * vt_mag).min(p.mu * fn_mag.abs());
-    let s = -ft_mag / vt_mag.max(TINY);
-    let ft = [s * vt[0], s * vt[1], s * vt[2]];
-    let mut out = PairForce {
-        f: [
-            -fn_mag * n[0] + ft[0],
-            -fn_mag * n[1] + ft[1],
-            -fn_mag * n[2] + ft[2],
-        ],
-        ..Default::default()
+    // One contact in every lane of the kernel the force stage uses.
+    let c = Lanes {
+        d: d.map(|x| [x; LANES]),
+        dv: [0, 1, 2].map(|k| [vi[k] - vj[k]; LANES]),
+        wi: wi.map(|x| [x; LANES]),
+        wj: wj.map(|x| [x; LANES]),
+        ri: [ri; LANES],
+        rj: [rj; LANES],
+        inv_i_sum: [inv_ii + inv_ij; LANES],
+        k_n: [p.k_n; LANES],
+        gamma_n: [p.gamma_n; LANES],
+        gamma_s: [p.gamma_s; LANES],
+        mu: [p.mu; LANES],
+        mu_roll: [p.mu_roll; LANES],
     };
-    let nxf = cross(n, ft);
-    out.ti = [ri * nxf[0], ri * nxf[1], ri * nxf[2]];
-    out.tj = [rj * nxf[0], rj * nxf[1], rj * nxf[2]];
-    let mut roll_power = 0.0;
-    if p.mu_roll > 0.0 {
-        let wr = [wi[0] - wj[0], wi[1] - wj[1], wi[2] - wj[2]];
-        let wr_mag = dot(wr, wr).sqrt();
-        let reff = ri * rj / rs;
-        let i_eff = 1.0 / (inv_ii + inv_ij);
-        let t_mag = (p.mu_roll * reff * fn_mag.abs()).min(0.5 * i_eff / dt * wr_mag);
-        let s = -t_mag / wr_mag.max(TINY);
-        for k in 0..3 {
-            out.ti[k] += s * wr[k];
-            out.tj[k] -= s * wr[k];
-        }
-        roll_power = t_mag * wr_mag;
-    }
-    if E {
-        out.dissipation_w = p.gamma_n * vn * vn + ft_mag * vt_mag + roll_power;
-    }
-    out
+    let o = touching_lanes::<E>(&c, dt);
+    Some(PairForce {
+        f: [o.f[0][0], o.f[1][0], o.f[2][0]],
+        ti: [o.ti[0][0], o.ti[1][0], o.ti[2][0]],
+        tj: [o.tj[0][0], o.tj[1][0], o.tj[2][0]],
+        dissipation_w: o.dissipation_w[0],
+    })
 }
 
 /// Contacts computed together, one per SIMD lane.
@@ -198,11 +132,22 @@ pub struct LaneForces {
     pub dissipation_w: [f64; LANES],
 }
 
-/// [`touching`] for [`LANES`] contacts at once in packed SIMD (`wide`'s
-/// f64x4), with the same arithmetic in the same order, so that each lane
-/// gives the scalar result bit for bit (rolling resistance is always
-/// evaluated: with mu_r = 0 it is exactly zero). Consecutive contacts no
-/// longer wait on each other's square roots and divisions.
+/// Eq. (fn) and Eq. (fric1) for two spheres that touch (|d| < R_i + R_j,
+/// d = x_j - x_i), with rolling resistance:
+///
+/// - Eq. (fn): F_n = -Y~ (R_i + R_j - r_ij . n) - gamma_n v_rel . n, along n;
+/// - Eq. (fric1): F_s = -min(gamma_s |v_s|, mu |F_n|) along the sliding
+///   direction s = v_s / |v_s|, with v_s = v_rel - (v_rel . n) n;
+/// - rolling: a torque -min(mu_r R_eff |F_n|, c |w_r|) w_r / |w_r| on i (and
+///   its negative on j) against w_r = w_i - w_j, R_eff = R_i R_j / (R_i +
+///   R_j); the viscous branch c = I_eff / (2 dt) keeps the torque from
+///   reversing the relative spin within one step.
+///
+/// For [`LANES`] contacts at once in packed SIMD (`wide`'s f64x4), branch
+/// free (the caps are selects; rolling resistance is always evaluated, and
+/// with mu_r = 0 it is exactly zero), so that consecutive contacts do not
+/// wait on each other's square roots and divisions. `E` turns on the
+/// dissipated power (energy output only).
 #[inline(always)]
 pub fn touching_lanes<const E: bool>(c: &Lanes, dt: f64) -> LaneForces {
     type V = wide::f64x4;

@@ -242,37 +242,22 @@ pub fn compute<const E: bool>(
         *power = [pair_diss, wall_diss, wall_power];
     };
 
-    // Split the cross buffer by block (fixed ranges from the list).
-    let mut jobs = Vec::with_capacity(nb);
-    {
-        let mut rest: &mut [BlockScratch] = &mut ws.blocks;
-        let mut ft_rest: &mut [[f64; 6]] = &mut p.ft;
-        let mut xi_rest: &mut [[f64; 9]] = &mut p.wall_xi;
-        let mut on_rest: &mut [u8] = &mut p.wall_on;
-        let mut pw_rest: &mut [[f64; 3]] = &mut ws.block_power;
-        for b in 0..nb {
-            let (c, r) = std::mem::take(&mut rest).split_at_mut(1);
-            rest = r;
-            let c = &mut c[0];
-            let m = BLOCK.min(ft_rest.len());
-            let (f, fr) = std::mem::take(&mut ft_rest).split_at_mut(m);
-            ft_rest = fr;
-            let (x, xr) = std::mem::take(&mut xi_rest).split_at_mut(m);
-            xi_rest = xr;
-            let (o, or) = std::mem::take(&mut on_rest).split_at_mut(m);
-            on_rest = or;
-            let (pw, pr) = std::mem::take(&mut pw_rest).split_at_mut(1);
-            pw_rest = pr;
-            jobs.push((b, f, x, o, c, &mut pw[0]));
-        }
-    }
+    // One job per block: its slice of the forces, histories and scratch
+    // (chunks of BLOCK, the same whatever the thread count).
     if parallel && nb > 1 {
-        jobs.into_par_iter()
-            .for_each(|(b, f, x, o, c, pw)| run_block(b, f, x, o, c, pw));
+        p.ft.par_chunks_mut(BLOCK)
+            .zip(p.wall_xi.par_chunks_mut(BLOCK))
+            .zip(p.wall_on.par_chunks_mut(BLOCK))
+            .zip(ws.blocks.par_iter_mut().zip(ws.block_power.par_iter_mut()))
+            .enumerate()
+            .for_each(|(b, (((f, x), o), (c, pw)))| run_block(b, f, x, o, c, pw));
     } else {
-        for (b, f, x, o, c, pw) in jobs {
-            run_block(b, f, x, o, c, pw);
-        }
+        p.ft.chunks_mut(BLOCK)
+            .zip(p.wall_xi.chunks_mut(BLOCK))
+            .zip(p.wall_on.chunks_mut(BLOCK))
+            .zip(ws.blocks.iter_mut().zip(ws.block_power.iter_mut()))
+            .enumerate()
+            .for_each(|(b, (((f, x), o), (c, pw)))| run_block(b, f, x, o, c, pw));
     }
     for b in &ws.blocks {
         for (j, c) in &b.cross {

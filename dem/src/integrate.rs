@@ -13,22 +13,6 @@ use crate::state::Particles;
 
 const CHUNK: usize = 256;
 
-#[allow(clippy::too_many_arguments)]
-#[inline(always)]
-fn kick_drift_chunk(
-    x: &mut [[f64; 3]],
-    v: &mut [[f64; 3]],
-    w: &mut [[f64; 3]],
-    ft: &[[f64; 6]],
-    im: &[f64],
-    ii: &[f64],
-    dt: f64,
-    g: [f64; 3],
-) -> f64 {
-    kick_chunk(v, w, ft, im, ii, dt, g);
-    drift_chunk(x, v, dt)
-}
-
 /// x += dt v; returns the largest |v|^2 (for the neighbour list's bound on
 /// the distance travelled).
 #[inline(always)]
@@ -70,20 +54,25 @@ fn kick_chunk(
     }
 }
 
-/// First half: kick by dt/2 (twice when `double`: the second half of the
-/// previous step and the first of this one, fused into one pass with the
-/// same arithmetic), then drift by dt. Returns the largest speed.
-pub fn kick_drift(p: &mut Particles, dt: f64, g: [f64; 3], parallel: bool, double: bool) -> f64 {
+/// One pass over the particles: `kicks` half kicks (0, 1 or 2: the second
+/// half of the previous step and the first of this one fuse into one pass
+/// with the same arithmetic), then a drift by dt if `drift`. Returns the
+/// largest speed after the kicks (0 without a drift).
+fn pass(p: &mut Particles, dt: f64, g: [f64; 3], parallel: bool, kicks: usize, drift: bool) -> f64 {
     let f = |x: &mut [[f64; 3]],
              v: &mut [[f64; 3]],
              w: &mut [[f64; 3]],
              ft: &[[f64; 6]],
              im: &[f64],
              ii: &[f64]| {
-        if double {
+        for _ in 0..kicks {
             kick_chunk(v, w, ft, im, ii, dt, g);
         }
-        kick_drift_chunk(x, v, w, ft, im, ii, dt, g)
+        if drift {
+            drift_chunk(x, v, dt)
+        } else {
+            0.0
+        }
     };
     let v2 = if parallel && p.len() > CHUNK {
         p.pos
@@ -110,27 +99,13 @@ pub fn kick_drift(p: &mut Particles, dt: f64, g: [f64; 3], parallel: bool, doubl
     v2.sqrt()
 }
 
+/// First half: kick by dt/2 (twice when `double`: the second half of the
+/// previous step fused in), then drift by dt. Returns the largest speed.
+pub fn kick_drift(p: &mut Particles, dt: f64, g: [f64; 3], parallel: bool, double: bool) -> f64 {
+    pass(p, dt, g, parallel, if double { 2 } else { 1 }, true)
+}
+
 /// Second half: kick by dt/2 with the new forces.
 pub fn kick(p: &mut Particles, dt: f64, g: [f64; 3], parallel: bool) {
-    if parallel && p.len() > CHUNK {
-        p.vel
-            .par_chunks_mut(CHUNK)
-            .zip(p.omega.par_chunks_mut(CHUNK))
-            .zip(
-                p.ft.par_chunks(CHUNK)
-                    .zip(p.inv_mass.par_chunks(CHUNK))
-                    .zip(p.inv_inertia.par_chunks(CHUNK)),
-            )
-            .for_each(|((v, w), ((ft, im), ii))| kick_chunk(v, w, ft, im, ii, dt, g));
-    } else {
-        kick_chunk(
-            &mut p.vel,
-            &mut p.omega,
-            &p.ft,
-            &p.inv_mass,
-            &p.inv_inertia,
-            dt,
-            g,
-        );
-    }
+    pass(p, dt, g, parallel, 1, false);
 }

@@ -343,7 +343,6 @@ fn momentum_is_conserved_without_walls_and_gravity() {
         }
     }
     let (m0, scale) = momentum(&sim);
-    let diss0 = sim.energy.dissipated_j;
     let ke0 = sim.kinetic_energy();
     for _ in 0..20_000 {
         sim.step();
@@ -358,5 +357,4 @@ fn momentum_is_conserved_without_walls_and_gravity() {
         );
     }
     assert!(sim.kinetic_energy() < 0.9 * ke0, "the collisions dissipate");
-    let _ = diss0;
 }
