@@ -1,10 +1,13 @@
-//! `kiln fit`: fit a reduced model to concentration profiles (issue 5; so
-//! far the norm method).
+//! `kiln fit`: fit a reduced model to concentration profiles (issue 5): the
+//! norm method, the exact series, the erf solution or kiln-pde's finite
+//! volumes, each with Jacobian standard errors and, with `--bootstrap N`, a
+//! moving-block bootstrap over time.
 
 use std::path::PathBuf;
 
 use kiln_fits::data::SliceData;
 use kiln_fits::norm::{self, NormOptions};
+use kiln_fits::uncertainty::{block_bootstrap_params, block_length, Bootstrap};
 use kiln_fits::FitError;
 use kiln_fits::{erf, fv, series};
 use kiln_pde::file::Profiles;
@@ -29,12 +32,13 @@ pub struct Args {
     /// (at the slice centres); used to remove the method's bias.
     #[arg(long, default_value = "slice-averages")]
     pub sampling: String,
-    /// series method: also a moving-block bootstrap over time with this many resamples.
+    /// Also a moving-block bootstrap over time with this many resamples (any method;
+    /// every fitted parameter gets a bootstrap standard error and 95 % percentile interval).
     #[arg(long, default_value_t = 0)]
     pub bootstrap: usize,
-    /// Profiles per bootstrap block.
-    #[arg(long, default_value_t = 2)]
-    pub block: usize,
+    /// Profiles per bootstrap block (default: from the lag-1 autocorrelation in time of the fit's residuals).
+    #[arg(long)]
+    pub block: Option<usize>,
     /// fv method: the form of D(C), constant | linear | exponential | power | table2..table5 (nodes).
     #[arg(long, default_value = "constant")]
     pub diffusion: String,
@@ -69,6 +73,119 @@ fn fit_err(e: FitError) -> CmdError {
             code: EXIT_FAILED,
             error: e.into(),
         },
+    }
+}
+
+/// The seed of every bootstrap (results are reproducible).
+const BOOTSTRAP_SEED: u64 = 20240611;
+
+/// A bootstrap of the fit `fit` (parameters `names`, D first, in cm^2/s),
+/// its block length given or from `residuals`.
+fn bootstrap(
+    a: &Args,
+    data: &SliceData,
+    names: &[&str],
+    residuals: &[Vec<f64>],
+    fit: impl Fn(&SliceData) -> kiln_fits::Result<Vec<f64>> + Sync,
+) -> Result<Option<Bootstrap>, CmdError> {
+    if a.bootstrap == 0 {
+        return Ok(None);
+    }
+    let block = a.block.unwrap_or_else(|| block_length(residuals));
+    block_bootstrap_params(data, names, block, a.bootstrap, BOOTSTRAP_SEED, fit)
+        .map(Some)
+        .map_err(fit_err)
+}
+
+/// JSON fields of a bootstrap: `<name>_bootstrap_stderr` for every parameter,
+/// and for D (the first) `d_bootstrap_stderr_cm2_s` and `d_bootstrap_ci95_cm2_s`.
+fn bootstrap_json(b: &Option<Bootstrap>, names: &[&str]) -> Vec<String> {
+    let Some(b) = b else {
+        return vec!["\"d_bootstrap_stderr_cm2_s\":null".into()];
+    };
+    let mut out = vec![
+        format!("\"d_bootstrap_stderr_cm2_s\":{:e}", b.stderr[0]),
+        format!(
+            "\"d_bootstrap_ci95_cm2_s\":[{:e},{:e}]",
+            b.lo95[0], b.hi95[0]
+        ),
+        format!(
+            "\"bootstrap_resamples\":{},\"bootstrap_converged\":{},\"bootstrap_block\":{}",
+            b.resamples, b.converged, b.block
+        ),
+    ];
+    for (i, n) in names.iter().enumerate().skip(1) {
+        out.push(format!("\"{n}_bootstrap_stderr\":{:e}", b.stderr[i]));
+    }
+    out
+}
+
+/// Readable lines of a bootstrap.
+fn bootstrap_text(b: &Option<Bootstrap>, names: &[&str]) {
+    let Some(b) = b else { return };
+    println!(
+        "  block bootstrap over time ({} of {} resamples converged, blocks of {} profiles):",
+        b.converged, b.resamples, b.block
+    );
+    for (i, n) in names.iter().enumerate() {
+        println!(
+            "    {n:<10} s.e. {:.6}, 95 % interval [{:.6}, {:.6}]",
+            b.stderr[i], b.lo95[i], b.hi95[i]
+        );
+    }
+}
+
+/// D at C = 1/2 of an FV fit with its standard error: the single D, or for
+/// the forms with several parameters D(1/2) by the delta method.
+fn fv_d_half(f: &fv::FvFit) -> (f64, f64) {
+    if f.names[0] == "d_cm2_s" {
+        (f.values[0], f.stderr[0])
+    } else if f.names[0] == "d_node0_cm2_s" {
+        // D at C = 1/2 of the table: interpolate between the nodes around it
+        let k = f.names.iter().filter(|n| n.starts_with("d_node")).count();
+        let x = 0.5 * (k - 1) as f64;
+        let (j, w) = (
+            (x.floor() as usize).min(k - 2),
+            x - x.floor().min((k - 2) as f64),
+        );
+        let v = (1.0 - w) * f.values[j] + w * f.values[j + 1];
+        let c = f.correlation[j][j + 1] * f.stderr[j] * f.stderr[j + 1];
+        let var = (1.0 - w).powi(2) * f.stderr[j].powi(2)
+            + w * w * f.stderr[j + 1].powi(2)
+            + 2.0 * w * (1.0 - w) * c;
+        (v, var.max(0.0).sqrt())
+    } else if f.names.get(2) == Some(&"n") {
+        // D(1/2) = d0 + d1 2^-n: delta method
+        let (d1, n) = (f.values[1], f.values[2]);
+        let h = 0.5f64.powf(n);
+        let g = [1.0, h, d1 * h * 0.5f64.ln()];
+        let mut var = 0.0;
+        for a in 0..3 {
+            for b in 0..3 {
+                var += g[a] * g[b] * f.correlation[a][b] * f.stderr[a] * f.stderr[b];
+            }
+        }
+        (f.values[0] + d1 * h, var.max(0.0).sqrt())
+    } else if f.names[1] == "beta" {
+        // D(1/2) = d0 exp(beta/2): delta method
+        let (d0, b) = (f.values[0], f.values[1]);
+        let v = d0 * (0.5 * b).exp();
+        let (g0, g1) = (v / d0, 0.5 * v);
+        let c01 = f.correlation[0][1] * f.stderr[0] * f.stderr[1];
+        (
+            v,
+            (g0 * g0 * f.stderr[0].powi(2) + g1 * g1 * f.stderr[1].powi(2) + 2.0 * g0 * g1 * c01)
+                .max(0.0)
+                .sqrt(),
+        )
+    } else {
+        let c01 = f.correlation[0][1] * f.stderr[0] * f.stderr[1];
+        (
+            0.5 * (f.values[0] + f.values[1]),
+            0.5 * (f.stderr[0].powi(2) + f.stderr[1].powi(2) + 2.0 * c01)
+                .max(0.0)
+                .sqrt(),
+        )
     }
 }
 
@@ -139,58 +256,23 @@ pub fn run(a: &Args) -> CmdResult {
             drift_width_cm: a.drift_width_cm,
         };
         let f = fv::fit(&data, spec, d0).map_err(fit_err)?;
-        // d_cm2_s: the single D, or D at C = 1/2 for the two-parameter forms
-        let (d, d_se) = if f.names[0] == "d_cm2_s" {
-            (f.values[0], f.stderr[0])
-        } else if f.names[0] == "d_node0_cm2_s" {
-            // D at C = 1/2 of the table: interpolate between the nodes around it
-            let k = f.names.iter().filter(|n| n.starts_with("d_node")).count();
-            let x = 0.5 * (k - 1) as f64;
-            let (j, w) = (
-                (x.floor() as usize).min(k - 2),
-                x - x.floor().min((k - 2) as f64),
+        // d_cm2_s: the single D, or D at C = 1/2 for the forms with several parameters
+        let (d, d_se) = fv_d_half(&f);
+        let mut bnames: Vec<&str> = vec!["d_cm2_s"];
+        bnames.extend(f.names.iter().copied().filter(|n| *n != "d_cm2_s"));
+        let start = d;
+        let boot = bootstrap(a, &data, &bnames, &f.residuals, |s| {
+            let g = fv::fit(s, spec, start)?;
+            let mut v = vec![fv_d_half(&g).0];
+            v.extend(
+                g.names
+                    .iter()
+                    .zip(&g.values)
+                    .filter(|(n, _)| **n != "d_cm2_s")
+                    .map(|(_, x)| *x),
             );
-            let v = (1.0 - w) * f.values[j] + w * f.values[j + 1];
-            let c = f.correlation[j][j + 1] * f.stderr[j] * f.stderr[j + 1];
-            let var = (1.0 - w).powi(2) * f.stderr[j].powi(2)
-                + w * w * f.stderr[j + 1].powi(2)
-                + 2.0 * w * (1.0 - w) * c;
-            (v, var.max(0.0).sqrt())
-        } else if f.names.get(2) == Some(&"n") {
-            // D(1/2) = d0 + d1 2^-n: delta method
-            let (d1, n) = (f.values[1], f.values[2]);
-            let h = 0.5f64.powf(n);
-            let g = [1.0, h, d1 * h * 0.5f64.ln()];
-            let mut var = 0.0;
-            for a in 0..3 {
-                for b in 0..3 {
-                    var += g[a] * g[b] * f.correlation[a][b] * f.stderr[a] * f.stderr[b];
-                }
-            }
-            (f.values[0] + d1 * h, var.max(0.0).sqrt())
-        } else if f.names[1] == "beta" {
-            // D(1/2) = d0 exp(beta/2): delta method
-            let (d0, b) = (f.values[0], f.values[1]);
-            let v = d0 * (0.5 * b).exp();
-            let (g0, g1) = (v / d0, 0.5 * v);
-            let c01 = f.correlation[0][1] * f.stderr[0] * f.stderr[1];
-            (
-                v,
-                (g0 * g0 * f.stderr[0].powi(2)
-                    + g1 * g1 * f.stderr[1].powi(2)
-                    + 2.0 * g0 * g1 * c01)
-                    .max(0.0)
-                    .sqrt(),
-            )
-        } else {
-            let c01 = f.correlation[0][1] * f.stderr[0] * f.stderr[1];
-            (
-                0.5 * (f.values[0] + f.values[1]),
-                0.5 * (f.stderr[0].powi(2) + f.stderr[1].powi(2) + 2.0 * c01)
-                    .max(0.0)
-                    .sqrt(),
-            )
-        };
+            Ok(v)
+        })?;
         if a.json {
             let mut fields = vec![
                 "\"method\":\"fv\"".to_string(),
@@ -220,6 +302,7 @@ pub fn run(a: &Args) -> CmdResult {
                 .map(|w| format!("\"{}\"", w.replace('"', "'")))
                 .collect();
             fields.push(format!("\"warnings\":[{}]", w.join(",")));
+            fields.extend(bootstrap_json(&boot, &bnames));
             println!("{{{}}}", fields.join(","));
         } else {
             println!(
@@ -230,6 +313,7 @@ pub fn run(a: &Args) -> CmdResult {
                 println!("  {name:<10} = {:.6} +- {:.6}", f.values[i], f.stderr[i]);
             }
             println!("  AIC {:.2}, BIC {:.2}, RSS {:.4e}", f.aic, f.bic, f.rss);
+            bootstrap_text(&boot, &bnames);
             for w in &f.warnings {
                 println!("  warning: {w}");
             }
@@ -241,15 +325,29 @@ pub fn run(a: &Args) -> CmdResult {
             .map(|f| f.d_m2_s)
             .unwrap_or(2e-6);
         let f = erf::fit(&data, sampling, d0, a.t_cut_s, 1e-3).map_err(fit_err)?;
+        // residuals of the profiles fitted (before the end caps are felt the
+        // exact finite-cylinder solution is the erf one)
+        let early: Vec<Vec<f64>> = series::residuals(&data, sampling, f.d_m2_s)
+            .map_err(fit_err)?
+            .into_iter()
+            .zip(&data.times_s)
+            .filter(|(_, &t)| t <= f.t_cut_s)
+            .map(|(r, _)| r)
+            .collect();
+        let names = ["d_cm2_s"];
+        let boot = bootstrap(a, &data, &names, &early, |s| {
+            erf::fit(s, sampling, f.d_m2_s, a.t_cut_s, 1e-3).map(|g| vec![g.d_m2_s * 1e4])
+        })?;
         if a.json {
             println!(
-                "{{\"method\":\"erf\",\"d_cm2_s\":{:e},\"d_stderr_cm2_s\":{:e},\"sigma\":{:e},\"points\":{},\"t_cut_s\":{},\"length_cm\":{}}}",
+                "{{\"method\":\"erf\",\"d_cm2_s\":{:e},\"d_stderr_cm2_s\":{:e},\"sigma\":{:e},\"points\":{},\"t_cut_s\":{},\"length_cm\":{},{}}}",
                 f.d_m2_s * 1e4,
                 f.d_stderr_m2_s * 1e4,
                 f.sigma,
                 f.points,
                 f.t_cut_s,
-                data.length_m * 100.0
+                data.length_m * 100.0,
+                bootstrap_json(&boot, &names).join(",")
             );
         } else {
             println!(
@@ -268,6 +366,7 @@ pub fn run(a: &Args) -> CmdResult {
                 f.d_stderr_m2_s * 1e4
             );
             println!("  sigma = {:.4e} (residual standard deviation)", f.sigma);
+            bootstrap_text(&boot, &names);
         }
         return Ok(());
     }
@@ -279,26 +378,22 @@ pub fn run(a: &Args) -> CmdResult {
         let t0 = std::time::Instant::now();
         let f = series::fit(&data, sampling, d0).map_err(fit_err)?;
         let wall = t0.elapsed().as_secs_f64();
-        let boot = match a.bootstrap {
-            0 => None,
-            n => Some(
-                kiln_fits::uncertainty::block_bootstrap(&data, a.block, n, 20240611, |d| {
-                    series::fit(d, sampling, f.d_m2_s).map(|g| g.d_m2_s)
-                })
-                .map_err(fit_err)?,
-            ),
-        };
+        let names = ["d_cm2_s"];
+        let r = series::residuals(&data, sampling, f.d_m2_s).map_err(fit_err)?;
+        let boot = bootstrap(a, &data, &names, &r, |s| {
+            series::fit(s, sampling, f.d_m2_s).map(|g| vec![g.d_m2_s * 1e4])
+        })?;
         if a.json {
             println!(
-                "{{\"method\":\"series\",\"d_cm2_s\":{:e},\"d_stderr_cm2_s\":{:e},\"d_bootstrap_stderr_cm2_s\":{},\"sigma\":{:e},\"points\":{},\"iterations\":{},\"wall_s\":{:e},\"length_cm\":{}}}",
+                "{{\"method\":\"series\",\"d_cm2_s\":{:e},\"d_stderr_cm2_s\":{:e},\"sigma\":{:e},\"points\":{},\"iterations\":{},\"wall_s\":{:e},\"length_cm\":{},{}}}",
                 f.d_m2_s * 1e4,
                 f.d_stderr_m2_s * 1e4,
-                boot.map(|b| format!("{:e}", b.1 * 1e4)).unwrap_or_else(|| "null".into()),
                 f.sigma,
                 f.points,
                 f.iterations,
                 wall,
-                data.length_m * 100.0
+                data.length_m * 100.0,
+                bootstrap_json(&boot, &names).join(",")
             );
         } else {
             println!("series method ({} points, exact step solution, {} Gauss-Newton iterations, {:.2} ms):", f.points, f.iterations, wall * 1e3);
@@ -308,14 +403,7 @@ pub fn run(a: &Args) -> CmdResult {
                 f.d_stderr_m2_s * 1e4
             );
             println!("  sigma = {:.4e} (residual standard deviation)", f.sigma);
-            if let Some((_, sd)) = boot {
-                println!(
-                    "  block bootstrap over time ({} resamples, blocks of {}): s.e. {:.6} cm^2/s",
-                    a.bootstrap,
-                    a.block,
-                    sd * 1e4
-                );
-            }
+            bootstrap_text(&boot, &names);
         }
         return Ok(());
     }
@@ -329,9 +417,25 @@ pub fn run(a: &Args) -> CmdResult {
     .map_err(fit_err)?;
     let l = &f.line;
     let (dc, dc_se) = norm::calibrated(&data, &f, sampling).map_err(fit_err)?;
+    // residuals of the line in time (one value per profile of the window)
+    let r: Vec<Vec<f64>> = norm::squared_norm_ratios(&data)
+        .into_iter()
+        .filter(|&(t, _)| t >= f.window_s.0 && t <= f.window_s.1)
+        .map(|(t, y)| vec![y - l.intercept - l.slope * t.sqrt()])
+        .collect();
+    let names = ["d_cm2_s", "d_calibrated_cm2_s"];
+    let opts = NormOptions {
+        window_s,
+        ..Default::default()
+    };
+    let boot = bootstrap(a, &data, &names, &r, |s| {
+        let g = norm::fit(s, &opts)?;
+        let (c, _) = norm::calibrated(s, &g, sampling)?;
+        Ok(vec![g.d_m2_s * 1e4, c * 1e4])
+    })?;
     if a.json {
         println!(
-            "{{\"method\":\"norm\",\"d_cm2_s\":{:e},\"d_stderr_cm2_s\":{:e},\"d_as_stated_cm2_s\":{:e},\"d_calibrated_cm2_s\":{:e},\"d_calibrated_stderr_cm2_s\":{:e},\"slope_per_sqrt_s\":{:e},\"slope_per_sqrt_s_stderr\":{:e},\"intercept\":{:e},\"intercept_stderr\":{:e},\"correlation_intercept_slope\":{:e},\"t_min_s\":{},\"t_max_s\":{},\"points\":{},\"automatic_window\":{},\"length_cm\":{},\"relation\":\"{}\"}}",
+            "{{\"method\":\"norm\",\"d_cm2_s\":{:e},\"d_stderr_cm2_s\":{:e},\"d_as_stated_cm2_s\":{:e},\"d_calibrated_cm2_s\":{:e},\"d_calibrated_stderr_cm2_s\":{:e},\"slope_per_sqrt_s\":{:e},\"slope_per_sqrt_s_stderr\":{:e},\"intercept\":{:e},\"intercept_stderr\":{:e},\"correlation_intercept_slope\":{:e},\"t_min_s\":{},\"t_max_s\":{},\"points\":{},\"automatic_window\":{},\"length_cm\":{},\"relation\":\"{}\",{}}}",
             f.d_m2_s * 1e4,
             f.d_stderr_m2_s * 1e4,
             f.d_as_stated_m2_s * 1e4,
@@ -347,7 +451,8 @@ pub fn run(a: &Args) -> CmdResult {
             l.n,
             f.automatic_window,
             data.length_m * 100.0,
-            f.relation
+            f.relation,
+            bootstrap_json(&boot, &names).join(",")
         );
     } else {
         println!(
@@ -377,6 +482,7 @@ pub fn run(a: &Args) -> CmdResult {
         );
         println!("  calibrated  = {:.5} +- {:.5} cm^2/s (the method's bias for these slices, times and sampling removed; step at z = 0)", dc * 1e4, dc_se * 1e4);
         println!("  the paper's text relation (Eq. short_t applied to ||A||) would give D = {:.5} cm^2/s", f.d_as_stated_m2_s * 1e4);
+        bootstrap_text(&boot, &names);
     }
     Ok(())
 }

@@ -47,3 +47,20 @@ pub const FIG_DEP_RHO_INSET_FIT: &str = include_str!("../data/paper/fig_dep_rho_
 pub const FIG_DELTA_DM: &str = include_str!("../data/paper/fig_delta_Dm.csv");
 /// The least-squares line drawn in Fig. delta_d: from (0, -0.0363) to (4.49, 0.1606).
 pub const FIG_DELTA_DM_LINE: (f64, f64) = (-0.0363, (0.1606 + 0.0363) / 4.49);
+/// Fig. micro_1(a): D_m per slice for the unary mixture and rho/rho_l = 0.5, 1, 2, 4 (series, z_cm, Dm_cm2_s).
+pub const FIG_MICRO_DM_A: &str = include_str!("../data/paper/fig_micro_Dm_a.csv");
+/// Fig. micro_3(a): drift velocity per slice for the same runs (series, z_cm, v_cm_s).
+pub const FIG_MICRO_DRIFT_A: &str = include_str!("../data/paper/fig_micro_drift_a.csv");
+
+/// The rows of a digitized CSV whose first column is `series`, as (x, y) from columns 1 and 2.
+pub fn series_of(csv: &str, series: &str) -> Vec<(f64, f64)> {
+    csv.lines()
+        .filter(|l| !l.starts_with('#'))
+        .filter_map(|l| {
+            let f: Vec<&str> = l.split(',').collect();
+            (f.len() >= 3 && f[0].trim() == series)
+                .then(|| Some((f[1].trim().parse().ok()?, f[2].trim().parse().ok()?)))
+                .flatten()
+        })
+        .collect()
+}

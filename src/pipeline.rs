@@ -2,19 +2,25 @@
 //! profiles (model.json), its long-time prediction, the error of the
 //! reduced model against continued DEM, and the figures with index.html.
 //!
-//! The reduced model is the paper's: constant D (Eq. Axial:eq_diff) with
-//! the flow starting at t0 (fitted; the paper starts its measurements one
-//! eighth of a revolution in), fitted by finite volumes through kiln-pde
-//! (`kiln fit --method fv --t0`); the paper's norm method is fitted beside it
-//! and both are recorded. The prediction uses the exact slice averages of
-//! the constant-D step problem (kiln-pde's exact solutions), so it is exact
-//! for the fitted model at any time.
+//! The reduced model starts from the paper's: constant D (Eq. Axial:eq_diff)
+//! with the flow starting at t0 (fitted; the paper starts its measurements
+//! one eighth of a revolution in), fitted by finite volumes through kiln-pde
+//! (`kiln fit --method fv --t0`), with the paper's norm method beside it and
+//! a block bootstrap over time. Beside it, candidates with a linear D(C) and
+//! with a drift at the interface (exchange `u C (1 - C)` and advective `v C`,
+//! Eq. drift) are fitted and compared by AIC. The prediction uses the
+//! diffusion-only candidate with the lowest AIC: the paper's drift belongs
+//! to the first stage after the start (its Sec. drift: the steady state is
+//! symmetric), so a drift fitted there is reported, not run to long times.
+//! The constant-D prediction uses kiln-pde's exact slice averages of the step
+//! problem (exact at any time); a D(C) model uses kiln-pde's finite volumes.
 
 use std::path::Path;
 
 use anyhow::{anyhow, Context, Result};
 use kiln_fits::data::SliceData;
 use kiln_fits::norm::{self, NormOptions, Sampling};
+use kiln_fits::uncertainty::{block_bootstrap_params, block_length};
 use kiln_fits::{fv, FitError};
 use kiln_pde::exact::StepSolution;
 use kiln_pde::file::{write_atomic, Profiles};
@@ -25,8 +31,112 @@ use serde::{Deserialize, Serialize};
 pub struct Estimate {
     /// Value.
     pub value: f64,
+    /// Standard error (from the Jacobian and the residual variance).
+    pub stderr: f64,
+    /// Standard error from a moving-block bootstrap over time, where one ran
+    /// (profiles in time are correlated, which the Jacobian's error ignores).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub bootstrap_stderr: Option<f64>,
+}
+
+impl Estimate {
+    /// A value with its Jacobian standard error.
+    pub fn new(value: f64, stderr: f64) -> Estimate {
+        Estimate {
+            value,
+            stderr,
+            bootstrap_stderr: None,
+        }
+    }
+}
+
+/// A fitted parameter of a candidate model.
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct Parameter {
+    /// Name with its unit (`d_cm2_s`, `d0_cm2_s`, `d1_cm2_s`, `u_cm_s`, `t0_s`).
+    pub name: String,
+    /// Value.
+    pub value: f64,
     /// Standard error.
     pub stderr: f64,
+}
+
+/// One candidate reduced model fitted by finite volumes.
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct Candidate {
+    /// `constant`, `linear`, `constant+exchange`, `constant+advective`.
+    pub name: String,
+    /// D(C) form (kiln fit's `--diffusion`).
+    pub diffusion: String,
+    /// Drift form (kiln fit's `--drift`).
+    pub drift: String,
+    /// Width of the Gaussian drift profile at the interface, cm.
+    pub drift_width_cm: Option<f64>,
+    /// Cells of the kiln-pde grid.
+    pub cells: usize,
+    /// Fitted parameters (t0 included).
+    pub parameters: Vec<Parameter>,
+    /// Akaike information criterion.
+    pub aic: f64,
+    /// Bayesian information criterion.
+    pub bic: f64,
+    /// AIC minus the lowest AIC of the candidates.
+    pub delta_aic: f64,
+    /// Root mean square residual.
+    pub rms_residual: f64,
+    /// Warnings of the fit.
+    pub warnings: Vec<String>,
+}
+
+impl Candidate {
+    fn spec(&self) -> Result<fv::FvSpec> {
+        Ok(fv::FvSpec {
+            diffusion: match self.diffusion.as_str() {
+                "constant" => fv::DiffusionForm::Constant,
+                "linear" => fv::DiffusionForm::Linear,
+                "exponential" => fv::DiffusionForm::Exponential,
+                "power" => fv::DiffusionForm::Power,
+                o => return Err(anyhow!("invalid candidate `diffusion` = {o}: allowed constant | linear | exponential | power")),
+            },
+            drift: match self.drift.as_str() {
+                "none" => fv::DriftForm::None,
+                "exchange" => fv::DriftForm::Exchange,
+                "advective" => fv::DriftForm::Advective,
+                o => return Err(anyhow!("invalid candidate `drift` = {o}: allowed none | exchange | advective")),
+            },
+            fit_t0: true,
+            cells: self.cells,
+            sampling: Sampling::SliceAverages,
+            drift_width_cm: self.drift_width_cm,
+        })
+    }
+
+    /// A parameter by name.
+    pub fn get(&self, name: &str) -> Option<&Parameter> {
+        self.parameters.iter().find(|p| p.name == name)
+    }
+}
+
+/// The candidates fitted by [`ReducedModel::fit`]: (name, D(C), drift).
+const CANDIDATES: [(&str, fv::DiffusionForm, fv::DriftForm); 4] = [
+    ("constant", fv::DiffusionForm::Constant, fv::DriftForm::None),
+    ("linear", fv::DiffusionForm::Linear, fv::DriftForm::None),
+    (
+        "constant+exchange",
+        fv::DiffusionForm::Constant,
+        fv::DriftForm::Exchange,
+    ),
+    (
+        "constant+advective",
+        fv::DiffusionForm::Constant,
+        fv::DriftForm::Advective,
+    ),
+];
+
+fn constant_name() -> String {
+    "constant".into()
 }
 
 /// model.json: the reduced model and how it was obtained.
@@ -57,6 +167,13 @@ pub struct ReducedModel {
     pub rms_residual: f64,
     /// Warnings of the fit.
     pub warnings: Vec<String>,
+    /// The candidate models fitted beside the constant one, with AIC and BIC.
+    #[serde(default)]
+    pub candidates: Vec<Candidate>,
+    /// The candidate the prediction uses: the diffusion-only one with the
+    /// lowest AIC (`constant`: the exact solution with `d_cm2_s`, `t0_s`).
+    #[serde(default = "constant_name")]
+    pub selected: String,
 }
 
 fn fit_err(e: FitError) -> anyhow::Error {
@@ -64,8 +181,15 @@ fn fit_err(e: FitError) -> anyhow::Error {
 }
 
 impl ReducedModel {
-    /// Fits the model to profiles (times >= 0), using only those up to `t_max_s`.
-    pub fn fit(p: &Profiles, length_cm: f64, t_max_s: Option<f64>) -> Result<ReducedModel> {
+    /// Fits the model to profiles (times >= 0), using only those up to
+    /// `t_max_s`; `bootstrap` resamples of a block bootstrap over time for
+    /// the constant model's D and t0 (0: none).
+    pub fn fit(
+        p: &Profiles,
+        length_cm: f64,
+        t_max_s: Option<f64>,
+        bootstrap: usize,
+    ) -> Result<ReducedModel> {
         let keep: Vec<usize> = (0..p.times_s.len())
             .filter(|&k| t_max_s.is_none_or(|t| p.times_s[k] <= t + 1e-9))
             .collect();
@@ -80,10 +204,7 @@ impl ReducedModel {
         let d_norm = nf.as_ref().and_then(|f| {
             norm::calibrated(&data, f, Sampling::SliceAverages)
                 .ok()
-                .map(|(d, se)| Estimate {
-                    value: d * 1e4,
-                    stderr: se * 1e4,
-                })
+                .map(|(d, se)| Estimate::new(d * 1e4, se * 1e4))
         });
         let start = d_norm.map(|e| e.value).filter(|d| *d > 0.0).unwrap_or(0.03);
         let spec = fv::FvSpec {
@@ -99,19 +220,94 @@ impl ReducedModel {
             f.names
                 .iter()
                 .position(|n| *n == name)
-                .map(|i| Estimate {
-                    value: f.values[i],
-                    stderr: f.stderr[i],
-                })
+                .map(|i| Estimate::new(f.values[i], f.stderr[i]))
                 .ok_or_else(|| anyhow!("the fit has no parameter {name}"))
         };
+        let (mut d_est, mut t0_est) = (get("d_cm2_s")?, get("t0_s")?);
+        if bootstrap > 0 {
+            let block = block_length(&f.residuals);
+            if let Ok(b) = block_bootstrap_params(
+                &data,
+                &["d_cm2_s", "t0_s"],
+                block,
+                bootstrap,
+                20240611,
+                |s| fv::fit(s, spec, f.values[0]).map(|g| g.values),
+            ) {
+                d_est.bootstrap_stderr = Some(b.stderr[0]);
+                t0_est.bootstrap_stderr = Some(b.stderr[1]);
+            }
+        }
+        // the candidates beside the constant one
+        let width_cm = 2.0 * length_cm / slices as f64;
+        let mut candidates = vec![];
+        for (name, diffusion, drift) in CANDIDATES {
+            let cspec = fv::FvSpec {
+                diffusion,
+                drift,
+                drift_width_cm: (drift != fv::DriftForm::None).then_some(width_cm),
+                ..spec
+            };
+            let g = if name == "constant" {
+                f.clone()
+            } else {
+                match fv::fit(&data, cspec, f.values[0]) {
+                    Ok(g) => g,
+                    Err(_) => continue,
+                }
+            };
+            candidates.push(Candidate {
+                name: name.into(),
+                diffusion: match diffusion {
+                    fv::DiffusionForm::Linear => "linear",
+                    _ => "constant",
+                }
+                .into(),
+                drift: match drift {
+                    fv::DriftForm::None => "none",
+                    fv::DriftForm::Exchange => "exchange",
+                    fv::DriftForm::Advective => "advective",
+                }
+                .into(),
+                drift_width_cm: cspec.drift_width_cm,
+                cells: cspec.cells,
+                parameters: g
+                    .names
+                    .iter()
+                    .zip(g.values.iter().zip(&g.stderr))
+                    .map(|(n, (v, e))| Parameter {
+                        name: n.to_string(),
+                        value: *v,
+                        stderr: *e,
+                    })
+                    .collect(),
+                aic: g.aic,
+                bic: g.bic,
+                delta_aic: 0.0,
+                rms_residual: (g.rss / g.points.max(1) as f64).sqrt(),
+                warnings: g.warnings.clone(),
+            });
+        }
+        let best = candidates
+            .iter()
+            .map(|c| c.aic)
+            .fold(f64::INFINITY, f64::min);
+        for c in &mut candidates {
+            c.delta_aic = c.aic - best;
+        }
+        let selected = candidates
+            .iter()
+            .filter(|c| c.drift == "none" && c.warnings.is_empty())
+            .min_by(|a, b| a.aic.total_cmp(&b.aic))
+            .map(|c| c.name.clone())
+            .unwrap_or_else(constant_name);
         Ok(ReducedModel {
             kiln_version: env!("CARGO_PKG_VERSION").into(),
             length_cm,
             slices,
             diffusion: "constant".into(),
-            d_cm2_s: get("d_cm2_s")?,
-            t0_s: get("t0_s")?,
+            d_cm2_s: d_est,
+            t0_s: t0_est,
             d_norm_cm2_s: d_norm,
             method: "fv (kiln-pde finite volumes, Levenberg-Marquardt, t0 fitted)".into(),
             data_t_s: (
@@ -121,7 +317,35 @@ impl ReducedModel {
             data_profiles: sub.times_s.len(),
             rms_residual: (f.rss / f.points.max(1) as f64).sqrt(),
             warnings: f.warnings.clone(),
+            candidates,
+            selected,
         })
+    }
+
+    /// The candidate the prediction uses (None: the constant model).
+    pub fn selected_candidate(&self) -> Option<&Candidate> {
+        if self.selected == "constant" {
+            return None;
+        }
+        self.candidates.iter().find(|c| c.name == self.selected)
+    }
+
+    /// A one-line description of the model the prediction uses.
+    pub fn describe(&self) -> String {
+        match self.selected_candidate() {
+            None => format!(
+                "constant D = {:.4} cm^2/s, t0 = {:.2} s",
+                self.d_cm2_s.value, self.t0_s.value
+            ),
+            Some(c) => {
+                let p: Vec<String> = c
+                    .parameters
+                    .iter()
+                    .map(|p| format!("{} = {:.4}", p.name, p.value))
+                    .collect();
+                format!("{} D(C): {}", c.name, p.join(", "))
+            }
+        }
     }
 
     /// Reads model.json.
@@ -145,6 +369,17 @@ impl ReducedModel {
                 m.slices
             ));
         }
+        if m.selected != "constant" && m.selected_candidate().is_none() {
+            return Err(anyhow!(
+                "{}: invalid `selected` = {}: allowed constant or the name of one of its candidates",
+                path.display(),
+                m.selected
+            ));
+        }
+        if let Some(c) = m.selected_candidate() {
+            c.spec()
+                .with_context(|| format!("{}: candidate {}", path.display(), c.name))?;
+        }
         Ok(m)
     }
 
@@ -156,10 +391,44 @@ impl ReducedModel {
 
     /// Slice averages of the prediction at DEM time `t_s` (model time t - t0).
     pub fn predict(&self, t_s: f64) -> Result<Vec<f64>> {
+        Ok(self.predict_many(&[t_s])?.remove(0))
+    }
+
+    /// Slice averages of the prediction at DEM times `times_s` (any order):
+    /// the exact solution for the constant model, one kiln-pde solve for a
+    /// D(C) candidate.
+    pub fn predict_many(&self, times_s: &[f64]) -> Result<Vec<Vec<f64>>> {
+        if times_s.is_empty() {
+            return Ok(vec![]);
+        }
+        if let Some(c) = self.selected_candidate() {
+            let mut order: Vec<usize> = (0..times_s.len()).collect();
+            order.sort_by(|&a, &b| times_s[a].total_cmp(&times_s[b]));
+            let sorted: Vec<f64> = order.iter().map(|&k| times_s[k].max(0.0)).collect();
+            let values: Vec<f64> = c.parameters.iter().map(|p| p.value).collect();
+            let out = fv::predict(
+                c.spec()?,
+                &values,
+                self.length_cm * 1e-2,
+                self.slices,
+                &sorted,
+            )
+            .map_err(fit_err)?;
+            let mut res = vec![vec![]; times_s.len()];
+            for (row, &k) in out.into_iter().zip(&order) {
+                res[k] = row;
+            }
+            return Ok(res);
+        }
         let s = StepSolution::paper(self.length_cm * 1e-2, self.d_cm2_s.value * 1e-4)
             .map_err(|e| anyhow!("{e}"))?;
-        s.slice_averages(self.slices, (t_s - self.t0_s.value).max(0.0), 1e-12)
-            .map_err(|e| anyhow!("{e}"))
+        times_s
+            .iter()
+            .map(|&t| {
+                s.slice_averages(self.slices, (t - self.t0_s.value).max(0.0), 1e-12)
+                    .map_err(|e| anyhow!("{e}"))
+            })
+            .collect()
     }
 }
 
@@ -220,10 +489,7 @@ pub fn predict(m: &ReducedModel, until_s: f64, points: usize) -> Result<Predicti
     let z_cm = (0..m.slices)
         .map(|k| (k as f64 + 0.5) * h - 0.5 * m.length_cm)
         .collect();
-    let c: Vec<Vec<f64>> = times_s
-        .iter()
-        .map(|&t| m.predict(t))
-        .collect::<Result<_>>()?;
+    let c = m.predict_many(&times_s)?;
     let mixing: Vec<f64> = c.iter().map(|c| mixing_index(c)).collect();
     let mi = |t: f64| m.predict(t).map(|c| mixing_index(&c));
     let t95_s = if mi(until_s)? < 0.95 {
@@ -250,12 +516,14 @@ pub fn predict(m: &ReducedModel, until_s: f64, points: usize) -> Result<Predicti
 }
 
 /// One row of the method's error against the DEM time it saves.
-#[derive(Debug, Clone, Copy, Serialize)]
+#[derive(Debug, Clone, Serialize)]
 pub struct SavingRow {
     /// The model was fitted on DEM data up to this time, s.
     pub t1_s: f64,
     /// It predicted to this time, s (the end of the DEM run).
     pub t2_s: f64,
+    /// The candidate that predicted (`constant`, `linear`).
+    pub model: String,
     /// Fitted D.
     pub d_cm2_s: f64,
     /// RMS error of the predicted slice concentrations against the DEM's
@@ -276,9 +544,19 @@ pub fn savings(p: &Profiles, length_cm: f64, dem_wall_per_sim_s: f64) -> Vec<Sav
     for frac in [0.25, 0.5, 0.75] {
         let t1 = t2 * frac;
         let start = std::time::Instant::now();
-        let Ok(m) = ReducedModel::fit(p, length_cm, Some(t1)) else {
+        let Ok(m) = ReducedModel::fit(p, length_cm, Some(t1), 0) else {
             continue;
         };
+        let later: Vec<f64> = p
+            .times_s
+            .iter()
+            .copied()
+            .filter(|&t| t > t1 + 1e-9)
+            .collect();
+        let Ok(pred) = m.predict_many(&later) else {
+            continue;
+        };
+        let mut pred = pred.into_iter();
         let mut sq = 0.0;
         let mut n = 0usize;
         let mut worst: f64 = 0.0;
@@ -286,7 +564,7 @@ pub fn savings(p: &Profiles, length_cm: f64, dem_wall_per_sim_s: f64) -> Vec<Sav
             if t <= t1 + 1e-9 {
                 continue;
             }
-            let Ok(c) = m.predict(t) else { continue };
+            let Some(c) = pred.next() else { break };
             for (a, b) in c.iter().zip(&p.c[k]) {
                 sq += (a - b) * (a - b);
                 worst = worst.max((a - b).abs());
@@ -296,6 +574,7 @@ pub fn savings(p: &Profiles, length_cm: f64, dem_wall_per_sim_s: f64) -> Vec<Sav
         rows.push(SavingRow {
             t1_s: t1,
             t2_s: t2,
+            model: m.selected.clone(),
             d_cm2_s: m.d_cm2_s.value,
             rms_error: (sq / n.max(1) as f64).sqrt(),
             max_error: worst,

@@ -51,6 +51,11 @@ pub struct PredictArgs {
     /// Predict up to this time (s).
     #[arg(long, default_value_t = 600.0, allow_negative_numbers = true)]
     pub until: f64,
+    /// The candidate of model.json that predicts (default: its `selected`,
+    /// the diffusion-only candidate with the lowest AIC): constant | linear |
+    /// constant+exchange | constant+advective.
+    #[arg(long)]
+    pub candidate: Option<String>,
     /// Output folder.
     #[arg(long)]
     pub out: PathBuf,
@@ -80,6 +85,9 @@ pub(crate) fn rows(path: &Path, cols: &[&str]) -> Result<Vec<Vec<String>>> {
         })
         .collect())
 }
+
+/// Resamples of the block bootstrap of the reduced model's D and t0.
+const BOOTSTRAP_RESAMPLES: usize = 64;
 
 /// A CSV field as a number (NaN when it is none).
 pub(crate) fn num(s: &str) -> f64 {
@@ -138,7 +146,7 @@ pub fn figures_for_run(dir: &Path, until: f64, refit: bool) -> Result<Vec<(Strin
     let m = if model_path.exists() && !refit {
         ReducedModel::read(&model_path)?
     } else {
-        let m = ReducedModel::fit(&p, length_cm, None)?;
+        let m = ReducedModel::fit(&p, length_cm, None, BOOTSTRAP_RESAMPLES)?;
         m.write(&model_path)?;
         m
     };
@@ -156,8 +164,8 @@ pub fn figures_for_run(dir: &Path, until: f64, refit: bool) -> Result<Vec<(Strin
     put(
         "profile.svg",
         format!(
-            "DEM slice concentrations and the fitted reduced model (constant D = {:.4} +- {:.4} cm^2/s, t0 = {:.2} s) at four times; shaded, the area between the last DEM profile and 1/2 on the small particles' side, whose square integral is ||A||^2 (Fig. profile).",
-            m.d_cm2_s.value, m.d_cm2_s.stderr, m.t0_s.value
+            "DEM slice concentrations and the fitted reduced model ({}) at four times; shaded, the area between the last DEM profile and 1/2 on the small particles' side, whose square integral is ||A||^2 (Fig. profile).",
+            m.describe()
         ),
         fig::profiles_svg(&p, &m),
     )?;
@@ -271,11 +279,18 @@ pub fn figures_for_run(dir: &Path, until: f64, refit: bool) -> Result<Vec<(Strin
     let wall_per_sim = run["wall_s"].as_f64().unwrap_or(0.0) / sim_s.max(1e-9);
     let sv = pipeline::savings(&p, length_cm, wall_per_sim);
     let mut csv =
-        String::from("t1_s,t2_s,d_cm2_s,rms_error,max_error,dem_wall_saved_s,model_wall_s\n");
+        String::from("t1_s,t2_s,d_cm2_s,rms_error,max_error,dem_wall_saved_s,model_wall_s,model\n");
     for r in &sv {
         csv.push_str(&format!(
-            "{},{},{},{},{},{},{}\n",
-            r.t1_s, r.t2_s, r.d_cm2_s, r.rms_error, r.max_error, r.dem_wall_saved_s, r.model_wall_s
+            "{},{},{},{},{},{},{},{}\n",
+            r.t1_s,
+            r.t2_s,
+            r.d_cm2_s,
+            r.rms_error,
+            r.max_error,
+            r.dem_wall_saved_s,
+            r.model_wall_s,
+            r.model
         ));
     }
     kiln_pde::file::write_atomic(&dir.join("savings.csv"), csv.as_bytes())
@@ -297,8 +312,32 @@ pub fn figures_for_run(dir: &Path, until: f64, refit: bool) -> Result<Vec<(Strin
             run["particle_steps_per_s"].as_f64().unwrap_or(0.0)
         ),
         format!(
-            "reduced model (model.json): D = {:.4} +- {:.4} cm^2/s, t0 = {:.2} +- {:.2} s ({})",
-            m.d_cm2_s.value, m.d_cm2_s.stderr, m.t0_s.value, m.t0_s.stderr, m.method
+            "reduced model (model.json): D = {:.4} +- {:.4} cm^2/s{}, t0 = {:.2} +- {:.2} s ({})",
+            m.d_cm2_s.value,
+            m.d_cm2_s.stderr,
+            m.d_cm2_s
+                .bootstrap_stderr
+                .map(|b| format!(" (block bootstrap over time: +- {b:.4})"))
+                .unwrap_or_default(),
+            m.t0_s.value,
+            m.t0_s.stderr,
+            m.method
+        ),
+        format!(
+            "candidates by AIC: {}; the prediction uses {} ({})",
+            m.candidates
+                .iter()
+                .map(|c| {
+                    let u = c
+                        .get("u_cm_s")
+                        .map(|p| format!(", u = {:.4} +- {:.4} cm/s", p.value, p.stderr))
+                        .unwrap_or_default();
+                    format!("{} dAIC {:.1}{u}", c.name, c.delta_aic)
+                })
+                .collect::<Vec<_>>()
+                .join("; "),
+            m.selected,
+            m.describe()
         ),
         format!(
             "time to a mixing index of 0.95: {}",
@@ -468,10 +507,24 @@ pub fn run(a: &RunArgs) -> CmdResult {
 
 /// `kiln predict`.
 pub fn predict(a: &PredictArgs) -> CmdResult {
-    let m = match a.at {
+    let mut m = match a.at {
         None => ReducedModel::read(&a.model).map_err(|e| input(format!("{e:#}")))?,
         Some(x) => interpolate_sweep(&a.model, x)?,
     };
+    if let Some(c) = &a.candidate {
+        if c != "constant" && !m.candidates.iter().any(|k| &k.name == c) {
+            let mut names: Vec<&str> = m.candidates.iter().map(|k| k.name.as_str()).collect();
+            if !names.contains(&"constant") {
+                names.insert(0, "constant");
+            }
+            return Err(input(format!(
+                "invalid `--candidate` = {c}: allowed {} (the candidates of {})",
+                names.join(" | "),
+                a.model.display()
+            )));
+        }
+        m.selected = c.clone();
+    }
     if !(a.until.is_finite() && a.until > 0.0) {
         return Err(input(format!(
             "invalid `--until` = {}: allowed a time > 0 s",
@@ -494,12 +547,7 @@ pub fn predict(a: &PredictArgs) -> CmdResult {
         &a.out,
         "kiln predict",
         &[
-            format!(
-                "model {}: D = {:.4} cm^2/s, t0 = {:.2} s",
-                a.model.display(),
-                m.d_cm2_s.value,
-                m.t0_s.value
-            ),
+            format!("model {}: {}", a.model.display(), m.describe()),
             format!(
                 "time to a mixing index of 0.95: {}",
                 pr.t95_s
@@ -520,8 +568,8 @@ pub fn predict(a: &PredictArgs) -> CmdResult {
     )
     .map_err(failed)?;
     println!(
-        "kiln predict: D = {:.4} cm^2/s to {} s; mixing index 0.95 {}; wrote prediction.csv, predict.json, mixing.svg, prediction_conc_t.svg, index.html in {}",
-        m.d_cm2_s.value,
+        "kiln predict: {} to {} s; mixing index 0.95 {}; wrote prediction.csv, predict.json, mixing.svg, prediction_conc_t.svg, index.html in {}",
+        m.describe(),
         a.until,
         pr.t95_s.map(|t| format!("at {t:.0} s")).unwrap_or_else(|| "not reached".into()),
         a.out.display()
@@ -599,6 +647,8 @@ fn interpolate_sweep(dir: &Path, x: f64) -> Result<ReducedModel, crate::CmdError
     m.t0_s.value = lerp(ma.t0_s.value, mb.t0_s.value);
     m.t0_s.stderr = lerp(ma.t0_s.stderr, mb.t0_s.stderr);
     m.d_norm_cm2_s = None;
+    // the interpolation is of the constant model's D and t0
+    m.selected = "constant".into();
     m.method = format!(
         "interpolated in {param} = {x} between the sweep's points {} and {}",
         a.0, b.0

@@ -126,6 +126,25 @@ fn a_tiny_scene_goes_through_dem_fit_prediction_and_figures() {
         d.is_finite() && d > 0.0 && se.is_finite() && se > 0.0,
         "D = {d} +- {se}"
     );
+    // the block bootstrap over time, and the candidates compared by AIC
+    let bse = m["d_cm2_s"]["bootstrap_stderr"].as_f64().unwrap();
+    assert!(bse.is_finite() && bse > 0.0, "bootstrap s.e. {bse}");
+    let cands = m["candidates"].as_array().unwrap();
+    let names: Vec<&str> = cands.iter().map(|c| c["name"].as_str().unwrap()).collect();
+    assert!(
+        names.contains(&"constant") && names.len() >= 2,
+        "candidates {names:?}"
+    );
+    let best = cands
+        .iter()
+        .map(|c| c["delta_aic"].as_f64().unwrap())
+        .fold(f64::INFINITY, f64::min);
+    assert_eq!(best, 0.0);
+    let selected = m["selected"].as_str().unwrap();
+    assert!(
+        names.contains(&selected),
+        "selected {selected} of {names:?}"
+    );
 
     // Every SVG parses and holds its data.
     let p = kiln_pde::file::Profiles::read(&out.join("profiles.csv")).unwrap();
@@ -187,6 +206,25 @@ fn a_tiny_scene_goes_through_dem_fit_prediction_and_figures() {
         c.iter().cloned().fold(f64::MIN, f64::max) - c.iter().cloned().fold(f64::MAX, f64::min)
     };
     assert!(spread(pr.c.last().unwrap()) < spread(&pr.c[0]));
+    // another candidate on request; an unknown one is an input error naming the flag
+    for (cand, code) in [("constant", Some(0)), ("nonsense", Some(2))] {
+        let o = kiln()
+            .arg("predict")
+            .arg(out.join("model.json"))
+            .args(["--candidate", cand, "--until", "50", "--out"])
+            .arg(dir.join("predict_c"))
+            .output()
+            .unwrap();
+        assert_eq!(
+            o.status.code(),
+            code,
+            "{}",
+            String::from_utf8_lossy(&o.stderr)
+        );
+        if code == Some(2) {
+            assert!(String::from_utf8_lossy(&o.stderr).contains("--candidate"));
+        }
+    }
 
     // kiln figures redraws from the files.
     std::fs::remove_file(out.join("sigma.svg")).unwrap();

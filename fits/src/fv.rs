@@ -92,6 +92,9 @@ pub struct FvFit {
     pub iterations: usize,
     /// Parameters the data do not determine or separate.
     pub warnings: Vec<String>,
+    /// Residuals `c - model` at the fitted parameters, per profile and slice
+    /// (for the bootstrap's block length).
+    pub residuals: Vec<Vec<f64>>,
 }
 
 struct Problem<'a> {
@@ -228,15 +231,11 @@ impl Problem<'_> {
     }
 }
 
-/// Fits the model; `d_start_cm2_s` starts D (the norm method's is good).
-pub fn fit(data: &SliceData, spec: FvSpec, d_start_cm2_s: f64) -> Result<FvFit> {
-    if spec.cells < data.c[0].len() {
-        return Err(FitError::Data(format!(
-            "cells = {}: allowed at least the number of slices, {}",
-            spec.cells,
-            data.c[0].len()
-        )));
-    }
+/// The parameters of a spec: names with units, whether each is fitted as
+/// a logarithm, and first guesses from `d_start_cm2_s`.
+type Layout = (Vec<&'static str>, Vec<bool>, Vec<f64>);
+
+fn layout(spec: &FvSpec, d_start_cm2_s: f64) -> Result<Layout> {
     let mut names = vec![];
     let mut log = vec![];
     let mut p = vec![];
@@ -282,6 +281,71 @@ pub fn fit(data: &SliceData, spec: FvSpec, d_start_cm2_s: f64) -> Result<FvFit> 
         log.push(false);
         p.push(0.0);
     }
+    Ok((names, log, p))
+}
+
+/// Predicted slice values (averages or centre values as `spec.sampling`
+/// says) of the model `spec` with parameters `values` (in the units and
+/// order of [`FvFit::names`]) at the data times `times_s` (the model runs
+/// from the step at t0 when t0 is fitted): kiln-pde's TR-BDF2 with adaptive
+/// steps on `spec.cells` cells, the same solve the fit used.
+pub fn predict(
+    spec: FvSpec,
+    values: &[f64],
+    length_m: f64,
+    slices: usize,
+    times_s: &[f64],
+) -> Result<Vec<Vec<f64>>> {
+    let (names, log, _) = layout(&spec, 1.0)?;
+    if values.len() != names.len() || slices == 0 || times_s.is_empty() {
+        return Err(FitError::Data(format!(
+            "{} parameter values for {} parameters ({}), {slices} slices, {} times: allowed one value per parameter, slices >= 1, times >= 1",
+            values.len(),
+            names.len(),
+            names.join(", "),
+            times_s.len()
+        )));
+    }
+    if let Some(v) = values
+        .iter()
+        .zip(&log)
+        .find(|(v, l)| !v.is_finite() || (**l && **v <= 0.0))
+    {
+        return Err(FitError::Data(format!(
+            "parameter value {}: allowed a finite number (> 0 for the diffusivities and n)",
+            v.0
+        )));
+    }
+    let data = SliceData {
+        length_m,
+        times_s: times_s.to_vec(),
+        c: vec![vec![0.0; slices]; times_s.len()],
+    };
+    let p: Vec<f64> = values
+        .iter()
+        .zip(&log)
+        .map(|(v, l)| if *l { v.ln() } else { *v })
+        .collect();
+    let prob = Problem {
+        data: &data,
+        spec,
+        log,
+    };
+    let mut out = Vec::with_capacity(slices * times_s.len());
+    prob.predict(&p, &mut out)?;
+    Ok(out.chunks(slices).map(|r| r.to_vec()).collect())
+}
+
+/// Fits the model; `d_start_cm2_s` starts D (the norm method's is good).
+pub fn fit(data: &SliceData, spec: FvSpec, d_start_cm2_s: f64) -> Result<FvFit> {
+    if spec.cells < data.c[0].len() {
+        return Err(FitError::Data(format!(
+            "cells = {}: allowed at least the number of slices, {}",
+            spec.cells,
+            data.c[0].len()
+        )));
+    }
+    let (names, log, p) = layout(&spec, d_start_cm2_s)?;
     let prob = Problem {
         data,
         spec,
@@ -301,6 +365,14 @@ pub fn fit(data: &SliceData, spec: FvSpec, d_start_cm2_s: f64) -> Result<FvFit> 
         60,
     )?;
     let (p, rss, iterations) = (m.p, m.rss, m.iterations);
+    let mut pred = Vec::with_capacity(n);
+    prob.predict(&p, &mut pred)?;
+    let slices = data.c[0].len();
+    let residuals: Vec<Vec<f64>> = y
+        .chunks(slices)
+        .zip(pred.chunks(slices))
+        .map(|(a, b)| a.iter().zip(b).map(|(u, v)| u - v).collect())
+        .collect();
     // covariance in internal coordinates, then in user units
     let cov = lm::covariance(&m.jac, rss / (n - k) as f64);
     let values: Vec<f64> = (0..k)
@@ -345,6 +417,7 @@ pub fn fit(data: &SliceData, spec: FvSpec, d_start_cm2_s: f64) -> Result<FvFit> 
         bic: ll + k as f64 * nf.ln(),
         iterations,
         warnings,
+        residuals,
     })
 }
 
@@ -418,6 +491,15 @@ mod tests {
         )
         .unwrap();
         assert!(g.aic > f.aic && g.bic > f.bic);
+        // `predict` with the fitted values is the fit's own model: data minus residuals
+        let pr = predict(spec, &f.values, 0.07, 14, &data.times_s).unwrap();
+        for ((p, r), c) in pr.iter().zip(&f.residuals).zip(&data.c) {
+            for j in 0..14 {
+                assert!((p[j] + r[j] - c[j]).abs() < 1e-12);
+            }
+        }
+        assert!(predict(spec, &f.values[..2], 0.07, 14, &data.times_s).is_err());
+        assert!(predict(spec, &[-1.0, 0.04, 0.03, 0.7], 0.07, 14, &data.times_s).is_err());
     }
 
     #[test]

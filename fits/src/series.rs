@@ -5,7 +5,9 @@
 //! Standard error from the Jacobian and the residual variance,
 //! `var(D) = s^2 / sum (dC/dD)^2`, `s^2 = RSS / (n - 1)`. Profiles in time
 //! are correlated, so this error is optimistic when the residuals are not
-//! white (a block bootstrap is still to come, issue 5).
+//! white; [`crate::uncertainty::block_bootstrap_params`] with a block length
+//! from [`residuals`] ([`crate::uncertainty::block_length`]) measures the
+//! spread with the correlation kept.
 
 use kiln_pde::exact::StepSolution;
 
@@ -83,6 +85,25 @@ pub fn fit(data: &SliceData, sampling: Sampling, d_start_m2_s: f64) -> Result<Se
         points: n_pts,
         iterations: e.iterations,
     })
+}
+
+/// Residuals `c - C(z, t; D)` of the exact step solution at `d_m2_s`, per
+/// profile (in the data's order) and slice.
+pub fn residuals(data: &SliceData, sampling: Sampling, d_m2_s: f64) -> Result<Vec<Vec<f64>>> {
+    let ex = StepSolution::paper(data.length_m, d_m2_s)?;
+    let mut buf = vec![(0.0, 0.0); data.c[0].len()];
+    Ok(data
+        .times_s
+        .iter()
+        .zip(&data.c)
+        .map(|(&t, row)| {
+            match sampling {
+                Sampling::SliceAverages => ex.slice_averages_dd(t, 1e-11, &mut buf),
+                Sampling::PointValues => ex.slice_centres_dd(t, 1e-11, &mut buf),
+            }
+            row.iter().zip(&buf).map(|(c, m)| c - m.0).collect()
+        })
+        .collect())
 }
 
 #[cfg(test)]

@@ -1,6 +1,15 @@
 //! Uncertainty beyond the Jacobian: a moving-block bootstrap over time
 //! (profiles close in time share their errors in a DEM run), and the small
 //! deterministic random generator it uses.
+//!
+//! The Jacobian's standard errors, `sqrt(diag(s^2 (J^T J)^-1))`, assume
+//! independent residuals. Profiles of one DEM run are not independent in
+//! time: a fluctuation of the interface persists for many profiles. The
+//! moving-block bootstrap (Kunsch 1989) resamples blocks of consecutive
+//! profiles, so that the correlation inside a block is kept, refits each
+//! resample and takes the spread of the estimates as the standard error.
+
+use rayon::prelude::*;
 
 use crate::data::SliceData;
 use crate::error::{FitError, Result};
@@ -32,56 +41,277 @@ impl SplitMix64 {
     }
 }
 
-/// Moving-block bootstrap over time: `resamples` data sets made of blocks
-/// of `block` consecutive profiles drawn with replacement (the profile at
-/// t = 0, if any, is always kept), each fitted by `fit`; returns the mean
-/// and the standard deviation of the estimates.
+/// The block length used when none is given: `round(m^(1/3))` profiles for
+/// `m` profiles, the rate that minimises the error of a block-bootstrap
+/// variance (Hall, Horowitz and Jing 1995), at least 1.
+pub fn default_block(profiles: usize) -> usize {
+    ((profiles as f64).cbrt().round() as usize).clamp(1, profiles.max(1))
+}
+
+/// The lag-1 autocorrelation in time of residuals (`residuals[k][j]`:
+/// profile k in time order, slice j), pooled over the slices; profiles whose
+/// residuals are all zero (the initial state) are left out.
+pub fn lag1_autocorrelation(residuals: &[Vec<f64>]) -> f64 {
+    let rows: Vec<&Vec<f64>> = residuals
+        .iter()
+        .filter(|r| r.iter().any(|v| *v != 0.0))
+        .collect();
+    let (mut num, mut den) = (0.0, 0.0);
+    for k in 0..rows.len() {
+        den += rows[k].iter().map(|v| v * v).sum::<f64>();
+        if k + 1 < rows.len() {
+            num += rows[k]
+                .iter()
+                .zip(rows[k + 1])
+                .map(|(a, b)| a * b)
+                .sum::<f64>();
+        }
+    }
+    if den > 0.0 {
+        (num / den).clamp(-0.99, 0.99)
+    } else {
+        0.0
+    }
+}
+
+/// A block length from the residuals of a fit: for residuals that follow
+/// an AR(1) process with lag-1 autocorrelation `phi`, the moving-block
+/// bootstrap's variance error is smallest at
+/// `b = (3/2)^(1/3) m^(1/3) (2 phi / (1 - phi^2))^(2/3)`
+/// (Buhlmann and Kunsch 1999; Politis and White 2004) for `m` profiles;
+/// clamped to `[1, m/3]` so that a resample has at least three blocks.
+pub fn block_length(residuals: &[Vec<f64>]) -> usize {
+    let m = residuals
+        .iter()
+        .filter(|r| r.iter().any(|v| *v != 0.0))
+        .count();
+    let phi = lag1_autocorrelation(residuals).max(0.0);
+    let b = 1.5f64.cbrt() * (m as f64).cbrt() * (2.0 * phi / (1.0 - phi * phi)).powf(2.0 / 3.0);
+    (b.round() as usize).clamp(1, (m / 3).max(1))
+}
+
+/// What a block bootstrap gives for each parameter.
+#[derive(Debug, Clone)]
+pub struct Bootstrap {
+    /// Mean of the estimates.
+    pub mean: Vec<f64>,
+    /// Their standard deviation: the bootstrap standard error.
+    pub stderr: Vec<f64>,
+    /// The 2.5 % percentile of the estimates.
+    pub lo95: Vec<f64>,
+    /// The 97.5 % percentile of the estimates.
+    pub hi95: Vec<f64>,
+    /// Resamples drawn.
+    pub resamples: usize,
+    /// Resamples whose fit converged (the statistics are over these).
+    pub converged: usize,
+    /// Profiles per block.
+    pub block: usize,
+}
+
+/// The resample `r` of a moving-block bootstrap: indices of the profiles,
+/// in time order. Each resample has its own generator seeded from `seed`
+/// and `r`, so the result does not depend on the order or the threads the
+/// resamples run on.
+fn resample_indices(data: &SliceData, block: usize, seed: u64, r: usize) -> Vec<usize> {
+    let first = usize::from(data.times_s.first() == Some(&0.0));
+    let m = data.times_s.len() - first;
+    let mut rng = SplitMix64(seed ^ (r as u64).wrapping_mul(0xD6E8_FEB8_6659_FD93));
+    rng.next_u64();
+    let starts = m - block + 1;
+    let mut pick: Vec<usize> = Vec::with_capacity(m + block + first);
+    if first == 1 {
+        pick.push(0);
+    }
+    while pick.len() < m + first {
+        let s = first + (rng.uniform() * starts as f64) as usize;
+        pick.extend(s..s + block);
+    }
+    pick.truncate(m + first);
+    // time order: profiles read back in time order are easier to inspect
+    pick.sort_unstable();
+    pick
+}
+
+/// Moving-block bootstrap over time of a fit with several parameters:
+/// `resamples` data sets made of blocks of `block` consecutive profiles
+/// drawn with replacement (the profile at t = 0, if any, is always kept),
+/// each fitted by `fit`, in parallel on rayon's threads (the result is the
+/// same on any number of threads). `names` name the parameters in errors.
+pub fn block_bootstrap_params(
+    data: &SliceData,
+    names: &[&str],
+    block: usize,
+    resamples: usize,
+    seed: u64,
+    fit: impl Fn(&SliceData) -> Result<Vec<f64>> + Sync,
+) -> Result<Bootstrap> {
+    let first = usize::from(data.times_s.first() == Some(&0.0));
+    let m = data.times_s.len().saturating_sub(first);
+    if block == 0 || block > m || resamples < 2 {
+        return Err(FitError::Data(format!("bootstrap: invalid block = {block} or resamples = {resamples} for {m} profiles: allowed 1 <= block <= {m}, resamples >= 2")));
+    }
+    let est: Vec<Option<Vec<f64>>> = (0..resamples)
+        .into_par_iter()
+        .map(|r| {
+            let pick = resample_indices(data, block, seed, r);
+            let sample = SliceData {
+                length_m: data.length_m,
+                times_s: pick.iter().map(|&k| data.times_s[k]).collect(),
+                c: pick.iter().map(|&k| data.c[k].clone()).collect(),
+            };
+            fit(&sample)
+                .ok()
+                .filter(|v| v.len() == names.len() && v.iter().all(|x| x.is_finite()))
+        })
+        .collect();
+    let est: Vec<Vec<f64>> = est.into_iter().flatten().collect();
+    if est.len() < resamples.div_ceil(2) || est.len() < 2 {
+        return Err(FitError::NotIdentifiable {
+            parameter: names.first().copied().unwrap_or("d_cm2_s").into(),
+            why: format!(
+                "only {} of {resamples} bootstrap fits converged (blocks of {block} profiles)",
+                est.len()
+            ),
+        });
+    }
+    let n = est.len() as f64;
+    let k = names.len();
+    let (mut mean, mut stderr, mut lo95, mut hi95) = (vec![], vec![], vec![], vec![]);
+    for j in 0..k {
+        let mut col: Vec<f64> = est.iter().map(|e| e[j]).collect();
+        let mu = col.iter().sum::<f64>() / n;
+        let var = col.iter().map(|v| (v - mu) * (v - mu)).sum::<f64>() / (n - 1.0);
+        col.sort_by(f64::total_cmp);
+        mean.push(mu);
+        stderr.push(var.sqrt());
+        lo95.push(percentile(&col, 0.025));
+        hi95.push(percentile(&col, 0.975));
+    }
+    Ok(Bootstrap {
+        mean,
+        stderr,
+        lo95,
+        hi95,
+        resamples,
+        converged: est.len(),
+        block,
+    })
+}
+
+/// The `q` quantile of sorted values, linear between order statistics.
+fn percentile(sorted: &[f64], q: f64) -> f64 {
+    let x = q * (sorted.len() - 1) as f64;
+    let (i, w) = (x.floor() as usize, x - x.floor());
+    if i + 1 < sorted.len() {
+        (1.0 - w) * sorted[i] + w * sorted[i + 1]
+    } else {
+        sorted[i]
+    }
+}
+
+/// The one-parameter form of [`block_bootstrap_params`] (D): returns the
+/// mean and the standard deviation of the estimates.
 pub fn block_bootstrap(
     data: &SliceData,
     block: usize,
     resamples: usize,
     seed: u64,
-    mut fit: impl FnMut(&SliceData) -> Result<f64>,
+    fit: impl Fn(&SliceData) -> Result<f64> + Sync,
 ) -> Result<(f64, f64)> {
-    let first = usize::from(data.times_s.first() == Some(&0.0));
-    let idx: Vec<usize> = (first..data.times_s.len()).collect();
-    let m = idx.len();
-    if block == 0 || block > m || resamples < 2 {
-        return Err(FitError::Data(format!("bootstrap: block = {block} of {m} profiles, {resamples} resamples: allowed 1 <= block <= profiles, resamples >= 2")));
+    let b = block_bootstrap_params(data, &["d_cm2_s"], block, resamples, seed, |d| {
+        fit(d).map(|v| vec![v])
+    })?;
+    Ok((b.mean[0], b.stderr[0]))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn data(m: usize) -> SliceData {
+        SliceData {
+            length_m: 0.07,
+            times_s: (0..m).map(|k| k as f64).collect(),
+            c: (0..m).map(|k| vec![k as f64; 3]).collect(),
+        }
     }
-    let mut rng = SplitMix64(seed);
-    let starts = m - block + 1;
-    let mut est = Vec::with_capacity(resamples);
-    for _ in 0..resamples {
-        let mut pick: Vec<usize> = Vec::with_capacity(m + block);
-        if first == 1 {
-            pick.push(0);
+
+    #[test]
+    fn resamples_are_blocks_of_consecutive_profiles_and_keep_t0() {
+        let d = data(21);
+        for r in 0..50 {
+            let p = resample_indices(&d, 4, 9, r);
+            assert_eq!(p.len(), 21);
+            assert_eq!(p[0], 0, "the profile at t = 0 is kept");
+            assert!(p[1..].iter().all(|&k| (1..21).contains(&k)));
         }
-        while pick.len() < m + first {
-            let s = (rng.uniform() * starts as f64) as usize;
-            pick.extend(idx[s..s + block].iter().copied());
-        }
-        pick.truncate(m + first);
-        // keep times non-decreasing (the solvers and exact solutions need no order,
-        // but profiles read back in time order are easier to inspect)
-        pick.sort_unstable();
-        let sample = SliceData {
-            length_m: data.length_m,
-            times_s: pick.iter().map(|&k| data.times_s[k]).collect(),
-            c: pick.iter().map(|&k| data.c[k].clone()).collect(),
+        // the same resample whatever else was drawn before it
+        assert_eq!(
+            resample_indices(&d, 4, 9, 17),
+            resample_indices(&d, 4, 9, 17)
+        );
+        assert_ne!(
+            resample_indices(&d, 4, 9, 17),
+            resample_indices(&d, 4, 9, 18)
+        );
+    }
+
+    #[test]
+    fn the_bootstrap_does_not_depend_on_the_thread_count() {
+        let d = data(30);
+        let mean_of = |s: &SliceData| {
+            let n = s.c.len() as f64;
+            Ok(vec![
+                s.c.iter().map(|r| r[0]).sum::<f64>() / n,
+                s.times_s.iter().sum::<f64>() / n,
+            ])
         };
-        if let Ok(v) = fit(&sample) {
-            est.push(v);
-        }
+        let run = |threads: usize| {
+            rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .unwrap()
+                .install(|| block_bootstrap_params(&d, &["a", "b"], 3, 64, 5, mean_of).unwrap())
+        };
+        let (a, b) = (run(1), run(3));
+        assert_eq!(a.stderr, b.stderr);
+        assert_eq!(a.lo95, b.lo95);
+        assert!(a.stderr[0] > 0.0 && a.lo95[0] < a.mean[0] && a.mean[0] < a.hi95[0]);
     }
-    if est.len() < resamples / 2 {
-        return Err(FitError::NotIdentifiable {
-            parameter: "d_cm2_s".into(),
-            why: format!("only {} of {resamples} bootstrap fits converged", est.len()),
-        });
+
+    #[test]
+    fn the_block_length_follows_the_residuals_correlation() {
+        let mut rng = SplitMix64(3);
+        let ar = |phi: f64, rng: &mut SplitMix64| {
+            let mut e = vec![0.0; 14];
+            (0..400)
+                .map(|_| {
+                    for v in e.iter_mut() {
+                        *v = phi * *v + rng.normal();
+                    }
+                    e.clone()
+                })
+                .collect::<Vec<_>>()
+        };
+        let (r0, r6, r8) = (ar(0.0, &mut rng), ar(0.6, &mut rng), ar(0.8, &mut rng));
+        assert!(lag1_autocorrelation(&r0).abs() < 0.05);
+        assert!((lag1_autocorrelation(&r6) - 0.6).abs() < 0.05);
+        assert!((lag1_autocorrelation(&r8) - 0.8).abs() < 0.05);
+        assert_eq!(block_length(&r0), 1);
+        let (b6, b8) = (block_length(&r6), block_length(&r8));
+        assert!(b6 > 5 && b8 > b6, "{b6} {b8}");
     }
-    let n = est.len() as f64;
-    let mean = est.iter().sum::<f64>() / n;
-    let var = est.iter().map(|v| (v - mean) * (v - mean)).sum::<f64>() / (n - 1.0);
-    Ok((mean, var.sqrt()))
+
+    #[test]
+    fn bad_settings_are_errors() {
+        let d = data(5);
+        let f = |_: &SliceData| Ok(vec![1.0]);
+        assert!(block_bootstrap_params(&d, &["d"], 0, 10, 1, f).is_err());
+        assert!(block_bootstrap_params(&d, &["d"], 5, 10, 1, f).is_err());
+        assert!(block_bootstrap_params(&d, &["d"], 2, 1, 1, f).is_err());
+        assert_eq!(default_block(40), 3);
+        assert_eq!(block_length(&[]), 1);
+        assert_eq!(default_block(1), 1);
+    }
 }

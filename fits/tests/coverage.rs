@@ -8,7 +8,7 @@
 use kiln_fits::data::SliceData;
 use kiln_fits::norm::Sampling;
 use kiln_fits::series;
-use kiln_fits::uncertainty::{block_bootstrap, SplitMix64};
+use kiln_fits::uncertainty::{block_bootstrap, block_bootstrap_params, block_length, SplitMix64};
 use kiln_pde::exact::StepSolution;
 
 fn truth() -> (Vec<f64>, Vec<Vec<f64>>) {
@@ -80,5 +80,64 @@ fn block_bootstrap_agrees_with_the_jacobian_on_white_noise() {
     assert!(
         (0.7..1.2).contains(&r),
         "mean bootstrap/jacobian ratio {r} ({ratios:?})"
+    );
+}
+
+/// Noise correlated in time, as in a DEM run: in each slice an AR(1)
+/// sequence over the profiles, `e_k = phi e_{k-1} + sqrt(1 - phi^2) sigma w_k`.
+fn correlated(times: &[f64], c: &[Vec<f64>], phi: f64, rng: &mut SplitMix64) -> SliceData {
+    let slices = c[0].len();
+    let mut e: Vec<f64> = (0..slices).map(|_| 0.02 * rng.normal()).collect();
+    let c = c
+        .iter()
+        .map(|row| {
+            for v in e.iter_mut() {
+                *v = phi * *v + (1.0 - phi * phi).sqrt() * 0.02 * rng.normal();
+            }
+            row.iter().zip(&e).map(|(v, n)| v + n).collect()
+        })
+        .collect();
+    SliceData {
+        length_m: 0.07,
+        times_s: times.to_vec(),
+        c,
+    }
+}
+
+#[test]
+fn block_bootstrap_sees_errors_correlated_in_time_that_the_jacobian_misses() {
+    // issue 5: profiles in time are correlated, so the Jacobian's standard
+    // error (independent residuals) is too small; the block bootstrap keeps
+    // the correlation inside its blocks and comes much closer to the true
+    // scatter of D between data sets
+    let (times, c) = truth();
+    let mut rng = SplitMix64(99);
+    let (mut d, mut jac, mut boot, mut blocks) = (vec![], vec![], vec![], vec![]);
+    for k in 0..40 {
+        let data = correlated(&times, &c, 0.6, &mut rng);
+        let f = series::fit(&data, Sampling::SliceAverages, 2e-6).unwrap();
+        // the block length from the fit's own residuals
+        let r = series::residuals(&data, Sampling::SliceAverages, f.d_m2_s).unwrap();
+        let blk = block_length(&r);
+        blocks.push(blk);
+        let b = block_bootstrap_params(&data, &["d"], blk, 100, 300 + k, |s| {
+            series::fit(s, Sampling::SliceAverages, f.d_m2_s).map(|g| vec![g.d_m2_s])
+        })
+        .unwrap();
+        d.push(f.d_m2_s);
+        jac.push(f.d_stderr_m2_s);
+        boot.push(b.stderr[0]);
+    }
+    let n = d.len() as f64;
+    let mean = d.iter().sum::<f64>() / n;
+    let truth_sd = (d.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (n - 1.0)).sqrt();
+    let jac_r = jac.iter().sum::<f64>() / n / truth_sd;
+    let boot_r = boot.iter().sum::<f64>() / n / truth_sd;
+    eprintln!("true sd {truth_sd:e}: jacobian/true {jac_r:.3}, bootstrap/true {boot_r:.3}, blocks {blocks:?}");
+    // with 40 data sets the true spread itself is known to about 11 %
+    assert!(jac_r < 0.7, "the Jacobian should understate: {jac_r}");
+    assert!(
+        (0.72..1.3).contains(&boot_r) && boot_r > jac_r + 0.12,
+        "bootstrap/true {boot_r}, jacobian/true {jac_r}"
     );
 }

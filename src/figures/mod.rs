@@ -108,67 +108,119 @@ pub fn chart_svg(axes: &Axes, series: &[Series], shade: Option<&[(f64, f64)]>) -
     {
         let root = SVGBackend::with_string(&mut svg, (800, 560)).into_drawing_area();
         root.fill(&WHITE).map_err(|e| anyhow::anyhow!("{e:?}"))?;
-        let mut b = ChartBuilder::on(&root);
-        b.caption(&axes.title, ("sans-serif", 22))
-            .margin(16)
-            .x_label_area_size(52)
-            .y_label_area_size(78);
-        macro_rules! finish {
-            ($chart:expr) => {{
-                let mut chart = $chart;
-                let fx = |v: &f64| tick(*v, axes.log_x);
-                let fy = |v: &f64| tick(*v, axes.log_y);
-                chart
-                    .configure_mesh()
-                    .x_label_formatter(&fx)
-                    .y_label_formatter(&fy)
-                    .light_line_style(RGBColor(238, 238, 238))
-                    .max_light_lines(4)
-                    .x_desc(axes.x_label.as_str())
-                    .y_desc(axes.y_label.as_str())
-                    .label_style(("sans-serif", 16))
-                    .axis_desc_style(("sans-serif", 18))
-                    .draw()
-                    .map_err(|e| anyhow::anyhow!("{e:?}"))?;
-                if let Some(area) = shade {
-                    chart
-                        .draw_series(std::iter::once(Polygon::new(
-                            area.to_vec(),
-                            PALETTE[5].mix(0.3).filled(),
-                        )))
-                        .map_err(|e| anyhow::anyhow!("{e:?}"))?;
-                }
-                draw_series(&mut chart, series)?;
-                chart
-                    .configure_series_labels()
-                    .background_style(WHITE.mix(0.85))
-                    .border_style(BLACK)
-                    .label_font(("sans-serif", 15))
-                    .position(axes.legend.clone())
-                    .draw()
-                    .map_err(|e| anyhow::anyhow!("{e:?}"))?;
-            }};
-        }
-        let (x, y) = (axes.x, axes.y);
-        match (axes.log_x, axes.log_y) {
-            (false, false) => finish!(b
-                .build_cartesian_2d(x.0..x.1, y.0..y.1)
-                .map_err(|e| anyhow::anyhow!("{e:?}"))?),
-            (true, false) => finish!(b
-                .build_cartesian_2d((x.0..x.1).log_scale(), y.0..y.1)
-                .map_err(|e| anyhow::anyhow!("{e:?}"))?),
-            (false, true) => finish!(b
-                .build_cartesian_2d(x.0..x.1, (y.0..y.1).log_scale())
-                .map_err(|e| anyhow::anyhow!("{e:?}"))?),
-            (true, true) => {
-                finish!(b
-                    .build_cartesian_2d((x.0..x.1).log_scale(), (y.0..y.1).log_scale())
-                    .map_err(|e| anyhow::anyhow!("{e:?}"))?)
+        draw_chart(&root, axes, series, shade, 1.0)?;
+        root.present().map_err(|e| anyhow::anyhow!("{e:?}"))?;
+    }
+    Ok(svg)
+}
+
+/// One panel of [`panels_svg`]: a chart, and optionally an inset chart
+/// drawn in its upper right quarter (the paper's Fig. dep_rho(a) inset).
+pub struct Panel {
+    /// The panel's axes.
+    pub axes: Axes,
+    /// Its series.
+    pub series: Vec<Series>,
+    /// An inset: its axes and series.
+    pub inset: Option<(Axes, Vec<Series>)>,
+}
+
+/// Panels side by side in one SVG (the paper's figures with (a) and (b)).
+pub fn panels_svg(panels: &[Panel]) -> Result<String> {
+    let mut svg = String::new();
+    {
+        let w = 800 * panels.len().max(1) as u32;
+        let root = SVGBackend::with_string(&mut svg, (w, 560)).into_drawing_area();
+        root.fill(&WHITE).map_err(|e| anyhow::anyhow!("{e:?}"))?;
+        let areas = root.split_evenly((1, panels.len().max(1)));
+        for (area, p) in areas.iter().zip(panels) {
+            draw_chart(area, &p.axes, &p.series, None, 1.0)?;
+            if let Some((axes, series)) = &p.inset {
+                // upper middle-right of the plotting area, clear of the axes' labels
+                let inset = area.clone().shrink((430, 70), (330, 210));
+                inset.fill(&WHITE).map_err(|e| anyhow::anyhow!("{e:?}"))?;
+                draw_chart(&inset, axes, series, None, 0.7)?;
             }
         }
         root.present().map_err(|e| anyhow::anyhow!("{e:?}"))?;
     }
     Ok(svg)
+}
+
+/// Draws a line/point chart on a drawing area; `scale` scales the fonts
+/// and margins (an inset is drawn smaller).
+fn draw_chart<DB: DrawingBackend>(
+    area: &DrawingArea<DB, plotters::coord::Shift>,
+    axes: &Axes,
+    series: &[Series],
+    shade: Option<&[(f64, f64)]>,
+    scale: f64,
+) -> Result<()>
+where
+    DB::ErrorType: 'static,
+{
+    let px = |v: f64| (v * scale).round() as u32;
+    let mut b = ChartBuilder::on(area);
+    b.caption(&axes.title, ("sans-serif", px(22.0)))
+        .margin(px(16.0))
+        .x_label_area_size(px(52.0))
+        .y_label_area_size(px(78.0));
+    macro_rules! finish {
+        ($chart:expr) => {{
+            let mut chart = $chart;
+            let fx = |v: &f64| tick(*v, axes.log_x);
+            let fy = |v: &f64| tick(*v, axes.log_y);
+            chart
+                .configure_mesh()
+                .x_label_formatter(&fx)
+                .y_label_formatter(&fy)
+                .light_line_style(RGBColor(238, 238, 238))
+                .max_light_lines(4)
+                .x_desc(axes.x_label.as_str())
+                .y_desc(axes.y_label.as_str())
+                .label_style(("sans-serif", px(16.0)))
+                .axis_desc_style(("sans-serif", px(18.0)))
+                .draw()
+                .map_err(|e| anyhow::anyhow!("{e:?}"))?;
+            if let Some(area) = shade {
+                chart
+                    .draw_series(std::iter::once(Polygon::new(
+                        area.to_vec(),
+                        PALETTE[5].mix(0.3).filled(),
+                    )))
+                    .map_err(|e| anyhow::anyhow!("{e:?}"))?;
+            }
+            draw_series(&mut chart, series)?;
+            if series.iter().any(|s| !s.label.is_empty()) {
+                chart
+                    .configure_series_labels()
+                    .background_style(WHITE.mix(0.85))
+                    .border_style(BLACK)
+                    .label_font(("sans-serif", px(15.0)))
+                    .position(axes.legend.clone())
+                    .draw()
+                    .map_err(|e| anyhow::anyhow!("{e:?}"))?;
+            }
+        }};
+    }
+    let (x, y) = (axes.x, axes.y);
+    match (axes.log_x, axes.log_y) {
+        (false, false) => finish!(b
+            .build_cartesian_2d(x.0..x.1, y.0..y.1)
+            .map_err(|e| anyhow::anyhow!("{e:?}"))?),
+        (true, false) => finish!(b
+            .build_cartesian_2d((x.0..x.1).log_scale(), y.0..y.1)
+            .map_err(|e| anyhow::anyhow!("{e:?}"))?),
+        (false, true) => finish!(b
+            .build_cartesian_2d(x.0..x.1, (y.0..y.1).log_scale())
+            .map_err(|e| anyhow::anyhow!("{e:?}"))?),
+        (true, true) => {
+            finish!(b
+                .build_cartesian_2d((x.0..x.1).log_scale(), (y.0..y.1).log_scale())
+                .map_err(|e| anyhow::anyhow!("{e:?}"))?)
+        }
+    }
+    Ok(())
 }
 
 /// A readable tick label: powers of ten as `1e-5` on log axes, otherwise

@@ -99,12 +99,16 @@ pub fn sigma_svg(p: &Profiles, m: &ReducedModel) -> Result<String> {
         .map(|(&t, c)| (t.sqrt(), norm2(c, dz)))
         .collect();
     let t_max = *p.times_s.last().unwrap_or(&1.0);
-    let model: Vec<(f64, f64)> = (0..=100)
-        .filter_map(|k| {
-            let t = t_max * k as f64 / 100.0;
-            m.predict(t).ok().map(|c| (t.sqrt(), norm2(&c, dz)))
+    let ts: Vec<f64> = (0..=100).map(|k| t_max * k as f64 / 100.0).collect();
+    let model: Vec<(f64, f64)> = m
+        .predict_many(&ts)
+        .map(|cs| {
+            ts.iter()
+                .zip(cs)
+                .map(|(t, c)| (t.sqrt(), norm2(&c, dz)))
+                .collect()
         })
-        .collect();
+        .unwrap_or_default();
     let series = vec![
         Series {
             label: "DEM (slices)".into(),
@@ -114,10 +118,7 @@ pub fn sigma_svg(p: &Profiles, m: &ReducedModel) -> Result<String> {
             dashed: false,
         },
         Series {
-            label: format!(
-                "model: D = {:.4} cm^2/s, t0 = {:.2} s",
-                m.d_cm2_s.value, m.t0_s.value
-            ),
+            label: format!("model: {}", m.describe()),
             points: model.clone(),
             colour: 1,
             markers: false,
