@@ -250,6 +250,12 @@ pub fn run(out: &Path, quick: bool, dem: bool) -> CmdResult {
         );
         run_figs = crate::run_cmd::figures_for_run(&dir, 600.0, true).map_err(failed)?;
     }
+    // A small density-ratio sweep (scenes/demo_sweep.toml) through kiln
+    // sweep and --collect, into out/sweep_rho: the trend figures.
+    let mut sweep_figs = vec![];
+    if dem && !quick {
+        sweep_figs = density_sweep(&out.join("sweep_rho"))?;
+    }
     let mut figs: Vec<(String, String)> = vec![
         ("fig_profile.svg".into(), "The paper's t = 10 s profile (digitized) with the exact solutions for D = 0.022 (the text) and 0.05 cm^2/s, and kiln-pde (Fig. profile).".into()),
         ("fig_sigma.svg".into(), "||A||^2 against sqrt(t): the paper's digitized Fig. sigma with the exact squared norm for D = 0.022 and 0.05 cm^2/s.".into()),
@@ -283,12 +289,19 @@ pub fn run(out: &Path, quick: bool, dem: bool) -> CmdResult {
     for (f, c) in run_figs {
         figs.push((format!("run/{f}"), format!("DEM demo: {c}")));
     }
+    for (f, c) in sweep_figs {
+        figs.push((
+            format!("sweep_rho/{f}"),
+            format!("Density-ratio sweep of a small drum (scenes/demo_sweep.toml, not the paper's size): {c}"),
+        ));
+    }
     crate::report::index_html(
         out,
         "kiln demo",
         &[
             "The paper's constant-D problem: exact solutions, kiln-pde, the paper's digitized figures (demo.md).".into(),
             "The embedded DEM demo scene through the pipeline: DEM, reduced model, prediction (run/index.html).".into(),
+            "A density-ratio sweep of a small drum through kiln sweep and --collect: the trends of D, q, Delta D_m and the drift (sweep_rho/index.html).".into(),
         ],
         &figs,
     )
@@ -299,6 +312,39 @@ pub fn run(out: &Path, quick: bool, dem: bool) -> CmdResult {
         t_start.elapsed().as_secs_f64()
     );
     Ok(())
+}
+
+/// The scene of the demo's sweep.
+const DEMO_SWEEP_SCENE: &str = include_str!("../scenes/demo_sweep.toml");
+
+/// Runs the demo's density-ratio sweep (four points, the paper's ratios of
+/// Fig. micro_1(a)) into `out` and collects it; returns its figures. The
+/// sweep's input files go to a temporary folder; `out` holds the points
+/// (resumable as any sweep) and the collected trends.
+fn density_sweep(out: &Path) -> Result<Vec<(String, String)>, crate::CmdError> {
+    let input = std::env::temp_dir().join(format!("kiln_demo_sweep_{}", std::process::id()));
+    std::fs::create_dir_all(&input).map_err(|e| failed(e.into()))?;
+    std::fs::write(input.join("scene.toml"), DEMO_SWEEP_SCENE).map_err(|e| failed(e.into()))?;
+    std::fs::write(
+        input.join("sweep.toml"),
+        "scene = \"scene.toml\"\nparameter = \"density_ratio\"\nvalues = [0.5, 1.0, 2.0, 4.0]\nuntil_s = 300.0\n",
+    )
+    .map_err(|e| failed(e.into()))?;
+    let t = std::time::Instant::now();
+    crate::sweep_cmd::run(&crate::sweep_cmd::Args {
+        sweep: Some(input.join("sweep.toml")),
+        out: Some(out.to_path_buf()),
+        shard: None,
+        jobs: None,
+        collect: None,
+        quiet: true,
+    })?;
+    let _ = std::fs::remove_dir_all(&input);
+    eprintln!(
+        "kiln demo: density-ratio sweep (4 points) in {:.1} s",
+        t.elapsed().as_secs_f64()
+    );
+    crate::sweep_cmd::collect(out)
 }
 
 #[cfg(test)]

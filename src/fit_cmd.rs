@@ -246,7 +246,10 @@ pub fn run(a: &Args) -> CmdResult {
         let cells = a.cells.unwrap_or((40 * slices).max(200));
         let d0 = norm::fit(&data, &NormOptions::default())
             .map(|f| f.d_m2_s * 1e4)
-            .unwrap_or(0.02);
+            .ok()
+            .filter(|d| d.is_finite() && *d > 0.0)
+            .unwrap_or(0.02)
+            .clamp(3e-3, 0.3);
         let spec = fv::FvSpec {
             diffusion,
             drift,
@@ -261,8 +264,13 @@ pub fn run(a: &Args) -> CmdResult {
         let mut bnames: Vec<&str> = vec!["d_cm2_s"];
         bnames.extend(f.names.iter().copied().filter(|n| *n != "d_cm2_s"));
         let start = d;
+        let t0_start = if a.t0 {
+            f.values[f.values.len() - 1]
+        } else {
+            0.0
+        };
         let boot = bootstrap(a, &data, &bnames, &f.residuals, |s| {
-            let g = fv::fit(s, spec, start)?;
+            let g = fv::fit_near(s, spec, start, t0_start)?;
             let mut v = vec![fv_d_half(&g).0];
             v.extend(
                 g.names

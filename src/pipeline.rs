@@ -206,7 +206,13 @@ impl ReducedModel {
                 .ok()
                 .map(|(d, se)| Estimate::new(d * 1e4, se * 1e4))
         });
-        let start = d_norm.map(|e| e.value).filter(|d| *d > 0.0).unwrap_or(0.03);
+        // the norm method's D as the first guess, kept to a plausible range
+        // (the norm method fails on data that are not diffusive)
+        let start = d_norm
+            .map(|e| e.value)
+            .filter(|d| d.is_finite() && *d > 0.0)
+            .unwrap_or(0.03)
+            .clamp(3e-3, 0.3);
         let spec = fv::FvSpec {
             diffusion: fv::DiffusionForm::Constant,
             drift: fv::DriftForm::None,
@@ -232,10 +238,10 @@ impl ReducedModel {
                 block,
                 bootstrap,
                 20240611,
-                |s| fv::fit(s, spec, f.values[0]).map(|g| g.values),
+                |s| fv::fit_near(s, spec, f.values[0], f.values[1]).map(|g| g.values),
             ) {
-                d_est.bootstrap_stderr = Some(b.stderr[0]);
-                t0_est.bootstrap_stderr = Some(b.stderr[1]);
+                d_est.bootstrap_stderr = Some(b.stderr[0]).filter(|v| v.is_finite());
+                t0_est.bootstrap_stderr = Some(b.stderr[1]).filter(|v| v.is_finite());
             }
         }
         // the candidates beside the constant one
@@ -251,7 +257,7 @@ impl ReducedModel {
             let g = if name == "constant" {
                 f.clone()
             } else {
-                match fv::fit(&data, cspec, f.values[0]) {
+                match fv::fit_near(&data, cspec, f.values[0], f.values[1]) {
                     Ok(g) => g,
                     Err(_) => continue,
                 }
@@ -295,9 +301,17 @@ impl ReducedModel {
         for c in &mut candidates {
             c.delta_aic = c.aic - best;
         }
+        // the best diffusion-only candidate whose parameters are all
+        // determined and whose model runs (else the constant one)
+        let runs = |c: &Candidate| {
+            let values: Vec<f64> = c.parameters.iter().map(|p| p.value).collect();
+            c.spec().is_ok_and(|spec| {
+                fv::predict(spec, &values, length_cm * 1e-2, slices, &[1.0]).is_ok()
+            })
+        };
         let selected = candidates
             .iter()
-            .filter(|c| c.drift == "none" && c.warnings.is_empty())
+            .filter(|c| c.drift == "none" && c.warnings.is_empty() && runs(c))
             .min_by(|a, b| a.aic.total_cmp(&b.aic))
             .map(|c| c.name.clone())
             .unwrap_or_else(constant_name);

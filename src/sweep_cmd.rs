@@ -163,7 +163,7 @@ fn parse_shard(s: &Option<String>) -> Result<(usize, usize), CmdError> {
 /// `kiln sweep`.
 pub fn run(a: &Args) -> CmdResult {
     if let Some(dir) = &a.collect {
-        return collect(dir);
+        return collect(dir).map(|_| ());
     }
     let (path, out) = (a.sweep.as_ref().unwrap(), a.out.as_ref().unwrap());
     let sw = read_sweep(path)?;
@@ -264,8 +264,12 @@ fn run_point(
     settled: Option<&Path>,
     until: f64,
 ) -> Result<()> {
-    if dir.join("model.json").exists() && dir.join("run.json").exists() {
-        return Ok(()); // done before
+    // done before: index.html is the last file a finished point writes
+    if ["model.json", "run.json", "index.html"]
+        .iter()
+        .all(|f| dir.join(f).exists())
+    {
+        return Ok(());
     }
     let resume = dir.join("checkpoint.ckpt").exists();
     let opts = kiln_dem::RunOptions {
@@ -396,7 +400,9 @@ fn central_angle(path: &Path) -> f64 {
     }
 }
 
-fn collect(dir: &Path) -> CmdResult {
+/// `kiln sweep --collect DIR`: gathers the points, fits the trends, draws
+/// the figures and index.html; returns the figures with their captions.
+pub fn collect(dir: &Path) -> Result<Vec<(String, String)>, CmdError> {
     let sw = read_sweep(&dir.join("sweep.toml"))?;
     let mut rows = vec![];
     let mut micro = vec![];
@@ -478,6 +484,20 @@ fn collect(dir: &Path) -> CmdResult {
     }
     kiln_pde::file::write_atomic(&dir.join("trends.csv"), csv.as_bytes())
         .map_err(|e| failed(anyhow!("{e}")))?;
+    // the trends use the points whose D the data determine (trends.csv keeps all)
+    let (rows, unusable): (Vec<TrendRow>, Vec<TrendRow>) = rows.into_iter().partition(|r| {
+        r.d_cm2_s.is_finite()
+            && r.d_cm2_s > 0.0
+            && r.d_stderr_cm2_s.is_finite()
+            && r.d_stderr_cm2_s > 0.0
+            && r.d_stderr_cm2_s < r.d_cm2_s
+    });
+    if rows.is_empty() {
+        return Err(failed(anyhow!(
+            "{}: no point's D is determined by its data (see each point's model.json warnings)",
+            dir.display()
+        )));
+    }
     let svg = trend_svg(&sw.parameter, &rows).map_err(failed)?;
     let name = format!("dep_{}.svg", sw.parameter);
     write_svg(&dir.join(&name), &svg).map_err(failed)?;
@@ -485,10 +505,17 @@ fn collect(dir: &Path) -> CmdResult {
     let y: Vec<f64> = rows.iter().map(|r| r.d_cm2_s).collect();
     let mut summary = vec![format!(
         "{} points of {} collected; missing: {:?}",
-        rows.len(),
+        rows.len() + unusable.len(),
         sw.values.len(),
         missing
     )];
+    if !unusable.is_empty() {
+        summary.push(format!(
+            "left out of the trends, their D not determined by their data: {} = {:?}",
+            sw.parameter,
+            unusable.iter().map(|r| r.value).collect::<Vec<_>>()
+        ));
+    }
     let mut fits = serde_json::Map::new();
     if rows.len() >= 2 {
         if let Ok(l) = kiln_fits::trends::line(&x, &y) {
@@ -606,7 +633,7 @@ fn collect(dir: &Path) -> CmdResult {
     for s in &summary {
         println!("  {s}");
     }
-    Ok(())
+    Ok(figs)
 }
 
 fn trend_svg(parameter: &str, rows: &[TrendRow]) -> Result<String> {
@@ -885,10 +912,16 @@ fn across_runs_figures(
                 for (k, name) in ["0.5", "1.0", "2.0", "4.0"].iter().enumerate() {
                     let p = crate::paper::series_of(paper, name);
                     if !p.is_empty() {
+                        // the paper's ratio in the colour of kiln's point at the same ratio
+                        let x: f64 = name.parse().unwrap_or(f64::NAN);
+                        let colour = have
+                            .iter()
+                            .position(|(v, _)| (v - x).abs() < 1e-9)
+                            .unwrap_or(have.len() + k);
                         series.push(Series {
                             label: format!("paper, rho/rho_l = {name}"),
                             points: p,
-                            colour: have.len() + k,
+                            colour,
                             markers: true,
                             dashed: false,
                         });

@@ -338,6 +338,32 @@ pub fn predict(
 
 /// Fits the model; `d_start_cm2_s` starts D (the norm method's is good).
 pub fn fit(data: &SliceData, spec: FvSpec, d_start_cm2_s: f64) -> Result<FvFit> {
+    let t_last = data.times_s.iter().copied().fold(0.0, f64::max);
+    fit_from(
+        data,
+        spec,
+        d_start_cm2_s,
+        &[0.0, 0.25 * t_last, 0.5 * t_last],
+    )
+}
+
+/// [`fit`] with LM started once, from `t0_start_s` (when t0 is fitted):
+/// for refits near a known minimum (bootstrap resamples, candidates).
+pub fn fit_near(
+    data: &SliceData,
+    spec: FvSpec,
+    d_start_cm2_s: f64,
+    t0_start_s: f64,
+) -> Result<FvFit> {
+    fit_from(data, spec, d_start_cm2_s, &[t0_start_s])
+}
+
+fn fit_from(
+    data: &SliceData,
+    spec: FvSpec,
+    d_start_cm2_s: f64,
+    t0_starts: &[f64],
+) -> Result<FvFit> {
     if spec.cells < data.c[0].len() {
         return Err(FitError::Data(format!(
             "cells = {}: allowed at least the number of slices, {}",
@@ -357,13 +383,50 @@ pub fn fit(data: &SliceData, spec: FvSpec, d_start_cm2_s: f64) -> Result<FvFit> 
     if n <= k {
         return Err(FitError::Data(format!("{n} points for {k} parameters")));
     }
-    let m = lm::levenberg_marquardt(
-        p,
-        &y,
-        |i, v| 1e-5 * v.abs().max(if log[i] { 1.0 } else { 1e-2 }),
-        |q, out| prob.predict(q, out),
-        60,
-    )?;
+    // With t0 fitted, the sum of squares is flat in D wherever t0 lies past
+    // the data (nothing has happened yet), so LM is started from several t0
+    // (`fit`: 0, a quarter and a half of the data's span), trial steps with
+    // t0 in the last tenth of the span are refused, and the best minimum is
+    // kept.
+    let t_last = data.times_s.iter().copied().fold(0.0, f64::max);
+    let starts: Vec<f64> = if spec.fit_t0 && !t0_starts.is_empty() {
+        t0_starts.to_vec()
+    } else {
+        vec![0.0]
+    };
+    let mut best: Option<lm::Minimum> = None;
+    let mut last_err = None;
+    for t0 in starts {
+        let mut p0 = p.clone();
+        if spec.fit_t0 {
+            p0[k - 1] = t0;
+        }
+        let r = lm::levenberg_marquardt(
+            p0,
+            &y,
+            |i, v| 1e-5 * v.abs().max(if log[i] { 1.0 } else { 1e-2 }),
+            |q, out| {
+                if spec.fit_t0 && q[k - 1] > 0.9 * t_last {
+                    return Err(FitError::Data("t0 past the data".into()));
+                }
+                if q.iter().zip(&log).any(|(v, l)| *l && v.abs() > 40.0) {
+                    return Err(FitError::Data("a diffusivity out of range".into()));
+                }
+                prob.predict(q, out)
+            },
+            60,
+        );
+        match r {
+            Ok(m) if best.as_ref().is_none_or(|b| m.rss < b.rss) => best = Some(m),
+            Ok(_) => {}
+            Err(e) => last_err = Some(e),
+        }
+    }
+    let m = match (best, last_err) {
+        (Some(m), _) => m,
+        (None, Some(e)) => return Err(e),
+        (None, None) => unreachable!("at least one start"),
+    };
     let (p, rss, iterations) = (m.p, m.rss, m.iterations);
     let mut pred = Vec::with_capacity(n);
     prob.predict(&p, &mut pred)?;
@@ -395,13 +458,31 @@ pub fn fit(data: &SliceData, spec: FvSpec, d_start_cm2_s: f64) -> Result<FvFit> 
         } else {
             f64::NAN
         };
-        if !stderr[i].is_finite() || (log[i] && rel > 1.0) {
+        if log[i] && !(values[i].is_finite() && values[i] > 1e-12 * values[0].abs().max(1e-300)) {
+            warnings.push(format!(
+                "{} went to {:.3e}, the edge of its range: the data do not determine it",
+                names[i], values[i]
+            ));
+        } else if !stderr[i].is_finite() || stderr[i] == 0.0 || (log[i] && rel > 1.0) {
             warnings.push(format!("{} is not identifiable from these data (standard error {:.3e} for a value of {:.3e})", names[i], stderr[i], values[i]));
         }
         for j in i + 1..k {
             if correlation[i][j].abs() > 0.95 {
                 warnings.push(format!("{} and {} are strongly correlated (rho = {:.3}): the data barely separate them", names[i], names[j], correlation[i][j]));
             }
+        }
+    }
+    if spec.fit_t0 {
+        let t_last = data
+            .times_s
+            .iter()
+            .copied()
+            .fold(f64::NEG_INFINITY, f64::max);
+        let t0 = values[k - 1];
+        if t0 >= t_last {
+            warnings.push(format!(
+                "t0_s = {t0:.3} s is at or after the last profile ({t_last} s): the data show no diffusion to fit"
+            ));
         }
     }
     let nf = n as f64;
@@ -556,6 +637,32 @@ mod tests {
             times_s: times.to_vec(),
             c,
         }
+    }
+
+    #[test]
+    fn a_flow_that_starts_late_is_found() {
+        // regression (issue 6, kiln demo's density sweep): with the flow
+        // starting at t0 = 1 s of a 2 s run, LM started at t0 = 0 alone ran
+        // to t0 past the data, where D does not matter, and returned a huge
+        // D; the starts at a quarter and a half of the span find the minimum
+        let times: Vec<f64> = (0..=20).map(|k| 0.1 * k as f64).collect();
+        let shifted: Vec<f64> = times.iter().map(|&t| (t - 1.0f64).max(0.0)).collect();
+        let mut data = synthetic(&Model::paper(0.07, 5e-5), &shifted);
+        data.times_s = times;
+        let spec = FvSpec {
+            diffusion: DiffusionForm::Constant,
+            drift: DriftForm::None,
+            fit_t0: true,
+            cells: 140,
+            sampling: Sampling::SliceAverages,
+            drift_width_cm: None,
+        };
+        let f = fit(&data, spec, 3.0).unwrap();
+        assert!(
+            (f.values[0] / 0.5 - 1.0).abs() < 1e-3 && (f.values[1] - 1.0).abs() < 1e-3,
+            "{:?}",
+            f.values
+        );
     }
 
     #[test]

@@ -74,7 +74,8 @@ pub struct Minimum {
     pub iterations: usize,
 }
 
-/// Forward-difference Jacobian of `model` at `p` (predictions `pred`).
+/// Forward-difference Jacobian of `model` at `p` (predictions `pred`);
+/// backward where the forward step leaves the model's range.
 fn fd_jacobian<M: FnMut(&[f64], &mut Vec<f64>) -> Result<()>>(
     model: &mut M,
     step: &impl Fn(usize, f64) -> f64,
@@ -84,10 +85,15 @@ fn fd_jacobian<M: FnMut(&[f64], &mut Vec<f64>) -> Result<()>>(
     trial: &mut Vec<f64>,
 ) -> Result<()> {
     for i in 0..p.len() {
-        let h = step(i, p[i]);
+        let mut h = step(i, p[i]);
         let mut q = p.to_vec();
         q[i] += h;
-        model(&q, trial)?;
+        if model(&q, trial).is_err() {
+            // at the edge of a parameter's range: a backward difference
+            h = -h;
+            q[i] = p[i] + h;
+            model(&q, trial)?;
+        }
         for (jv, (a, b)) in jac[i].iter_mut().zip(trial.iter().zip(pred)) {
             *jv = (a - b) / h;
         }

@@ -79,3 +79,37 @@ fn correlated_parameters_are_reported() {
         "a strong correlation or an undetermined parameter must be named: {f:?}"
     );
 }
+
+#[test]
+fn a_late_start_in_dem_data_is_found_from_any_first_guess() {
+    // regression (issue 6): kiln demo's density sweep, rho/rho_l = 2 (7
+    // slices of a 3.5 cm drum, one revolution): the bed starts to flow
+    // about 0.9 s in. Started from the norm method's D (500 cm^2/s on these
+    // data), LM ran to t0 = 1 s, where the sum of squares hardly depends on
+    // D, and returned D = 507 +- 3e5. Trial steps into that flat region
+    // (t0 in the last tenth of the data, |ln D| > 40) are now refused and LM
+    // starts from several t0: D = 0.05 with t0 = 0.4 s from any first guess.
+    let p = kiln_pde::file::Profiles::read(std::path::Path::new(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/tests/data/late_start_profiles.csv"
+    )))
+    .unwrap();
+    let data = SliceData::from_profiles(&p, Some(3.5)).unwrap();
+    let spec = fv::FvSpec {
+        diffusion: fv::DiffusionForm::Constant,
+        drift: fv::DriftForm::None,
+        fit_t0: true,
+        cells: 140,
+        sampling: Sampling::SliceAverages,
+        drift_width_cm: None,
+    };
+    for start in [0.003, 0.03, 0.3, 500.0] {
+        let f = fv::fit(&data, spec, start).unwrap();
+        assert!(
+            (f.values[0] - 0.0514).abs() < 2e-3 && (f.values[1] - 0.40).abs() < 0.02,
+            "start {start}: {:?}",
+            f.values
+        );
+        assert!(f.warnings.is_empty(), "{:?}", f.warnings);
+    }
+}
