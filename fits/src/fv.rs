@@ -396,7 +396,7 @@ fn fit_from(
     };
     let mut best: Option<lm::Minimum> = None;
     let mut last_err = None;
-    for t0 in starts {
+    for &t0 in &starts {
         let mut p0 = p.clone();
         if spec.fit_t0 {
             p0[k - 1] = t0;
@@ -427,6 +427,12 @@ fn fit_from(
         (None, Some(e)) => return Err(e),
         (None, None) => unreachable!("at least one start"),
     };
+    let not_converged = (!m.converged).then(|| {
+        format!(
+            "Levenberg-Marquardt did not converge: {} iterations from the best of the starts t0_s = {:?} (D from {d_start_cm2_s} cm^2/s); the values are those of the last iterate",
+            m.iterations, starts
+        )
+    });
     let (p, rss, iterations) = (m.p, m.rss, m.iterations);
     let mut pred = Vec::with_capacity(n);
     prob.predict(&p, &mut pred)?;
@@ -472,12 +478,8 @@ fn fit_from(
             }
         }
     }
+    warnings.extend(not_converged);
     if spec.fit_t0 {
-        let t_last = data
-            .times_s
-            .iter()
-            .copied()
-            .fold(f64::NEG_INFINITY, f64::max);
         let t0 = values[k - 1];
         if t0 >= t_last {
             warnings.push(format!(

@@ -33,6 +33,7 @@ pub fn fit(
     let mut p = x0.ln();
     let (mut rss, mut jtr, mut jtj) = eval(p.exp())?;
     let mut it = 0;
+    let mut converged = false;
     while it < 60 {
         it += 1;
         if jtj <= 0.0 || !jtj.is_finite() {
@@ -56,8 +57,18 @@ pub fn fit(
             step *= 0.5;
         }
         if !accepted || step.abs() < 1e-12 {
+            converged = true;
             break;
         }
+    }
+    if !converged {
+        return Err(FitError::NotIdentifiable {
+            parameter: name.into(),
+            why: format!(
+                "Gauss-Newton did not converge in {it} iterations from {x0:e} (last {:e})",
+                p.exp()
+            ),
+        });
     }
     let x = p.exp();
     let sigma2 = rss / (n as f64 - 1.0).max(1.0);

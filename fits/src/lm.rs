@@ -72,6 +72,10 @@ pub struct Minimum {
     pub jac: Vec<Vec<f64>>,
     /// Iterations.
     pub iterations: usize,
+    /// Whether the iteration stopped at a minimum (the sum of squares or the
+    /// step negligible, or no damped step improving it), not at the
+    /// iteration limit.
+    pub converged: bool,
 }
 
 /// Forward-difference Jacobian of `model` at `p` (predictions `pred`);
@@ -122,6 +126,7 @@ pub fn levenberg_marquardt<M: FnMut(&[f64], &mut Vec<f64>) -> Result<()>>(
     fd_jacobian(&mut model, &step, &p, &pred, &mut jac, &mut trial)?;
     let mut lambda = 1e-3;
     let mut iterations = 0;
+    let mut done = false;
     while iterations < max_iterations {
         iterations += 1;
         let jtj = gram(&jac);
@@ -164,7 +169,14 @@ pub fn levenberg_marquardt<M: FnMut(&[f64], &mut Vec<f64>) -> Result<()>>(
         if improved {
             fd_jacobian(&mut model, &step, &p, &pred, &mut jac, &mut trial)?;
         }
-        if !improved || converged {
+        if converged {
+            done = true;
+            break;
+        }
+        if !improved {
+            // no step improves even at a damping of lambda 4^20: the sum of
+            // squares is at its minimum to round-off
+            done = true;
             break;
         }
     }
@@ -173,5 +185,29 @@ pub fn levenberg_marquardt<M: FnMut(&[f64], &mut Vec<f64>) -> Result<()>>(
         rss,
         jac,
         iterations,
+        converged: done,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Rosenbrock's valley as residuals: (1 - a, 10 (b - a^2)).
+    fn rosenbrock(p: &[f64], out: &mut Vec<f64>) -> Result<()> {
+        out.clear();
+        out.extend([1.0 - p[0], 10.0 * (p[1] - p[0] * p[0])]);
+        Ok(())
+    }
+
+    #[test]
+    fn the_iteration_limit_is_reported_as_not_converged() {
+        let y = [0.0, 0.0];
+        let step = |_: usize, v: f64| 1e-7 * v.abs().max(1e-3);
+        let m = levenberg_marquardt(vec![-1.2, 1.0], &y, step, rosenbrock, 3).unwrap();
+        assert!(!m.converged && m.iterations == 3);
+        let m = levenberg_marquardt(vec![-1.2, 1.0], &y, step, rosenbrock, 200).unwrap();
+        assert!(m.converged, "{} iterations", m.iterations);
+        assert!((m.p[0] - 1.0).abs() < 1e-6 && (m.p[1] - 1.0).abs() < 1e-6);
+    }
 }

@@ -148,6 +148,7 @@ fn curve_fit(
     f: impl Fn(&[f64], f64) -> f64,
     valid: impl Fn(&[f64]) -> bool,
 ) -> Result<Curve> {
+    let start = p0.clone();
     let m = lm::levenberg_marquardt(
         p0,
         y,
@@ -162,6 +163,15 @@ fn curve_fit(
         },
         200,
     )?;
+    if !m.converged {
+        return Err(FitError::NotIdentifiable {
+            parameter: names.join(", "),
+            why: format!(
+                "Levenberg-Marquardt did not converge in {} iterations from {start:?}",
+                m.iterations
+            ),
+        });
+    }
     let stderr = stderr_from(&m.jac, m.rss, x.len());
     let (aic, bic) = criteria(m.rss, x.len(), m.p.len());
     Ok(Curve {

@@ -113,3 +113,64 @@ fn a_late_start_in_dem_data_is_found_from_any_first_guess() {
         assert!(f.warnings.is_empty(), "{:?}", f.warnings);
     }
 }
+
+#[test]
+fn a_drift_dominated_field_names_d() {
+    // issue 5: the interface moves by an exchange drift u C (1 - C) at the
+    // interface (u = 0.05 cm/s) while D is 1e-4 cm^2/s: a fit of D with the
+    // drift says that the data do not determine D, instead of a bare number
+    use kiln_pde::{Diffusion, Drift, DriftProfile, Model, SolverOptions};
+    let truth = Model {
+        diffusion: Diffusion::Constant { d: 1e-8 },
+        drift: Drift::Exchange {
+            u_m_s: 5e-4,
+            profile: DriftProfile::Gaussian {
+                centre_m: 0.0,
+                width_m: 0.01,
+            },
+        },
+        ..Model::paper(0.07, 1e-6)
+    };
+    let times: Vec<f64> = (0..=20).map(|k| k as f64).collect();
+    let opts = SolverOptions {
+        rtol: 1e-9,
+        atol: 1e-11,
+        ..Default::default()
+    };
+    let sol = kiln_pde::solve(&truth, 280, &times, opts).unwrap();
+    let mut rng = SplitMix64(5);
+    let c = sol
+        .profiles
+        .iter()
+        .map(|p| {
+            kiln_pde::grid::slice_average(&sol.grid, p, 14)
+                .unwrap()
+                .into_iter()
+                .map(|v| v + 0.02 * rng.normal())
+                .collect()
+        })
+        .collect();
+    let data = SliceData {
+        length_m: 0.07,
+        times_s: times,
+        c,
+    };
+    let spec = fv::FvSpec {
+        diffusion: fv::DiffusionForm::Constant,
+        drift: fv::DriftForm::Exchange,
+        fit_t0: false,
+        cells: 280,
+        sampling: Sampling::SliceAverages,
+        drift_width_cm: Some(1.0),
+    };
+    let f = fv::fit(&data, spec, 0.02).unwrap();
+    let u = f.values[1];
+    assert!((u / 0.05 - 1.0).abs() < 0.1, "u = {u}");
+    assert!(
+        f.warnings.iter().any(|w| w.starts_with("d_cm2_s")),
+        "D = {} +- {}: {:?}",
+        f.values[0],
+        f.stderr[0],
+        f.warnings
+    );
+}
