@@ -256,6 +256,7 @@ pub fn run(out: &Path, quick: bool, dem: bool) -> CmdResult {
     if dem && !quick {
         sweep_figs = density_sweep(&out.join("sweep_rho"))?;
     }
+    let paper_figs = crate::figures::paper_figs::paper_figures(out).map_err(failed)?;
     let mut figs: Vec<(String, String)> = vec![
         ("fig_profile.svg".into(), "The paper's t = 10 s profile (digitized) with the exact solutions for D = 0.022 (the text) and 0.05 cm^2/s, and kiln-pde (Fig. profile).".into()),
         ("fig_sigma.svg".into(), "||A||^2 against sqrt(t): the paper's digitized Fig. sigma with the exact squared norm for D = 0.022 and 0.05 cm^2/s.".into()),
@@ -286,6 +287,7 @@ pub fn run(out: &Path, quick: bool, dem: bool) -> CmdResult {
             figs.push((f.into(), c.into()));
         }
     }
+    figs.extend(paper_figs);
     for (f, c) in run_figs {
         figs.push((format!("run/{f}"), format!("DEM demo: {c}")));
     }
@@ -319,8 +321,8 @@ const DEMO_SWEEP_SCENE: &str = include_str!("../scenes/demo_sweep.toml");
 
 /// Runs the demo's density-ratio sweep (four points, the paper's ratios of
 /// Fig. micro_1(a)) into `out` and collects it; returns its figures. The
-/// sweep's input files go to a temporary folder; `out` holds the points
-/// (resumable as any sweep) and the collected trends.
+/// sweep's input files go to a temporary folder; `out` (emptied first)
+/// holds the points and the collected trends.
 fn density_sweep(out: &Path) -> Result<Vec<(String, String)>, crate::CmdError> {
     let input = std::env::temp_dir().join(format!("kiln_demo_sweep_{}", std::process::id()));
     std::fs::create_dir_all(&input).map_err(|e| failed(e.into()))?;
@@ -330,6 +332,11 @@ fn density_sweep(out: &Path) -> Result<Vec<(String, String)>, crate::CmdError> {
         "scene = \"scene.toml\"\nparameter = \"density_ratio\"\nvalues = [0.5, 1.0, 2.0, 4.0]\nuntil_s = 300.0\n",
     )
     .map_err(|e| failed(e.into()))?;
+    // a fresh sweep, as the demo's DEM run is fresh (points left by an
+    // earlier demo would otherwise count as done)
+    if out.exists() {
+        std::fs::remove_dir_all(out).map_err(|e| failed(e.into()))?;
+    }
     let t = std::time::Instant::now();
     crate::sweep_cmd::run(&crate::sweep_cmd::Args {
         sweep: Some(input.join("sweep.toml")),

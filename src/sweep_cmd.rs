@@ -1058,7 +1058,7 @@ fn across_runs_figures(
         figs.push(("drift.svg".into(), format!("The drift amplitude at the interface against {parameter}: the exchange drift of the FV candidate with its standard error and the peak of the microscopic drift{}.", if rho { "; dashed, the hydrostatic picture |u| = K |rho/rho_l - 1| (Eq. pressure at one depth)" } else { "" })));
     }
     if rho {
-        figs.push(dep_rho_figure(dir, rows)?);
+        figs.push(dep_rho_figure(dir, rows, "dep_rho.svg")?);
     }
     Ok(figs)
 }
@@ -1066,7 +1066,11 @@ fn across_runs_figures(
 /// Fig. dep_rho as in the paper: (a) D against rho/rho_l with the inset
 /// near 1 and its fit D0 + a |x - 1|^b, (b) q at the end of each run beside
 /// the paper's q_inf.
-fn dep_rho_figure(dir: &Path, rows: &[TrendRow]) -> Result<(String, String)> {
+pub(crate) fn dep_rho_figure(
+    dir: &Path,
+    rows: &[TrendRow],
+    file: &str,
+) -> Result<(String, String)> {
     use crate::figures::{panels_svg, Panel};
     use plotters::prelude::SeriesLabelPosition as Pos;
     let kiln_d: Vec<(f64, f64)> = rows.iter().map(|r| (r.value, r.d_cm2_s)).collect();
@@ -1207,8 +1211,8 @@ fn dep_rho_figure(dir: &Path, rows: &[TrendRow]) -> Result<(String, String)> {
             inset: None,
         },
     ];
-    write_svg(&dir.join("dep_rho.svg"), &panels_svg(&panels)?)?;
-    Ok(("dep_rho.svg".into(), "Fig. dep_rho: (a) D of the reduced model against rho/rho_l with the paper's data, the fit D0 + a |x - 1|^b, and the inset near rho/rho_l = 1 with the paper's inset and its fit (dashed); (b) the radial segregation q at the end of each run beside the paper's q_inf.".into()))
+    write_svg(&dir.join(file), &panels_svg(&panels)?)?;
+    Ok((file.into(), "Fig. dep_rho: (a) D of the reduced model against rho/rho_l with the paper's data, the fit D0 + a |x - 1|^b, and the inset near rho/rho_l = 1 with the paper's inset and its fit (dashed); (b) the radial segregation q at the end of each run beside the paper's q_inf.".into()))
 }
 
 /// Linear axes whose ranges hold every point of `series`.

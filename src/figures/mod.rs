@@ -1,5 +1,6 @@
 //! SVG figures (plotters), one file per figure, named after the paper's label.
 
+pub mod paper_figs;
 pub mod profile;
 pub mod run;
 pub mod sigma;
@@ -168,8 +169,16 @@ where
     macro_rules! finish {
         ($chart:expr) => {{
             let mut chart = $chart;
-            let fx = |v: &f64| tick(*v, axes.log_x);
-            let fy = |v: &f64| tick(*v, axes.log_y);
+            // a tick at round-off distance from zero is zero
+            let snap = |v: f64, r: (f64, f64)| {
+                if v.abs() < 1e-9 * (r.1 - r.0).abs() {
+                    0.0
+                } else {
+                    v
+                }
+            };
+            let fx = |v: &f64| tick(snap(*v, axes.x), axes.log_x);
+            let fy = |v: &f64| tick(snap(*v, axes.y), axes.log_y);
             chart
                 .configure_mesh()
                 .x_label_formatter(&fx)
