@@ -17,17 +17,49 @@ fn main() {
         p = q;
     }
     println!("{} particles", p.len());
+    // KILN_PROBE_SKIN: the Verlet skin in m (default: the simulation's)
     let opts = kiln_dem::SimOptions {
         parallel: false,
+        skin_m: std::env::var("KILN_PROBE_SKIN")
+            .ok()
+            .and_then(|v| v.parse().ok()),
         ..Default::default()
     };
-    let mut sim = kiln_dem::Simulation::from_particles(scene, p, 0, opts);
-    for _ in 0..20000 {
-        sim.step();
-    }
+    // KILN_PROBE_STATE: a checkpoint of the settled state, written on the
+    // first run and read on later ones (so that callgrind sees only the
+    // measured loops: `KILN_PROBE_REPS=100 valgrind --tool=callgrind ...`).
+    let state = std::env::var("KILN_PROBE_STATE").ok();
+    let mut sim = match state
+        .as_deref()
+        .and_then(|f| kiln_dem::checkpoint::Checkpoint::read(std::path::Path::new(f)).ok())
+    {
+        Some(c) => kiln_dem::Simulation::with_state(scene, c.particles, c.step, opts),
+        None => {
+            let mut sim = kiln_dem::Simulation::from_particles(scene, p, 0, opts);
+            for _ in 0..20000 {
+                sim.step();
+            }
+            if let Some(f) = &state {
+                kiln_dem::checkpoint::Checkpoint {
+                    scene_hash: String::new(),
+                    step: sim.step,
+                    particles: sim.p.clone(),
+                    energy: Default::default(),
+                    recorder: String::new(),
+                }
+                .write(std::path::Path::new(f))
+                .unwrap();
+            }
+            sim
+        }
+    };
+    sim.nl.rebuild(&mut sim.p);
     let n = sim.p.len() as f64;
     let mut ws = kiln_dem::forces::ForceWorkspace::default();
-    let reps = 2000;
+    let reps: usize = std::env::var("KILN_PROBE_REPS")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(2000);
     let t = Instant::now();
     for _ in 0..reps {
         kiln_dem::forces::compute::<false>(

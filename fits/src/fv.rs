@@ -394,14 +394,8 @@ fn fit_from(
     } else {
         vec![0.0]
     };
-    let mut best: Option<lm::Minimum> = None;
-    let mut last_err = None;
-    for &t0 in &starts {
-        let mut p0 = p.clone();
-        if spec.fit_t0 {
-            p0[k - 1] = t0;
-        }
-        let r = lm::levenberg_marquardt(
+    let run = |p0: Vec<f64>, iterations: usize| {
+        lm::levenberg_marquardt(
             p0,
             &y,
             |i, v| 1e-5 * v.abs().max(if log[i] { 1.0 } else { 1e-2 }),
@@ -414,15 +408,39 @@ fn fit_from(
                 }
                 prob.predict(q, out)
             },
-            60,
-        );
-        match r {
+            iterations,
+        )
+    };
+    // With several starts, each runs a few iterations and the best one runs
+    // on to convergence (the valleys separate early; this costs a third of
+    // running every start to the end).
+    const MAX_ITERATIONS: usize = 60;
+    const PROBE_ITERATIONS: usize = 8;
+    let probe = if starts.len() > 1 {
+        PROBE_ITERATIONS
+    } else {
+        MAX_ITERATIONS
+    };
+    let mut best: Option<lm::Minimum> = None;
+    let mut last_err = None;
+    for &t0 in &starts {
+        let mut p0 = p.clone();
+        if spec.fit_t0 {
+            p0[k - 1] = t0;
+        }
+        match run(p0, probe) {
             Ok(m) if best.as_ref().is_none_or(|b| m.rss < b.rss) => best = Some(m),
             Ok(_) => {}
             Err(e) => last_err = Some(e),
         }
     }
     let m = match (best, last_err) {
+        (Some(m), _) if !m.converged && probe < MAX_ITERATIONS => {
+            let done = m.iterations;
+            let mut m2 = run(m.p, MAX_ITERATIONS - done)?;
+            m2.iterations += done;
+            m2
+        }
         (Some(m), _) => m,
         (None, Some(e)) => return Err(e),
         (None, None) => unreachable!("at least one start"),
