@@ -83,3 +83,39 @@ impl SliceData {
         })
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn profiles(z: Vec<f64>, c: Vec<Vec<f64>>) -> Profiles {
+        Profiles {
+            times_s: (0..c.len()).map(|k| k as f64).collect(),
+            z_cm: z,
+            c,
+        }
+    }
+
+    #[test]
+    fn degenerate_data_are_clear_errors() {
+        // issue 5: constant, a single time, NaN, a slice missing
+        let z = vec![-1.5, -0.5, 0.5, 1.5];
+        let err = |p: &Profiles| SliceData::from_profiles(p, None).unwrap_err().to_string();
+        let ok = profiles(
+            z.clone(),
+            vec![vec![1.0, 1.0, 0.0, 0.0], vec![1.0, 0.7, 0.3, 0.0]],
+        );
+        assert!(SliceData::from_profiles(&ok, None).is_ok());
+        assert!(err(&profiles(z.clone(), vec![vec![0.5; 4]; 3])).contains("constant"));
+        assert!(err(&profiles(z.clone(), vec![vec![1.0, 1.0, 0.0, 0.0]])).contains("1 time(s)"));
+        let mut nan = ok.clone();
+        nan.c[1][2] = f64::NAN;
+        let e = err(&nan);
+        assert!(e.contains("not finite") && e.contains("z_cm = 0.5"), "{e}");
+        let gap = profiles(
+            vec![-1.5, -0.5, 1.5],
+            vec![vec![1.0, 1.0, 0.0], vec![1.0, 0.6, 0.1]],
+        );
+        assert!(err(&gap).contains("a slice missing"));
+    }
+}
