@@ -112,6 +112,27 @@ fn main() {
         "full step: {:.1} ns per particle",
         t.elapsed().as_secs_f64() / reps as f64 / n * 1e9
     );
+    let t = Instant::now();
+    let mut vm = 0.0;
+    for _ in 0..reps {
+        vm += kiln_dem::integrate::kick_drift(&mut sim.p, 0.0, [0.0; 3], false, true);
+    }
+    println!(
+        "kick-drift pass alone (dt = 0): {:.1} ns per particle ({vm:.1e})",
+        t.elapsed().as_secs_f64() / reps as f64 / n * 1e9
+    );
+    // as a run advances: fused kicks, the stage timers
+    sim.timers = Default::default();
+    let t = Instant::now();
+    sim.advance(reps as u64);
+    let per = |d: std::time::Duration| d.as_secs_f64() / reps as f64 / n * 1e9;
+    println!(
+        "advance: {:.1} ns per particle-step (forces {:.1}, integrate {:.1}, neighbour {:.1})",
+        t.elapsed().as_secs_f64() / reps as f64 / n * 1e9,
+        per(sim.timers.forces),
+        per(sim.timers.integrate),
+        per(sim.timers.neighbor)
+    );
 }
 
 #[allow(dead_code)]

@@ -27,7 +27,7 @@ pub struct ForceWorkspace {
 struct BlockScratch {
     /// Reactions on particles of later blocks, in pair order.
     cross: Vec<(u32, [f64; 6])>,
-    /// (i << 32) | q of each touching pair of a chunk.
+    /// (i << 32) | j of each touching pair of a chunk.
     touching: Vec<u64>,
     /// The forces of a chunk's touching pairs, LANES at a time.
     out: Vec<LaneForces>,
@@ -88,6 +88,11 @@ pub fn compute<const E: bool>(
     let inv_i = &p.inv_inertia;
     let species = &p.species;
     let ns = table.n;
+    // Every species has a row of the pair table (the pair loop reads it unchecked).
+    assert!(
+        table.pp.len() >= ns * ns && species.iter().all(|&s| (s as usize) < ns),
+        "a particle's species has no row in the pair table"
+    );
 
     let run_block = |b: usize,
                      ft: &mut [[f64; 6]],
@@ -121,14 +126,15 @@ pub fn compute<const E: bool>(
                 // SAFETY: qq < q_end <= the list's length (asserted above), and
                 // every i and j of the list is below its build's particle
                 // count, which `compute` asserted equals `n`.
-                let (i, xi_, xj, ri, rj) = unsafe {
+                let (i, j, xi_, xj, ri, rj) = unsafe {
                     let i = at(&nl.pair_i, qq) as usize;
                     let j = at(&nl.nbr, qq) as usize;
-                    (i, at(pos, i), at(pos, j), at(radius, i), at(radius, j))
+                    (i, j, at(pos, i), at(pos, j), at(radius, i), at(radius, j))
                 };
                 let d = [xj[0] - xi_[0], xj[1] - xi_[1], xj[2] - xi_[2]];
                 let rs = ri + rj;
-                cp[cnt] = ((i as u64) << 32) | qq as u64;
+                // SAFETY: cnt <= qq - q < CHUNK = cp.len().
+                unsafe { *cp.get_unchecked_mut(cnt) = ((i as u64) << 32) | j as u64 };
                 cnt += (d[0] * d[0] + d[1] * d[1] + d[2] * d[2] < rs * rs) as usize;
             }
             q = end;
@@ -141,10 +147,15 @@ pub fn compute<const E: bool>(
                         g * LANES
                     }
                 });
-                let a: [usize; LANES] = m.map(|m| (cp[m] >> 32) as usize);
-                let b: [usize; LANES] = m.map(|m| nl.nbr[(cp[m] & 0xffff_ffff) as usize] as usize);
-                let pp: [&crate::species::PairParams; LANES] = std::array::from_fn(|l| {
-                    &table.pp[species[a[l]] as usize * ns + species[b[l]] as usize]
+                // SAFETY: m < cnt <= CHUNK = cp.len(); a and b are below n
+                // (see phase 1), and every species is below the table's
+                // count (checked when the particles were made).
+                let a: [usize; LANES] = m.map(|m| unsafe { (at(cp, m) >> 32) as usize });
+                let b: [usize; LANES] = m.map(|m| unsafe { (at(cp, m) & 0xffff_ffff) as usize });
+                let pp: [&crate::species::PairParams; LANES] = std::array::from_fn(|l| unsafe {
+                    let k = at(species, a[l]) as usize * ns + at(species, b[l]) as usize;
+                    debug_assert!(k < table.pp.len());
+                    table.pp.get_unchecked(k)
                 });
                 // Built lane by lane in registers (no stores then wide loads).
                 macro_rules! lanes {
@@ -191,14 +202,20 @@ pub fn compute<const E: bool>(
                         mu_roll: lanes!(l => pp[l].mu_roll),
                     }
                 };
-                out[g] = touching_lanes::<E>(&c, dt);
+                // SAFETY: g < cnt.div_ceil(LANES) <= CHUNK / LANES = out.len().
+                unsafe { *out.get_unchecked_mut(g) = touching_lanes::<E>(&c, dt) };
             }
             for m in 0..cnt {
-                let (a, bq) = ((cp[m] >> 32) as usize, (cp[m] & 0xffff_ffff) as usize);
-                let bj = nl.nbr[bq] as usize;
-                let o = &out[m / LANES];
+                // SAFETY: m < cnt <= cp.len(), m / LANES < out.len(), and
+                // lo <= a < hi (the block's own pairs), a < bj (a half list).
+                let (a, bj) = unsafe {
+                    let c = at(cp, m);
+                    ((c >> 32) as usize, (c & 0xffff_ffff) as usize)
+                };
+                let o = unsafe { out.get_unchecked(m / LANES) };
                 let l = m % LANES;
-                let t = &mut ft[a - lo];
+                debug_assert!(a >= lo && a < hi && bj > a);
+                let t = unsafe { ft.get_unchecked_mut(a - lo) };
                 for k in 0..3 {
                     t[k] += o.f[k][l];
                     t[3 + k] += o.ti[k][l];
@@ -210,7 +227,8 @@ pub fn compute<const E: bool>(
                     -o.f[0][l], -o.f[1][l], -o.f[2][l], o.tj[0][l], o.tj[1][l], o.tj[2][l],
                 ];
                 if bj < hi {
-                    let t = &mut ft[bj - lo];
+                    // SAFETY: lo <= a < bj < hi.
+                    let t = unsafe { ft.get_unchecked_mut(bj - lo) };
                     for k in 0..6 {
                         t[k] += react[k];
                     }

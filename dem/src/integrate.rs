@@ -13,21 +13,15 @@ use crate::state::Particles;
 
 const CHUNK: usize = 256;
 
-/// x += dt v; returns the largest |v|^2 (for the neighbour list's bound on
-/// the distance travelled).
+/// One pass over a chunk: `kicks` half kicks of v and w (each
+/// `v + (dt/2) F/m + (dt/2) g`, `w + (dt/2) T/I`, in that order of
+/// operations), then, if `drift`, `x += dt v`; returns the largest |v|^2
+/// after the kicks (0 without a drift). Every particle is loaded and stored
+/// once, with the same arithmetic as separate passes would do.
+#[allow(clippy::too_many_arguments)]
 #[inline(always)]
-fn drift_chunk(x: &mut [[f64; 3]], v: &[[f64; 3]], dt: f64) -> f64 {
-    // A flat loop: no 24-byte strides for the vectoriser to trip over.
-    for (x, v) in x.as_flattened_mut().iter_mut().zip(v.as_flattened().iter()) {
-        *x += dt * v;
-    }
-    v.iter()
-        .map(|v| v[0] * v[0] + v[1] * v[1] + v[2] * v[2])
-        .fold(0.0, f64::max)
-}
-
-#[inline(always)]
-fn kick_chunk(
+fn pass_chunk(
+    x: &mut [[f64; 3]],
     v: &mut [[f64; 3]],
     w: &mut [[f64; 3]],
     ft: &[[f64; 6]],
@@ -35,23 +29,36 @@ fn kick_chunk(
     ii: &[f64],
     dt: f64,
     g: [f64; 3],
-) {
+    kicks: usize,
+    drift: bool,
+) -> f64 {
     let h = 0.5 * dt;
     let hg = [h * g[0], h * g[1], h * g[2]];
-    for ((v, w), (ft, (&im, &ii))) in v
+    let mut v2max: f64 = 0.0;
+    for ((x, (v, w)), (ft, (&im, &ii))) in x
         .iter_mut()
-        .zip(w.iter_mut())
+        .zip(v.iter_mut().zip(w.iter_mut()))
         .zip(ft.iter().zip(im.iter().zip(ii)))
     {
         let a = h * im;
         let b = h * ii;
-        *v = [
-            v[0] + a * ft[0] + hg[0],
-            v[1] + a * ft[1] + hg[1],
-            v[2] + a * ft[2] + hg[2],
-        ];
-        *w = [w[0] + b * ft[3], w[1] + b * ft[4], w[2] + b * ft[5]];
+        let (mut vv, mut ww) = (*v, *w);
+        for _ in 0..kicks {
+            vv = [
+                vv[0] + a * ft[0] + hg[0],
+                vv[1] + a * ft[1] + hg[1],
+                vv[2] + a * ft[2] + hg[2],
+            ];
+            ww = [ww[0] + b * ft[3], ww[1] + b * ft[4], ww[2] + b * ft[5]];
+        }
+        *v = vv;
+        *w = ww;
+        if drift {
+            *x = [x[0] + dt * vv[0], x[1] + dt * vv[1], x[2] + dt * vv[2]];
+            v2max = v2max.max(vv[0] * vv[0] + vv[1] * vv[1] + vv[2] * vv[2]);
+        }
     }
+    v2max
 }
 
 /// One pass over the particles: `kicks` half kicks (0, 1 or 2: the second
@@ -64,16 +71,7 @@ fn pass(p: &mut Particles, dt: f64, g: [f64; 3], parallel: bool, kicks: usize, d
              w: &mut [[f64; 3]],
              ft: &[[f64; 6]],
              im: &[f64],
-             ii: &[f64]| {
-        for _ in 0..kicks {
-            kick_chunk(v, w, ft, im, ii, dt, g);
-        }
-        if drift {
-            drift_chunk(x, v, dt)
-        } else {
-            0.0
-        }
-    };
+             ii: &[f64]| { pass_chunk(x, v, w, ft, im, ii, dt, g, kicks, drift) };
     let v2 = if parallel && p.len() > CHUNK {
         p.pos
             .par_chunks_mut(CHUNK)
