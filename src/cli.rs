@@ -59,7 +59,7 @@ pub enum Command {
     ///
     /// Example: kiln predict runs/demo/model.json --until 600 --out runs/predict
     Predict(crate::run_cmd::PredictArgs),
-    /// Parameter sweeps (mu, Omega, rho/rho_l, fill) as independent, resumable
+    /// Parameter sweeps (mu, Omega, rho/rho_l, fill, seed) as independent, resumable
     /// points run in parallel; --shard i/n splits them across machines (a
     /// Slurm job array: --shard $SLURM_ARRAY_TASK_ID/$SLURM_ARRAY_TASK_COUNT);
     /// --collect gathers the points and fits the trend.
