@@ -220,6 +220,18 @@ pub fn run(a: &Args) -> CmdResult {
     let threads = (cores / jobs).max(1);
     let next = AtomicUsize::new(0);
     let errors = Mutex::new(vec![]);
+    // Points done of this shard, with an ETA (hidden with --quiet or off a terminal).
+    use std::io::IsTerminal as _;
+    let bar = if a.quiet || !std::io::stderr().is_terminal() {
+        indicatif::ProgressBar::hidden()
+    } else {
+        let b = indicatif::ProgressBar::new(mine.len() as u64);
+        b.set_style(
+            indicatif::ProgressStyle::with_template("{bar:30} {pos}/{len} points  ETA {eta}")
+                .expect("template"),
+        );
+        b
+    };
     std::thread::scope(|s| {
         for _ in 0..jobs {
             s.spawn(|| loop {
@@ -233,16 +245,20 @@ pub fn run(a: &Args) -> CmdResult {
                         sw.parameter, sw.values[k]
                     ));
                 } else if !a.quiet {
-                    eprintln!(
-                        "kiln sweep: point {k} ({} = {}) done in {}",
-                        sw.parameter,
-                        sw.values[k],
-                        dir.display()
-                    );
+                    bar.suspend(|| {
+                        eprintln!(
+                            "kiln sweep: point {k} ({} = {}) done in {}",
+                            sw.parameter,
+                            sw.values[k],
+                            dir.display()
+                        )
+                    });
                 }
+                bar.inc(1);
             });
         }
     });
+    bar.finish_and_clear();
     let errors = errors.into_inner().unwrap();
     if !errors.is_empty() {
         return Err(failed(anyhow!("{}", errors.join("; "))));
@@ -517,7 +533,9 @@ pub fn collect(dir: &Path) -> Result<Vec<(String, String)>, CmdError> {
         ));
     }
     let mut fits = serde_json::Map::new();
-    if rows.len() >= 2 {
+    // a seed is not a physical parameter: an ensemble has no trend to fit
+    let trend = sw.parameter != "seed";
+    if trend && rows.len() >= 2 {
         if let Ok(l) = kiln_fits::trends::line(&x, &y) {
             summary.push(format!(
                 "D = {:.4} + {:.4} x (stderr {:.4}, {:.4})",
@@ -536,7 +554,7 @@ pub fn collect(dir: &Path) -> Result<Vec<(String, String)>, CmdError> {
             }
         }
     }
-    if rows.len() >= 3 {
+    if trend && rows.len() >= 3 {
         if let Ok(q) = kiln_fits::trends::quadratic(&x, &y) {
             if sw.parameter == "omega_rpm" {
                 if let Ok(h) = kiln_fits::trends::through_origin(&x, &y) {
@@ -671,7 +689,9 @@ fn trend_svg(parameter: &str, rows: &[TrendRow]) -> Result<String> {
     // (label, points, dashed)
     type Fitted = (String, Vec<(f64, f64)>, bool);
     let mut fits: Vec<Fitted> = vec![];
-    if let Ok(l) = kiln_fits::trends::line(&x, &y) {
+    if parameter == "seed" {
+        // an ensemble: no trend
+    } else if let Ok(l) = kiln_fits::trends::line(&x, &y) {
         let v = l.values.clone();
         fits.push(("line fit".into(), curve(&|u| v[0] + v[1] * u, x0), false));
     }
@@ -797,7 +817,7 @@ fn across_runs(
         .map(|r| (r.value, r.delta_dm_cm2_s))
         .filter(|p| p.1.is_finite())
         .collect();
-    if dd.len() >= 3 {
+    if dd.len() >= 3 && parameter != "seed" {
         let (x, y): (Vec<f64>, Vec<f64>) = dd.iter().copied().unzip();
         if let Ok(l) = kiln_fits::trends::line(&x, &y) {
             summary.push(format!(
