@@ -218,30 +218,20 @@ pub fn run(a: &Args) -> CmdResult {
     let p = Profiles::read(&a.profiles).map_err(pde_err)?;
     let data = SliceData::from_profiles(&p, a.length_cm).map_err(fit_err)?;
     if a.method == "fv" {
-        let diffusion = match a.diffusion.as_str() {
-            "constant" => fv::DiffusionForm::Constant,
-            "linear" => fv::DiffusionForm::Linear,
-            "exponential" => fv::DiffusionForm::Exponential,
-            "power" => fv::DiffusionForm::Power,
-            o => match o.strip_prefix("table").and_then(|k| k.parse::<usize>().ok()) {
-                Some(k) if (2..=5).contains(&k) => fv::DiffusionForm::Table(k),
-                _ => {
-                    return Err(input(format!(
-                        "invalid `--diffusion` = {o}: allowed constant | linear | exponential | power | table2 .. table5"
-                    )))
-                }
-            },
-        };
-        let drift = match a.drift.as_str() {
-            "none" => fv::DriftForm::None,
-            "exchange" => fv::DriftForm::Exchange,
-            "advective" => fv::DriftForm::Advective,
-            o => {
-                return Err(input(format!(
-                    "invalid `--drift` = {o}: allowed none | exchange | advective"
-                )))
-            }
-        };
+        let diffusion = fv::DiffusionForm::parse(&a.diffusion).ok_or_else(|| {
+            input(format!(
+                "invalid `--diffusion` = {}: allowed {}",
+                a.diffusion,
+                fv::DiffusionForm::NAMES
+            ))
+        })?;
+        let drift = fv::DriftForm::parse(&a.drift).ok_or_else(|| {
+            input(format!(
+                "invalid `--drift` = {}: allowed {}",
+                a.drift,
+                fv::DriftForm::NAMES
+            ))
+        })?;
         let slices = data.c[0].len();
         let cells = a.cells.unwrap_or((40 * slices).max(200));
         let d0 = norm::fit(&data, &NormOptions::default())

@@ -93,19 +93,20 @@ pub struct Candidate {
 impl Candidate {
     fn spec(&self) -> Result<fv::FvSpec> {
         Ok(fv::FvSpec {
-            diffusion: match self.diffusion.as_str() {
-                "constant" => fv::DiffusionForm::Constant,
-                "linear" => fv::DiffusionForm::Linear,
-                "exponential" => fv::DiffusionForm::Exponential,
-                "power" => fv::DiffusionForm::Power,
-                o => return Err(anyhow!("invalid candidate `diffusion` = {o}: allowed constant | linear | exponential | power")),
-            },
-            drift: match self.drift.as_str() {
-                "none" => fv::DriftForm::None,
-                "exchange" => fv::DriftForm::Exchange,
-                "advective" => fv::DriftForm::Advective,
-                o => return Err(anyhow!("invalid candidate `drift` = {o}: allowed none | exchange | advective")),
-            },
+            diffusion: fv::DiffusionForm::parse(&self.diffusion).ok_or_else(|| {
+                anyhow!(
+                    "invalid candidate `diffusion` = {}: allowed {}",
+                    self.diffusion,
+                    fv::DiffusionForm::NAMES
+                )
+            })?,
+            drift: fv::DriftForm::parse(&self.drift).ok_or_else(|| {
+                anyhow!(
+                    "invalid candidate `drift` = {}: allowed {}",
+                    self.drift,
+                    fv::DriftForm::NAMES
+                )
+            })?,
             fit_t0: true,
             cells: self.cells,
             sampling: Sampling::SliceAverages,
@@ -180,16 +181,26 @@ fn fit_err(e: FitError) -> anyhow::Error {
     anyhow!("{e}")
 }
 
+/// What [`ReducedModel::fit`] does beside the constant model.
+#[derive(Debug, Clone, Copy)]
+pub struct FitOptions {
+    /// Resamples of a block bootstrap over time of the constant model's D
+    /// and t0 (0: none).
+    pub bootstrap: usize,
+    /// Fit the drift candidates too (they are reported, never predicted with).
+    pub drift_candidates: bool,
+}
+
 impl ReducedModel {
     /// Fits the model to profiles (times >= 0), using only those up to
-    /// `t_max_s`; `bootstrap` resamples of a block bootstrap over time for
-    /// the constant model's D and t0 (0: none).
+    /// `t_max_s`, as `opts` says.
     pub fn fit(
         p: &Profiles,
         length_cm: f64,
         t_max_s: Option<f64>,
-        bootstrap: usize,
+        opts: FitOptions,
     ) -> Result<ReducedModel> {
+        let bootstrap = opts.bootstrap;
         let keep: Vec<usize> = (0..p.times_s.len())
             .filter(|&k| t_max_s.is_none_or(|t| p.times_s[k] <= t + 1e-9))
             .collect();
@@ -247,7 +258,10 @@ impl ReducedModel {
         // the candidates beside the constant one
         let width_cm = 2.0 * length_cm / slices as f64;
         let mut candidates = vec![];
-        for (name, diffusion, drift) in CANDIDATES {
+        for (name, diffusion, drift) in CANDIDATES
+            .into_iter()
+            .filter(|c| opts.drift_candidates || c.2 == fv::DriftForm::None)
+        {
             let cspec = fv::FvSpec {
                 diffusion,
                 drift,
@@ -264,17 +278,8 @@ impl ReducedModel {
             };
             candidates.push(Candidate {
                 name: name.into(),
-                diffusion: match diffusion {
-                    fv::DiffusionForm::Linear => "linear",
-                    _ => "constant",
-                }
-                .into(),
-                drift: match drift {
-                    fv::DriftForm::None => "none",
-                    fv::DriftForm::Exchange => "exchange",
-                    fv::DriftForm::Advective => "advective",
-                }
-                .into(),
+                diffusion: diffusion.name(),
+                drift: drift.name().into(),
                 drift_width_cm: cspec.drift_width_cm,
                 cells: cspec.cells,
                 parameters: g
@@ -302,16 +307,11 @@ impl ReducedModel {
             c.delta_aic = c.aic - best;
         }
         // the best diffusion-only candidate whose parameters are all
-        // determined and whose model runs (else the constant one)
-        let runs = |c: &Candidate| {
-            let values: Vec<f64> = c.parameters.iter().map(|p| p.value).collect();
-            c.spec().is_ok_and(|spec| {
-                fv::predict(spec, &values, length_cm * 1e-2, slices, &[1.0]).is_ok()
-            })
-        };
+        // determined (the FV fit warns of one at the edge of its range,
+        // where the model would not run), else the constant one
         let selected = candidates
             .iter()
-            .filter(|c| c.drift == "none" && c.warnings.is_empty() && runs(c))
+            .filter(|c| c.drift == "none" && c.warnings.is_empty())
             .min_by(|a, b| a.aic.total_cmp(&b.aic))
             .map(|c| c.name.clone())
             .unwrap_or_else(constant_name);
@@ -488,7 +488,8 @@ pub struct Prediction {
 }
 
 /// Predicts from 0 to `until_s` at `points` times, and finds when the
-/// mixing index reaches 0.95 (bisection on the exact solution).
+/// mixing index first reaches 0.95 (to 1/200 of the output interval,
+/// linear between those times).
 pub fn predict(m: &ReducedModel, until_s: f64, points: usize) -> Result<Prediction> {
     if !(until_s.is_finite() && until_s > 0.0) {
         return Err(anyhow!(
@@ -505,20 +506,31 @@ pub fn predict(m: &ReducedModel, until_s: f64, points: usize) -> Result<Predicti
         .collect();
     let c = m.predict_many(&times_s)?;
     let mixing: Vec<f64> = c.iter().map(|c| mixing_index(c)).collect();
-    let mi = |t: f64| m.predict(t).map(|c| mixing_index(&c));
-    let t95_s = if mi(until_s)? < 0.95 {
-        None
-    } else {
-        let (mut lo, mut hi) = (0.0, until_s);
-        for _ in 0..60 {
-            let mid = 0.5 * (lo + hi);
-            if mi(mid)? < 0.95 {
-                lo = mid
-            } else {
-                hi = mid
-            }
+    // the first crossing of 0.95: bracketed on the output times, then
+    // located on 201 times inside the bracket (one more evaluation of the
+    // model, a single kiln-pde solve for a D(C) model) and interpolated
+    let first = |t: &[f64], mix: &[f64]| -> Option<f64> {
+        let k = mix.iter().position(|&v| v >= 0.95)?;
+        Some(if k == 0 {
+            t[0]
+        } else {
+            let w = (0.95 - mix[k - 1]) / (mix[k] - mix[k - 1]);
+            t[k - 1] + w * (t[k] - t[k - 1])
+        })
+    };
+    let t95_s = match mixing.iter().position(|&v| v >= 0.95) {
+        None => None,
+        Some(0) => Some(0.0),
+        Some(k) => {
+            let (a, b) = (times_s[k - 1], times_s[k]);
+            let fine: Vec<f64> = (0..=200).map(|i| a + (b - a) * i as f64 / 200.0).collect();
+            let mf: Vec<f64> = m
+                .predict_many(&fine)?
+                .iter()
+                .map(|c| mixing_index(c))
+                .collect();
+            first(&fine, &mf)
         }
-        Some(hi)
     };
     Ok(Prediction {
         times_s,
@@ -558,7 +570,12 @@ pub fn savings(p: &Profiles, length_cm: f64, dem_wall_per_sim_s: f64) -> Vec<Sav
     for frac in [0.25, 0.5, 0.75] {
         let t1 = t2 * frac;
         let start = std::time::Instant::now();
-        let Ok(m) = ReducedModel::fit(p, length_cm, Some(t1), 0) else {
+        // only what the prediction may use: no bootstrap, no drift candidates
+        let opts = FitOptions {
+            bootstrap: 0,
+            drift_candidates: false,
+        };
+        let Ok(m) = ReducedModel::fit(p, length_cm, Some(t1), opts) else {
             continue;
         };
         let later: Vec<f64> = p

@@ -146,7 +146,15 @@ pub fn figures_for_run(dir: &Path, until: f64, refit: bool) -> Result<Vec<(Strin
     let m = if model_path.exists() && !refit {
         ReducedModel::read(&model_path)?
     } else {
-        let m = ReducedModel::fit(&p, length_cm, None, BOOTSTRAP_RESAMPLES)?;
+        let m = ReducedModel::fit(
+            &p,
+            length_cm,
+            None,
+            pipeline::FitOptions {
+                bootstrap: BOOTSTRAP_RESAMPLES,
+                drift_candidates: true,
+            },
+        )?;
         m.write(&model_path)?;
         m
     };

@@ -30,7 +30,7 @@ use kiln_dem::Scene;
 use serde::{Deserialize, Serialize};
 
 use crate::dem_cmd::dem_err;
-use crate::figures::{chart_svg, range, write_svg, Axes, Series};
+use crate::figures::{axes_around, chart_svg, curve, range, write_svg, Axes, Series};
 use crate::{failed, input, CmdError, CmdResult};
 
 /// Flags of `kiln sweep`.
@@ -680,57 +680,42 @@ fn trend_svg(parameter: &str, rows: &[TrendRow]) -> Result<String> {
     let (x0, x1) = x.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |a, &v| {
         (a.0.min(v), a.1.max(v))
     });
-    let curve = |f: &dyn Fn(f64) -> f64, from: f64| -> Vec<(f64, f64)> {
-        (0..=60)
-            .map(|k| from + (x1 - from) * k as f64 / 60.0)
-            .map(|u| (u, f(u)))
-            .collect()
-    };
-    // (label, points, dashed)
-    type Fitted = (String, Vec<(f64, f64)>, bool);
-    let mut fits: Vec<Fitted> = vec![];
+    let mut fits: Vec<Series> = vec![];
     if parameter == "seed" {
         // an ensemble: no trend
     } else if let Ok(l) = kiln_fits::trends::line(&x, &y) {
         let v = l.values.clone();
-        fits.push(("line fit".into(), curve(&|u| v[0] + v[1] * u, x0), false));
+        fits.push(curve("line fit", (x0, x1), 0, false, |u| v[0] + v[1] * u));
     }
     if parameter == "omega_rpm" {
         if let Ok(h) = kiln_fits::trends::through_origin(&x, &y) {
             let b = h.values[0];
-            fits.push((
-                "Hogg: D proportional to Omega".into(),
-                curve(&|u| b * u, 0.0),
+            fits.push(curve(
+                "Hogg: D proportional to Omega",
+                (0.0, x1),
+                0,
                 true,
+                |u| b * u,
             ));
         }
         if let Ok(q) = kiln_fits::trends::quadratic(&x, &y) {
             let v = q.values.clone();
-            fits.push((
-                "quadratic fit".into(),
-                curve(&|u| v[0] + v[1] * u + v[2] * u * u, x0),
-                false,
-            ));
+            fits.push(curve("quadratic fit", (x0, x1), 0, false, |u| {
+                v[0] + v[1] * u + v[2] * u * u
+            }));
         }
     }
     if parameter == "density_ratio" {
         if let Ok(c) = kiln_fits::trends::abs_power(&x, &y) {
             let v = c.values.clone();
-            fits.push((
-                "D0 + a |x - 1|^b".into(),
-                curve(&|u| v[0] + v[1] * (u - 1.0).abs().powf(v[2]), x0),
-                false,
-            ));
+            fits.push(curve("D0 + a |x - 1|^b", (x0, x1), 0, false, |u| {
+                v[0] + v[1] * (u - 1.0).abs().powf(v[2])
+            }));
         }
     }
-    for (k, (label, points, dashed)) in fits.into_iter().enumerate() {
-        series.push(Series {
-            label,
-            points,
-            colour: 2 + k,
-            markers: false,
-            dashed,
-        });
+    for (k, mut f) in fits.into_iter().enumerate() {
+        f.colour = 2 + k;
+        series.push(f);
     }
     let (paper, x_label, fig) = match parameter {
         "mu" => (
@@ -1055,16 +1040,13 @@ fn across_runs_figures(
             if let Ok(l) = kiln_fits::trends::through_origin(&x, &u) {
                 let (lo, hi) = range(drift.iter().map(|r| r.value), false);
                 let k = l.values[0];
-                series.push(Series {
-                    label: "hydrostatic picture: K |rho/rho_l - 1|".into(),
-                    points: (0..=60)
-                        .map(|i| lo + (hi - lo) * i as f64 / 60.0)
-                        .map(|x| (x, k * (x - 1.0).abs()))
-                        .collect(),
-                    colour: 2,
-                    markers: false,
-                    dashed: true,
-                });
+                series.push(curve(
+                    "hydrostatic picture: K |rho/rho_l - 1|",
+                    (lo, hi),
+                    2,
+                    true,
+                    |x| k * (x - 1.0).abs(),
+                ));
             }
         }
         let axes = axes_around(
@@ -1120,16 +1102,9 @@ pub(crate) fn dep_rho_figure(
         ];
         if let Some(c) = &fit {
             let v = c.values.clone();
-            s.push(Series {
-                label: "kiln: D0 + a |x - 1|^b".into(),
-                points: (0..=80)
-                    .map(|i| lo + (hi - lo) * i as f64 / 80.0)
-                    .map(|u| (u, v[0] + v[1] * (u - 1.0).abs().powf(v[2])))
-                    .collect(),
-                colour: 2,
-                markers: false,
-                dashed: false,
-            });
+            s.push(curve("kiln: D0 + a |x - 1|^b", (lo, hi), 2, false, |u| {
+                v[0] + v[1] * (u - 1.0).abs().powf(v[2])
+            }));
         }
         if let Some(pf) = paper_fit {
             s.push(Series {
@@ -1233,32 +1208,6 @@ pub(crate) fn dep_rho_figure(
     ];
     write_svg(&dir.join(file), &panels_svg(&panels)?)?;
     Ok((file.into(), "Fig. dep_rho: (a) D of the reduced model against rho/rho_l with the paper's data, the fit D0 + a |x - 1|^b, and the inset near rho/rho_l = 1 with the paper's inset and its fit (dashed); (b) the radial segregation q at the end of each run beside the paper's q_inf.".into()))
-}
-
-/// Linear axes whose ranges hold every point of `series`.
-fn axes_around(
-    title: impl Into<String>,
-    x_label: impl Into<String>,
-    y_label: impl Into<String>,
-    series: &[Series],
-    legend: plotters::prelude::SeriesLabelPosition,
-) -> Axes {
-    Axes {
-        title: title.into(),
-        x_label: x_label.into(),
-        y_label: y_label.into(),
-        x: range(
-            series.iter().flat_map(|s| s.points.iter().map(|p| p.0)),
-            false,
-        ),
-        y: range(
-            series.iter().flat_map(|s| s.points.iter().map(|p| p.1)),
-            false,
-        ),
-        log_x: false,
-        log_y: false,
-        legend,
-    }
 }
 
 #[cfg(test)]

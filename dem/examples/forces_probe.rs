@@ -60,67 +60,43 @@ fn main() {
         .ok()
         .and_then(|v| v.parse().ok())
         .unwrap_or(2000);
-    let t = Instant::now();
-    for _ in 0..reps {
-        kiln_dem::forces::compute::<false>(
-            &mut sim.p,
-            &sim.nl,
-            &sim.scene.pairs,
-            &sim.walls,
-            sim.dt,
-            false,
-            &mut ws,
-        );
-    }
-    println!(
-        "forces, hot: {:.1} ns per particle",
+    // ns per particle of `reps` calls of `f`
+    let per_particle = |f: &mut dyn FnMut()| {
+        let t = Instant::now();
+        for _ in 0..reps {
+            f();
+        }
         t.elapsed().as_secs_f64() / reps as f64 / n * 1e9
-    );
+    };
     let mut w2 = sim.walls;
     w2.enabled = false;
-    let t = Instant::now();
-    for _ in 0..reps {
-        kiln_dem::forces::compute::<false>(
-            &mut sim.p,
-            &sim.nl,
-            &sim.scene.pairs,
-            &w2,
-            sim.dt,
-            false,
-            &mut ws,
-        );
+    for (label, walls) in [("forces", sim.walls), ("pairs only", w2)] {
+        let ns = per_particle(&mut || {
+            kiln_dem::forces::compute::<false>(
+                &mut sim.p,
+                &sim.nl,
+                &sim.scene.pairs,
+                &walls,
+                sim.dt,
+                false,
+                &mut ws,
+            );
+        });
+        println!("{label}, hot: {ns:.1} ns per particle");
     }
-    println!(
-        "pairs only, hot: {:.1} ns per particle",
-        t.elapsed().as_secs_f64() / reps as f64 / n * 1e9
-    );
-    let t = Instant::now();
     let mut c = 0;
-    for _ in 0..reps {
-        c += phase1(&sim);
-    }
+    let ns = per_particle(&mut || c += phase1(&sim));
     println!(
-        "distance checks only: {:.1} ns per particle ({} contacts)",
-        t.elapsed().as_secs_f64() / reps as f64 / n * 1e9,
+        "distance checks only: {ns:.1} ns per particle ({} contacts)",
         c / reps
     );
-    let t = Instant::now();
-    for _ in 0..reps {
-        sim.step();
-    }
-    println!(
-        "full step: {:.1} ns per particle",
-        t.elapsed().as_secs_f64() / reps as f64 / n * 1e9
-    );
-    let t = Instant::now();
+    let ns = per_particle(&mut || sim.step());
+    println!("full step: {ns:.1} ns per particle");
     let mut vm = 0.0;
-    for _ in 0..reps {
+    let ns = per_particle(&mut || {
         vm += kiln_dem::integrate::kick_drift(&mut sim.p, 0.0, [0.0; 3], false, true);
-    }
-    println!(
-        "kick-drift pass alone (dt = 0): {:.1} ns per particle ({vm:.1e})",
-        t.elapsed().as_secs_f64() / reps as f64 / n * 1e9
-    );
+    });
+    println!("kick-drift pass alone (dt = 0): {ns:.1} ns per particle ({vm:.1e})");
     // as a run advances: fused kicks, the stage timers
     sim.timers = Default::default();
     let t = Instant::now();
@@ -135,7 +111,6 @@ fn main() {
     );
 }
 
-#[allow(dead_code)]
 fn phase1(sim: &kiln_dem::Simulation) -> usize {
     let p = &sim.p;
     let nl = &sim.nl;

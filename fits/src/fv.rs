@@ -32,6 +32,36 @@ pub enum DiffusionForm {
     Table(usize),
 }
 
+impl DiffusionForm {
+    /// The allowed names, for error messages.
+    pub const NAMES: &'static str = "constant | linear | exponential | power | table2 .. table5";
+
+    /// The form named `constant`, `linear`, `exponential`, `power` or `tableK` (2 <= K <= 5).
+    pub fn parse(name: &str) -> Option<DiffusionForm> {
+        Some(match name {
+            "constant" => DiffusionForm::Constant,
+            "linear" => DiffusionForm::Linear,
+            "exponential" => DiffusionForm::Exponential,
+            "power" => DiffusionForm::Power,
+            o => match o.strip_prefix("table")?.parse::<usize>().ok()? {
+                k @ 2..=5 => DiffusionForm::Table(k),
+                _ => return None,
+            },
+        })
+    }
+
+    /// Its name, as [`DiffusionForm::parse`] reads it.
+    pub fn name(&self) -> String {
+        match self {
+            DiffusionForm::Constant => "constant".into(),
+            DiffusionForm::Linear => "linear".into(),
+            DiffusionForm::Exponential => "exponential".into(),
+            DiffusionForm::Power => "power".into(),
+            DiffusionForm::Table(k) => format!("table{k}"),
+        }
+    }
+}
+
 const NODE_NAMES: [&str; 5] = [
     "d_node0_cm2_s",
     "d_node1_cm2_s",
@@ -49,6 +79,30 @@ pub enum DriftForm {
     Exchange,
     /// `J = v C`, uniform v.
     Advective,
+}
+
+impl DriftForm {
+    /// The allowed names, for error messages.
+    pub const NAMES: &'static str = "none | exchange | advective";
+
+    /// The form named `none`, `exchange` or `advective`.
+    pub fn parse(name: &str) -> Option<DriftForm> {
+        match name {
+            "none" => Some(DriftForm::None),
+            "exchange" => Some(DriftForm::Exchange),
+            "advective" => Some(DriftForm::Advective),
+            _ => None,
+        }
+    }
+
+    /// Its name, as [`DriftForm::parse`] reads it.
+    pub fn name(&self) -> &'static str {
+        match self {
+            DriftForm::None => "none",
+            DriftForm::Exchange => "exchange",
+            DriftForm::Advective => "advective",
+        }
+    }
 }
 
 /// What to fit.
@@ -657,6 +711,25 @@ mod tests {
             times_s: times.to_vec(),
             c,
         }
+    }
+
+    #[test]
+    fn form_names_read_back() {
+        for f in [
+            DiffusionForm::Constant,
+            DiffusionForm::Linear,
+            DiffusionForm::Exponential,
+            DiffusionForm::Power,
+            DiffusionForm::Table(3),
+        ] {
+            assert_eq!(DiffusionForm::parse(&f.name()), Some(f));
+        }
+        for f in [DriftForm::None, DriftForm::Exchange, DriftForm::Advective] {
+            assert_eq!(DriftForm::parse(f.name()), Some(f));
+        }
+        assert_eq!(DiffusionForm::parse("table6"), None);
+        assert_eq!(DiffusionForm::parse("cubic"), None);
+        assert_eq!(DriftForm::parse("up"), None);
     }
 
     #[test]

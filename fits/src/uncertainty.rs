@@ -41,13 +41,6 @@ impl SplitMix64 {
     }
 }
 
-/// The block length used when none is given: `round(m^(1/3))` profiles for
-/// `m` profiles, the rate that minimises the error of a block-bootstrap
-/// variance (Hall, Horowitz and Jing 1995), at least 1.
-pub fn default_block(profiles: usize) -> usize {
-    ((profiles as f64).cbrt().round() as usize).clamp(1, profiles.max(1))
-}
-
 /// The lag-1 autocorrelation in time of residuals (`residuals[k][j]`:
 /// profile k in time order, slice j), pooled over the slices; profiles whose
 /// residuals are all zero (the initial state) are left out.
@@ -310,8 +303,6 @@ mod tests {
         assert!(block_bootstrap_params(&d, &["d"], 0, 10, 1, f).is_err());
         assert!(block_bootstrap_params(&d, &["d"], 5, 10, 1, f).is_err());
         assert!(block_bootstrap_params(&d, &["d"], 2, 1, 1, f).is_err());
-        assert_eq!(default_block(40), 3);
         assert_eq!(block_length(&[]), 1);
-        assert_eq!(default_block(1), 1);
     }
 }

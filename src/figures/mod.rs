@@ -232,6 +232,52 @@ where
     Ok(())
 }
 
+/// Linear axes whose ranges hold every point of `series`.
+pub fn axes_around(
+    title: impl Into<String>,
+    x_label: impl Into<String>,
+    y_label: impl Into<String>,
+    series: &[Series],
+    legend: SeriesLabelPosition,
+) -> Axes {
+    Axes {
+        title: title.into(),
+        x_label: x_label.into(),
+        y_label: y_label.into(),
+        x: range(
+            series.iter().flat_map(|s| s.points.iter().map(|p| p.0)),
+            false,
+        ),
+        y: range(
+            series.iter().flat_map(|s| s.points.iter().map(|p| p.1)),
+            false,
+        ),
+        log_x: false,
+        log_y: false,
+        legend,
+    }
+}
+
+/// The line `y = f(x)` over `x`, 81 points.
+pub fn curve(
+    label: &str,
+    x: (f64, f64),
+    colour: usize,
+    dashed: bool,
+    f: impl Fn(f64) -> f64,
+) -> Series {
+    Series {
+        label: label.into(),
+        points: (0..=80)
+            .map(|i| x.0 + (x.1 - x.0) * i as f64 / 80.0)
+            .map(|u| (u, f(u)))
+            .collect(),
+        colour,
+        markers: false,
+        dashed,
+    }
+}
+
 /// A readable tick label: powers of ten as `1e-5` on log axes, otherwise
 /// at most four significant digits without trailing zeros.
 pub fn tick(v: f64, log: bool) -> String {

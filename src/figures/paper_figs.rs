@@ -7,7 +7,7 @@ use std::path::Path;
 use anyhow::Result;
 use plotters::prelude::SeriesLabelPosition as Pos;
 
-use super::{chart_svg, range, write_svg, Axes, Series};
+use super::{axes_around as axes, chart_svg, curve, range, write_svg, Series};
 use crate::paper;
 use kiln_fits::trends;
 
@@ -33,44 +33,6 @@ fn points_with_bars(csv: &str, label: &str, colour: usize) -> Vec<Series> {
         });
     }
     s
-}
-
-fn curve(
-    label: &str,
-    x: (f64, f64),
-    colour: usize,
-    dashed: bool,
-    f: impl Fn(f64) -> f64,
-) -> Series {
-    Series {
-        label: label.into(),
-        points: (0..=80)
-            .map(|i| x.0 + (x.1 - x.0) * i as f64 / 80.0)
-            .map(|u| (u, f(u)))
-            .collect(),
-        colour,
-        markers: false,
-        dashed,
-    }
-}
-
-fn axes(title: &str, x_label: &str, y_label: &str, series: &[Series], legend: Pos) -> Axes {
-    Axes {
-        title: title.into(),
-        x_label: x_label.into(),
-        y_label: y_label.into(),
-        x: range(
-            series.iter().flat_map(|s| s.points.iter().map(|p| p.0)),
-            false,
-        ),
-        y: range(
-            series.iter().flat_map(|s| s.points.iter().map(|p| p.1)),
-            false,
-        ),
-        log_x: false,
-        log_y: false,
-        legend,
-    }
 }
 
 /// Writes the paper's trend figures into `out`; returns (file, caption).
