@@ -248,13 +248,18 @@ pub fn run(out: &Path, quick: bool, dem: bool) -> CmdResult {
             "kiln demo: DEM of the demo scene, {} particles, {} steps in {:.1} s",
             s.particles, s.steps, s.wall_s
         );
-        run_figs = crate::run_cmd::figures_for_run(&dir, 600.0, true).map_err(failed)?;
+        run_figs = crate::run_cmd::figures_for_run(&dir, 600.0, true, true).map_err(failed)?;
     }
-    // A small density-ratio sweep (scenes/demo_sweep.toml) through kiln
-    // sweep and --collect, into out/sweep_rho: the trend figures.
+    // Small sweeps of one drum (scenes/demo_sweep.toml) through kiln sweep
+    // and --collect, into out/sweep_rho, out/sweep_mu and out/sweep_omega:
+    // the trend figures.
     let mut sweep_figs = vec![];
     if dem && !quick {
-        sweep_figs = density_sweep(&out.join("sweep_rho"))?;
+        for sw in &DEMO_SWEEPS {
+            for (f, c) in demo_sweep(&out.join(sw.folder), sw)? {
+                sweep_figs.push((format!("{}/{f}", sw.folder), format!("{}: {c}", sw.caption)));
+            }
+        }
     }
     let paper_figs = crate::figures::paper_figs::paper_figures(out).map_err(failed)?;
     let mut figs: Vec<(String, String)> = vec![
@@ -291,19 +296,14 @@ pub fn run(out: &Path, quick: bool, dem: bool) -> CmdResult {
     for (f, c) in run_figs {
         figs.push((format!("run/{f}"), format!("DEM demo: {c}")));
     }
-    for (f, c) in sweep_figs {
-        figs.push((
-            format!("sweep_rho/{f}"),
-            format!("Density-ratio sweep of a small drum (scenes/demo_sweep.toml, not the paper's size): {c}"),
-        ));
-    }
+    figs.extend(sweep_figs);
     crate::report::index_html(
         out,
         "kiln demo",
         &[
             "The paper's constant-D problem: exact solutions, kiln-pde, the paper's digitized figures (demo.md).".into(),
             "The embedded DEM demo scene through the pipeline: DEM, reduced model, prediction (run/index.html).".into(),
-            "A density-ratio sweep of a small drum through kiln sweep and --collect: the trends of D, q, Delta D_m and the drift (sweep_rho/index.html).".into(),
+            "Sweeps of a small drum through kiln sweep and --collect: over the density ratio, the trends of D, q, Delta D_m and the drift (sweep_rho/index.html); over mu (sweep_mu/index.html) and over Omega (sweep_omega/index.html), D beside the paper's.".into(),
         ],
         &figs,
     )
@@ -319,17 +319,57 @@ pub fn run(out: &Path, quick: bool, dem: bool) -> CmdResult {
 /// The scene of the demo's sweep.
 const DEMO_SWEEP_SCENE: &str = include_str!("../scenes/demo_sweep.toml");
 
-/// Runs the demo's density-ratio sweep (four points, the paper's ratios of
-/// Fig. micro_1(a)) into `out` and collects it; returns its figures. The
-/// sweep's input files go to a temporary folder; `out` (emptied first)
-/// holds the points and the collected trends.
-fn density_sweep(out: &Path) -> Result<Vec<(String, String)>, crate::CmdError> {
-    let input = std::env::temp_dir().join(format!("kiln_demo_sweep_{}", std::process::id()));
+/// One of the demo's sweeps of scenes/demo_sweep.toml.
+struct DemoSweep {
+    /// Output folder under the demo's.
+    folder: &'static str,
+    /// The swept parameter (a `kiln sweep` parameter name).
+    parameter: &'static str,
+    /// Its values.
+    values: &'static str,
+    /// Caption prefix of its figures.
+    caption: &'static str,
+}
+
+/// The demo's sweeps: the paper's density ratios of Fig. micro_1(a), and two
+/// points each of mu and Omega within the paper's ranges (Figs. dep_mu and
+/// diff_omega), so that the three take about 70 s on two cores. Each
+/// point's savings rows are left out (the demo's DEM run has them).
+const DEMO_SWEEPS: [DemoSweep; 3] = [
+    DemoSweep {
+        folder: "sweep_rho",
+        parameter: "density_ratio",
+        values: "[0.5, 1.0, 2.0, 4.0]",
+        caption: "Density-ratio sweep of a small drum (scenes/demo_sweep.toml, not the paper's size)",
+    },
+    DemoSweep {
+        folder: "sweep_mu",
+        parameter: "mu",
+        values: "[0.1, 0.4]",
+        caption: "Sweep over the small particles' friction mu, two points, small drum (scenes/demo_sweep.toml, not the paper's size)",
+    },
+    DemoSweep {
+        folder: "sweep_omega",
+        parameter: "omega_rpm",
+        values: "[30.0, 45.0]",
+        caption: "Sweep over the rotation speed, two points, small drum (scenes/demo_sweep.toml, not the paper's size)",
+    },
+];
+
+/// Runs one of the demo's sweeps into `out` and collects it; returns its
+/// figures. The sweep's input files go to a temporary folder; `out`
+/// (emptied first) holds the points and the collected trends.
+fn demo_sweep(out: &Path, sw: &DemoSweep) -> Result<Vec<(String, String)>, crate::CmdError> {
+    let input =
+        std::env::temp_dir().join(format!("kiln_demo_{}_{}", sw.folder, std::process::id()));
     std::fs::create_dir_all(&input).map_err(|e| failed(e.into()))?;
     std::fs::write(input.join("scene.toml"), DEMO_SWEEP_SCENE).map_err(|e| failed(e.into()))?;
     std::fs::write(
         input.join("sweep.toml"),
-        "scene = \"scene.toml\"\nparameter = \"density_ratio\"\nvalues = [0.5, 1.0, 2.0, 4.0]\nuntil_s = 300.0\n",
+        format!(
+            "scene = \"scene.toml\"\nparameter = \"{}\"\nvalues = {}\nuntil_s = 300.0\npoint_savings = false\n",
+            sw.parameter, sw.values
+        ),
     )
     .map_err(|e| failed(e.into()))?;
     // a fresh sweep, as the demo's DEM run is fresh (points left by an
@@ -348,7 +388,9 @@ fn density_sweep(out: &Path) -> Result<Vec<(String, String)>, crate::CmdError> {
     })?;
     let _ = std::fs::remove_dir_all(&input);
     eprintln!(
-        "kiln demo: density-ratio sweep (4 points) in {:.1} s",
+        "kiln demo: {} sweep {} in {:.1} s",
+        sw.parameter,
+        sw.values,
         t.elapsed().as_secs_f64()
     );
     crate::sweep_cmd::collect(out)

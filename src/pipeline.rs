@@ -228,7 +228,10 @@ impl ReducedModel {
             diffusion: fv::DiffusionForm::Constant,
             drift: fv::DriftForm::None,
             fit_t0: true,
-            cells: (20 * slices).max(200),
+            // 20 cells per slice, at least 100: on the 7 slices of the demo's
+            // sweep points D moves by 1e-4 cm^2/s (under 1 % of its standard
+            // error) from 140 to 400 cells, and the fit costs a third
+            cells: (20 * slices).max(100),
             sampling: Sampling::SliceAverages,
             drift_width_cm: None,
         };

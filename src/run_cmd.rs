@@ -131,9 +131,17 @@ fn write_prediction(dir: &Path, m: &ReducedModel, until: f64) -> Result<pipeline
     Ok(pr)
 }
 
-/// Fits (unless model.json exists), predicts and draws every figure of a
-/// run folder; writes index.html. Returns the figure files.
-pub fn figures_for_run(dir: &Path, until: f64, refit: bool) -> Result<Vec<(String, String)>> {
+/// Fits (unless model.json exists, or always with `refit`), predicts and
+/// draws every figure of a run folder; writes index.html. With `savings`,
+/// also the error of the reduced model fitted on the DEM up to several t1
+/// against the DEM wall time it saves (savings.csv, about as long again as
+/// the fit itself). Returns the figure files.
+pub fn figures_for_run(
+    dir: &Path,
+    until: f64,
+    refit: bool,
+    savings: bool,
+) -> Result<Vec<(String, String)>> {
     let run: serde_json::Value = serde_json::from_str(
         &std::fs::read_to_string(dir.join("run.json"))
             .with_context(|| format!("{}: not a kiln run folder (no run.json)", dir.display()))?,
@@ -285,7 +293,11 @@ pub fn figures_for_run(dir: &Path, until: f64, refit: bool) -> Result<Vec<(Strin
     let sim_s = run["duration_s"].as_f64().unwrap_or(0.0)
         + run["settle_steps"].as_f64().unwrap_or(0.0) * run["dt_s"].as_f64().unwrap_or(0.0);
     let wall_per_sim = run["wall_s"].as_f64().unwrap_or(0.0) / sim_s.max(1e-9);
-    let sv = pipeline::savings(&p, length_cm, wall_per_sim);
+    let sv = if savings {
+        pipeline::savings(&p, length_cm, wall_per_sim)
+    } else {
+        vec![]
+    };
     let mut csv =
         String::from("t1_s,t2_s,d_cm2_s,rms_error,max_error,dem_wall_saved_s,model_wall_s,model\n");
     for r in &sv {
@@ -301,8 +313,10 @@ pub fn figures_for_run(dir: &Path, until: f64, refit: bool) -> Result<Vec<(Strin
             r.model
         ));
     }
-    kiln_pde::file::write_atomic(&dir.join("savings.csv"), csv.as_bytes())
-        .map_err(|e| anyhow!("{e}"))?;
+    if savings {
+        kiln_pde::file::write_atomic(&dir.join("savings.csv"), csv.as_bytes())
+            .map_err(|e| anyhow!("{e}"))?;
+    }
     if !sv.is_empty() {
         put(
             "savings.svg",
@@ -485,7 +499,7 @@ pub fn run(a: &RunArgs) -> CmdResult {
     };
     let mut bar = progress_bar(a.quiet);
     let s = kiln_dem::run(sc, &a.out, &opts, &mut *bar).map_err(dem_err)?;
-    let figs = figures_for_run(&a.out, a.until, true).map_err(failed)?;
+    let figs = figures_for_run(&a.out, a.until, true, true).map_err(failed)?;
     // run.json: what the pipeline did and how to repeat it.
     let path = a.out.join("run.json");
     let mut j: serde_json::Value =
@@ -683,7 +697,7 @@ pub fn figures(dir: &Path, until: f64) -> CmdResult {
             dir.display()
         )));
     }
-    let figs = figures_for_run(dir, until, false).map_err(failed)?;
+    let figs = figures_for_run(dir, until, false, true).map_err(failed)?;
     println!(
         "kiln figures: {} figures and index.html in {}",
         figs.len(),

@@ -12,6 +12,9 @@
 //! values = [10.0, 15.0, 20.0]
 //! duration_s = 4.0            # optional: override the scene's
 //! until_s = 600.0             # optional: the prediction's horizon
+//! point_savings = true        # optional: each point's savings.csv (the
+//!                             # reduced model's error against the DEM time
+//!                             # it saves; as long as the fit again)
 //! ```
 //!
 //! `mu` is the first (small) species' friction, `density_ratio` its density
@@ -72,6 +75,13 @@ pub struct SweepFile {
     /// Prediction horizon.
     #[serde(default = "default_until")]
     pub until_s: f64,
+    /// Whether each point also gets its savings.csv and savings.svg.
+    #[serde(default = "default_point_savings")]
+    pub point_savings: bool,
+}
+
+fn default_point_savings() -> bool {
+    true
 }
 
 fn default_until() -> f64 {
@@ -238,8 +248,7 @@ pub fn run(a: &Args) -> CmdResult {
                 let n = next.fetch_add(1, Ordering::SeqCst);
                 let Some(&k) = mine.get(n) else { break };
                 let dir = out.join(format!("point_{k:03}"));
-                if let Err(e) = run_point(&scenes[k], &dir, threads, settled.as_deref(), sw.until_s)
-                {
+                if let Err(e) = run_point(&scenes[k], &dir, threads, settled.as_deref(), &sw) {
                     errors.lock().unwrap().push(format!(
                         "point {k} ({} = {}): {e:#}",
                         sw.parameter, sw.values[k]
@@ -278,7 +287,7 @@ fn run_point(
     dir: &Path,
     threads: usize,
     settled: Option<&Path>,
-    until: f64,
+    sw: &SweepFile,
 ) -> Result<()> {
     // done before: index.html is the last file a finished point writes
     if ["model.json", "run.json", "index.html"]
@@ -299,7 +308,7 @@ fn run_point(
         ..Default::default()
     };
     kiln_dem::run(sc.clone(), dir, &opts, &mut |_| {}).map_err(|e| anyhow!("{e}"))?;
-    crate::run_cmd::figures_for_run(dir, until, true)?;
+    crate::run_cmd::figures_for_run(dir, sw.until_s, true, sw.point_savings)?;
     Ok(())
 }
 
@@ -535,6 +544,31 @@ pub fn collect(dir: &Path) -> Result<Vec<(String, String)>, CmdError> {
     let mut fits = serde_json::Map::new();
     // a seed is not a physical parameter: an ensemble has no trend to fit
     let trend = sw.parameter != "seed";
+    if trend && rows.len() == 2 {
+        // a line through two points has no residual to estimate its error
+        // from: the slope's error is propagated from the points' own
+        let (a, b) = (&rows[0], &rows[1]);
+        let dx = b.value - a.value;
+        if dx != 0.0 {
+            let slope = (b.d_cm2_s - a.d_cm2_s) / dx;
+            let se = a.d_stderr_cm2_s.hypot(b.d_stderr_cm2_s) / dx.abs();
+            // and from their block-bootstrap errors, which see the
+            // correlation in time that the Jacobian's do not
+            let boot = a.d_bootstrap_stderr_cm2_s.hypot(b.d_bootstrap_stderr_cm2_s) / dx.abs();
+            summary.push(format!(
+                "two points: dD/d{} = {slope:.4} cm^2/s per unit of {}, +- {se:.4} from the points' Jacobian standard errors ({:.1} of them from zero){}",
+                sw.parameter,
+                sw.parameter,
+                slope.abs() / se,
+                if boot.is_finite() {
+                    format!(", +- {boot:.4} from their block-bootstrap errors ({:.1} of them from zero)", slope.abs() / boot)
+                } else {
+                    String::new()
+                }
+            ));
+            fits.insert("two_point_slope".into(), serde_json::json!({"slope": slope, "stderr": se, "bootstrap_stderr": boot.is_finite().then_some(boot)}));
+        }
+    }
     if trend && rows.len() >= 2 {
         if let Ok(l) = kiln_fits::trends::line(&x, &y) {
             summary.push(format!(

@@ -270,7 +270,7 @@ fn a_sweep_runs_in_shards_resumes_and_collects_a_trend() {
     .unwrap();
     std::fs::write(
         dir.join("sweep.toml"),
-        "scene = \"tiny.toml\"\nparameter = \"omega_rpm\"\nvalues = [20.0, 40.0]\nuntil_s = 200.0\n",
+        "scene = \"tiny.toml\"\nparameter = \"omega_rpm\"\nvalues = [20.0, 40.0]\nuntil_s = 200.0\npoint_savings = false\n",
     )
     .unwrap();
     let out = dir.join("out");
@@ -288,6 +288,12 @@ fn a_sweep_runs_in_shards_resumes_and_collects_a_trend() {
         out.join("settled.ckpt").exists(),
         "one settled bed for all points"
     );
+    // point_savings = false: the points have their model but no savings rows.
+    for k in 0..2 {
+        let p = out.join(format!("point_{k:03}"));
+        assert!(p.join("model.json").exists() && p.join("mixing.svg").exists());
+        assert!(!p.join("savings.csv").exists() && !p.join("savings.svg").exists());
+    }
     // Done points are not run again.
     let t = std::time::Instant::now();
     let o = kiln()
@@ -328,6 +334,16 @@ fn a_sweep_runs_in_shards_resumes_and_collects_a_trend() {
         .skip(1)
         .map(|l| l.split(',').nth(1).unwrap().parse().unwrap())
         .collect();
+    // Two points: their slope, with the error propagated from theirs.
+    let tj: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("trends.json")).unwrap()).unwrap();
+    let slope = tj["fits"]["two_point_slope"]["slope"].as_f64().unwrap();
+    assert!(
+        (slope - (ds[1] - ds[0]) / 20.0).abs() < 1e-12,
+        "{slope} from {ds:?}"
+    );
+    let se = tj["fits"]["two_point_slope"]["stderr"].as_f64().unwrap();
+    assert!(se.is_finite() && se > 0.0, "{se}");
     let o = kiln()
         .arg("predict")
         .arg(&out)
