@@ -109,6 +109,27 @@ fn main() {
         per(sim.timers.integrate),
         per(sim.timers.neighbor)
     );
+    // KILN_PROBE_THREADS: advance() again on a pool of this many threads.
+    if let Some(t) = std::env::var("KILN_PROBE_THREADS")
+        .ok()
+        .and_then(|v| v.parse::<usize>().ok())
+    {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(t)
+            .build()
+            .unwrap();
+        sim.options.parallel = t > 1;
+        sim.timers = Default::default();
+        let t0 = Instant::now();
+        pool.install(|| sim.advance(reps as u64));
+        println!(
+            "advance on {t} threads: {:.1} ns per particle-step (forces {:.1}, integrate {:.1}, neighbour {:.1})",
+            t0.elapsed().as_secs_f64() / reps as f64 / n * 1e9,
+            per(sim.timers.forces),
+            per(sim.timers.integrate),
+            per(sim.timers.neighbor)
+        );
+    }
 }
 
 fn phase1(sim: &kiln_dem::Simulation) -> usize {

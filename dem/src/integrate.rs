@@ -20,7 +20,7 @@ const CHUNK: usize = 256;
 /// once, with the same arithmetic as separate passes would do.
 #[allow(clippy::too_many_arguments)]
 #[inline(always)]
-fn pass_chunk(
+pub(crate) fn pass_chunk(
     x: &mut [[f64; 3]],
     v: &mut [[f64; 3]],
     w: &mut [[f64; 3]],

@@ -37,6 +37,7 @@ pub mod scene;
 pub mod sim;
 pub mod species;
 pub mod state;
+mod team;
 pub mod walls;
 
 pub use error::{DemError, Result};

@@ -14,7 +14,8 @@ use crate::walls::Walls;
 /// Wall-clock time spent in each stage.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct StageTimers {
-    /// Velocity Verlet (both halves).
+    /// Velocity Verlet (both halves), with the adds of the pair reactions
+    /// that cross blocks (fused into the same pass over each block).
     pub integrate: Duration,
     /// Displacement check, spatial sort and Verlet list.
     pub neighbor: Duration,
@@ -79,7 +80,7 @@ pub struct Simulation {
     pub timers: StageTimers,
     /// Options.
     pub options: SimOptions,
-    ws: ForceWorkspace,
+    pub(crate) ws: ForceWorkspace,
 }
 
 impl Simulation {
@@ -142,7 +143,7 @@ impl Simulation {
         self.step.checked_sub(self.settle_steps)
     }
 
-    fn update_omega(&mut self) {
+    pub(crate) fn update_omega(&mut self) {
         self.walls.omega_rad_s = if self.step >= self.settle_steps {
             self.scene.omega_rad_s
         } else {
@@ -151,15 +152,23 @@ impl Simulation {
     }
 
     fn compute_forces(&mut self) {
+        self.compute_forces_then(None);
+    }
+
+    /// The forces, then `then` on each block once its forces are complete.
+    fn compute_forces_then(&mut self, then: Option<forces::ThenIntegrate>) -> forces::ForcesDone {
         if self.options.track_energy {
-            self.forces_with::<true>();
+            self.forces_with::<true>(then)
         } else {
-            self.forces_with::<false>();
+            self.forces_with::<false>(then)
         }
     }
 
-    fn forces_with<const E: bool>(&mut self) {
-        let pw = forces::compute::<E>(
+    fn forces_with<const E: bool>(
+        &mut self,
+        then: Option<forces::ThenIntegrate>,
+    ) -> forces::ForcesDone {
+        let done = forces::compute_then::<E>(
             &mut self.p,
             &self.nl,
             &self.scene.pairs,
@@ -167,11 +176,14 @@ impl Simulation {
             self.dt,
             self.options.parallel,
             &mut self.ws,
+            then,
         );
         if E {
+            let pw = done.powers;
             self.energy.dissipated_j += (pw.pair_dissipation_w + pw.wall_dissipation_w) * self.dt;
             self.energy.wall_work_j += pw.wall_power_w * self.dt;
         }
+        done
     }
 
     /// One time step of velocity Verlet; see [`Simulation::advance`].
@@ -181,42 +193,58 @@ impl Simulation {
 
     /// `n` time steps of velocity Verlet, each in stages:
     ///
-    /// 1. `integrate`: half kick with the current forces, then drift (the
-    ///    second half kick of the step before is fused into this pass, with
-    ///    the same arithmetic, so `advance(n)` equals n calls of `step`
-    ///    bit for bit);
+    /// 1. `integrate`: half kick with the current forces, then drift;
     /// 2. `neighbor`: if a particle may have moved more than half the skin,
     ///    sort the particles in space and rebuild the Verlet list;
     /// 3. `forces`: Eq. (fn), Eq. (fric1) and rolling resistance for every
     ///    pair, Eq. (fn) and Eq. (fric2) at the walls (which rotate once the
     ///    settling is over);
+    /// 4. `integrate`: the second half kick with the new forces.
     ///
-    /// and, after the last, 4. `integrate`: the second half kick.
+    /// Stage 4 and the next step's stage 1 run as one pass with the same
+    /// arithmetic (two half kicks, then the drift), and that pass runs on
+    /// each block of particles inside the force stage's second parallel
+    /// pass, as soon as the block's forces are complete (see
+    /// [`forces::compute_then`]). So `advance(n)` equals n calls of `step`
+    /// bit for bit, on any number of threads.
     pub fn advance(&mut self, n: u64) {
         if n == 0 {
             return;
         }
         let par = self.options.parallel;
+        let t0 = Instant::now();
+        let mut vmax = integrate::kick_drift(&mut self.p, self.dt, self.gravity, par, false);
+        self.timers.integrate += t0.elapsed();
+        let threads = rayon::current_num_threads();
+        if par && threads > 1 && NeighborList::blocks(self.p.len()) > 1 {
+            if self.options.track_energy {
+                crate::team::advance::<true>(self, n, threads, vmax);
+            } else {
+                crate::team::advance::<false>(self, n, threads, vmax);
+            }
+            return;
+        }
         for s in 0..n {
-            let t0 = Instant::now();
-            let vmax = integrate::kick_drift(&mut self.p, self.dt, self.gravity, par, s > 0);
-            self.nl.moved(vmax * self.dt);
             let t1 = Instant::now();
+            self.nl.moved(vmax * self.dt);
             if self.nl.needs_rebuild(&self.p) {
                 self.nl.rebuild(&mut self.p);
             }
             let t2 = Instant::now();
             self.step += 1;
             self.update_omega();
-            self.compute_forces();
+            let last = s + 1 == n;
+            let done = self.compute_forces_then(Some(forces::ThenIntegrate {
+                kicks: if last { 1 } else { 2 },
+                drift: !last,
+                gravity: self.gravity,
+            }));
+            vmax = done.max_speed_m_s;
             let t3 = Instant::now();
-            self.timers.integrate += t1 - t0;
             self.timers.neighbor += t2 - t1;
-            self.timers.forces += t3 - t2;
+            self.timers.forces += (t3 - t2).saturating_sub(done.finish);
+            self.timers.integrate += done.finish;
         }
-        let t3 = Instant::now();
-        integrate::kick(&mut self.p, self.dt, self.gravity, par);
-        self.timers.integrate += t3.elapsed();
     }
 
     /// An error if a particle is NaN or outside the drum.

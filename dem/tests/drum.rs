@@ -183,6 +183,62 @@ fn results_do_not_depend_on_the_thread_count() {
     }
 }
 
+/// The team time loop (one `advance(n)` on several threads, through
+/// rebuilds of the list) against the serial loop, energy book included.
+#[test]
+fn the_team_time_loop_equals_the_serial_one_bit_for_bit() {
+    let state = |threads: usize, parallel: bool| {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        let (scene, p) = kiln_dem::bench::drum_case();
+        let opts = SimOptions {
+            parallel,
+            track_energy: true,
+            ..Default::default()
+        };
+        pool.install(|| {
+            let mut sim = Simulation::from_particles(scene, p, 0, opts);
+            let builds = sim.nl.builds;
+            sim.advance(2500);
+            assert!(sim.nl.builds > builds, "the list was rebuilt on the way");
+            sim.advance(1);
+            (
+                sim.p.pos,
+                sim.p.vel,
+                sim.p.omega,
+                sim.p.tag,
+                sim.energy.dissipated_j,
+                sim.energy.wall_work_j,
+                sim.step,
+            )
+        })
+    };
+    let serial = state(1, false);
+    assert!(serial.4 > 0.0, "energy is booked");
+    for threads in [2, 3] {
+        let s = state(threads, true);
+        assert!(s == serial, "{threads} threads differ from the serial run");
+    }
+}
+
+/// A panic on one thread of the team (here the species check) reaches the
+/// caller instead of leaving the others waiting at a barrier.
+#[test]
+fn a_panic_in_the_team_time_loop_reaches_the_caller() {
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(2)
+        .build()
+        .unwrap();
+    let (scene, p) = kiln_dem::bench::drum_case();
+    let mut sim = Simulation::from_particles(scene, p, 0, SimOptions::default());
+    sim.p.species[7] = 200;
+    let r =
+        pool.install(|| std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| sim.advance(10))));
+    assert!(r.is_err(), "the bad species is caught");
+}
+
 #[test]
 fn a_killed_run_resumes_bit_for_bit() {
     let out = "energy_every_s = 0.05\ncheckpoint_every_s = 0.1\ntracks = { every_s = 0.05 }";

@@ -1,0 +1,422 @@
+//! The multi-threaded time loop of [`Simulation::advance`]: one team of the
+//! rayon pool's threads runs all the steps, each thread always on the same
+//! contiguous range of blocks ([`forces::team_ranges`]), with spinning
+//! barriers between the stages instead of a parallel region per stage.
+//!
+//! A parallel region per stage cost this loop most of its second core: a
+//! worker took 4 to 9 us to start each region, and the cache lines of a
+//! block moved between cores when another thread took it in the next
+//! stage (measured with `forces_probe` and KILN_PROBE_THREADS=2: the
+//! integration pass took as long on two threads as on one).
+//!
+//! Each step, with thread 0 doing the serial parts:
+//!
+//! 1. (thread 0) the displacement check and, when due, the rebuild of the
+//!    list; the drum's angular velocity; the block ranges;
+//! 2. every thread: [`forces::force_block`] on its blocks;
+//! 3. (thread 0) [`ForceWorkspace::build_targets`];
+//! 4. every thread: [`forces::finish_block`] on its blocks: the reactions
+//!    from earlier blocks, then the second half kick of this step and (but
+//!    for the last step) the first half kick and the drift of the next.
+//!
+//! Which thread runs a block changes nothing in its arithmetic, so the
+//! trajectory is the same bit for bit as [`forces::compute_then`]'s on any
+//! number of threads (the tests of `sim` and `tests/` compare them).
+
+use std::cell::UnsafeCell;
+use std::ops::Range;
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+use std::time::{Duration, Instant};
+
+use crate::forces::{self, BlockScratch, ForceInput, ForceWorkspace, ThenIntegrate};
+use crate::neighbor::{NeighborList, BLOCK};
+use crate::sim::Simulation;
+
+/// A barrier for the threads of a team that spins (then yields), so that a
+/// waiting thread resumes within a few hundred nanoseconds.
+struct SpinBarrier {
+    n: usize,
+    count: AtomicUsize,
+    generation: AtomicUsize,
+    poisoned: AtomicBool,
+}
+
+impl SpinBarrier {
+    fn new(n: usize) -> Self {
+        SpinBarrier {
+            n,
+            count: AtomicUsize::new(0),
+            generation: AtomicUsize::new(0),
+            poisoned: AtomicBool::new(false),
+        }
+    }
+
+    /// Waits until all `n` threads have arrived. Panics if a thread of the
+    /// team panicked (it would never arrive).
+    fn wait(&self) {
+        let g = self.generation.load(Ordering::Acquire);
+        if self.count.fetch_add(1, Ordering::AcqRel) + 1 == self.n {
+            self.count.store(0, Ordering::Relaxed);
+            self.generation.store(g.wrapping_add(1), Ordering::Release);
+            return;
+        }
+        let mut spins = 0u32;
+        while self.generation.load(Ordering::Acquire) == g {
+            if self.poisoned.load(Ordering::Relaxed) {
+                panic!("kiln-dem: another thread of the time loop panicked");
+            }
+            if spins < 1 << 16 {
+                std::hint::spin_loop();
+                spins += 1;
+            } else {
+                std::thread::yield_now();
+            }
+        }
+    }
+}
+
+/// Marks the barrier poisoned when its thread unwinds.
+struct PoisonOnPanic<'a>(&'a AtomicBool);
+
+impl Drop for PoisonOnPanic<'_> {
+    fn drop(&mut self) {
+        if std::thread::panicking() {
+            self.0.store(true, Ordering::Relaxed);
+        }
+    }
+}
+
+/// Where the arrays of the step lie (they move when the list is rebuilt,
+/// which sorts the particles), written by thread 0 between barriers.
+#[derive(Clone, Copy)]
+struct Arrays {
+    n: usize,
+    nb: usize,
+    ft: *mut [f64; 6],
+    xi: *mut [f64; 9],
+    on: *mut u8,
+    pos: *mut [f64; 3],
+    vel: *mut [f64; 3],
+    omega: *mut [f64; 3],
+    radius: *const f64,
+    inv_m: *const f64,
+    inv_i: *const f64,
+    species: *const u8,
+    blocks: *mut BlockScratch,
+    power: *mut [f64; 3],
+    v2: *mut f64,
+    block_ns: *mut f64,
+    targets: *const Vec<(u32, u32, u32)>,
+    nl: *const NeighborList,
+    table: *const crate::species::PairTable,
+    walls: *const crate::walls::Walls,
+    dt: f64,
+    then: ThenIntegrate,
+    stop: bool,
+}
+
+/// What thread 0 publishes for the others.
+struct Shared {
+    arrays: UnsafeCell<Option<Arrays>>,
+    ranges: UnsafeCell<Vec<Range<usize>>>,
+    /// The largest speed after the last drift (thread 0 only).
+    vmax: UnsafeCell<f64>,
+}
+
+// SAFETY: the cells are written by thread 0 only while every other thread
+// waits at a barrier, and read by all only after the barrier that follows.
+unsafe impl Sync for Shared {}
+
+/// The simulation, for thread 0's serial parts.
+struct SimPtr(*mut Simulation);
+// SAFETY: dereferenced by thread 0 only, while the others wait at a barrier
+// holding no reference into it.
+unsafe impl Sync for SimPtr {}
+
+impl SimPtr {
+    /// The pointer (a method, so that closures capture the Sync wrapper).
+    fn get(&self) -> *mut Simulation {
+        self.0
+    }
+}
+
+/// `s[r.start * per .. r.end * per]`, clipped to `len`, as a slice.
+///
+/// # Safety
+/// `base` points to `len` valid elements, and no other live reference
+/// overlaps the range for as long as the returned slice lives (mutable) or
+/// no mutable one does (shared).
+unsafe fn range_mut<'a, T>(base: *mut T, len: usize, r: &Range<usize>, per: usize) -> &'a mut [T] {
+    let (a, b) = ((r.start * per).min(len), (r.end * per).min(len));
+    // SAFETY: a <= b <= len; exclusivity is the caller's.
+    unsafe { std::slice::from_raw_parts_mut(base.add(a), b - a) }
+}
+
+/// Steps `n >= 1` times on a team of `threads >= 2` (the current rayon
+/// pool), starting from the state after the first half kick and drift
+/// (`vmax`: the largest speed after it). Returns nothing; the state, the
+/// step counter, the energy book and the timers are updated as by the
+/// serial loop.
+pub(crate) fn advance<const E: bool>(sim: &mut Simulation, n: u64, threads: usize, vmax: f64) {
+    let barrier = SpinBarrier::new(threads);
+    let shared = Shared {
+        arrays: UnsafeCell::new(None),
+        ranges: UnsafeCell::new(Vec::with_capacity(threads)),
+        vmax: UnsafeCell::new(vmax),
+    };
+    let simp = SimPtr(sim);
+    rayon::broadcast(|ctx| {
+        let k = ctx.index();
+        let _poison = PoisonOnPanic(&barrier.poisoned);
+        let (mut t_neighbor, mut t_forces, mut t_finish) =
+            (Duration::ZERO, Duration::ZERO, Duration::ZERO);
+        let mut s = 0u64;
+        loop {
+            if k == 0 {
+                // SAFETY: thread 0 only, while the others wait at the
+                // barrier below (or have not reached it yet) holding no
+                // reference into the simulation or the cells.
+                t_neighbor += unsafe { prepare(&mut *simp.get(), &shared, s, n, threads) };
+            }
+            barrier.wait();
+            // SAFETY: written by thread 0 before the barrier; read-only now.
+            let (a, range) = unsafe {
+                (
+                    (*shared.arrays.get()).expect("prepared"),
+                    (&*shared.ranges.get())[k].clone(),
+                )
+            };
+            if a.stop {
+                break;
+            }
+            let t0 = Instant::now();
+            {
+                // SAFETY: during this stage the particle state (pos, vel,
+                // omega, radius, inv_i, species) and the list, table and
+                // walls are read only; ft, xi, on, the block scratch and
+                // powers are written only in each thread's own block range.
+                let inp = unsafe {
+                    ForceInput {
+                        pos: std::slice::from_raw_parts(a.pos, a.n),
+                        vel: std::slice::from_raw_parts(a.vel, a.n),
+                        omega: std::slice::from_raw_parts(a.omega, a.n),
+                        radius: std::slice::from_raw_parts(a.radius, a.n),
+                        inv_i: std::slice::from_raw_parts(a.inv_i, a.n),
+                        species: std::slice::from_raw_parts(a.species, a.n),
+                        nl: &*a.nl,
+                        table: &*a.table,
+                        walls: &*a.walls,
+                        dt: a.dt,
+                    }
+                };
+                let (ft, xi, on, sc, pw, ns) = unsafe {
+                    (
+                        range_mut(a.ft, a.n, &range, BLOCK),
+                        range_mut(a.xi, a.n, &range, BLOCK),
+                        range_mut(a.on, a.n, &range, BLOCK),
+                        range_mut(a.blocks, a.nb, &range, 1),
+                        range_mut(a.power, a.nb, &range, 1),
+                        range_mut(a.block_ns, a.nb, &range, 1),
+                    )
+                };
+                let mut clock = Instant::now();
+                for (i, (((((f, x), o), c), p), ns)) in ft
+                    .chunks_mut(BLOCK)
+                    .zip(xi.chunks_mut(BLOCK))
+                    .zip(on.chunks_mut(BLOCK))
+                    .zip(sc.iter_mut())
+                    .zip(pw.iter_mut())
+                    .zip(ns.iter_mut())
+                    .enumerate()
+                {
+                    forces::force_block::<E>(&inp, range.start + i, f, x, o, c, p);
+                    // the block's time, smoothed (load balance only)
+                    let now = Instant::now();
+                    let t = (now - clock).as_nanos() as f64;
+                    clock = now;
+                    *ns = if *ns > 0.0 {
+                        0.9 * *ns + 0.1 * t
+                    } else {
+                        t.max(1.0)
+                    };
+                }
+            }
+            barrier.wait();
+            let t1 = Instant::now();
+            if k == 0 {
+                // SAFETY: thread 0 only, while the others wait.
+                unsafe { (*simp.get()).ws.build_targets() };
+            }
+            barrier.wait();
+            {
+                // SAFETY: during this stage the block scratch, the targets
+                // and the inverse masses and inertias are read only; ft,
+                // pos, vel, omega and v2 are written only in each thread's
+                // own block range.
+                let (blocks, targets, inv_m, inv_i) = unsafe {
+                    (
+                        std::slice::from_raw_parts(a.blocks, a.nb),
+                        std::slice::from_raw_parts(a.targets, a.nb),
+                        std::slice::from_raw_parts(a.inv_m, a.n),
+                        std::slice::from_raw_parts(a.inv_i, a.n),
+                    )
+                };
+                let (ft, x, v, w, v2) = unsafe {
+                    (
+                        range_mut(a.ft, a.n, &range, BLOCK),
+                        range_mut(a.pos, a.n, &range, BLOCK),
+                        range_mut(a.vel, a.n, &range, BLOCK),
+                        range_mut(a.omega, a.n, &range, BLOCK),
+                        range_mut(a.v2, a.nb, &range, 1),
+                    )
+                };
+                for (i, ((((f, x), v), w), v2)) in ft
+                    .chunks_mut(BLOCK)
+                    .zip(x.chunks_mut(BLOCK))
+                    .zip(v.chunks_mut(BLOCK))
+                    .zip(w.chunks_mut(BLOCK))
+                    .zip(v2.iter_mut())
+                    .enumerate()
+                {
+                    let t = range.start + i;
+                    let lo = t * BLOCK;
+                    let hi = lo + f.len();
+                    *v2 = forces::finish_block(
+                        t,
+                        blocks,
+                        targets,
+                        f,
+                        x,
+                        v,
+                        w,
+                        &inv_m[lo..hi],
+                        &inv_i[lo..hi],
+                        Some(a.then),
+                        a.dt,
+                    );
+                }
+            }
+            barrier.wait();
+            if k == 0 {
+                t_forces += t1 - t0;
+                t_finish += t1.elapsed();
+            }
+            s += 1;
+        }
+        if k == 0 {
+            // SAFETY: thread 0 only; the others have left the loop and hold
+            // no reference into the simulation.
+            let sim = unsafe { &mut *simp.get() };
+            sim.timers.neighbor += t_neighbor;
+            sim.timers.forces += t_forces;
+            sim.timers.integrate += t_finish;
+        }
+    });
+}
+
+/// Thread 0's serial part before step `s` (0-based; `s == n`: after the
+/// last): books the energy of the step before and takes its largest speed,
+/// then checks the displacements, rebuilds the list when due, sets the
+/// drum's angular velocity and publishes the arrays and block ranges.
+/// Returns its wall time.
+///
+/// # Safety
+/// Only while no other thread holds a reference into `sim` or reads the
+/// cells of `shared`.
+unsafe fn prepare(
+    sim: &mut Simulation,
+    shared: &Shared,
+    s: u64,
+    n: u64,
+    threads: usize,
+) -> Duration {
+    let t = Instant::now();
+    // SAFETY: the caller's.
+    let (arrays, ranges, vmax) = unsafe {
+        (
+            &mut *shared.arrays.get(),
+            &mut *shared.ranges.get(),
+            &mut *shared.vmax.get(),
+        )
+    };
+    if s > 0 {
+        let ws: &ForceWorkspace = &sim.ws;
+        if sim.options.track_energy {
+            let (mut pd, mut wd, mut wp) = (0.0, 0.0, 0.0);
+            for pw in &ws.block_power {
+                pd += pw[0];
+                wd += pw[1];
+                wp += pw[2];
+            }
+            sim.energy.dissipated_j += (pd + wd) * sim.dt;
+            sim.energy.wall_work_j += wp * sim.dt;
+        }
+        *vmax = ws.block_v2.iter().copied().fold(0.0, f64::max).sqrt();
+    }
+    if s == n {
+        *arrays = arrays.map(|a| Arrays { stop: true, ..a });
+        return t.elapsed();
+    }
+    sim.nl.moved(*vmax * sim.dt);
+    if sim.nl.needs_rebuild(&sim.p) {
+        sim.nl.rebuild(&mut sim.p);
+    }
+    sim.step += 1;
+    sim.update_omega();
+    let np = sim.p.len();
+    let nb = NeighborList::blocks(np);
+    sim.ws.prepare(nb);
+    let p = &mut sim.p;
+    ForceInput {
+        pos: &p.pos,
+        vel: &p.vel,
+        omega: &p.omega,
+        radius: &p.radius,
+        inv_i: &p.inv_inertia,
+        species: &p.species,
+        nl: &sim.nl,
+        table: &sim.scene.pairs,
+        walls: &sim.walls,
+        dt: sim.dt,
+    }
+    .check();
+    assert!(
+        p.ft.len() == np
+            && p.wall_xi.len() == np
+            && p.wall_on.len() == np
+            && p.inv_mass.len() == np,
+        "the particle arrays differ in length"
+    );
+    forces::team_ranges(&sim.nl, np, &sim.ws.block_ns, threads, ranges);
+    let last = s + 1 == n;
+    *arrays = Some(Arrays {
+        n: np,
+        nb,
+        ft: p.ft.as_mut_ptr(),
+        xi: p.wall_xi.as_mut_ptr(),
+        on: p.wall_on.as_mut_ptr(),
+        pos: p.pos.as_mut_ptr(),
+        vel: p.vel.as_mut_ptr(),
+        omega: p.omega.as_mut_ptr(),
+        radius: p.radius.as_ptr(),
+        inv_m: p.inv_mass.as_ptr(),
+        inv_i: p.inv_inertia.as_ptr(),
+        species: p.species.as_ptr(),
+        blocks: sim.ws.blocks.as_mut_ptr(),
+        power: sim.ws.block_power.as_mut_ptr(),
+        v2: sim.ws.block_v2.as_mut_ptr(),
+        block_ns: sim.ws.block_ns.as_mut_ptr(),
+        targets: sim.ws.targets.as_ptr(),
+        nl: &sim.nl,
+        table: &sim.scene.pairs,
+        walls: &sim.walls,
+        dt: sim.dt,
+        then: ThenIntegrate {
+            kicks: if last { 1 } else { 2 },
+            drift: !last,
+            gravity: sim.gravity,
+        },
+        stop: false,
+    });
+    t.elapsed()
+}
