@@ -32,8 +32,9 @@ use crate::forces::{self, BlockScratch, ForceInput, ForceWorkspace, ThenIntegrat
 use crate::neighbor::{NeighborList, BLOCK};
 use crate::sim::Simulation;
 
-/// A barrier for the threads of a team that spins (then yields), so that a
-/// waiting thread resumes within a few hundred nanoseconds.
+/// A barrier for the threads of a team that spins, so that a waiting
+/// thread resumes within a few hundred nanoseconds; after about 65,000 spins
+/// it yields its core instead (a machine with more threads than cores).
 struct SpinBarrier {
     n: usize,
     count: AtomicUsize,
