@@ -26,21 +26,33 @@
 use std::cell::UnsafeCell;
 use std::ops::Range;
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+use std::sync::{Condvar, Mutex};
 use std::time::{Duration, Instant};
 
 use crate::forces::{self, BlockScratch, ForceInput, ForceWorkspace, ThenIntegrate};
 use crate::neighbor::{NeighborList, BLOCK};
 use crate::sim::Simulation;
 
-/// A barrier for the threads of a team that spins, so that a waiting
-/// thread resumes within a few hundred nanoseconds; after about 65,000 spins
-/// it yields its core instead (a machine with more threads than cores).
+/// A barrier for the threads of a team. A waiting thread spins first, so
+/// that it resumes within a few hundred nanoseconds (the usual wait is a few
+/// microseconds of load imbalance), yielding every 64th spin, and after
+/// [`SPINS`] spins it sleeps on a condition variable. With more runnable
+/// threads than cores (two 2-thread runs on two cores), spinning alone kept
+/// the thread waited for off its core: such a pair of benchmark runs took
+/// 3.7 s each with pure spinning, 1.8 s with this barrier, 1.55 s with
+/// rayon's regions; alone on the machine the team is the faster.
 struct SpinBarrier {
     n: usize,
     count: AtomicUsize,
     generation: AtomicUsize,
     poisoned: AtomicBool,
+    sleepers: AtomicUsize,
+    lock: Mutex<()>,
+    wake: Condvar,
 }
+
+/// Spins of a waiting thread before it sleeps (every 64th a yield).
+const SPINS: u32 = 1 << 13;
 
 impl SpinBarrier {
     fn new(n: usize) -> Self {
@@ -49,40 +61,74 @@ impl SpinBarrier {
             count: AtomicUsize::new(0),
             generation: AtomicUsize::new(0),
             poisoned: AtomicBool::new(false),
+            sleepers: AtomicUsize::new(0),
+            lock: Mutex::new(()),
+            wake: Condvar::new(),
+        }
+    }
+
+    fn check_poison(&self) {
+        if self.poisoned.load(Ordering::SeqCst) {
+            panic!("kiln-dem: another thread of the time loop panicked");
         }
     }
 
     /// Waits until all `n` threads have arrived. Panics if a thread of the
     /// team panicked (it would never arrive).
     fn wait(&self) {
-        let g = self.generation.load(Ordering::Acquire);
+        let g = self.generation.load(Ordering::SeqCst);
         if self.count.fetch_add(1, Ordering::AcqRel) + 1 == self.n {
             self.count.store(0, Ordering::Relaxed);
-            self.generation.store(g.wrapping_add(1), Ordering::Release);
+            // (SeqCst with the sleepers' count: a sleeper either sees the
+            // new generation or is seen and woken)
+            self.generation.store(g.wrapping_add(1), Ordering::SeqCst);
+            if self.sleepers.load(Ordering::SeqCst) > 0 {
+                let _l = self.lock.lock().unwrap_or_else(|e| e.into_inner());
+                self.wake.notify_all();
+            }
             return;
         }
-        let mut spins = 0u32;
-        while self.generation.load(Ordering::Acquire) == g {
-            if self.poisoned.load(Ordering::Relaxed) {
-                panic!("kiln-dem: another thread of the time loop panicked");
+        for i in 0..SPINS {
+            if self.generation.load(Ordering::Acquire) != g {
+                return;
             }
-            if spins < 1 << 16 {
-                std::hint::spin_loop();
-                spins += 1;
-            } else {
+            self.check_poison();
+            // every 64th spin yields: with more runnable threads than
+            // cores, the thread waited for gets the core
+            if i % 64 == 63 {
                 std::thread::yield_now();
+            } else {
+                std::hint::spin_loop();
             }
         }
+        let mut l = self.lock.lock().unwrap_or_else(|e| e.into_inner());
+        self.sleepers.fetch_add(1, Ordering::SeqCst);
+        while self.generation.load(Ordering::SeqCst) == g {
+            if self.poisoned.load(Ordering::SeqCst) {
+                self.sleepers.fetch_sub(1, Ordering::SeqCst);
+                drop(l);
+                panic!("kiln-dem: another thread of the time loop panicked");
+            }
+            l = self
+                .wake
+                .wait_timeout(l, Duration::from_millis(10))
+                .unwrap_or_else(|e| e.into_inner())
+                .0;
+        }
+        self.sleepers.fetch_sub(1, Ordering::SeqCst);
     }
 }
 
-/// Marks the barrier poisoned when its thread unwinds.
-struct PoisonOnPanic<'a>(&'a AtomicBool);
+/// Marks the barrier poisoned when its thread unwinds, and wakes the
+/// sleepers so that they see it.
+struct PoisonOnPanic<'a>(&'a SpinBarrier);
 
 impl Drop for PoisonOnPanic<'_> {
     fn drop(&mut self) {
         if std::thread::panicking() {
-            self.0.store(true, Ordering::Relaxed);
+            self.0.poisoned.store(true, Ordering::SeqCst);
+            let _l = self.0.lock.lock().unwrap_or_else(|e| e.into_inner());
+            self.0.wake.notify_all();
         }
     }
 }
@@ -168,7 +214,7 @@ pub(crate) fn advance<const E: bool>(sim: &mut Simulation, n: u64, threads: usiz
     let simp = SimPtr(sim);
     rayon::broadcast(|ctx| {
         let k = ctx.index();
-        let _poison = PoisonOnPanic(&barrier.poisoned);
+        let _poison = PoisonOnPanic(&barrier);
         let (mut t_neighbor, mut t_forces, mut t_finish) =
             (Duration::ZERO, Duration::ZERO, Duration::ZERO);
         let mut s = 0u64;
