@@ -293,7 +293,12 @@ pub(crate) fn force_block<const E: bool>(
 
     let lo = b * BLOCK;
     let hi = lo + ft.len();
-    ft.fill([0.0; 6]);
+    // Zeroed 32 slots (1.5 kB) at a time: below glibc's threshold for
+    // `rep stosb`, which costs 47 instructions per particle under callgrind
+    // for the block at once (the hardware runs either about as fast).
+    for c in ft.chunks_mut(32) {
+        c.fill([0.0; 6]);
+    }
     let mut pair_diss = 0.0;
     // 1. Find the touching pairs of the block, in list order, a chunk at
     //    a time (branch-free compaction).
@@ -433,6 +438,12 @@ pub(crate) fn force_block<const E: bool>(
     let mut wall_diss = 0.0;
     let mut wall_power = 0.0;
     for i in lo..hi {
+        // Most particles touch no wall and have no history there: only the
+        // position and radius are read for them (Walls::forces would return
+        // at once, but the arguments would be loaded first).
+        if on[i - lo] == 0 && !walls.touches(pos[i], radius[i]) {
+            continue;
+        }
         let w = walls.forces::<E>(
             pos[i],
             vel[i],

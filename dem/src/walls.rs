@@ -97,6 +97,15 @@ impl Walls {
         [out.dissipation_w, out.wall_power_w]
     }
 
+    /// True when a particle of radius r at x touches the mantle or a cap
+    /// (the test [`Walls::forces`] starts with; false without walls).
+    #[inline(always)]
+    pub fn touches(&self, x: [f64; 3], r: f64) -> bool {
+        let rho2 = x[0] * x[0] + x[1] * x[1];
+        let reach = self.radius_m - r;
+        self.enabled & ((rho2 > reach * reach) | (x[2] < r) | (x[2] > self.length_m - r))
+    }
+
     /// True when the centre of a particle of radius r lies where no
     /// particle can be (beyond the walls by more than its radius), or is NaN.
     pub fn escaped(&self, x: [f64; 3], r: f64) -> bool {
