@@ -258,7 +258,10 @@ impl ForceInput<'_> {
         );
         let ns = self.table.n;
         assert!(
-            self.table.pp.len() >= ns * ns && self.species.iter().all(|&s| (s as usize) < ns),
+            self.table.pp.len() >= ns * ns
+                // (a max over the bytes: vectorises, unlike an early-exit scan)
+                && ((self.species.iter().fold(0u8, |m, &s| m.max(s)) as usize) < ns
+                    || self.species.is_empty()),
             "a particle's species has no row in the pair table"
         );
     }

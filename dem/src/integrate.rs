@@ -13,11 +13,8 @@ use crate::state::Particles;
 
 const CHUNK: usize = 256;
 
-/// One pass over a chunk: `kicks` half kicks of v and w (each
-/// `v + (dt/2) F/m + (dt/2) g`, `w + (dt/2) T/I`, in that order of
-/// operations), then, if `drift`, `x += dt v`; returns the largest |v|^2
-/// after the kicks (0 without a drift). Every particle is loaded and stored
-/// once, with the same arithmetic as separate passes would do.
+/// [`pass_chunk_k`] for run-time `kicks` (0, 1 or 2) and `drift`: each
+/// combination compiled on its own, so that the kicks unroll.
 #[allow(clippy::too_many_arguments)]
 #[inline(always)]
 pub(crate) fn pass_chunk(
@@ -32,6 +29,34 @@ pub(crate) fn pass_chunk(
     kicks: usize,
     drift: bool,
 ) -> f64 {
+    match (kicks, drift) {
+        (2, true) => pass_chunk_k::<2, true>(x, v, w, ft, im, ii, dt, g),
+        (1, true) => pass_chunk_k::<1, true>(x, v, w, ft, im, ii, dt, g),
+        (1, false) => pass_chunk_k::<1, false>(x, v, w, ft, im, ii, dt, g),
+        (0, true) => pass_chunk_k::<0, true>(x, v, w, ft, im, ii, dt, g),
+        (2, false) => pass_chunk_k::<2, false>(x, v, w, ft, im, ii, dt, g),
+        (0, false) => pass_chunk_k::<0, false>(x, v, w, ft, im, ii, dt, g),
+        (k, _) => panic!("pass_chunk: {k} half kicks (allowed 0, 1 or 2)"),
+    }
+}
+
+/// One pass over a chunk: `KICKS` half kicks of v and w (each
+/// `v + (dt/2) F/m + (dt/2) g`, `w + (dt/2) T/I`, in that order of
+/// operations), then, if `DRIFT`, `x += dt v`; returns the largest |v|^2
+/// after the kicks (0 without a drift). Every particle is loaded and stored
+/// once, with the same arithmetic as separate passes would do.
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+fn pass_chunk_k<const KICKS: usize, const DRIFT: bool>(
+    x: &mut [[f64; 3]],
+    v: &mut [[f64; 3]],
+    w: &mut [[f64; 3]],
+    ft: &[[f64; 6]],
+    im: &[f64],
+    ii: &[f64],
+    dt: f64,
+    g: [f64; 3],
+) -> f64 {
     let h = 0.5 * dt;
     let hg = [h * g[0], h * g[1], h * g[2]];
     let mut v2max: f64 = 0.0;
@@ -43,7 +68,7 @@ pub(crate) fn pass_chunk(
         let a = h * im;
         let b = h * ii;
         let (mut vv, mut ww) = (*v, *w);
-        for _ in 0..kicks {
+        for _ in 0..KICKS {
             vv = [
                 vv[0] + a * ft[0] + hg[0],
                 vv[1] + a * ft[1] + hg[1],
@@ -53,7 +78,7 @@ pub(crate) fn pass_chunk(
         }
         *v = vv;
         *w = ww;
-        if drift {
+        if DRIFT {
             *x = [x[0] + dt * vv[0], x[1] + dt * vv[1], x[2] + dt * vv[2]];
             v2max = v2max.max(vv[0] * vv[0] + vv[1] * vv[1] + vv[2] * vv[2]);
         }
