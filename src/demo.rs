@@ -333,7 +333,7 @@ struct DemoSweep {
 
 /// The demo's sweeps: the paper's density ratios of Fig. micro_1(a), and two
 /// points each of mu and Omega within the paper's ranges (Figs. dep_mu and
-/// diff_omega), so that the three take about 70 s on two cores. Each
+/// diff_omega), so that the three take about 65 s on two cores. Each
 /// point's savings rows are left out (the demo's DEM run has them).
 const DEMO_SWEEPS: [DemoSweep; 3] = [
     DemoSweep {
