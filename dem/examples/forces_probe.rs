@@ -1,4 +1,4 @@
-//! Probe: time of the force stage alone on the settled drum benchmark,
+//! Probe: time of the force stage alone on the drum benchmark after 20,000 steps (a looser bed than the benchmark measures),
 //! repeated on the same state (hot caches).
 use std::time::Instant;
 fn main() {
