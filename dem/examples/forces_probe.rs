@@ -36,9 +36,13 @@ fn main() {
         Some(c) => kiln_dem::Simulation::with_state(scene, c.particles, c.step, opts),
         None => {
             let mut sim = kiln_dem::Simulation::from_particles(scene, p, 0, opts);
-            for _ in 0..20000 {
-                sim.step();
-            }
+            // KILN_PROBE_SETTLE: steps before the measurements (default
+            // 20,000; the benchmark's 50,000 give its denser bed)
+            let settle: u64 = std::env::var("KILN_PROBE_SETTLE")
+                .ok()
+                .and_then(|v| v.parse().ok())
+                .unwrap_or(20000);
+            sim.advance(settle);
             if let Some(f) = &state {
                 kiln_dem::checkpoint::Checkpoint {
                     scene_hash: String::new(),
