@@ -1,13 +1,13 @@
 //! The multi-threaded time loop of [`Simulation::advance`]: one team of the
 //! rayon pool's threads runs all the steps, each thread always on the same
-//! contiguous range of blocks ([`forces::team_ranges`]), with spinning
-//! barriers between the stages instead of a parallel region per stage.
+//! contiguous range of blocks ([`forces::team_ranges`]), with barriers
+//! that spin (then sleep) between the stages instead of a parallel region
+//! per stage.
 //!
-//! A parallel region per stage cost this loop most of its second core: a
-//! worker took 4 to 9 us to start each region, and the cache lines of a
-//! block moved between cores when another thread took it in the next
-//! stage (measured with `forces_probe` and KILN_PROBE_THREADS=2: the
-//! integration pass took as long on two threads as on one).
+//! With a parallel region per stage the short stages lost most of the
+//! second core: a worker took 4 to 9 us to start each region (measured with
+//! `forces_probe` and KILN_PROBE_THREADS=2: the integration pass took as
+//! long on two threads as on one).
 //!
 //! Each step, with thread 0 doing the serial parts:
 //!
@@ -21,7 +21,7 @@
 //!
 //! Which thread runs a block changes nothing in its arithmetic, so the
 //! trajectory is the same bit for bit as [`forces::compute_then`]'s on any
-//! number of threads (the tests of `sim` and `tests/` compare them).
+//! number of threads (dem/tests/drum.rs compares them).
 
 use std::cell::UnsafeCell;
 use std::ops::Range;
