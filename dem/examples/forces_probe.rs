@@ -82,7 +82,6 @@ fn main() {
                 &sim.scene.pairs,
                 &walls,
                 sim.dt,
-                false,
                 &mut ws,
             );
         });

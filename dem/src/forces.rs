@@ -12,8 +12,6 @@
 
 use std::time::{Duration, Instant};
 
-use rayon::prelude::*;
-
 use crate::contact::{touching_lanes, LaneForces, Lanes, LANES};
 use crate::neighbor::{NeighborList, BLOCK};
 use crate::species::PairTable;
@@ -75,15 +73,31 @@ impl ForceWorkspace {
             touching: vec![0; CHUNK],
             out: vec![LaneForces::default(); CHUNK / LANES],
         });
-        self.block_power.clear();
+        // every block overwrites its power and speed entries each step
         self.block_power.resize(nb, [0.0; 3]);
-        self.block_v2.clear();
         self.block_v2.resize(nb, 0.0);
         self.targets.resize_with(nb, Vec::new);
         if self.block_ns.len() != nb {
             self.block_ns.clear();
             self.block_ns.resize(nb, 0.0);
         }
+    }
+
+    /// The powers of the last force stage, summed in block order (energy
+    /// output only).
+    pub(crate) fn powers(&self) -> ForcePowers {
+        let mut out = ForcePowers::default();
+        for pw in &self.block_power {
+            out.pair_dissipation_w += pw[0];
+            out.wall_dissipation_w += pw[1];
+            out.wall_power_w += pw[2];
+        }
+        out
+    }
+
+    /// The largest speed after the last fused kicks, m/s (0 without a drift).
+    pub(crate) fn max_speed_m_s(&self) -> f64 {
+        self.block_v2.iter().copied().fold(0.0, f64::max).sqrt()
     }
 
     /// After every block's [`force_block`]: which ranges of which source
@@ -490,32 +504,29 @@ pub(crate) fn force_block<const E: bool>(
 }
 
 /// Computes `p.ft` (force and torque on every slot) and advances the wall
-/// histories. `E` also returns the powers; `parallel` runs the blocks on the
-/// current rayon pool.
+/// histories, on the calling thread (the multi-threaded force stage is the
+/// team time loop of [`crate::Simulation::advance`]). `E` also returns the
+/// powers.
 pub fn compute<const E: bool>(
     p: &mut Particles,
     nl: &NeighborList,
     table: &PairTable,
     walls: &Walls,
     dt: f64,
-    parallel: bool,
     ws: &mut ForceWorkspace,
 ) -> ForcePowers {
-    compute_then::<E>(p, nl, table, walls, dt, parallel, ws, None).powers
+    compute_then::<E>(p, nl, table, walls, dt, ws, None).powers
 }
 
-/// [`compute`], then, block by block in the same parallel pass that adds
-/// the cross-block reactions, the integration pass `then` (velocity Verlet's
-/// half kicks and drift, [`crate::integrate`], with the same arithmetic):
-/// one parallel region fewer per step and no serial adds.
-#[allow(clippy::too_many_arguments)]
+/// [`compute`], then, block by block in the pass that adds the cross-block
+/// reactions, the integration pass `then` (velocity Verlet's half kicks and
+/// drift, [`crate::integrate`], with the same arithmetic).
 pub fn compute_then<const E: bool>(
     p: &mut Particles,
     nl: &NeighborList,
     table: &PairTable,
     walls: &Walls,
     dt: f64,
-    parallel: bool,
     ws: &mut ForceWorkspace,
     then: Option<ThenIntegrate>,
 ) -> ForcesDone {
@@ -535,58 +546,18 @@ pub fn compute_then<const E: bool>(
         dt,
     };
     inp.check();
-    let run_block =
-        |b: usize,
-         ft: &mut [[f64; 6]],
-         xi: &mut [[f64; 9]],
-         on: &mut [u8],
-         scratch: &mut BlockScratch,
-         power: &mut [f64; 3]| { force_block::<E>(&inp, b, ft, xi, on, scratch, power) };
-
-    // One job per block: its slice of the forces, histories and scratch
-    // (chunks of BLOCK, the same whatever the thread count).
-    if parallel && nb > 1 {
-        p.ft.par_chunks_mut(BLOCK)
-            .zip(p.wall_xi.par_chunks_mut(BLOCK))
-            .zip(p.wall_on.par_chunks_mut(BLOCK))
-            .zip(ws.blocks.par_iter_mut().zip(ws.block_power.par_iter_mut()))
-            .enumerate()
-            .for_each(|(b, (((f, x), o), (c, pw)))| run_block(b, f, x, o, c, pw));
-    } else {
+    for (b, (((f, x), o), (c, pw))) in
         p.ft.chunks_mut(BLOCK)
             .zip(p.wall_xi.chunks_mut(BLOCK))
             .zip(p.wall_on.chunks_mut(BLOCK))
             .zip(ws.blocks.iter_mut().zip(ws.block_power.iter_mut()))
             .enumerate()
-            .for_each(|(b, (((f, x), o), (c, pw)))| run_block(b, f, x, o, c, pw));
+    {
+        force_block::<E>(&inp, b, f, x, o, c, pw);
     }
     let t_finish = Instant::now();
     ws.build_targets();
-    let (blocks, targets) = (&ws.blocks, &ws.targets);
-    let finish = |t: usize,
-                  ft: &mut [[f64; 6]],
-                  x: &mut [[f64; 3]],
-                  v: &mut [[f64; 3]],
-                  w: &mut [[f64; 3]],
-                  im: &[f64],
-                  ii: &[f64],
-                  v2: &mut f64| {
-        *v2 = finish_block(t, blocks, targets, ft, x, v, w, im, ii, then, dt);
-    };
-    if parallel && nb > 1 {
-        p.ft.par_chunks_mut(BLOCK)
-            .zip(p.pos.par_chunks_mut(BLOCK))
-            .zip(p.vel.par_chunks_mut(BLOCK))
-            .zip(p.omega.par_chunks_mut(BLOCK))
-            .zip(
-                p.inv_mass
-                    .par_chunks(BLOCK)
-                    .zip(p.inv_inertia.par_chunks(BLOCK)),
-            )
-            .zip(ws.block_v2.par_iter_mut())
-            .enumerate()
-            .for_each(|(t, (((((f, x), v), w), (im, ii)), v2))| finish(t, f, x, v, w, im, ii, v2));
-    } else {
+    for (t, (((((f, x), v), w), (im, ii)), v2)) in
         p.ft.chunks_mut(BLOCK)
             .zip(p.pos.chunks_mut(BLOCK))
             .zip(p.vel.chunks_mut(BLOCK))
@@ -594,21 +565,16 @@ pub fn compute_then<const E: bool>(
             .zip(p.inv_mass.chunks(BLOCK).zip(p.inv_inertia.chunks(BLOCK)))
             .zip(ws.block_v2.iter_mut())
             .enumerate()
-            .for_each(|(t, (((((f, x), v), w), (im, ii)), v2))| finish(t, f, x, v, w, im, ii, v2));
-    }
-    let max_speed_m_s = ws.block_v2.iter().copied().fold(0.0, f64::max).sqrt();
-    let finish = t_finish.elapsed();
-    let mut out = ForcePowers::default();
-    if E {
-        for pw in &ws.block_power {
-            out.pair_dissipation_w += pw[0];
-            out.wall_dissipation_w += pw[1];
-            out.wall_power_w += pw[2];
-        }
+    {
+        *v2 = finish_block(t, &ws.blocks, &ws.targets, f, x, v, w, im, ii, then, dt);
     }
     ForcesDone {
-        powers: out,
-        max_speed_m_s,
-        finish,
+        powers: if E {
+            ws.powers()
+        } else {
+            ForcePowers::default()
+        },
+        max_speed_m_s: ws.max_speed_m_s(),
+        finish: t_finish.elapsed(),
     }
 }

@@ -127,8 +127,3 @@ fn pass(p: &mut Particles, dt: f64, g: [f64; 3], parallel: bool, kicks: usize, d
 pub fn kick_drift(p: &mut Particles, dt: f64, g: [f64; 3], parallel: bool, double: bool) -> f64 {
     pass(p, dt, g, parallel, if double { 2 } else { 1 }, true)
 }
-
-/// Second half: kick by dt/2 with the new forces.
-pub fn kick(p: &mut Particles, dt: f64, g: [f64; 3], parallel: bool) {
-    pass(p, dt, g, parallel, 1, false);
-}

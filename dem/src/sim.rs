@@ -174,16 +174,19 @@ impl Simulation {
             &self.scene.pairs,
             &self.walls,
             self.dt,
-            self.options.parallel,
             &mut self.ws,
             then,
         );
         if E {
-            let pw = done.powers;
-            self.energy.dissipated_j += (pw.pair_dissipation_w + pw.wall_dissipation_w) * self.dt;
-            self.energy.wall_work_j += pw.wall_power_w * self.dt;
+            self.book_energy(done.powers);
         }
         done
+    }
+
+    /// Adds one step's energy flows at the powers `pw` to the energy book.
+    pub(crate) fn book_energy(&mut self, pw: forces::ForcePowers) {
+        self.energy.dissipated_j += (pw.pair_dissipation_w + pw.wall_dissipation_w) * self.dt;
+        self.energy.wall_work_j += pw.wall_power_w * self.dt;
     }
 
     /// One time step of velocity Verlet; see [`Simulation::advance`].

@@ -4,17 +4,17 @@
 //! that spin (then sleep) between the stages instead of a parallel region
 //! per stage.
 //!
-//! With a parallel region per stage the short stages lost most of the
-//! second core: a worker took 4 to 9 us to start each region (measured with
-//! `forces_probe` and KILN_PROBE_THREADS=2: the integration pass took as
-//! long on two threads as on one).
+//! With a parallel region per stage the short stages lost much of the
+//! second core: the integration pass took about as long on two threads as
+//! on one (`kiln bench dem --threads 2` against `--threads 1` at commit
+//! 9142523: about 20 us and 22 us a step).
 //!
 //! Each step, with thread 0 doing the serial parts:
 //!
 //! 1. (thread 0) the displacement check and, when due, the rebuild of the
 //!    list; the drum's angular velocity; the block ranges;
 //! 2. every thread: [`forces::force_block`] on its blocks;
-//! 3. (thread 0) [`ForceWorkspace::build_targets`];
+//! 3. (thread 0) [`forces::ForceWorkspace::build_targets`];
 //! 4. every thread: [`forces::finish_block`] on its blocks: the reactions
 //!    from earlier blocks, then the second half kick of this step and (but
 //!    for the last step) the first half kick and the drift of the next.
@@ -29,7 +29,7 @@ use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::sync::{Condvar, Mutex};
 use std::time::{Duration, Instant};
 
-use crate::forces::{self, BlockScratch, ForceInput, ForceWorkspace, ThenIntegrate};
+use crate::forces::{self, BlockScratch, ForceInput, ThenIntegrate};
 use crate::neighbor::{NeighborList, BLOCK};
 use crate::sim::Simulation;
 
@@ -38,9 +38,9 @@ use crate::sim::Simulation;
 /// microseconds of load imbalance), yielding every 64th spin, and after
 /// [`SPINS`] spins it sleeps on a condition variable. With more runnable
 /// threads than cores (two 2-thread runs on two cores), spinning alone kept
-/// the thread waited for off its core: such a pair of benchmark runs took
-/// 3.7 s each with pure spinning, 1.8 s with this barrier, 1.55 s with
-/// rayon's regions; alone on the machine the team is the faster.
+/// the thread waited for off its core: two benchmark runs started together
+/// (README, Speed) took 3.7 s each with pure spinning and 1.8 s with this
+/// barrier, against rayon's regions' 1.55 s (the same code otherwise).
 struct SpinBarrier {
     n: usize,
     count: AtomicUsize,
@@ -387,18 +387,11 @@ unsafe fn prepare(
         )
     };
     if s > 0 {
-        let ws: &ForceWorkspace = &sim.ws;
         if sim.options.track_energy {
-            let (mut pd, mut wd, mut wp) = (0.0, 0.0, 0.0);
-            for pw in &ws.block_power {
-                pd += pw[0];
-                wd += pw[1];
-                wp += pw[2];
-            }
-            sim.energy.dissipated_j += (pd + wd) * sim.dt;
-            sim.energy.wall_work_j += wp * sim.dt;
+            let pw = sim.ws.powers();
+            sim.book_energy(pw);
         }
-        *vmax = ws.block_v2.iter().copied().fold(0.0, f64::max).sqrt();
+        *vmax = sim.ws.max_speed_m_s();
     }
     if s == n {
         *arrays = arrays.map(|a| Arrays { stop: true, ..a });
