@@ -64,6 +64,18 @@ fn main() {
         .ok()
         .and_then(|v| v.parse().ok())
         .unwrap_or(2000);
+    // KILN_PROBE_ADVANCE_ONLY=1: only one advance(reps), as a run does
+    // (under callgrind, `--toggle-collect='*Simulation::advance*'` then
+    // counts the time loop alone).
+    if std::env::var("KILN_PROBE_ADVANCE_ONLY").is_ok_and(|v| v == "1") {
+        let t = Instant::now();
+        sim.advance(reps as u64);
+        println!(
+            "advance: {:.1} ns per particle-step",
+            t.elapsed().as_secs_f64() / reps as f64 / n * 1e9
+        );
+        return;
+    }
     // ns per particle of `reps` calls of `f`
     let per_particle = |f: &mut dyn FnMut()| {
         let t = Instant::now();
@@ -97,7 +109,7 @@ fn main() {
     println!("full step: {ns:.1} ns per particle");
     let mut vm = 0.0;
     let ns = per_particle(&mut || {
-        vm += kiln_dem::integrate::kick_drift(&mut sim.p, 0.0, [0.0; 3], false, true);
+        vm += kiln_dem::integrate::kick_drift(&mut sim.p, 0.0, [0.0; 3], true);
     });
     println!("kick-drift pass alone (dt = 0): {ns:.1} ns per particle ({vm:.1e})");
     // as a run advances: fused kicks, the stage timers

@@ -150,9 +150,65 @@ pub struct LaneForces {
 /// dissipated power (energy output only).
 #[inline(always)]
 pub fn touching_lanes<const E: bool>(c: &Lanes, dt: f64) -> LaneForces {
-    type V = wide::f64x4;
     let v = V::new;
     let v3 = |a: &[[f64; LANES]; 3]| [v(a[0]), v(a[1]), v(a[2])];
+    let o = touching_v::<E>(
+        &LanesV {
+            d: v3(&c.d),
+            dv: v3(&c.dv),
+            wi: v3(&c.wi),
+            wj: v3(&c.wj),
+            ri: v(c.ri),
+            rj: v(c.rj),
+            inv_i_sum: v(c.inv_i_sum),
+            k_n: v(c.k_n),
+            gamma_n: v(c.gamma_n),
+            gamma_s: v(c.gamma_s),
+            mu: v(c.mu),
+            mu_roll: v(c.mu_roll),
+        },
+        dt,
+    );
+    let a3 = |x: [V; 3]| x.map(|x| x.to_array());
+    LaneForces {
+        f: a3(o.f),
+        ti: a3(o.ti),
+        tj: a3(o.tj),
+        dissipation_w: o.dissipation_w.to_array(),
+    }
+}
+
+type V = wide::f64x4;
+
+/// [`Lanes`] in SIMD registers.
+#[derive(Clone, Copy)]
+pub(crate) struct LanesV {
+    pub d: [V; 3],
+    pub dv: [V; 3],
+    pub wi: [V; 3],
+    pub wj: [V; 3],
+    pub ri: V,
+    pub rj: V,
+    pub inv_i_sum: V,
+    pub k_n: V,
+    pub gamma_n: V,
+    pub gamma_s: V,
+    pub mu: V,
+    pub mu_roll: V,
+}
+
+/// [`LaneForces`] in SIMD registers.
+#[derive(Clone, Copy)]
+pub(crate) struct LaneForcesV {
+    pub f: [V; 3],
+    pub ti: [V; 3],
+    pub tj: [V; 3],
+    pub dissipation_w: V,
+}
+
+/// [`touching_lanes`] on registers (the force stage builds its lanes there).
+#[inline(always)]
+pub(crate) fn touching_v<const E: bool>(c: &LanesV, dt: f64) -> LaneForcesV {
     let dot3 = |a: &[V; 3], b: &[V; 3]| a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
     let cross3 = |a: &[V; 3], b: &[V; 3]| {
         [
@@ -162,49 +218,50 @@ pub fn touching_lanes<const E: bool>(c: &Lanes, dt: f64) -> LaneForces {
         ]
     };
     let tiny = V::splat(1e-300);
-    let (ri, rj) = (v(c.ri), v(c.rj));
-    let d = v3(&c.d);
+    let (d, ri, rj) = (c.d, c.ri, c.rj);
     let rs = ri + rj;
     let r = dot3(&d, &d).sqrt();
     let inv_r = V::splat(1.0) / r;
     let n = [d[0] * inv_r, d[1] * inv_r, d[2] * inv_r];
     let delta = rs - r;
-    let wi = v3(&c.wi);
-    let wj = v3(&c.wj);
+    let (wi, wj) = (c.wi, c.wj);
     let w = [
         ri * wi[0] + rj * wj[0],
         ri * wi[1] + rj * wj[1],
         ri * wi[2] + rj * wj[2],
     ];
     let wxn = cross3(&w, &n);
-    let dv = v3(&c.dv);
+    let (dv, inv_i_sum) = (c.dv, c.inv_i_sum);
     let vr = [dv[0] + wxn[0], dv[1] + wxn[1], dv[2] + wxn[2]];
     let vn = dot3(&vr, &n);
-    let (k_n, gamma_n) = (v(c.k_n), v(c.gamma_n));
+    let [k_n, gamma_n, gamma_s, mu, mu_roll] = [c.k_n, c.gamma_n, c.gamma_s, c.mu, c.mu_roll];
     let fn_mag = k_n * delta + gamma_n * vn;
     let vt = [vr[0] - vn * n[0], vr[1] - vn * n[1], vr[2] - vn * n[2]];
     let vt_mag = dot3(&vt, &vt).sqrt();
-    let ft_mag = (v(c.gamma_s) * vt_mag).min(v(c.mu) * fn_mag.abs());
-    let s = -ft_mag / vt_mag.max(tiny);
+    // (fast_min and fast_max: plain vminpd and vmaxpd. They differ from
+    // min and max only where an operand is NaN, and then the forces are
+    // NaN either way.)
+    let ft_mag = (gamma_s * vt_mag).fast_min(mu * fn_mag.abs());
+    let s = -ft_mag / vt_mag.fast_max(tiny);
     let ft = [s * vt[0], s * vt[1], s * vt[2]];
     let nxf = cross3(&n, &ft);
     let wr = [wi[0] - wj[0], wi[1] - wj[1], wi[2] - wj[2]];
     let wr_mag = dot3(&wr, &wr).sqrt();
     let reff = ri * rj / rs;
-    let i_eff = V::splat(1.0) / v(c.inv_i_sum);
+    let i_eff = V::splat(1.0) / inv_i_sum;
     let t_mag =
-        (v(c.mu_roll) * reff * fn_mag.abs()).min(V::splat(0.5) * i_eff / V::splat(dt) * wr_mag);
-    let sr = -t_mag / wr_mag.max(tiny);
-    let mut o = LaneForces::default();
-    for k in 0..3 {
-        o.f[k] = (-fn_mag * n[k] + ft[k]).to_array();
-        o.ti[k] = (ri * nxf[k] + sr * wr[k]).to_array();
-        o.tj[k] = (rj * nxf[k] - sr * wr[k]).to_array();
+        (mu_roll * reff * fn_mag.abs()).fast_min(V::splat(0.5) * i_eff / V::splat(dt) * wr_mag);
+    let sr = -t_mag / wr_mag.fast_max(tiny);
+    LaneForcesV {
+        f: [0, 1, 2].map(|k| -fn_mag * n[k] + ft[k]),
+        ti: [0, 1, 2].map(|k| ri * nxf[k] + sr * wr[k]),
+        tj: [0, 1, 2].map(|k| rj * nxf[k] - sr * wr[k]),
+        dissipation_w: if E {
+            gamma_n * vn * vn + ft_mag * vt_mag + t_mag * wr_mag
+        } else {
+            V::splat(0.0)
+        },
     }
-    if E {
-        o.dissipation_w = (gamma_n * vn * vn + ft_mag * vt_mag + t_mag * wr_mag).to_array();
-    }
-    o
 }
 
 /// The force and torque of one particle-wall contact.

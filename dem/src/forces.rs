@@ -12,10 +12,13 @@
 
 use std::time::{Duration, Instant};
 
-use crate::contact::{touching_lanes, LaneForces, Lanes, LANES};
-use crate::neighbor::{NeighborList, BLOCK};
+use wide::{f64x4 as V, CmpGt, CmpLt};
+
+use crate::contact::{touching_v, LanesV, LANES};
+use crate::neighbor::{NeighborList, BLOCK, PAIR_PAD};
+use crate::simd::{add_row, columns, halves, left_pack, neg, store_row};
 use crate::species::PairTable;
-use crate::state::Particles;
+use crate::state::{Particles, Rows};
 use crate::walls::Walls;
 
 /// Buffers of the force stage, allocated once and reused.
@@ -31,48 +34,50 @@ pub struct ForceWorkspace {
     /// Per block: its force stage's wall time, ns, smoothed over steps (the
     /// team's load balance; no effect on the results).
     pub(crate) block_ns: Vec<f64>,
+    /// The motion the time loop works on (see [`Rows`]).
+    pub(crate) rows: Rows,
+    /// Per pair of species (`a * n + b`): (Y~, gamma_n, gamma_s, mu), a row
+    /// the pair loop loads in one go.
+    pub(crate) params: Vec<[f64; 4]>,
+    /// Per pair of species: mu_r.
+    pub(crate) mu_roll: Vec<f64>,
 }
 
 /// Per-block scratch, kept between steps so that no step allocates or clears it.
 #[derive(Debug, Clone, Default)]
 pub(crate) struct BlockScratch {
-    /// Reactions on particles of later blocks, in pair order.
+    /// Reactions on particles of later blocks, in pair order (the first
+    /// `ncross`; long enough for one per pair of the block).
     cross: Vec<(u32, [f64; 6])>,
+    ncross: usize,
     /// `(j << 32) | k` of every cross reaction k, sorted: by particle, and
     /// for one particle in pair order.
     keys: Vec<u64>,
     /// (target block, start, end) ranges of `keys`, one per target block.
     segs: Vec<(u32, u32, u32)>,
-    /// (i << 32) | j of each touching pair of a chunk.
+    /// (i << 32) | j of each touching pair of a chunk (and LANES slots
+    /// more: the packing writes LANES at a time).
     touching: Vec<u64>,
-    /// The forces of a chunk's touching pairs, LANES at a time.
-    out: Vec<LaneForces>,
-}
-
-/// `s[i]` without a bounds check (the pair loop's gathers).
-///
-/// # Safety
-/// `i < s.len()`.
-#[inline(always)]
-unsafe fn at<T: Copy>(s: &[T], i: usize) -> T {
-    debug_assert!(i < s.len());
-    // SAFETY: the caller guarantees i < s.len().
-    unsafe { *s.get_unchecked(i) }
 }
 
 /// Touching pairs per chunk of the force stage.
 const CHUNK: usize = 64;
 
 impl ForceWorkspace {
-    /// Scratch for `nb` blocks.
-    pub(crate) fn prepare(&mut self, nb: usize) {
+    /// Scratch for `nb` blocks, and the parameter rows of `table`.
+    pub(crate) fn prepare(&mut self, nb: usize, table: &PairTable) {
         self.blocks.resize_with(nb, || BlockScratch {
             cross: vec![],
+            ncross: 0,
             keys: vec![],
             segs: vec![],
-            touching: vec![0; CHUNK],
-            out: vec![LaneForces::default(); CHUNK / LANES],
+            touching: vec![0; CHUNK + LANES],
         });
+        self.params.clear();
+        self.params
+            .extend(table.pp.iter().map(|p| [p.k_n, p.gamma_n, p.gamma_s, p.mu]));
+        self.mu_roll.clear();
+        self.mu_roll.extend(table.pp.iter().map(|p| p.mu_roll));
         // every block overwrites its power and speed entries each step
         self.block_power.resize(nb, [0.0; 3]);
         self.block_v2.resize(nb, 0.0);
@@ -116,7 +121,7 @@ impl ForceWorkspace {
 
 /// Completes block `t` once every block's forces are done: adds the
 /// reactions the earlier blocks left for it (in source block and pair
-/// order), then runs `then` on it; returns the largest |v|^2 after the
+/// order), then runs `then` on its rows `x`, `v`, `w`; returns the largest |v|^2 after the
 /// kicks (0 without a drift).
 #[allow(clippy::too_many_arguments)]
 #[inline]
@@ -125,11 +130,10 @@ pub(crate) fn finish_block(
     blocks: &[BlockScratch],
     targets: &[Vec<(u32, u32, u32)>],
     ft: &mut [[f64; 6]],
-    x: &mut [[f64; 3]],
-    v: &mut [[f64; 3]],
-    w: &mut [[f64; 3]],
+    x: &mut [[f64; 4]],
+    v: &mut [[f64; 4]],
+    w: &mut [[f64; 4]],
     im: &[f64],
-    ii: &[f64],
     then: Option<ThenIntegrate>,
     dt: f64,
 ) -> f64 {
@@ -146,7 +150,7 @@ pub(crate) fn finish_block(
     }
     match then {
         Some(th) => {
-            crate::integrate::pass_chunk(x, v, w, ft, im, ii, dt, th.gravity, th.kicks, th.drift)
+            crate::integrate::pass_chunk(x, v, w, ft, im, dt, th.gravity, th.kicks, th.drift)
         }
         None => 0.0,
     }
@@ -239,29 +243,55 @@ pub struct ForcesDone {
 /// The read-only inputs of the force stage.
 #[derive(Clone, Copy)]
 pub(crate) struct ForceInput<'a> {
-    pub pos: &'a [[f64; 3]],
-    pub vel: &'a [[f64; 3]],
-    pub omega: &'a [[f64; 3]],
-    pub radius: &'a [f64],
-    pub inv_i: &'a [f64],
+    /// (x, y, z, R) per slot.
+    pub x: &'a [[f64; 4]],
+    /// (v_x, v_y, v_z, 1/I) per slot.
+    pub v: &'a [[f64; 4]],
+    /// (w_x, w_y, w_z, 0) per slot.
+    pub w: &'a [[f64; 4]],
     pub species: &'a [u8],
+    /// [`ForceWorkspace::params`].
+    pub params: &'a [[f64; 4]],
+    /// [`ForceWorkspace::mu_roll`].
+    pub mu_roll: &'a [f64],
     pub nl: &'a NeighborList,
     pub table: &'a PairTable,
     pub walls: &'a Walls,
     pub dt: f64,
 }
 
-impl ForceInput<'_> {
+impl<'a> ForceInput<'a> {
+    /// The inputs for the particles of `rows` (their species `species`).
+    pub fn new(
+        rows: &'a Rows,
+        species: &'a [u8],
+        ws_params: (&'a [[f64; 4]], &'a [f64]),
+        nl: &'a NeighborList,
+        table: &'a PairTable,
+        walls: &'a Walls,
+        dt: f64,
+    ) -> Self {
+        ForceInput {
+            x: &rows.x,
+            v: &rows.v,
+            w: &rows.w,
+            species,
+            params: ws_params.0,
+            mu_roll: ws_params.1,
+            nl,
+            table,
+            walls,
+            dt,
+        }
+    }
+
     /// The checks that make the unchecked reads of [`force_block`] safe:
-    /// the list is fresh, and every species has a row of the pair table.
+    /// the list is fresh (and padded), and every species has a row of the
+    /// pair table.
     pub fn check(&self) {
-        let n = self.pos.len();
+        let n = self.x.len();
         assert!(
-            self.vel.len() == n
-                && self.omega.len() == n
-                && self.radius.len() == n
-                && self.inv_i.len() == n
-                && self.species.len() == n,
+            self.v.len() == n && self.w.len() == n && self.species.len() == n,
             "the particle arrays differ in length"
         );
         // The list's indices are below the particle count it was built for.
@@ -270,15 +300,31 @@ impl ForceInput<'_> {
             n,
             "the neighbour list is stale: rebuild it"
         );
+        assert!(
+            self.nl.pair.len() == self.nl.nbr.len() + PAIR_PAD,
+            "the neighbour list's pairs are not padded"
+        );
         let ns = self.table.n;
         assert!(
-            self.table.pp.len() >= ns * ns
+            self.params.len() >= ns * ns
+                && self.mu_roll.len() >= ns * ns
                 // (a max over the bytes: vectorises, unlike an early-exit scan)
                 && ((self.species.iter().fold(0u8, |m, &s| m.max(s)) as usize) < ns
                     || self.species.is_empty()),
             "a particle's species has no row in the pair table"
         );
     }
+}
+
+/// `[&r[i[0]], .., &r[i[LANES - 1]]]` without bounds checks.
+///
+/// # Safety
+/// Every `i[l] < r.len()`.
+#[inline(always)]
+unsafe fn row<T>(r: &[T], i: [usize; LANES]) -> [&T; LANES] {
+    debug_assert!(i.iter().all(|&i| i < r.len()));
+    // SAFETY: the caller's.
+    i.map(|i| unsafe { r.get_unchecked(i) })
 }
 
 /// The forces of block `b` (slots `b * BLOCK ..`): its pairs of the list
@@ -295,12 +341,12 @@ pub(crate) fn force_block<const E: bool>(
     power: &mut [f64; 3],
 ) {
     let ForceInput {
-        pos,
-        vel,
-        omega,
-        radius,
-        inv_i,
+        x: x4,
+        v: v4,
+        w: w4,
         species,
+        params,
+        mu_roll,
         nl,
         table,
         walls,
@@ -318,172 +364,195 @@ pub(crate) fn force_block<const E: bool>(
     }
     let mut pair_diss = 0.0;
     // 1. Find the touching pairs of the block, in list order, a chunk at
-    //    a time (branch-free compaction).
-    // 2. Compute their forces LANES at a time (packed SIMD).
+    //    a time, LANES pairs at once (packed distance checks, then the
+    //    touching pairs packed to the front).
+    // 2. Compute their forces LANES at a time (packed SIMD), the lanes
+    //    loaded from the particles' rows by transposes.
     // 3. Add them to both particles in list order, so that every sum
     //    runs in the order of the list.
     let BlockScratch {
         cross,
+        ncross,
         keys,
         segs,
         touching: cp,
-        out,
     } = scratch;
-    cross.clear();
-    let mut q = nl.offsets[lo] as usize;
+    let q0 = nl.offsets[lo] as usize;
     let q_end = nl.offsets[hi] as usize;
-    assert!(q_end <= nl.nbr.len() && q_end <= nl.pair_i.len());
+    assert!(q_end + PAIR_PAD <= nl.pair.len() && cp.len() >= CHUNK + LANES);
+    // at most one cross reaction per pair
+    if cross.len() < q_end - q0 {
+        cross.resize(q_end - q0, (0, [0.0; 6]));
+    }
+    let mut nc = 0;
+    // SAFETY (the calls of `row` below): every i and j of the list, its
+    // pads (0, 0) included, is below its build's particle count (a pad is
+    // read only next to a pair, so that count is not 0), which
+    // `ForceInput::check` asserted equals the rows' length; every species
+    // is below the table's count (also checked there).
+    let mut q = q0;
     while q < q_end {
-        // One flat loop over the block's pairs (no rows: no exits to mispredict).
-        let mut cnt = 0;
         let end = (q + CHUNK).min(q_end);
-        for qq in q..end {
-            // SAFETY: qq < q_end <= the list's length (asserted above), and
-            // every i and j of the list is below its build's particle
-            // count, which `compute` asserted equals `n`.
-            let (i, j, xi_, xj, ri, rj) = unsafe {
-                let i = at(&nl.pair_i, qq) as usize;
-                let j = at(&nl.nbr, qq) as usize;
-                (i, j, at(pos, i), at(pos, j), at(radius, i), at(radius, j))
-            };
-            let d = [xj[0] - xi_[0], xj[1] - xi_[1], xj[2] - xi_[2]];
+        let mut cnt = 0;
+        let mut qq = q;
+        while qq < end {
+            // SAFETY: qq < q_end and q_end + PAIR_PAD <= pair.len() (asserted).
+            let k4: &[u64; LANES] = unsafe { &*(nl.pair.as_ptr().add(qq) as *const [u64; LANES]) };
+            let i = k4.map(|k| (k >> 32) as usize);
+            let j = k4.map(|k| (k & 0xffff_ffff) as usize);
+            let [xi_, yi, zi, ri] = columns(unsafe { row(x4, i) });
+            let [xj, yj, zj, rj] = columns(unsafe { row(x4, j) });
+            let (dx, dy, dz) = (xj - xi_, yj - yi, zj - zi);
             let rs = ri + rj;
-            // SAFETY: cnt <= qq - q < CHUNK = cp.len().
-            unsafe { *cp.get_unchecked_mut(cnt) = ((i as u64) << 32) | j as u64 };
-            cnt += (d[0] * d[0] + d[1] * d[1] + d[2] * d[2] < rs * rs) as usize;
+            let mut mask = (dx * dx + dy * dy + dz * dz).cmp_lt(rs * rs).move_mask() as u32;
+            if end - qq < LANES {
+                mask &= (1 << (end - qq)) - 1;
+            }
+            // SAFETY: cnt <= qq - q < CHUNK, and cp.len() >= CHUNK + LANES.
+            unsafe { left_pack(k4, mask, cp, &mut cnt) };
+            qq += LANES;
         }
         q = end;
-        for g in 0..cnt.div_ceil(LANES) {
-            // Pad the last group with its first contact.
-            let m: [usize; LANES] = std::array::from_fn(|l| {
-                if g * LANES + l < cnt {
-                    g * LANES + l
-                } else {
-                    g * LANES
-                }
-            });
-            // SAFETY: m < cnt <= CHUNK = cp.len(); a and b are below n
-            // (see phase 1), and every species is below the table's
-            // count (checked when the particles were made).
-            let a: [usize; LANES] = m.map(|m| unsafe { (at(cp, m) >> 32) as usize });
-            let b: [usize; LANES] = m.map(|m| unsafe { (at(cp, m) & 0xffff_ffff) as usize });
-            let pp: [&crate::species::PairParams; LANES] = std::array::from_fn(|l| unsafe {
-                let k = at(species, a[l]) as usize * ns + at(species, b[l]) as usize;
-                debug_assert!(k < table.pp.len());
-                table.pp.get_unchecked(k)
-            });
-            // Built lane by lane in registers (no stores then wide loads).
-            macro_rules! lanes {
-                ($l:ident => $e:expr) => {
-                    [
-                        {
-                            let $l = 0;
-                            $e
-                        },
-                        {
-                            let $l = 1;
-                            $e
-                        },
-                        {
-                            let $l = 2;
-                            $e
-                        },
-                        {
-                            let $l = 3;
-                            $e
-                        },
-                    ]
-                };
-            }
-            macro_rules! vec3 {
-                    ($k:ident, $l:ident => $e:expr) => {
-                        [{ let $k = 0; lanes!($l => $e) }, { let $k = 1; lanes!($l => $e) }, { let $k = 2; lanes!($l => $e) }]
-                    };
-                }
-            // SAFETY: a and b come from the list (below n, see phase 1).
-            let c = unsafe {
-                Lanes {
-                    d: vec3!(k, l => at(pos, b[l])[k] - at(pos, a[l])[k]),
-                    dv: vec3!(k, l => at(vel, a[l])[k] - at(vel, b[l])[k]),
-                    wi: vec3!(k, l => at(omega, a[l])[k]),
-                    wj: vec3!(k, l => at(omega, b[l])[k]),
-                    ri: lanes!(l => at(radius, a[l])),
-                    rj: lanes!(l => at(radius, b[l])),
-                    inv_i_sum: lanes!(l => at(inv_i, a[l]) + at(inv_i, b[l])),
-                    k_n: lanes!(l => pp[l].k_n),
-                    gamma_n: lanes!(l => pp[l].gamma_n),
-                    gamma_s: lanes!(l => pp[l].gamma_s),
-                    mu: lanes!(l => pp[l].mu),
-                    mu_roll: lanes!(l => pp[l].mu_roll),
-                }
-            };
-            // SAFETY: g < cnt.div_ceil(LANES) <= CHUNK / LANES = out.len().
-            unsafe { *out.get_unchecked_mut(g) = touching_lanes::<E>(&c, dt) };
+        // Pad the last group with its first contact.
+        let groups = cnt.div_ceil(LANES);
+        for s in cnt..groups * LANES {
+            cp[s] = cp[(groups - 1) * LANES];
         }
-        for m in 0..cnt {
-            // SAFETY: m < cnt <= cp.len(), m / LANES < out.len(), and
-            // lo <= a < hi (the block's own pairs), a < bj (a half list).
-            let (a, bj) = unsafe {
-                let c = at(cp, m);
-                ((c >> 32) as usize, (c & 0xffff_ffff) as usize)
-            };
-            let o = unsafe { out.get_unchecked(m / LANES) };
-            let l = m % LANES;
-            debug_assert!(a >= lo && a < hi && bj > a);
-            let t = unsafe { ft.get_unchecked_mut(a - lo) };
-            for k in 0..3 {
-                t[k] += o.f[k][l];
-                t[3 + k] += o.ti[k][l];
-            }
-            if E {
-                pair_diss += o.dissipation_w[l];
-            }
-            let react = [
-                -o.f[0][l], -o.f[1][l], -o.f[2][l], o.tj[0][l], o.tj[1][l], o.tj[2][l],
-            ];
-            if bj < hi {
-                // SAFETY: lo <= a < bj < hi.
-                let t = unsafe { ft.get_unchecked_mut(bj - lo) };
-                for k in 0..6 {
-                    t[k] += react[k];
+        for g in 0..groups {
+            // SAFETY: g * LANES + l < groups * LANES <= CHUNK + LANES <= cp.len().
+            let k4: [u64; LANES] =
+                std::array::from_fn(|l| unsafe { *cp.get_unchecked(g * LANES + l) });
+            let a = k4.map(|k| (k >> 32) as usize);
+            let bj = k4.map(|k| (k & 0xffff_ffff) as usize);
+            let [xa, ya, za, ra] = columns(unsafe { row(x4, a) });
+            let [xb, yb, zb, rb] = columns(unsafe { row(x4, bj) });
+            let [vxa, vya, vza, iia] = columns(unsafe { row(v4, a) });
+            let [vxb, vyb, vzb, iib] = columns(unsafe { row(v4, bj) });
+            let [wxa, wya, wza, _] = columns(unsafe { row(w4, a) });
+            let [wxb, wyb, wzb, _] = columns(unsafe { row(w4, bj) });
+            let t: [usize; LANES] = std::array::from_fn(|l| unsafe {
+                *species.get_unchecked(a[l]) as usize * ns + *species.get_unchecked(bj[l]) as usize
+            });
+            let [k_n, gamma_n, gamma_s, mu] = columns(unsafe { row(params, t) });
+            let o = touching_v::<E>(
+                &LanesV {
+                    d: [xb - xa, yb - ya, zb - za],
+                    dv: [vxa - vxb, vya - vyb, vza - vzb],
+                    wi: [wxa, wya, wza],
+                    wj: [wxb, wyb, wzb],
+                    ri: ra,
+                    rj: rb,
+                    inv_i_sum: iia + iib,
+                    k_n,
+                    gamma_n,
+                    gamma_s,
+                    mu,
+                    mu_roll: V::new(t.map(|t| unsafe { *mu_roll.get_unchecked(t) })),
+                },
+                dt,
+            );
+            let on_i = halves([o.f[0], o.f[1], o.f[2], o.ti[0], o.ti[1], o.ti[2]]);
+            let on_j = halves([
+                neg(o.f[0]),
+                neg(o.f[1]),
+                neg(o.f[2]),
+                o.tj[0],
+                o.tj[1],
+                o.tj[2],
+            ]);
+            let diss = o.dissipation_w.to_array();
+            let valid = (cnt - g * LANES).min(LANES);
+            for l in 0..LANES {
+                if l >= valid {
+                    break;
                 }
-            } else {
-                cross.push((bj as u32, react));
+                let (a, bj) = (a[l], bj[l]);
+                debug_assert!(a >= lo && a < hi && bj > a);
+                // SAFETY: lo <= a < hi (the block's own pairs), a < bj (a
+                // half list); nc < q_end - q0 <= cross.len().
+                unsafe {
+                    add_row(ft.get_unchecked_mut(a - lo), on_i[l]);
+                    if E {
+                        pair_diss += diss[l];
+                    }
+                    if bj < hi {
+                        add_row(ft.get_unchecked_mut(bj - lo), on_j[l]);
+                    } else {
+                        let c = cross.get_unchecked_mut(nc);
+                        c.0 = bj as u32;
+                        store_row(&mut c.1, on_j[l]);
+                        nc += 1;
+                    }
+                }
             }
         }
     }
+    *ncross = nc;
     let mut wall_diss = 0.0;
     let mut wall_power = 0.0;
-    for i in lo..hi {
-        // Most particles touch no wall and have no history there: only the
-        // position and radius are read for them (Walls::forces would return
-        // at once, but the arguments would be loaded first).
-        if on[i - lo] == 0 && !walls.touches(pos[i], radius[i]) {
-            continue;
+    // Most particles touch no wall and have no history there: four at a
+    // time, only their positions and radii are read, and the rest only for
+    // those that do (in slot order).
+    let mut i = lo;
+    while i < hi {
+        let mut hit = 0u32;
+        let m = (hi - i).min(LANES);
+        if m == LANES {
+            // SAFETY: i + 3 < hi <= the rows' length.
+            let [x, y, z, r] = columns(unsafe { row(x4, [i, i + 1, i + 2, i + 3]) });
+            let reach = V::splat(walls.radius_m) - r;
+            let t = (x * x + y * y).cmp_gt(reach * reach)
+                | z.cmp_lt(r)
+                | z.cmp_gt(V::splat(walls.length_m) - r);
+            if walls.enabled {
+                hit = t.move_mask() as u32;
+            }
+        } else {
+            for l in 0..m {
+                let x = x4[i + l];
+                hit |= (walls.touches([x[0], x[1], x[2]], x[3]) as u32) << l;
+            }
         }
-        let w = walls.forces::<E>(
-            pos[i],
-            vel[i],
-            omega[i],
-            radius[i],
-            inv_i[i],
-            &mut xi[i - lo],
-            &mut on[i - lo],
-            &table.wall[species[i] as usize],
-            dt,
-            &mut ft[i - lo],
-        );
-        if E {
-            wall_diss += w[0];
-            wall_power += w[1];
+        if m == LANES {
+            let o: [u8; LANES] = on[i - lo..i - lo + LANES].try_into().expect("four slots");
+            hit |= (o[0] != 0) as u32
+                | ((o[1] != 0) as u32) << 1
+                | ((o[2] != 0) as u32) << 2
+                | ((o[3] != 0) as u32) << 3;
+        } else {
+            for l in 0..m {
+                hit |= ((on[i - lo + l] != 0) as u32) << l;
+            }
         }
+        while hit != 0 {
+            let k = i + hit.trailing_zeros() as usize;
+            hit &= hit - 1;
+            let (x, v, w) = (x4[k], v4[k], w4[k]);
+            let w = walls.forces::<E>(
+                [x[0], x[1], x[2]],
+                [v[0], v[1], v[2]],
+                [w[0], w[1], w[2]],
+                x[3],
+                v[3],
+                &mut xi[k - lo],
+                &mut on[k - lo],
+                &table.wall[species[k] as usize],
+                dt,
+                &mut ft[k - lo],
+            );
+            if E {
+                wall_diss += w[0];
+                wall_power += w[1];
+            }
+        }
+        i += m;
     }
     *power = [pair_diss, wall_diss, wall_power];
     // The cross reactions sorted by particle (pair order kept for each
     // particle), and the ranges per target block.
     keys.clear();
     keys.extend(
-        cross
+        cross[..nc]
             .iter()
             .enumerate()
             .map(|(k, (j, _))| ((*j as u64) << 32) | k as u64),
@@ -530,43 +599,65 @@ pub fn compute_then<const E: bool>(
     ws: &mut ForceWorkspace,
     then: Option<ThenIntegrate>,
 ) -> ForcesDone {
+    ws.rows.pack(p);
+    let done = stage::<E>(p, nl, table, walls, dt, ws, then);
+    if then.is_some() {
+        ws.rows.unpack(p);
+    }
+    done
+}
+
+/// [`compute_then`] on the motion in `ws.rows` (the time loop's; `p`'s
+/// positions, velocities and angular velocities are neither read nor
+/// written).
+pub(crate) fn stage<const E: bool>(
+    p: &mut Particles,
+    nl: &NeighborList,
+    table: &PairTable,
+    walls: &Walls,
+    dt: f64,
+    ws: &mut ForceWorkspace,
+    then: Option<ThenIntegrate>,
+) -> ForcesDone {
     let n = p.len();
     let nb = NeighborList::blocks(n);
-    ws.prepare(nb);
-    let inp = ForceInput {
-        pos: &p.pos,
-        vel: &p.vel,
-        omega: &p.omega,
-        radius: &p.radius,
-        inv_i: &p.inv_inertia,
-        species: &p.species,
-        nl,
-        table,
-        walls,
-        dt,
-    };
+    ws.prepare(nb, table);
+    let ForceWorkspace {
+        blocks,
+        block_power,
+        rows,
+        params,
+        mu_roll,
+        ..
+    } = ws;
+    let inp = ForceInput::new(rows, &p.species, (params, mu_roll), nl, table, walls, dt);
     inp.check();
+    assert!(
+        p.ft.len() == n && p.wall_xi.len() == n && p.wall_on.len() == n,
+        "the particle arrays differ in length"
+    );
     for (b, (((f, x), o), (c, pw))) in
         p.ft.chunks_mut(BLOCK)
             .zip(p.wall_xi.chunks_mut(BLOCK))
             .zip(p.wall_on.chunks_mut(BLOCK))
-            .zip(ws.blocks.iter_mut().zip(ws.block_power.iter_mut()))
+            .zip(blocks.iter_mut().zip(block_power.iter_mut()))
             .enumerate()
     {
         force_block::<E>(&inp, b, f, x, o, c, pw);
     }
     let t_finish = Instant::now();
     ws.build_targets();
-    for (t, (((((f, x), v), w), (im, ii)), v2)) in
+    let Rows { x, v, w } = &mut ws.rows;
+    for (t, (((((f, x), v), w), im), v2)) in
         p.ft.chunks_mut(BLOCK)
-            .zip(p.pos.chunks_mut(BLOCK))
-            .zip(p.vel.chunks_mut(BLOCK))
-            .zip(p.omega.chunks_mut(BLOCK))
-            .zip(p.inv_mass.chunks(BLOCK).zip(p.inv_inertia.chunks(BLOCK)))
+            .zip(x.chunks_mut(BLOCK))
+            .zip(v.chunks_mut(BLOCK))
+            .zip(w.chunks_mut(BLOCK))
+            .zip(p.inv_mass.chunks(BLOCK))
             .zip(ws.block_v2.iter_mut())
             .enumerate()
     {
-        *v2 = finish_block(t, &ws.blocks, &ws.targets, f, x, v, w, im, ii, then, dt);
+        *v2 = finish_block(t, &ws.blocks, &ws.targets, f, x, v, w, im, then, dt);
     }
     ForcesDone {
         powers: if E {

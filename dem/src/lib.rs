@@ -35,6 +35,7 @@ pub mod rng;
 pub mod run;
 pub mod scene;
 pub mod sim;
+mod simd;
 pub mod species;
 pub mod state;
 mod team;

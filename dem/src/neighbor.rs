@@ -20,6 +20,9 @@ use crate::state::Particles;
 /// the thread count).
 pub const BLOCK: usize = 128;
 
+/// Entries of (0, 0) after the pairs of [`NeighborList::pair`].
+pub(crate) const PAIR_PAD: usize = 3;
+
 /// A cell list and Verlet list over an axis-aligned box.
 #[derive(Debug, Clone)]
 pub struct NeighborList {
@@ -35,8 +38,10 @@ pub struct NeighborList {
     pub(crate) offsets: Vec<u32>,
     /// Neighbour slots (j > i).
     pub(crate) nbr: Vec<u32>,
-    /// The i of each pair of `nbr` (so that the force stage runs one flat loop).
-    pub(crate) pair_i: Vec<u32>,
+    /// `(i << 32) | j` of each pair of `nbr`, in list order (so that the
+    /// force stage runs one flat loop), then [`PAIR_PAD`] copies of (0, 0)
+    /// (so that it reads four pairs at a time past a row's end).
+    pub(crate) pair: Vec<u64>,
     /// Upper bound on how far any particle has moved since the build, m.
     pub travel_m: f64,
     n_built: usize,
@@ -66,7 +71,7 @@ impl NeighborList {
             order: vec![],
             offsets: vec![],
             nbr: vec![],
-            pair_i: vec![],
+            pair: vec![],
             travel_m: 0.0,
             n_built: 0,
             back: Particles::default(),
@@ -138,7 +143,7 @@ impl NeighborList {
         // linear order.
         self.offsets.clear();
         self.nbr.clear();
-        self.pair_i.clear();
+        self.pair.clear();
         self.offsets.push(0);
         let skin = self.skin_m;
         for b in 0..Self::blocks(n) {
@@ -176,7 +181,7 @@ impl NeighborList {
                                 let cut = ri + p.radius[j] + skin;
                                 if d[0] * d[0] + d[1] * d[1] + d[2] * d[2] < cut * cut {
                                     self.nbr.push(j as u32);
-                                    self.pair_i.push(i as u32);
+                                    self.pair.push(((i as u64) << 32) | j as u64);
                                 }
                             }
                         }
@@ -185,6 +190,7 @@ impl NeighborList {
                 self.offsets.push(self.nbr.len() as u32);
             }
         }
+        self.pair.extend([0; PAIR_PAD]);
         self.travel_m = 0.0;
         self.n_built = n;
         self.builds += 1;
@@ -241,6 +247,6 @@ mod tests {
             }
         }
         assert_eq!(brute, listed.len());
-        assert_eq!(nl.pair_i.len(), nl.nbr.len());
+        assert_eq!(nl.pair.len(), nl.nbr.len() + PAIR_PAD);
     }
 }

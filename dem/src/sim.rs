@@ -152,10 +152,12 @@ impl Simulation {
     }
 
     fn compute_forces(&mut self) {
+        self.ws.rows.pack(&self.p);
         self.compute_forces_then(None);
     }
 
-    /// The forces, then `then` on each block once its forces are complete.
+    /// The forces, then `then` on each block once its forces are complete,
+    /// on the motion in the rows (`self.ws.rows`).
     fn compute_forces_then(&mut self, then: Option<forces::ThenIntegrate>) -> forces::ForcesDone {
         if self.options.track_energy {
             self.forces_with::<true>(then)
@@ -168,7 +170,7 @@ impl Simulation {
         &mut self,
         then: Option<forces::ThenIntegrate>,
     ) -> forces::ForcesDone {
-        let done = forces::compute_then::<E>(
+        let done = forces::stage::<E>(
             &mut self.p,
             &self.nl,
             &self.scene.pairs,
@@ -216,7 +218,10 @@ impl Simulation {
         }
         let par = self.options.parallel;
         let t0 = Instant::now();
-        let mut vmax = integrate::kick_drift(&mut self.p, self.dt, self.gravity, par, false);
+        // the time loop works on the rows (forces::stage); they go back
+        // into `p` at its end
+        self.ws.rows.pack(&self.p);
+        let mut vmax = integrate::pass(&mut self.ws.rows, &self.p, self.dt, self.gravity, 1, true);
         self.timers.integrate += t0.elapsed();
         let threads = rayon::current_num_threads();
         if par && threads > 1 && NeighborList::blocks(self.p.len()) > 1 {
@@ -231,7 +236,10 @@ impl Simulation {
             let t1 = Instant::now();
             self.nl.moved(vmax * self.dt);
             if self.nl.needs_rebuild(&self.p) {
+                // the rebuild sorts the particles: through `p`
+                self.ws.rows.unpack(&mut self.p);
                 self.nl.rebuild(&mut self.p);
+                self.ws.rows.pack(&self.p);
             }
             let t2 = Instant::now();
             self.step += 1;
@@ -248,6 +256,7 @@ impl Simulation {
             self.timers.forces += (t3 - t2).saturating_sub(done.finish);
             self.timers.integrate += done.finish;
         }
+        self.ws.rows.unpack(&mut self.p);
     }
 
     /// An error if a particle is NaN or outside the drum.

@@ -101,3 +101,60 @@ impl Particles {
         std::mem::swap(self, back);
     }
 }
+
+/// The particle state the time loop works on, one 4-row per slot and
+/// quantity, so that the pair loop loads a particle's position and radius
+/// (or velocity and inverse inertia, or angular velocity) in one go:
+/// `x[i]` = (x, y, z, R), `v[i]` = (v_x, v_y, v_z, 1/I), `w[i]` = (w_x,
+/// w_y, w_z, 0). [`Rows::pack`] copies them from [`Particles`] and
+/// [`Rows::unpack`] back; in between the time loop owns the motion.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Rows {
+    /// (x, y, z, R), m.
+    pub x: Vec<[f64; 4]>,
+    /// (v_x, v_y, v_z, 1/I), SI.
+    pub v: Vec<[f64; 4]>,
+    /// (w_x, w_y, w_z, 0), rad/s.
+    pub w: Vec<[f64; 4]>,
+}
+
+impl Rows {
+    /// The rows of `p` (reusing the buffers).
+    pub fn pack(&mut self, p: &Particles) {
+        fn fill(dst: &mut Vec<[f64; 4]>, a: &[[f64; 3]], b: impl Iterator<Item = f64>) {
+            dst.clear();
+            dst.extend(a.iter().zip(b).map(|(a, b)| [a[0], a[1], a[2], b]));
+        }
+        fill(&mut self.x, &p.pos, p.radius.iter().copied());
+        fill(&mut self.v, &p.vel, p.inv_inertia.iter().copied());
+        fill(&mut self.w, &p.omega, std::iter::repeat(0.0));
+    }
+
+    /// Copies the motion (positions, velocities, angular velocities) back
+    /// into `p`.
+    pub fn unpack(&self, p: &mut Particles) {
+        assert!(
+            self.x.len() == p.len() && self.v.len() == p.len() && self.w.len() == p.len(),
+            "the rows are not those of these particles"
+        );
+        for (d, s) in [
+            (&mut p.pos, &self.x),
+            (&mut p.vel, &self.v),
+            (&mut p.omega, &self.w),
+        ] {
+            for (d, s) in d.iter_mut().zip(s) {
+                *d = [s[0], s[1], s[2]];
+            }
+        }
+    }
+
+    /// Number of slots.
+    pub fn len(&self) -> usize {
+        self.x.len()
+    }
+
+    /// True when there are none.
+    pub fn is_empty(&self) -> bool {
+        self.x.is_empty()
+    }
+}

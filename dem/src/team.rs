@@ -142,13 +142,14 @@ struct Arrays {
     ft: *mut [f64; 6],
     xi: *mut [f64; 9],
     on: *mut u8,
-    pos: *mut [f64; 3],
-    vel: *mut [f64; 3],
-    omega: *mut [f64; 3],
-    radius: *const f64,
+    x4: *mut [f64; 4],
+    v4: *mut [f64; 4],
+    w4: *mut [f64; 4],
     inv_m: *const f64,
-    inv_i: *const f64,
     species: *const u8,
+    params: *const [f64; 4],
+    mu_roll: *const f64,
+    n_params: usize,
     blocks: *mut BlockScratch,
     power: *mut [f64; 3],
     v2: *mut f64,
@@ -200,8 +201,9 @@ unsafe fn range_mut<'a, T>(base: *mut T, len: usize, r: &Range<usize>, per: usiz
 }
 
 /// Steps `n >= 1` times on a team of `threads >= 2` (the current rayon
-/// pool), starting from the state after the first half kick and drift
-/// (`vmax`: the largest speed after it). Returns nothing; the state, the
+/// pool), starting from the state after the first half kick and drift,
+/// in `sim.ws.rows` (`vmax`: the largest speed after it), which go back
+/// into the particles at the end. Returns nothing; the state, the
 /// step counter, the energy book and the timers are updated as by the
 /// serial loop.
 pub(crate) fn advance<const E: bool>(sim: &mut Simulation, n: u64, threads: usize, vmax: f64) {
@@ -238,18 +240,18 @@ pub(crate) fn advance<const E: bool>(sim: &mut Simulation, n: u64, threads: usiz
             }
             let t0 = Instant::now();
             {
-                // SAFETY: during this stage the particle state (pos, vel,
-                // omega, radius, inv_i, species) and the list, table and
+                // SAFETY: during this stage the particle state (the rows,
+                // species), the parameter rows and the list, table and
                 // walls are read only; ft, xi, on, the block scratch and
                 // powers are written only in each thread's own block range.
                 let inp = unsafe {
                     ForceInput {
-                        pos: std::slice::from_raw_parts(a.pos, a.n),
-                        vel: std::slice::from_raw_parts(a.vel, a.n),
-                        omega: std::slice::from_raw_parts(a.omega, a.n),
-                        radius: std::slice::from_raw_parts(a.radius, a.n),
-                        inv_i: std::slice::from_raw_parts(a.inv_i, a.n),
+                        x: std::slice::from_raw_parts(a.x4, a.n),
+                        v: std::slice::from_raw_parts(a.v4, a.n),
+                        w: std::slice::from_raw_parts(a.w4, a.n),
                         species: std::slice::from_raw_parts(a.species, a.n),
+                        params: std::slice::from_raw_parts(a.params, a.n_params),
+                        mu_roll: std::slice::from_raw_parts(a.mu_roll, a.n_params),
                         nl: &*a.nl,
                         table: &*a.table,
                         walls: &*a.walls,
@@ -297,23 +299,22 @@ pub(crate) fn advance<const E: bool>(sim: &mut Simulation, n: u64, threads: usiz
             barrier.wait();
             {
                 // SAFETY: during this stage the block scratch, the targets
-                // and the inverse masses and inertias are read only; ft,
-                // pos, vel, omega and v2 are written only in each thread's
-                // own block range.
-                let (blocks, targets, inv_m, inv_i) = unsafe {
+                // and the inverse masses are read only; ft,
+                // the rows and v2 are written only in each thread's own
+                // block range.
+                let (blocks, targets, inv_m) = unsafe {
                     (
                         std::slice::from_raw_parts(a.blocks, a.nb),
                         std::slice::from_raw_parts(a.targets, a.nb),
                         std::slice::from_raw_parts(a.inv_m, a.n),
-                        std::slice::from_raw_parts(a.inv_i, a.n),
                     )
                 };
                 let (ft, x, v, w, v2) = unsafe {
                     (
                         range_mut(a.ft, a.n, &range, BLOCK),
-                        range_mut(a.pos, a.n, &range, BLOCK),
-                        range_mut(a.vel, a.n, &range, BLOCK),
-                        range_mut(a.omega, a.n, &range, BLOCK),
+                        range_mut(a.x4, a.n, &range, BLOCK),
+                        range_mut(a.v4, a.n, &range, BLOCK),
+                        range_mut(a.w4, a.n, &range, BLOCK),
                         range_mut(a.v2, a.nb, &range, 1),
                     )
                 };
@@ -337,7 +338,6 @@ pub(crate) fn advance<const E: bool>(sim: &mut Simulation, n: u64, threads: usiz
                         v,
                         w,
                         &inv_m[lo..hi],
-                        &inv_i[lo..hi],
                         Some(a.then),
                         a.dt,
                     );
@@ -394,31 +394,33 @@ unsafe fn prepare(
         *vmax = sim.ws.max_speed_m_s();
     }
     if s == n {
+        // the motion back from the rows
+        sim.ws.rows.unpack(&mut sim.p);
         *arrays = arrays.map(|a| Arrays { stop: true, ..a });
         return t.elapsed();
     }
     sim.nl.moved(*vmax * sim.dt);
     if sim.nl.needs_rebuild(&sim.p) {
+        // the rebuild sorts the particles: through `p`
+        sim.ws.rows.unpack(&mut sim.p);
         sim.nl.rebuild(&mut sim.p);
+        sim.ws.rows.pack(&sim.p);
     }
     sim.step += 1;
     sim.update_omega();
     let np = sim.p.len();
     let nb = NeighborList::blocks(np);
-    sim.ws.prepare(nb);
+    sim.ws.prepare(nb, &sim.scene.pairs);
     let p = &mut sim.p;
-    ForceInput {
-        pos: &p.pos,
-        vel: &p.vel,
-        omega: &p.omega,
-        radius: &p.radius,
-        inv_i: &p.inv_inertia,
-        species: &p.species,
-        nl: &sim.nl,
-        table: &sim.scene.pairs,
-        walls: &sim.walls,
-        dt: sim.dt,
-    }
+    ForceInput::new(
+        &sim.ws.rows,
+        &p.species,
+        (&sim.ws.params, &sim.ws.mu_roll),
+        &sim.nl,
+        &sim.scene.pairs,
+        &sim.walls,
+        sim.dt,
+    )
     .check();
     assert!(
         p.ft.len() == np
@@ -435,13 +437,14 @@ unsafe fn prepare(
         ft: p.ft.as_mut_ptr(),
         xi: p.wall_xi.as_mut_ptr(),
         on: p.wall_on.as_mut_ptr(),
-        pos: p.pos.as_mut_ptr(),
-        vel: p.vel.as_mut_ptr(),
-        omega: p.omega.as_mut_ptr(),
-        radius: p.radius.as_ptr(),
+        x4: sim.ws.rows.x.as_mut_ptr(),
+        v4: sim.ws.rows.v.as_mut_ptr(),
+        w4: sim.ws.rows.w.as_mut_ptr(),
         inv_m: p.inv_mass.as_ptr(),
-        inv_i: p.inv_inertia.as_ptr(),
         species: p.species.as_ptr(),
+        params: sim.ws.params.as_ptr(),
+        mu_roll: sim.ws.mu_roll.as_ptr(),
+        n_params: sim.ws.params.len().min(sim.ws.mu_roll.len()),
         blocks: sim.ws.blocks.as_mut_ptr(),
         power: sim.ws.block_power.as_mut_ptr(),
         v2: sim.ws.block_v2.as_mut_ptr(),

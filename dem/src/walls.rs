@@ -66,8 +66,21 @@ impl Walls {
         }
         *on &= touch;
         let ww = [0.0, 0.0, self.omega_rad_s];
-        let mut add = |n: [f64; 3], delta: f64, slot: usize, out: &mut WallForce| {
-            let h = &mut xi[3 * slot..3 * slot + 3];
+        // One loop over the slots (mantle, left cap, right cap), so that
+        // the contact law is inlined once.
+        for s in 0..3 {
+            if touch & (1 << s) == 0 {
+                continue;
+            }
+            let (n, delta) = match s {
+                0 => {
+                    let rho = rho2.sqrt();
+                    ([x[0] / rho, x[1] / rho, 0.0], rho - reach)
+                }
+                1 => ([0.0, 0.0, -1.0], r - x[2]),
+                _ => ([0.0, 0.0, 1.0], r - (self.length_m - x[2])),
+            };
+            let h: &mut [f64; 3] = (&mut xi[3 * s..3 * s + 3]).try_into().expect("three");
             let p_c = [x[0] + r * n[0], x[1] + r * n[1], x[2] + r * n[2]];
             let f = wall::<E>(n, delta, v, w, r, inv_i, self.velocity(p_c), ww, h, p, dt);
             for k in 0..3 {
@@ -76,16 +89,6 @@ impl Walls {
             }
             out.dissipation_w += f.dissipation_w;
             out.wall_power_w += f.wall_power_w;
-        };
-        if touch & 1 != 0 {
-            let rho = rho2.sqrt();
-            add([x[0] / rho, x[1] / rho, 0.0], rho - reach, 0, &mut out);
-        }
-        if touch & 2 != 0 {
-            add([0.0, 0.0, -1.0], r - x[2], 1, &mut out);
-        }
-        if touch & 4 != 0 {
-            add([0.0, 0.0, 1.0], r - (self.length_m - x[2]), 2, &mut out);
         }
         if p.k_s > 0.0 {
             *on |= touch;
