@@ -36,11 +36,19 @@ pub struct ForceWorkspace {
     pub(crate) block_ns: Vec<f64>,
     /// The motion the time loop works on (see [`Rows`]).
     pub(crate) rows: Rows,
-    /// Per pair of species (`a * n + b`): (Y~, gamma_n, gamma_s, mu), a row
-    /// the pair loop loads in one go.
-    pub(crate) params: Vec<[f64; 4]>,
+    /// The pair table in rows for the SIMD lanes.
+    pub(crate) pair_rows: PairRows,
+}
+
+/// The pair table's parameters in rows that the SIMD lanes load in one go.
+#[derive(Debug, Clone, Default)]
+pub(crate) struct PairRows {
+    /// Per pair of species (`a * n + b`): (Y~, gamma_n, gamma_s, mu).
+    pub params: Vec<[f64; 4]>,
     /// Per pair of species: mu_r.
-    pub(crate) mu_roll: Vec<f64>,
+    pub mu_roll: Vec<f64>,
+    /// Per species against the walls ([`crate::walls::wall_row`]).
+    pub wall: Vec<[[f64; 4]; 2]>,
 }
 
 /// Per-block scratch, kept between steps so that no step allocates or clears it.
@@ -73,11 +81,14 @@ impl ForceWorkspace {
             segs: vec![],
             touching: vec![0; CHUNK + LANES],
         });
-        self.params.clear();
-        self.params
+        let r = &mut self.pair_rows;
+        r.params.clear();
+        r.params
             .extend(table.pp.iter().map(|p| [p.k_n, p.gamma_n, p.gamma_s, p.mu]));
-        self.mu_roll.clear();
-        self.mu_roll.extend(table.pp.iter().map(|p| p.mu_roll));
+        r.mu_roll.clear();
+        r.mu_roll.extend(table.pp.iter().map(|p| p.mu_roll));
+        r.wall.clear();
+        r.wall.extend(table.wall.iter().map(crate::walls::wall_row));
         // every block overwrites its power and speed entries each step
         self.block_power.resize(nb, [0.0; 3]);
         self.block_v2.resize(nb, 0.0);
@@ -250,10 +261,8 @@ pub(crate) struct ForceInput<'a> {
     /// (w_x, w_y, w_z, 0) per slot.
     pub w: &'a [[f64; 4]],
     pub species: &'a [u8],
-    /// [`ForceWorkspace::params`].
-    pub params: &'a [[f64; 4]],
-    /// [`ForceWorkspace::mu_roll`].
-    pub mu_roll: &'a [f64],
+    /// [`ForceWorkspace::pair_rows`].
+    pub pair_rows: &'a PairRows,
     pub nl: &'a NeighborList,
     pub table: &'a PairTable,
     pub walls: &'a Walls,
@@ -265,7 +274,7 @@ impl<'a> ForceInput<'a> {
     pub fn new(
         rows: &'a Rows,
         species: &'a [u8],
-        ws_params: (&'a [[f64; 4]], &'a [f64]),
+        pair_rows: &'a PairRows,
         nl: &'a NeighborList,
         table: &'a PairTable,
         walls: &'a Walls,
@@ -276,8 +285,7 @@ impl<'a> ForceInput<'a> {
             v: &rows.v,
             w: &rows.w,
             species,
-            params: ws_params.0,
-            mu_roll: ws_params.1,
+            pair_rows,
             nl,
             table,
             walls,
@@ -306,8 +314,9 @@ impl<'a> ForceInput<'a> {
         );
         let ns = self.table.n;
         assert!(
-            self.params.len() >= ns * ns
-                && self.mu_roll.len() >= ns * ns
+            self.pair_rows.params.len() >= ns * ns
+                && self.pair_rows.mu_roll.len() >= ns * ns
+                && self.pair_rows.wall.len() >= ns
                 // (a max over the bytes: vectorises, unlike an early-exit scan)
                 && ((self.species.iter().fold(0u8, |m, &s| m.max(s)) as usize) < ns
                     || self.species.is_empty()),
@@ -345,13 +354,13 @@ pub(crate) fn force_block<const E: bool>(
         v: v4,
         w: w4,
         species,
-        params,
-        mu_roll,
+        pair_rows,
         nl,
         table,
         walls,
         dt,
     } = *inp;
+    let (params, mu_roll) = (&pair_rows.params[..], &pair_rows.mu_roll[..]);
     let ns = table.n;
 
     let lo = b * BLOCK;
@@ -493,6 +502,30 @@ pub(crate) fn force_block<const E: bool>(
     // Most particles touch no wall and have no history there: four at a
     // time, only their positions and radii are read, and the rest only for
     // those that do (in slot order).
+    // Particles that touch the mantle only (and E is off) go four at a
+    // time to the SIMD mantle law; the order of the particles does not
+    // matter to their sums (each its own), and the energy sums use the
+    // scalar law only.
+    let mut batch = [lo; LANES];
+    let mut nbatch = 0;
+    macro_rules! mantle {
+        ($valid:expr) => {
+            walls.mantle_lanes(
+                batch,
+                $valid,
+                x4,
+                v4,
+                w4,
+                species,
+                &pair_rows.wall,
+                lo,
+                xi,
+                on,
+                ft,
+                dt,
+            )
+        };
+    }
     let mut i = lo;
     while i < hi {
         let mut hit = 0u32;
@@ -527,7 +560,18 @@ pub(crate) fn force_block<const E: bool>(
         while hit != 0 {
             let k = i + hit.trailing_zeros() as usize;
             hit &= hit - 1;
-            let (x, v, w) = (x4[k], v4[k], w4[k]);
+            let x = x4[k];
+            if !E && walls.mantle_only([x[0], x[1], x[2]], x[3], on[k - lo]) {
+                // four at a time in SIMD lanes (the same bits)
+                batch[nbatch] = k;
+                nbatch += 1;
+                if nbatch == LANES {
+                    mantle!(LANES);
+                    nbatch = 0;
+                }
+                continue;
+            }
+            let (v, w) = (v4[k], w4[k]);
             let w = walls.forces::<E>(
                 [x[0], x[1], x[2]],
                 [v[0], v[1], v[2]],
@@ -546,6 +590,13 @@ pub(crate) fn force_block<const E: bool>(
             }
         }
         i += m;
+    }
+    if nbatch > 0 {
+        // pad with the first (its lanes are computed, not stored)
+        for l in nbatch..LANES {
+            batch[l] = batch[0];
+        }
+        mantle!(nbatch);
     }
     *power = [pair_diss, wall_diss, wall_power];
     // The cross reactions sorted by particle (pair order kept for each
@@ -626,11 +677,10 @@ pub(crate) fn stage<const E: bool>(
         blocks,
         block_power,
         rows,
-        params,
-        mu_roll,
+        pair_rows,
         ..
     } = ws;
-    let inp = ForceInput::new(rows, &p.species, (params, mu_roll), nl, table, walls, dt);
+    let inp = ForceInput::new(rows, &p.species, pair_rows, nl, table, walls, dt);
     inp.check();
     assert!(
         p.ft.len() == n && p.wall_xi.len() == n && p.wall_on.len() == n,

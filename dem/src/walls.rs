@@ -123,3 +123,259 @@ impl Walls {
         rho2 > lim * lim || x[2] < -r || x[2] > self.length_m + r
     }
 }
+
+/// One species against the walls, for [`Walls::mantle_lanes`]: (Y~,
+/// gamma_n, gamma_s, k_s) and (mu, mu_r, 0, 0).
+pub(crate) fn wall_row(p: &PairParams) -> [[f64; 4]; 2] {
+    [
+        [p.k_n, p.gamma_n, p.gamma_s, p.k_s],
+        [p.mu, p.mu_roll, 0.0, 0.0],
+    ]
+}
+
+impl Walls {
+    /// True when [`Walls::mantle_lanes`] may take the particle of radius r
+    /// at x with history bits `on`: it touches the mantle and neither cap,
+    /// and holds no cap history.
+    #[inline(always)]
+    pub(crate) fn mantle_only(&self, x: [f64; 3], r: f64, on: u8) -> bool {
+        let rho2 = x[0] * x[0] + x[1] * x[1];
+        let reach = self.radius_m - r;
+        // (the caps' touch bits of Walls::forces)
+        let caps = (x[2] < r) | (x[2] > self.length_m - r);
+        self.enabled & (rho2 > reach * reach) & !caps & (on & 0b110 == 0)
+    }
+
+    /// [`Walls::forces`] (without the powers) for up to four particles
+    /// `k[..valid]` that are all [`Walls::mantle_only`], one per SIMD
+    /// lane, with the same arithmetic operation for operation (the
+    /// branches of [`wall`] become selects), so that the results are the
+    /// same bits. `x`, `v`, `w` are the rows ([`crate::state::Rows`]) of
+    /// all slots; `xi`, `on`, `ft` those of the block starting at slot `lo`.
+    #[allow(clippy::too_many_arguments)]
+    #[inline(always)]
+    pub(crate) fn mantle_lanes(
+        &self,
+        k: [usize; 4],
+        valid: usize,
+        x4: &[[f64; 4]],
+        v4: &[[f64; 4]],
+        w4: &[[f64; 4]],
+        species: &[u8],
+        wall_rows: &[[[f64; 4]; 2]],
+        lo: usize,
+        xi: &mut [[f64; 9]],
+        on: &mut [u8],
+        ft: &mut [[f64; 6]],
+        dt: f64,
+    ) {
+        use crate::simd::{add_row, columns, halves, neg};
+        use wide::{f64x4 as V, CmpGt};
+        let [x, y, z, r] = columns(k.map(|k| &x4[k]));
+        let [vx, vy, vz, inv_i] = columns(k.map(|k| &v4[k]));
+        let [wx, wy, wz, _] = columns(k.map(|k| &w4[k]));
+        let h4: [[f64; 4]; 4] = k.map(|k| {
+            let h = &xi[k - lo];
+            [h[0], h[1], h[2], 0.0]
+        });
+        let [h0, h1, h2, _] = columns([&h4[0], &h4[1], &h4[2], &h4[3]]);
+        let sp = k.map(|k| &wall_rows[species[k] as usize]);
+        let [k_n, gamma_n, gamma_s, k_s] = columns(sp.map(|p| &p[0]));
+        let [mu, mu_roll, _, _] = columns(sp.map(|p| &p[1]));
+        let zero = V::splat(0.0);
+        let dot = |a: [V; 3], b: [V; 3]| a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+        let cross = |a: [V; 3], b: [V; 3]| {
+            [
+                a[1] * b[2] - a[2] * b[1],
+                a[2] * b[0] - a[0] * b[2],
+                a[0] * b[1] - a[1] * b[0],
+            ]
+        };
+        let sel = |m: V, a: [V; 3], b: [V; 3]| [0, 1, 2].map(|c| m.blend(a[c], b[c]));
+        // Walls::forces: the mantle's normal and overlap
+        let rho2 = x * x + y * y;
+        let reach = V::splat(self.radius_m) - r;
+        let rho = rho2.sqrt();
+        let n = [x / rho, y / rho, zero];
+        let delta = rho - reach;
+        let p_c = [x + r * n[0], y + r * n[1], z + r * n[2]];
+        let omega = V::splat(self.omega_rad_s);
+        let vw = [V::splat(-self.omega_rad_s) * p_c[1], omega * p_c[0], zero];
+        let ww = [zero, zero, omega];
+        // contact::wall
+        let w = [wx, wy, wz];
+        let rn = [r * n[0], r * n[1], r * n[2]];
+        let wxr = cross(w, rn);
+        let vr = [
+            vx + wxr[0] - vw[0],
+            vy + wxr[1] - vw[1],
+            vz + wxr[2] - vw[2],
+        ];
+        let vn = dot(vr, n);
+        let fn_mag = k_n * delta + gamma_n * vn;
+        let vt = [0, 1, 2].map(|c| vr[c] - vn * n[c]);
+        let mut h = [h0, h1, h2];
+        let hh = dot(h, h);
+        let hn = dot(h, n);
+        let hp = [0, 1, 2].map(|c| h[c] - hn * n[c]);
+        let hp2 = dot(hp, hp);
+        let s = hp2.cmp_gt(zero).blend((hh / hp2).sqrt(), zero);
+        h = sel(hh.cmp_gt(zero), hp.map(|c| s * c), h);
+        h = [0, 1, 2].map(|c| h[c] + vt[c] * dt);
+        let mut ft_ = [0, 1, 2].map(|c| neg(k_s) * h[c] - gamma_s * vt[c]);
+        let ft2 = dot(ft_, ft_);
+        let cap = mu * fn_mag.abs();
+        let slide = ft2.cmp_gt(cap * cap);
+        let s = cap / ft2.sqrt();
+        ft_ = sel(slide, ft_.map(|c| s * c), ft_);
+        let inv = V::splat(1.0) / k_s;
+        let held = [0, 1, 2].map(|c| neg(ft_[c] + gamma_s * vt[c]) * inv);
+        let spring = k_s.cmp_gt(zero);
+        h = sel(slide & spring, held, h);
+        let f = [0, 1, 2].map(|c| neg(fn_mag) * n[c] + ft_[c]);
+        let mut t = cross(rn, ft_);
+        let wr = [0, 1, 2].map(|c| w[c] - ww[c]);
+        let wr2 = dot(wr, wr);
+        let wr_mag = wr2.sqrt();
+        let t_mag =
+            (mu_roll * r * fn_mag.abs()).min(V::splat(0.5) / (inv_i * V::splat(dt)) * wr_mag);
+        let sr = neg(t_mag) / wr_mag;
+        let roll = wr.map(|c| sr * c);
+        let rolls = mu_roll.cmp_gt(zero) & wr2.cmp_gt(zero);
+        t = sel(rolls, [0, 1, 2].map(|c| t[c] + roll[c]), t);
+        // Walls::forces: the sums from zero, then into ft
+        let rows = halves([
+            zero + f[0],
+            zero + f[1],
+            zero + f[2],
+            zero + t[0],
+            zero + t[1],
+            zero + t[2],
+        ]);
+        let h = h.map(|c| c.to_array());
+        let spring = spring.move_mask();
+        for l in 0..valid {
+            let s = k[l] - lo;
+            add_row(&mut ft[s], rows[l]);
+            if spring & (1 << l) != 0 {
+                xi[s][..3].copy_from_slice(&[h[0][l], h[1][l], h[2][l]]);
+                on[s] |= 1;
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::rng::SplitMix64;
+    use crate::species::{contact_time, gamma_for_restitution};
+
+    fn params(k_s: f64, mu_roll: f64) -> PairParams {
+        let (k, m) = (8e3, 1e-5);
+        let g = gamma_for_restitution(k, m, 0.76);
+        PairParams {
+            k_n: k,
+            gamma_n: g,
+            gamma_s: 0.5 * g,
+            k_s,
+            mu: 0.4,
+            mu_roll,
+            m_eff: m,
+            restitution: 0.76,
+            contact_time_s: contact_time(k, m, g),
+        }
+    }
+
+    /// The SIMD mantle law gives Walls::forces' bits: sticking and
+    /// sliding, with and without a history, spring and rolling resistance.
+    #[test]
+    fn the_mantle_lanes_equal_the_scalar_law_bit_for_bit() {
+        let walls = Walls {
+            radius_m: 0.03,
+            length_m: 0.07,
+            omega_rad_s: 1.57,
+            enabled: true,
+        };
+        let table = [
+            params(0.0, 0.0),
+            params(8e3 * 2.0 / 7.0, 0.0),
+            params(8e3 * 2.0 / 7.0, 0.05),
+            params(0.0, 0.05),
+        ];
+        let rows: Vec<[[f64; 4]; 2]> = table.iter().map(wall_row).collect();
+        let mut rng = SplitMix64::new(11);
+        let mut u = |a: f64, b: f64| a + (b - a) * rng.uniform();
+        let n = 64;
+        let (mut x4, mut v4, mut w4) = (vec![], vec![], vec![]);
+        let (mut xi, mut on, mut ft, mut sp) = (vec![], vec![], vec![], vec![]);
+        for i in 0..n {
+            let r = u(0.001, 0.0015);
+            let phi = u(0.0, 6.283);
+            // deep and slow contacts stick, shallow and fast ones slide
+            let deep = i % 2 == 0;
+            let rho = 0.03 - r + if deep { u(1e-5, 2e-4) } else { u(1e-9, 1e-7) };
+            x4.push([rho * phi.cos(), rho * phi.sin(), u(0.01, 0.06), r]);
+            let s = if deep { 1e-3 } else { 1.0 };
+            v4.push([u(-s, s), u(-s, s), u(-s, s), 1.0 / (0.4 * 1e-5 * r * r)]);
+            w4.push([u(-50.0, 50.0), u(-50.0, 50.0), u(-50.0, 50.0), 0.0]);
+            let has = i % 3 != 0;
+            let h = if has {
+                [u(-1e-5, 1e-5), u(-1e-5, 1e-5), u(-1e-5, 1e-5)]
+            } else {
+                [0.0; 3]
+            };
+            xi.push([h[0], h[1], h[2], 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]);
+            on.push(has as u8);
+            ft.push([
+                u(-1.0, 1.0),
+                u(-1.0, 1.0),
+                u(-1.0, 1.0),
+                0.0,
+                -0.0,
+                u(-1e-3, 1e-3),
+            ]);
+            sp.push((i % 4) as u8);
+        }
+        for i in 0..n {
+            let x = x4[i];
+            assert!(walls.mantle_only([x[0], x[1], x[2]], x[3], on[i]));
+        }
+        let (mut xi_s, mut on_s, mut ft_s) = (xi.clone(), on.clone(), ft.clone());
+        for i in 0..n {
+            let (x, v, w) = (x4[i], v4[i], w4[i]);
+            walls.forces::<false>(
+                [x[0], x[1], x[2]],
+                [v[0], v[1], v[2]],
+                [w[0], w[1], w[2]],
+                x[3],
+                v[3],
+                &mut xi_s[i],
+                &mut on_s[i],
+                &table[sp[i] as usize],
+                4e-6,
+                &mut ft_s[i],
+            );
+        }
+        // groups of 4, then one of 3 and one of 1 padded with their first
+        let lo = 0;
+        let mut k = 0;
+        while k < n {
+            let valid = (n - 1 - k).clamp(1, 4);
+            let idx: [usize; 4] = std::array::from_fn(|l| if l < valid { k + l } else { k });
+            walls.mantle_lanes(
+                idx, valid, &x4, &v4, &w4, &sp, &rows, lo, &mut xi, &mut on, &mut ft, 4e-6,
+            );
+            k += valid;
+        }
+        let bits = |a: &[f64]| a.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+        for i in 0..n {
+            assert_eq!(bits(&ft[i]), bits(&ft_s[i]), "ft of {i}");
+            assert_eq!(bits(&xi[i]), bits(&xi_s[i]), "xi of {i}");
+            assert_eq!(on[i], on_s[i], "on of {i}");
+        }
+        // with a history kept and without one (that sliding, sticking and
+        // rolling occur here was checked by breaking each select in turn)
+        assert!(on_s.iter().any(|&o| o == 1) && on_s.iter().any(|&o| o == 0));
+    }
+}
