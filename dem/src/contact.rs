@@ -152,7 +152,7 @@ pub struct LaneForces {
 pub fn touching_lanes<const E: bool>(c: &Lanes, dt: f64) -> LaneForces {
     let v = V::new;
     let v3 = |a: &[[f64; LANES]; 3]| [v(a[0]), v(a[1]), v(a[2])];
-    let o = touching_v::<E>(
+    let o = touching_v::<E, true>(
         &LanesV {
             d: v3(&c.d),
             dv: v3(&c.dv),
@@ -206,9 +206,11 @@ pub(crate) struct LaneForcesV {
     pub dissipation_w: V,
 }
 
-/// [`touching_lanes`] on registers (the force stage builds its lanes there).
+/// [`touching_lanes`] on registers (the force stage builds its lanes
+/// there). `ROLL` false: every lane has mu_r = 0, and the rolling
+/// resistance is left out.
 #[inline(always)]
-pub(crate) fn touching_v<const E: bool>(c: &LanesV, dt: f64) -> LaneForcesV {
+pub(crate) fn touching_v<const E: bool, const ROLL: bool>(c: &LanesV, dt: f64) -> LaneForcesV {
     let dot3 = |a: &[V; 3], b: &[V; 3]| a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
     let cross3 = |a: &[V; 3], b: &[V; 3]| {
         [
@@ -245,6 +247,21 @@ pub(crate) fn touching_v<const E: bool>(c: &LanesV, dt: f64) -> LaneForcesV {
     let s = -ft_mag / vt_mag.fast_max(tiny);
     let ft = [s * vt[0], s * vt[1], s * vt[2]];
     let nxf = cross3(&n, &ft);
+    let f = [0, 1, 2].map(|k| -fn_mag * n[k] + ft[k]);
+    if !ROLL {
+        // mu_r = 0 in every lane: the torque of rolling resistance is zero
+        // (adding it would change at most the sign of a zero torque)
+        return LaneForcesV {
+            f,
+            ti: [0, 1, 2].map(|k| ri * nxf[k]),
+            tj: [0, 1, 2].map(|k| rj * nxf[k]),
+            dissipation_w: if E {
+                gamma_n * vn * vn + ft_mag * vt_mag
+            } else {
+                V::splat(0.0)
+            },
+        };
+    }
     let wr = [wi[0] - wj[0], wi[1] - wj[1], wi[2] - wj[2]];
     let wr_mag = dot3(&wr, &wr).sqrt();
     let reff = ri * rj / rs;
@@ -253,7 +270,7 @@ pub(crate) fn touching_v<const E: bool>(c: &LanesV, dt: f64) -> LaneForcesV {
         (mu_roll * reff * fn_mag.abs()).fast_min(V::splat(0.5) * i_eff / V::splat(dt) * wr_mag);
     let sr = -t_mag / wr_mag.fast_max(tiny);
     LaneForcesV {
-        f: [0, 1, 2].map(|k| -fn_mag * n[k] + ft[k]),
+        f,
         ti: [0, 1, 2].map(|k| ri * nxf[k] + sr * wr[k]),
         tj: [0, 1, 2].map(|k| rj * nxf[k] - sr * wr[k]),
         dissipation_w: if E {
@@ -402,6 +419,50 @@ mod tests {
             m_eff: m,
             restitution: 0.58,
             contact_time_s: contact_time(8e3, m, g),
+        }
+    }
+
+    /// Without rolling resistance (mu_r = 0) the kernel that leaves it out
+    /// gives the same forces and torques as the full one (equal values; at
+    /// most the sign of a zero may differ).
+    #[test]
+    fn the_kernel_without_rolling_equals_the_full_one_at_mu_r_zero() {
+        let p = params(0.3);
+        let mut rng = crate::rng::SplitMix64::new(5);
+        let mut u = |a: f64, b: f64| a + (b - a) * rng.uniform();
+        type V = wide::f64x4;
+        let mut r = |a: f64, b: f64| V::new([u(a, b), u(a, b), u(a, b), u(a, b)]);
+        for _ in 0..200 {
+            let ri = r(0.001, 0.0015);
+            let rj = r(0.001, 0.0015);
+            let dir = [r(-1.0, 1.0), r(-1.0, 1.0), r(-1.0, 1.0)];
+            let len = (dir[0] * dir[0] + dir[1] * dir[1] + dir[2] * dir[2]).sqrt();
+            let gap = r(0.95, 0.9999);
+            let d = dir.map(|c| c / len * (ri + rj) * gap);
+            let c = LanesV {
+                d,
+                dv: [r(-1.0, 1.0), r(-1.0, 1.0), r(-1.0, 1.0)],
+                wi: [r(-50.0, 50.0), r(-50.0, 50.0), r(-50.0, 50.0)],
+                wj: [r(-50.0, 50.0), r(-50.0, 50.0), r(-50.0, 50.0)],
+                ri,
+                rj,
+                inv_i_sum: r(1e9, 1e10),
+                k_n: V::splat(p.k_n),
+                gamma_n: V::splat(p.gamma_n),
+                gamma_s: V::splat(p.gamma_s),
+                mu: V::splat(p.mu),
+                mu_roll: V::splat(0.0),
+            };
+            let (a, b) = (
+                touching_v::<true, true>(&c, 4e-6),
+                touching_v::<true, false>(&c, 4e-6),
+            );
+            for k in 0..3 {
+                assert_eq!(a.f[k].to_array(), b.f[k].to_array());
+                assert_eq!(a.ti[k].to_array(), b.ti[k].to_array());
+                assert_eq!(a.tj[k].to_array(), b.tj[k].to_array());
+            }
+            assert_eq!(a.dissipation_w.to_array(), b.dissipation_w.to_array());
         }
     }
 

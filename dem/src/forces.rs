@@ -49,6 +49,9 @@ pub(crate) struct PairRows {
     pub mu_roll: Vec<f64>,
     /// Per species against the walls ([`crate::walls::wall_row`]).
     pub wall: Vec<[[f64; 4]; 2]>,
+    /// Some pair of species has rolling resistance (mu_r > 0); without,
+    /// the pair loop leaves it out.
+    pub rolling: bool,
 }
 
 /// Per-block scratch, kept between steps so that no step allocates or clears it.
@@ -87,6 +90,7 @@ impl ForceWorkspace {
             .extend(table.pp.iter().map(|p| [p.k_n, p.gamma_n, p.gamma_s, p.mu]));
         r.mu_roll.clear();
         r.mu_roll.extend(table.pp.iter().map(|p| p.mu_roll));
+        r.rolling = table.pp.iter().any(|p| p.mu_roll != 0.0);
         r.wall.clear();
         r.wall.extend(table.wall.iter().map(crate::walls::wall_row));
         // every block overwrites its power and speed entries each step
@@ -338,9 +342,10 @@ unsafe fn row<T>(r: &[T], i: [usize; LANES]) -> [&T; LANES] {
 
 /// The forces of block `b` (slots `b * BLOCK ..`): its pairs of the list
 /// and its wall contacts into `ft`, the reactions on later blocks into the
-/// scratch's cross list (sorted, with its ranges per target block).
+/// scratch's cross list (sorted, with its ranges per target block). `ROLL`
+/// false: no pair has rolling resistance (`PairRows::rolling`).
 #[allow(clippy::too_many_arguments)]
-pub(crate) fn force_block<const E: bool>(
+pub(crate) fn force_block<const E: bool, const ROLL: bool>(
     inp: &ForceInput,
     b: usize,
     ft: &mut [[f64; 6]],
@@ -443,7 +448,7 @@ pub(crate) fn force_block<const E: bool>(
                 *species.get_unchecked(a[l]) as usize * ns + *species.get_unchecked(bj[l]) as usize
             });
             let [k_n, gamma_n, gamma_s, mu] = columns(unsafe { row(params, t) });
-            let o = touching_v::<E>(
+            let o = touching_v::<E, ROLL>(
                 &LanesV {
                     d: [xb - xa, yb - ya, zb - za],
                     dv: [vxa - vxb, vya - vyb, vza - vzb],
@@ -693,7 +698,11 @@ pub(crate) fn stage<const E: bool>(
             .zip(blocks.iter_mut().zip(block_power.iter_mut()))
             .enumerate()
     {
-        force_block::<E>(&inp, b, f, x, o, c, pw);
+        if pair_rows.rolling {
+            force_block::<E, true>(&inp, b, f, x, o, c, pw);
+        } else {
+            force_block::<E, false>(&inp, b, f, x, o, c, pw);
+        }
     }
     let t_finish = Instant::now();
     ws.build_targets();

@@ -275,7 +275,11 @@ pub(crate) fn advance<const E: bool>(sim: &mut Simulation, n: u64, threads: usiz
                     .zip(ns.iter_mut())
                     .enumerate()
                 {
-                    forces::force_block::<E>(&inp, range.start + i, f, x, o, c, p);
+                    if inp.pair_rows.rolling {
+                        forces::force_block::<E, true>(&inp, range.start + i, f, x, o, c, p);
+                    } else {
+                        forces::force_block::<E, false>(&inp, range.start + i, f, x, o, c, p);
+                    }
                     // the block's time, smoothed (load balance only)
                     let now = Instant::now();
                     let t = (now - clock).as_nanos() as f64;
