@@ -123,27 +123,43 @@ impl ForceWorkspace {
     /// After every block's [`force_block`]: which ranges of which source
     /// blocks' cross lists land in each block, in source order.
     pub(crate) fn build_targets(&mut self) {
-        for t in &mut self.targets {
-            t.clear();
-        }
-        for (src, b) in self.blocks.iter().enumerate() {
-            for &(t, a, e) in &b.segs {
-                self.targets[t as usize].push((src as u32, a, e));
+        gather_targets(&self.blocks, 0, &mut self.targets);
+    }
+}
+
+/// After every block's [`force_block`]: for the target blocks `first ..
+/// first + targets.len()`, which ranges of which source blocks' cross
+/// lists land in each, in source order (each thread of the team gathers
+/// those of its own blocks).
+pub(crate) fn gather_targets(
+    blocks: &[BlockScratch],
+    first: usize,
+    targets: &mut [Vec<(u32, u32, u32)>],
+) {
+    for t in targets.iter_mut() {
+        t.clear();
+    }
+    let end = first + targets.len();
+    for (src, b) in blocks.iter().enumerate() {
+        for &(t, a, e) in &b.segs {
+            let t = t as usize;
+            if t >= first && t < end {
+                targets[t - first].push((src as u32, a, e));
             }
         }
     }
 }
 
 /// Completes block `t` once every block's forces are done: adds the
-/// reactions the earlier blocks left for it (in source block and pair
-/// order), then runs `then` on its rows `x`, `v`, `w`; returns the largest |v|^2 after the
+/// reactions the earlier blocks left for it (`sources`, its entry of the
+/// targets, in source block and pair order), then runs `then` on its rows `x`, `v`, `w`; returns the largest |v|^2 after the
 /// kicks (0 without a drift).
 #[allow(clippy::too_many_arguments)]
 #[inline]
 pub(crate) fn finish_block(
     t: usize,
     blocks: &[BlockScratch],
-    targets: &[Vec<(u32, u32, u32)>],
+    sources: &[(u32, u32, u32)],
     ft: &mut [[f64; 6]],
     x: &mut [[f64; 4]],
     v: &mut [[f64; 4]],
@@ -153,7 +169,7 @@ pub(crate) fn finish_block(
     dt: f64,
 ) -> f64 {
     let lo = t * BLOCK;
-    for &(src, a, e) in &targets[t] {
+    for &(src, a, e) in sources {
         let b = &blocks[src as usize];
         for &key in &b.keys[a as usize..e as usize] {
             let (j, c) = b.cross[(key & 0xffff_ffff) as usize];
@@ -716,7 +732,7 @@ pub(crate) fn stage<const E: bool>(
             .zip(ws.block_v2.iter_mut())
             .enumerate()
     {
-        *v2 = finish_block(t, &ws.blocks, &ws.targets, f, x, v, w, im, then, dt);
+        *v2 = finish_block(t, &ws.blocks, &ws.targets[t], f, x, v, w, im, then, dt);
     }
     ForcesDone {
         powers: if E {

@@ -14,9 +14,9 @@
 //! 1. (thread 0) the displacement check and, when due, the rebuild of the
 //!    list; the drum's angular velocity; the block ranges;
 //! 2. every thread: [`forces::force_block`] on its blocks;
-//! 3. (thread 0) [`forces::ForceWorkspace::build_targets`];
-//! 4. every thread: [`forces::finish_block`] on its blocks: the reactions
-//!    from earlier blocks, then the second half kick of this step and (but
+//! 3. every thread: [`forces::gather_targets`] and [`forces::finish_block`]
+//!    on an even share of the blocks (this stage's work goes with the
+//!    number of particles): the reactions from earlier blocks, then the second half kick of this step and (but
 //!    for the last step) the first half kick and the drift of the next.
 //!
 //! Which thread runs a block changes nothing in its arithmetic, so the
@@ -152,7 +152,7 @@ struct Arrays {
     power: *mut [f64; 3],
     v2: *mut f64,
     block_ns: *mut f64,
-    targets: *const Vec<(u32, u32, u32)>,
+    targets: *mut Vec<(u32, u32, u32)>,
     nl: *const NeighborList,
     table: *const crate::species::PairTable,
     walls: *const crate::walls::Walls,
@@ -293,30 +293,28 @@ pub(crate) fn advance<const E: bool>(sim: &mut Simulation, n: u64, threads: usiz
             }
             barrier.wait();
             let t1 = Instant::now();
-            if k == 0 {
-                // SAFETY: thread 0 only, while the others wait.
-                unsafe { (*simp.get()).ws.build_targets() };
-            }
-            barrier.wait();
             {
-                // SAFETY: during this stage the block scratch, the targets
-                // and the inverse masses are read only; ft,
-                // the rows and v2 are written only in each thread's own
-                // block range.
-                let (blocks, targets, inv_m) = unsafe {
+                // This stage's work goes with the number of particles, not
+                // of pairs: its own even split of the blocks.
+                let fin = (k * a.nb / threads)..((k + 1) * a.nb / threads);
+                // SAFETY: during this stage the block scratch and the
+                // inverse masses are read only; the targets, ft, the rows
+                // and v2 are written only in each thread's own block range
+                // (the ranges `fin` do not overlap).
+                let (blocks, inv_m) = unsafe {
                     (
                         std::slice::from_raw_parts(a.blocks, a.nb),
-                        std::slice::from_raw_parts(a.targets, a.nb),
                         std::slice::from_raw_parts(a.inv_m, a.n),
                     )
                 };
-                let (ft, x, v, w, v2) = unsafe {
+                let (targets, ft, x, v, w, v2) = unsafe {
                     (
-                        range_mut(a.ft, a.n, &range, BLOCK),
-                        range_mut(a.x4, a.n, &range, BLOCK),
-                        range_mut(a.v4, a.n, &range, BLOCK),
-                        range_mut(a.w4, a.n, &range, BLOCK),
-                        range_mut(a.v2, a.nb, &range, 1),
+                        range_mut(a.targets, a.nb, &fin, 1),
+                        range_mut(a.ft, a.n, &fin, BLOCK),
+                        range_mut(a.x4, a.n, &fin, BLOCK),
+                        range_mut(a.v4, a.n, &fin, BLOCK),
+                        range_mut(a.w4, a.n, &fin, BLOCK),
+                        range_mut(a.v2, a.nb, &fin, 1),
                     )
                 };
                 for (i, ((((f, x), v), w), v2)) in ft
@@ -327,13 +325,17 @@ pub(crate) fn advance<const E: bool>(sim: &mut Simulation, n: u64, threads: usiz
                     .zip(v2.iter_mut())
                     .enumerate()
                 {
-                    let t = range.start + i;
+                    let t = fin.start + i;
+                    if i == 0 {
+                        // the sources of this thread's blocks
+                        forces::gather_targets(blocks, fin.start, targets);
+                    }
                     let lo = t * BLOCK;
                     let hi = lo + f.len();
                     *v2 = forces::finish_block(
                         t,
                         blocks,
-                        targets,
+                        &targets[i],
                         f,
                         x,
                         v,
@@ -448,7 +450,7 @@ unsafe fn prepare(
         power: sim.ws.block_power.as_mut_ptr(),
         v2: sim.ws.block_v2.as_mut_ptr(),
         block_ns: sim.ws.block_ns.as_mut_ptr(),
-        targets: sim.ws.targets.as_ptr(),
+        targets: sim.ws.targets.as_mut_ptr(),
         nl: &sim.nl,
         table: &sim.scene.pairs,
         walls: &sim.walls,
