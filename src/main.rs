@@ -1,6 +1,15 @@
 use clap::Parser;
 
 fn main() {
+    // Like other command-line tools, end quietly when the reader of the
+    // output goes away (`kiln bench dem --json | head -c 10`) instead of
+    // panicking on the broken pipe.
+    #[cfg(unix)]
+    // SAFETY: at the start of main, before any other thread exists;
+    // SIG_DFL is a valid disposition for SIGPIPE.
+    unsafe {
+        libc::signal(libc::SIGPIPE, libc::SIG_DFL);
+    }
     let cli = kiln::cli::Cli::parse();
     if let Err(e) = kiln::cli::run(cli) {
         eprintln!("kiln: error: {:#}", e.error);

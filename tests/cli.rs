@@ -607,3 +607,28 @@ fn dem_bad_scenes_exit_2_naming_the_key() {
     assert_ne!(out.status.code(), Some(0));
     assert!(!String::from_utf8_lossy(&out.stderr).contains("panicked"));
 }
+
+/// A reader that goes away before kiln writes (`kiln ... | head -c 10`)
+/// ends kiln quietly, without a panic message (found with
+/// `kiln bench dem --json | python3 ...` where python failed at once).
+#[cfg(unix)]
+#[test]
+fn a_closed_pipe_ends_kiln_quietly() {
+    use std::os::unix::process::ExitStatusExt;
+    use std::process::Stdio;
+    let mut child = kiln()
+        .args(["dem", "--demo", "--out", "unused", "--print-scene"])
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    drop(child.stdout.take());
+    let out = child.wait_with_output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(!err.contains("panicked"), "{err}");
+    assert!(
+        out.status.success() || out.status.signal() == Some(libc::SIGPIPE),
+        "{:?}",
+        out.status
+    );
+}
