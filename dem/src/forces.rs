@@ -523,15 +523,17 @@ pub(crate) fn force_block<const E: bool, const ROLL: bool>(
     // Most particles touch no wall and have no history there: four at a
     // time, only their positions and radii are read, and the rest only for
     // those that do (in slot order).
-    // Particles that touch the mantle only (and E is off) go four at a
-    // time to the SIMD mantle law; the order of the particles does not
-    // matter to their sums (each its own), and the energy sums use the
-    // scalar law only.
+    // Particles that touch the mantle only go four at a time to the SIMD
+    // mantle law; the order of the particles does not matter to their
+    // forces (each its own), and with E each particle's powers wait in
+    // `wall_e` to be summed in slot order, as the scalar law's are.
     let mut batch = [lo; LANES];
     let mut nbatch = 0;
+    let mut wall_e = [[0.0f64; 2]; BLOCK];
+    let mut walled = 0u128;
     macro_rules! mantle {
-        ($valid:expr) => {
-            walls.mantle_lanes(
+        ($valid:expr) => {{
+            let e = walls.mantle_lanes::<E>(
                 batch,
                 $valid,
                 x4,
@@ -544,8 +546,14 @@ pub(crate) fn force_block<const E: bool, const ROLL: bool>(
                 on,
                 ft,
                 dt,
-            )
-        };
+            );
+            if E {
+                for l in 0..$valid {
+                    wall_e[batch[l] - lo] = e[l];
+                    walled |= 1 << (batch[l] - lo);
+                }
+            }
+        }};
     }
     let mut i = lo;
     while i < hi {
@@ -582,7 +590,7 @@ pub(crate) fn force_block<const E: bool, const ROLL: bool>(
             let k = i + hit.trailing_zeros() as usize;
             hit &= hit - 1;
             let x = x4[k];
-            if !E && walls.mantle_only([x[0], x[1], x[2]], x[3], on[k - lo]) {
+            if walls.mantle_only([x[0], x[1], x[2]], x[3], on[k - lo]) {
                 // four at a time in SIMD lanes (the same bits)
                 batch[nbatch] = k;
                 nbatch += 1;
@@ -606,8 +614,8 @@ pub(crate) fn force_block<const E: bool, const ROLL: bool>(
                 &mut ft[k - lo],
             );
             if E {
-                wall_diss += w[0];
-                wall_power += w[1];
+                wall_e[k - lo] = w;
+                walled |= 1 << (k - lo);
             }
         }
         i += m;
@@ -618,6 +626,12 @@ pub(crate) fn force_block<const E: bool, const ROLL: bool>(
             batch[l] = batch[0];
         }
         mantle!(nbatch);
+    }
+    while E && walled != 0 {
+        let s = walled.trailing_zeros() as usize;
+        walled &= walled - 1;
+        wall_diss += wall_e[s][0];
+        wall_power += wall_e[s][1];
     }
     *power = [pair_diss, wall_diss, wall_power];
     // The cross reactions sorted by particle (pair order kept for each

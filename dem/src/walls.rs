@@ -146,15 +146,15 @@ impl Walls {
         self.enabled & (rho2 > reach * reach) & !caps & (on & 0b110 == 0)
     }
 
-    /// [`Walls::forces`] (without the powers) for up to four particles
-    /// `k[..valid]` that are all [`Walls::mantle_only`], one per SIMD
-    /// lane, with the same arithmetic operation for operation (the
-    /// branches of [`wall`] become selects), so that the results are the
-    /// same bits. `x`, `v`, `w` are the rows ([`crate::state::Rows`]) of
+    /// [`Walls::forces`] for up to four particles `k[..valid]` that are
+    /// all [`Walls::mantle_only`], one per SIMD lane, with the same
+    /// arithmetic operation for operation (the branches of [`wall`] become
+    /// selects), so that the results are the same bits; returns each
+    /// lane's dissipated and wall power (`E`; zeros without). `x`, `v`, `w` are the rows ([`crate::state::Rows`]) of
     /// all slots; `xi`, `on`, `ft` those of the block starting at slot `lo`.
     #[allow(clippy::too_many_arguments)]
     #[inline(always)]
-    pub(crate) fn mantle_lanes(
+    pub(crate) fn mantle_lanes<const E: bool>(
         &self,
         k: [usize; 4],
         valid: usize,
@@ -168,7 +168,7 @@ impl Walls {
         on: &mut [u8],
         ft: &mut [[f64; 6]],
         dt: f64,
-    ) {
+    ) -> [[f64; 2]; 4] {
         use crate::simd::{add_row, columns, halves, neg};
         use wide::{f64x4 as V, CmpGt};
         let [x, y, z, r] = columns(k.map(|k| &x4[k]));
@@ -252,6 +252,18 @@ impl Walls {
             zero + t[1],
             zero + t[2],
         ]);
+        let mut e = [[0.0; 2]; 4];
+        if E {
+            // contact::wall's powers, then Walls::forces' sums from zero
+            let e_old = hh.cmp_gt(zero).blend(V::splat(0.5) * k_s * hh, zero);
+            let e_new = V::splat(0.5) * k_s * dot(h, h);
+            let roll = sel(rolls, roll, [zero; 3]);
+            let diss =
+                gamma_n * vn * vn - dot(ft_, vt) - (e_new - e_old) / V::splat(dt) - dot(roll, wr);
+            let power = dot(f, vw) + dot(roll, ww);
+            let (d, p) = ((zero + diss).to_array(), (zero + power).to_array());
+            e = [0, 1, 2, 3].map(|l| [d[l], p[l]]);
+        }
         let h = h.map(|c| c.to_array());
         let spring = spring.move_mask();
         for l in 0..valid {
@@ -262,6 +274,7 @@ impl Walls {
                 on[s] |= 1;
             }
         }
+        e
     }
 }
 
@@ -287,8 +300,9 @@ mod tests {
         }
     }
 
-    /// The SIMD mantle law gives Walls::forces' bits: sticking and
-    /// sliding, with and without a history, spring and rolling resistance.
+    /// The SIMD mantle law gives Walls::forces' bits, powers included:
+    /// sticking and sliding, with and without a history, spring and
+    /// rolling resistance.
     #[test]
     fn the_mantle_lanes_equal_the_scalar_law_bit_for_bit() {
         let walls = Walls {
@@ -342,9 +356,10 @@ mod tests {
             assert!(walls.mantle_only([x[0], x[1], x[2]], x[3], on[i]));
         }
         let (mut xi_s, mut on_s, mut ft_s) = (xi.clone(), on.clone(), ft.clone());
+        let mut pw_s = vec![[0.0; 2]; n];
         for i in 0..n {
             let (x, v, w) = (x4[i], v4[i], w4[i]);
-            walls.forces::<false>(
+            pw_s[i] = walls.forces::<true>(
                 [x[0], x[1], x[2]],
                 [v[0], v[1], v[2]],
                 [w[0], w[1], w[2]],
@@ -360,12 +375,14 @@ mod tests {
         // groups of 4, then one of 3 and one of 1 padded with their first
         let lo = 0;
         let mut k = 0;
+        let mut pw = vec![[0.0; 2]; n];
         while k < n {
             let valid = (n - 1 - k).clamp(1, 4);
             let idx: [usize; 4] = std::array::from_fn(|l| if l < valid { k + l } else { k });
-            walls.mantle_lanes(
+            let e = walls.mantle_lanes::<true>(
                 idx, valid, &x4, &v4, &w4, &sp, &rows, lo, &mut xi, &mut on, &mut ft, 4e-6,
             );
+            pw[k..k + valid].copy_from_slice(&e[..valid]);
             k += valid;
         }
         let bits = |a: &[f64]| a.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
@@ -373,6 +390,7 @@ mod tests {
             assert_eq!(bits(&ft[i]), bits(&ft_s[i]), "ft of {i}");
             assert_eq!(bits(&xi[i]), bits(&xi_s[i]), "xi of {i}");
             assert_eq!(on[i], on_s[i], "on of {i}");
+            assert_eq!(bits(&pw[i]), bits(&pw_s[i]), "powers of {i}");
         }
         // with a history kept and without one (that sliding, sticking and
         // rolling occur here was checked by breaking each select in turn)
