@@ -152,7 +152,7 @@ pub struct LaneForces {
 pub fn touching_lanes<const E: bool>(c: &Lanes, dt: f64) -> LaneForces {
     let v = V::new;
     let v3 = |a: &[[f64; LANES]; 3]| [v(a[0]), v(a[1]), v(a[2])];
-    let o = touching_v::<E, true>(
+    let o = touching_v::<E, { roll::LANES }>(
         &LanesV {
             d: v3(&c.d),
             dv: v3(&c.dv),
@@ -161,6 +161,8 @@ pub fn touching_lanes<const E: bool>(c: &Lanes, dt: f64) -> LaneForces {
             ri: v(c.ri),
             rj: v(c.rj),
             inv_i_sum: v(c.inv_i_sum),
+            reff: V::splat(0.0),
+            c_roll: V::splat(0.0),
             k_n: v(c.k_n),
             gamma_n: v(c.gamma_n),
             gamma_s: v(c.gamma_s),
@@ -190,6 +192,9 @@ pub(crate) struct LanesV {
     pub ri: V,
     pub rj: V,
     pub inv_i_sum: V,
+    /// R_eff and I_eff / (2 dt) (read with [`roll::TYPES`] only).
+    pub reff: V,
+    pub c_roll: V,
     pub k_n: V,
     pub gamma_n: V,
     pub gamma_s: V,
@@ -206,11 +211,30 @@ pub(crate) struct LaneForcesV {
     pub dissipation_w: V,
 }
 
-/// [`touching_lanes`] on registers (the force stage builds its lanes
-/// there). `ROLL` false: every lane has mu_r = 0, and the rolling
-/// resistance is left out.
+/// How [`touching_v`] treats rolling resistance.
+pub(crate) mod roll {
+    /// Every lane has mu_r = 0: left out.
+    pub const NONE: u8 = 0;
+    /// R_eff and I_eff / (2 dt) from the lanes' radii and inertias.
+    pub const LANES: u8 = 1;
+    /// R_eff and I_eff / (2 dt) given in [`super::LanesV`] (the same
+    /// arithmetic, done once per pair of species).
+    pub const TYPES: u8 = 2;
+}
+
+/// R_eff = R_i R_j / (R_i + R_j) and I_eff / (2 dt), I_eff = 1 / (1/I_i +
+/// 1/I_j), as the rolling resistance of [`touching_lanes`] computes them.
 #[inline(always)]
-pub(crate) fn touching_v<const E: bool, const ROLL: bool>(c: &LanesV, dt: f64) -> LaneForcesV {
+pub(crate) fn roll_consts(ri: V, rj: V, inv_i_sum: V, dt: f64) -> (V, V) {
+    let reff = ri * rj / (ri + rj);
+    let i_eff = V::splat(1.0) / inv_i_sum;
+    (reff, V::splat(0.5) * i_eff / V::splat(dt))
+}
+
+/// [`touching_lanes`] on registers (the force stage builds its lanes
+/// there); `R` is one of [`roll`].
+#[inline(always)]
+pub(crate) fn touching_v<const E: bool, const R: u8>(c: &LanesV, dt: f64) -> LaneForcesV {
     let dot3 = |a: &[V; 3], b: &[V; 3]| a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
     let cross3 = |a: &[V; 3], b: &[V; 3]| {
         [
@@ -248,7 +272,7 @@ pub(crate) fn touching_v<const E: bool, const ROLL: bool>(c: &LanesV, dt: f64) -
     let ft = [s * vt[0], s * vt[1], s * vt[2]];
     let nxf = cross3(&n, &ft);
     let f = [0, 1, 2].map(|k| -fn_mag * n[k] + ft[k]);
-    if !ROLL {
+    if R == roll::NONE {
         // mu_r = 0 in every lane: the torque of rolling resistance is zero
         // (adding it would change at most the sign of a zero torque)
         return LaneForcesV {
@@ -264,10 +288,12 @@ pub(crate) fn touching_v<const E: bool, const ROLL: bool>(c: &LanesV, dt: f64) -
     }
     let wr = [wi[0] - wj[0], wi[1] - wj[1], wi[2] - wj[2]];
     let wr_mag = dot3(&wr, &wr).sqrt();
-    let reff = ri * rj / rs;
-    let i_eff = V::splat(1.0) / inv_i_sum;
-    let t_mag =
-        (mu_roll * reff * fn_mag.abs()).fast_min(V::splat(0.5) * i_eff / V::splat(dt) * wr_mag);
+    let (reff, c_roll) = if R == roll::TYPES {
+        (c.reff, c.c_roll)
+    } else {
+        roll_consts(ri, rj, inv_i_sum, dt)
+    };
+    let t_mag = (mu_roll * reff * fn_mag.abs()).fast_min(c_roll * wr_mag);
     let sr = -t_mag / wr_mag.fast_max(tiny);
     LaneForcesV {
         f,
@@ -447,6 +473,8 @@ mod tests {
                 ri,
                 rj,
                 inv_i_sum: r(1e9, 1e10),
+                reff: V::splat(0.0),
+                c_roll: V::splat(0.0),
                 k_n: V::splat(p.k_n),
                 gamma_n: V::splat(p.gamma_n),
                 gamma_s: V::splat(p.gamma_s),
@@ -454,8 +482,8 @@ mod tests {
                 mu_roll: V::splat(0.0),
             };
             let (a, b) = (
-                touching_v::<true, true>(&c, 4e-6),
-                touching_v::<true, false>(&c, 4e-6),
+                touching_v::<true, { roll::LANES }>(&c, 4e-6),
+                touching_v::<true, { roll::NONE }>(&c, 4e-6),
             );
             for k in 0..3 {
                 assert_eq!(a.f[k].to_array(), b.f[k].to_array());

@@ -14,7 +14,7 @@ use std::time::{Duration, Instant};
 
 use wide::{f64x4 as V, CmpGt, CmpLt};
 
-use crate::contact::{touching_v, LanesV, LANES};
+use crate::contact::{roll, roll_consts, touching_v, LanesV, LANES};
 use crate::neighbor::{NeighborList, BLOCK, PAIR_PAD};
 use crate::simd::{add_row, columns, halves, left_pack, neg, store_row};
 use crate::species::PairTable;
@@ -49,9 +49,13 @@ pub(crate) struct PairRows {
     pub mu_roll: Vec<f64>,
     /// Per species against the walls ([`crate::walls::wall_row`]).
     pub wall: Vec<[[f64; 4]; 2]>,
-    /// Some pair of species has rolling resistance (mu_r > 0); without,
-    /// the pair loop leaves it out.
-    pub rolling: bool,
+    /// How the pair loop treats rolling resistance ([`crate::contact::roll`]):
+    /// left out where no pair of species has it, from [`PairRows::roll`]
+    /// where every species has one radius and inertia.
+    pub roll_mode: u8,
+    /// Per pair of species: (R_eff, I_eff / (2 dt), 0, 0)
+    /// ([`crate::contact::roll_consts`]), with `roll_mode` TYPES.
+    pub roll: Vec<[f64; 4]>,
 }
 
 /// Per-block scratch, kept between steps so that no step allocates or clears it.
@@ -75,8 +79,9 @@ pub(crate) struct BlockScratch {
 const CHUNK: usize = 64;
 
 impl ForceWorkspace {
-    /// Scratch for `nb` blocks, and the parameter rows of `table`.
-    pub(crate) fn prepare(&mut self, nb: usize, table: &PairTable) {
+    /// Scratch for `nb` blocks, and the parameter rows of `table` (at time
+    /// step `dt`) for the particles in `self.rows`.
+    pub(crate) fn prepare(&mut self, nb: usize, table: &PairTable, dt: f64) {
         self.blocks.resize_with(nb, || BlockScratch {
             cross: vec![],
             ncross: 0,
@@ -90,7 +95,34 @@ impl ForceWorkspace {
             .extend(table.pp.iter().map(|p| [p.k_n, p.gamma_n, p.gamma_s, p.mu]));
         r.mu_roll.clear();
         r.mu_roll.extend(table.pp.iter().map(|p| p.mu_roll));
-        r.rolling = table.pp.iter().any(|p| p.mu_roll != 0.0);
+        r.roll.clear();
+        r.roll_mode = if table.pp.iter().all(|p| p.mu_roll == 0.0) {
+            roll::NONE
+        } else if let Some(per) = self
+            .rows
+            .per_species
+            .as_ref()
+            .filter(|per| per.len() <= table.n)
+        {
+            // (species without particles get (1, 1): no pair reads them)
+            let at = |s: usize| per.get(s).copied().unwrap_or([1.0; 2]);
+            for a in 0..table.n {
+                for b in 0..table.n {
+                    let (pa, pb) = (at(a), at(b));
+                    let (reff, c_roll) = roll_consts(
+                        V::splat(pa[0]),
+                        V::splat(pb[0]),
+                        V::splat(pa[1]) + V::splat(pb[1]),
+                        dt,
+                    );
+                    r.roll
+                        .push([reff.to_array()[0], c_roll.to_array()[0], 0.0, 0.0]);
+                }
+            }
+            roll::TYPES
+        } else {
+            roll::LANES
+        };
         r.wall.clear();
         r.wall.extend(table.wall.iter().map(crate::walls::wall_row));
         // every block overwrites its power and speed entries each step
@@ -345,6 +377,24 @@ impl<'a> ForceInput<'a> {
     }
 }
 
+/// [`force_block`] in the rolling mode of `inp.pair_rows`.
+#[inline]
+pub(crate) fn force_block_with<const E: bool>(
+    inp: &ForceInput,
+    b: usize,
+    ft: &mut [[f64; 6]],
+    xi: &mut [[f64; 9]],
+    on: &mut [u8],
+    scratch: &mut BlockScratch,
+    power: &mut [f64; 3],
+) {
+    match inp.pair_rows.roll_mode {
+        roll::NONE => force_block::<E, { roll::NONE }>(inp, b, ft, xi, on, scratch, power),
+        roll::TYPES => force_block::<E, { roll::TYPES }>(inp, b, ft, xi, on, scratch, power),
+        _ => force_block::<E, { roll::LANES }>(inp, b, ft, xi, on, scratch, power),
+    }
+}
+
 /// `[&r[i[0]], .., &r[i[LANES - 1]]]` without bounds checks.
 ///
 /// # Safety
@@ -358,10 +408,10 @@ unsafe fn row<T>(r: &[T], i: [usize; LANES]) -> [&T; LANES] {
 
 /// The forces of block `b` (slots `b * BLOCK ..`): its pairs of the list
 /// and its wall contacts into `ft`, the reactions on later blocks into the
-/// scratch's cross list (sorted, with its ranges per target block). `ROLL`
-/// false: no pair has rolling resistance (`PairRows::rolling`).
+/// scratch's cross list (sorted, with its ranges per target block). `R`:
+/// the rolling resistance's mode (`PairRows::roll_mode`).
 #[allow(clippy::too_many_arguments)]
-pub(crate) fn force_block<const E: bool, const ROLL: bool>(
+pub(crate) fn force_block<const E: bool, const R: u8>(
     inp: &ForceInput,
     b: usize,
     ft: &mut [[f64; 6]],
@@ -464,7 +514,13 @@ pub(crate) fn force_block<const E: bool, const ROLL: bool>(
                 *species.get_unchecked(a[l]) as usize * ns + *species.get_unchecked(bj[l]) as usize
             });
             let [k_n, gamma_n, gamma_s, mu] = columns(unsafe { row(params, t) });
-            let o = touching_v::<E, ROLL>(
+            let (reff, c_roll) = if R == roll::TYPES {
+                let [reff, c_roll, _, _] = columns(unsafe { row(&pair_rows.roll, t) });
+                (reff, c_roll)
+            } else {
+                (V::splat(0.0), V::splat(0.0))
+            };
+            let o = touching_v::<E, R>(
                 &LanesV {
                     d: [xb - xa, yb - ya, zb - za],
                     dv: [vxa - vxb, vya - vyb, vza - vzb],
@@ -473,6 +529,8 @@ pub(crate) fn force_block<const E: bool, const ROLL: bool>(
                     ri: ra,
                     rj: rb,
                     inv_i_sum: iia + iib,
+                    reff,
+                    c_roll,
                     k_n,
                     gamma_n,
                     gamma_s,
@@ -707,7 +765,7 @@ pub(crate) fn stage<const E: bool>(
 ) -> ForcesDone {
     let n = p.len();
     let nb = NeighborList::blocks(n);
-    ws.prepare(nb, table);
+    ws.prepare(nb, table, dt);
     let ForceWorkspace {
         blocks,
         block_power,
@@ -728,15 +786,11 @@ pub(crate) fn stage<const E: bool>(
             .zip(blocks.iter_mut().zip(block_power.iter_mut()))
             .enumerate()
     {
-        if pair_rows.rolling {
-            force_block::<E, true>(&inp, b, f, x, o, c, pw);
-        } else {
-            force_block::<E, false>(&inp, b, f, x, o, c, pw);
-        }
+        force_block_with::<E>(&inp, b, f, x, o, c, pw);
     }
     let t_finish = Instant::now();
     ws.build_targets();
-    let Rows { x, v, w } = &mut ws.rows;
+    let Rows { x, v, w, .. } = &mut ws.rows;
     for (t, (((((f, x), v), w), im), v2)) in
         p.ft.chunks_mut(BLOCK)
             .zip(x.chunks_mut(BLOCK))
@@ -756,5 +810,60 @@ pub(crate) fn stage<const E: bool>(
         },
         max_speed_m_s: ws.max_speed_m_s(),
         finish: t_finish.elapsed(),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::contact::roll;
+
+    /// The rolling resistance's constants per pair of species (the scenes'
+    /// case: one radius and inertia per species) give the bits of the
+    /// per-contact arithmetic.
+    #[test]
+    fn rolling_constants_per_pair_of_species_give_the_same_bits() {
+        let (mut scene, p) = crate::bench::drum_case();
+        for pp in scene.pairs.pp.iter_mut() {
+            pp.mu_roll = 0.05;
+        }
+        let mut sim = crate::Simulation::from_particles(
+            scene,
+            p,
+            0,
+            crate::SimOptions {
+                parallel: false,
+                ..Default::default()
+            },
+        );
+        // a bed with contacts and spins
+        sim.advance(10_000);
+        let mut modes = vec![];
+        let mut out = vec![];
+        for lanes in [false, true] {
+            let mut p = sim.p.clone();
+            let mut ws = ForceWorkspace::default();
+            ws.rows.pack(&p);
+            if lanes {
+                ws.rows.per_species = None;
+            }
+            stage::<true>(
+                &mut p,
+                &sim.nl,
+                &sim.scene.pairs,
+                &sim.walls,
+                sim.dt,
+                &mut ws,
+                None,
+            );
+            modes.push(ws.pair_rows.roll_mode);
+            out.push((p.ft, ws.powers()));
+        }
+        assert_eq!(modes, [roll::TYPES, roll::LANES]);
+        let bits = |f: &Vec<[f64; 6]>| f.iter().flatten().map(|x| x.to_bits()).collect::<Vec<_>>();
+        assert_eq!(bits(&out[0].0), bits(&out[1].0));
+        assert_eq!(out[0].1, out[1].1);
+        // torques there were (about the axis: the wall drives the spins)
+        assert!(out[0].0.iter().filter(|f| f[5] != 0.0).count() > 100);
     }
 }

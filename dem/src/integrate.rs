@@ -102,7 +102,7 @@ pub(crate) fn pass(
     kicks: usize,
     drift: bool,
 ) -> f64 {
-    let Rows { x, v, w } = rows;
+    let Rows { x, v, w, .. } = rows;
     pass_chunk(x, v, w, &p.ft, &p.inv_mass, dt, g, kicks, drift).sqrt()
 }
 

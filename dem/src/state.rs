@@ -116,6 +116,9 @@ pub struct Rows {
     pub v: Vec<[f64; 4]>,
     /// (w_x, w_y, w_z, 0), rad/s.
     pub w: Vec<[f64; 4]>,
+    /// Per species: (R, 1/I) when all its particles share them (as the
+    /// scenes' species do), else None for every species.
+    pub(crate) per_species: Option<Vec<[f64; 2]>>,
 }
 
 impl Rows {
@@ -128,6 +131,20 @@ impl Rows {
         fill(&mut self.x, &p.pos, p.radius.iter().copied());
         fill(&mut self.v, &p.vel, p.inv_inertia.iter().copied());
         fill(&mut self.w, &p.omega, std::iter::repeat(0.0));
+        let mut per: Vec<Option<[f64; 2]>> = vec![];
+        let mut same = !p.is_empty();
+        for ((&s, &r), &ii) in p.species.iter().zip(&p.radius).zip(&p.inv_inertia) {
+            let s = s as usize;
+            if per.len() <= s {
+                per.resize(s + 1, None);
+            }
+            match per[s] {
+                None => per[s] = Some([r, ii]),
+                Some(e) => same &= e[0].to_bits() == r.to_bits() && e[1].to_bits() == ii.to_bits(),
+            }
+        }
+        // (a species without particles gets (1, 1): no pair reads it)
+        self.per_species = same.then(|| per.iter().map(|e| e.unwrap_or([1.0; 2])).collect());
     }
 
     /// Copies the motion (positions, velocities, angular velocities) back

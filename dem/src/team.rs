@@ -275,11 +275,7 @@ pub(crate) fn advance<const E: bool>(sim: &mut Simulation, n: u64, threads: usiz
                     .zip(ns.iter_mut())
                     .enumerate()
                 {
-                    if inp.pair_rows.rolling {
-                        forces::force_block::<E, true>(&inp, range.start + i, f, x, o, c, p);
-                    } else {
-                        forces::force_block::<E, false>(&inp, range.start + i, f, x, o, c, p);
-                    }
+                    forces::force_block_with::<E>(&inp, range.start + i, f, x, o, c, p);
                     // the block's time, smoothed (load balance only)
                     let now = Instant::now();
                     let t = (now - clock).as_nanos() as f64;
@@ -413,7 +409,7 @@ unsafe fn prepare(
     sim.update_omega();
     let np = sim.p.len();
     let nb = NeighborList::blocks(np);
-    sim.ws.prepare(nb, &sim.scene.pairs);
+    sim.ws.prepare(nb, &sim.scene.pairs, sim.dt);
     let p = &mut sim.p;
     ForceInput::new(
         &sim.ws.rows,
