@@ -73,6 +73,9 @@ pub(crate) struct BlockScratch {
     /// (i << 32) | j of each touching pair of a chunk (and LANES slots
     /// more: the packing writes LANES at a time).
     touching: Vec<u64>,
+    /// Per slot of the block: its wall powers (energy output only; the
+    /// slots of the step's wall contacts are written before they are read).
+    wall_e: Vec<[f64; 2]>,
 }
 
 /// Touching pairs per chunk of the force stage.
@@ -88,6 +91,7 @@ impl ForceWorkspace {
             keys: vec![],
             segs: vec![],
             touching: vec![0; CHUNK + LANES],
+            wall_e: vec![[0.0; 2]; BLOCK],
         });
         let r = &mut self.pair_rows;
         r.params.clear();
@@ -456,6 +460,7 @@ pub(crate) fn force_block<const E: bool, const R: u8>(
         keys,
         segs,
         touching: cp,
+        wall_e,
     } = scratch;
     let q0 = nl.offsets[lo] as usize;
     let q_end = nl.offsets[hi] as usize;
@@ -587,7 +592,6 @@ pub(crate) fn force_block<const E: bool, const R: u8>(
     // `wall_e` to be summed in slot order, as the scalar law's are.
     let mut batch = [lo; LANES];
     let mut nbatch = 0;
-    let mut wall_e = [[0.0f64; 2]; BLOCK];
     let mut walled = 0u128;
     macro_rules! mantle {
         ($valid:expr) => {{
