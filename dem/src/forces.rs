@@ -9,6 +9,14 @@
 //! on it, now that its forces are complete. Every floating-point sum thus
 //! runs in one fixed order whatever the number of threads, and the
 //! trajectory is the same bit for bit on 1 or n threads.
+//!
+//! The stage reads the motion from [`Rows`] (a particle's position and
+//! radius in one 4-row, and so on), four contacts at a time: the touching
+//! pairs are found by packed distance checks and packed to the front, their
+//! lanes are loaded by 4 x 4 transposes (`simd.rs`), the contact law
+//! runs on `wide::f64x4`, and the forces go back to the particles in list
+//! order. Particles that touch only the mantle get the wall law four at a
+//! time too (`Walls::mantle_lanes`).
 
 use std::time::{Duration, Instant};
 

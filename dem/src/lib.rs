@@ -16,7 +16,7 @@
 //! contact), [`walls`], [`forces`] (all contacts, in fixed blocks, so the
 //! result does not depend on the thread count), [`integrate`], [`fill`]
 //! (insertion), [`measure`] (profiles, angles, q, tracks, energy, VTK,
-//! sections), [`checkpoint`], [`sim`] (the documented `step()`), [`run`]
+//! sections), [`checkpoint`], [`sim`] (the documented `step()`), [`run`](mod@run)
 //! (a whole run with checkpoints and run.json).
 #![warn(missing_docs)]
 // 3-vectors read best with explicit component indices.
