@@ -86,8 +86,11 @@ pub(crate) struct BlockScratch {
     wall_e: Vec<[f64; 2]>,
 }
 
-/// Touching pairs per chunk of the force stage.
-const CHUNK: usize = 64;
+/// Listed pairs per chunk of the force stage (its touching ones are found,
+/// then computed; the last group of four of a chunk is padded, so longer
+/// chunks waste fewer lanes: 256 against 64 took the probe's step from 64.6
+/// to 63.2 ns per particle).
+const CHUNK: usize = 256;
 
 impl ForceWorkspace {
     /// Scratch for `nb` blocks, and the parameter rows of `table` (at time
