@@ -649,11 +649,10 @@ pub(crate) fn force_block<const E: bool, const R: u8>(
             }
         }
         if m == LANES {
-            let o: [u8; LANES] = on[i - lo..i - lo + LANES].try_into().expect("four slots");
-            hit |= (o[0] != 0) as u32
-                | ((o[1] != 0) as u32) << 1
-                | ((o[2] != 0) as u32) << 2
-                | ((o[3] != 0) as u32) << 3;
+            // bit l set where byte l of the four history flags is not 0
+            let o = u32::from_le_bytes(on[i - lo..i - lo + LANES].try_into().expect("four slots"));
+            let nz = (((o & 0x7f7f_7f7f) + 0x7f7f_7f7f) | o) & 0x8080_8080;
+            hit |= ((nz >> 7) | (nz >> 14) | (nz >> 21) | (nz >> 28)) & 0xf;
         } else {
             for l in 0..m {
                 hit |= ((on[i - lo + l] != 0) as u32) << l;
