@@ -97,7 +97,7 @@ fn main() {
                 &mut ws,
             );
         });
-        println!("{label}, hot: {ns:.1} ns per particle");
+        println!("{label} (with the rows' pack), hot: {ns:.1} ns per particle");
     }
     let mut c = 0;
     let ns = per_particle(&mut || c += phase1(&sim));
@@ -111,7 +111,7 @@ fn main() {
     let ns = per_particle(&mut || {
         vm += kiln_dem::integrate::kick_drift(&mut sim.p, 0.0, [0.0; 3], true);
     });
-    println!("kick-drift pass alone (dt = 0): {ns:.1} ns per particle ({vm:.1e})");
+    println!("kick-drift pass with its pack and unpack of the rows (dt = 0): {ns:.1} ns per particle ({vm:.1e})");
     // as a run advances: fused kicks, the stage timers
     sim.timers = Default::default();
     let t = Instant::now();

@@ -15,9 +15,9 @@
 //!    list; the drum's angular velocity; the block ranges;
 //! 2. every thread: [`forces::force_block`] on its blocks;
 //! 3. every thread: [`forces::gather_targets`] and [`forces::finish_block`]
-//!    on an even share of the blocks (this stage's work goes with the
-//!    number of particles): the reactions from earlier blocks, then the second half kick of this step and (but
-//!    for the last step) the first half kick and the drift of the next.
+//!    on its blocks: the reactions from earlier blocks, then the second
+//!    half kick of this step and (but for the last step) the first half
+//!    kick and the drift of the next.
 //!
 //! Which thread runs a block changes nothing in its arithmetic, so the
 //! trajectory is the same bit for bit as [`forces::compute_then`]'s on any
@@ -290,13 +290,9 @@ pub(crate) fn advance<const E: bool>(sim: &mut Simulation, n: u64, threads: usiz
             barrier.wait();
             let t1 = Instant::now();
             {
-                // This stage's work goes with the number of particles, not
-                // of pairs: its own even split of the blocks.
-                let fin = (k * a.nb / threads)..((k + 1) * a.nb / threads);
                 // SAFETY: during this stage the block scratch and the
                 // inverse masses are read only; the targets, ft, the rows
-                // and v2 are written only in each thread's own block range
-                // (the ranges `fin` do not overlap).
+                // and v2 are written only in each thread's own block range.
                 let (blocks, inv_m) = unsafe {
                     (
                         std::slice::from_raw_parts(a.blocks, a.nb),
@@ -305,12 +301,12 @@ pub(crate) fn advance<const E: bool>(sim: &mut Simulation, n: u64, threads: usiz
                 };
                 let (targets, ft, x, v, w, v2) = unsafe {
                     (
-                        range_mut(a.targets, a.nb, &fin, 1),
-                        range_mut(a.ft, a.n, &fin, BLOCK),
-                        range_mut(a.x4, a.n, &fin, BLOCK),
-                        range_mut(a.v4, a.n, &fin, BLOCK),
-                        range_mut(a.w4, a.n, &fin, BLOCK),
-                        range_mut(a.v2, a.nb, &fin, 1),
+                        range_mut(a.targets, a.nb, &range, 1),
+                        range_mut(a.ft, a.n, &range, BLOCK),
+                        range_mut(a.x4, a.n, &range, BLOCK),
+                        range_mut(a.v4, a.n, &range, BLOCK),
+                        range_mut(a.w4, a.n, &range, BLOCK),
+                        range_mut(a.v2, a.nb, &range, 1),
                     )
                 };
                 for (i, ((((f, x), v), w), v2)) in ft
@@ -321,10 +317,10 @@ pub(crate) fn advance<const E: bool>(sim: &mut Simulation, n: u64, threads: usiz
                     .zip(v2.iter_mut())
                     .enumerate()
                 {
-                    let t = fin.start + i;
+                    let t = range.start + i;
                     if i == 0 {
                         // the sources of this thread's blocks
-                        forces::gather_targets(blocks, fin.start, targets);
+                        forces::gather_targets(blocks, range.start, targets);
                     }
                     let lo = t * BLOCK;
                     let hi = lo + f.len();
