@@ -2,7 +2,20 @@
 //! repeated on the same state (hot caches).
 use std::time::Instant;
 fn main() {
-    let (scene, mut p) = kiln_dem::bench::drum_case();
+    let (mut scene, mut p) = kiln_dem::bench::drum_case();
+    // KILN_PROBE_SCENE: a scene file instead of the benchmark (its bed from
+    // KILN_PROBE_STATE, e.g. the settled.ckpt of a `kiln dem` run of it)
+    if let Ok(f) = std::env::var("KILN_PROBE_SCENE") {
+        scene = kiln_dem::scene::Scene::read(std::path::Path::new(&f)).unwrap();
+        // KILN_PROBE_MU_R: override the rolling resistance coefficient
+        if let Some(mu_r) = std::env::var("KILN_PROBE_MU_R")
+            .ok()
+            .and_then(|v| v.parse::<f64>().ok())
+        {
+            scene.file.contact.rolling_friction = mu_r;
+            scene = kiln_dem::scene::Scene::from_file(scene.file.clone()).unwrap();
+        }
+    }
     // KILN_PROBE_ZMAX: keep only the particles below this z (m), a smaller working set.
     if let Some(zmax) = std::env::var("KILN_PROBE_ZMAX")
         .ok()
@@ -20,6 +33,8 @@ fn main() {
     // KILN_PROBE_SKIN: the Verlet skin in m (default: the simulation's)
     let opts = kiln_dem::SimOptions {
         parallel: false,
+        // KILN_PROBE_ENERGY=1: track the energy book (as `kiln dem` does)
+        track_energy: std::env::var("KILN_PROBE_ENERGY").is_ok_and(|v| v == "1"),
         skin_m: std::env::var("KILN_PROBE_SKIN")
             .ok()
             .and_then(|v| v.parse().ok()),
@@ -99,11 +114,15 @@ fn main() {
         });
         println!("{label} (with the rows' pack), hot: {ns:.1} ns per particle");
     }
-    let mut c = 0;
-    let ns = per_particle(&mut || c += phase1(&sim));
+    let mut c = (0, 0);
+    let ns = per_particle(&mut || {
+        let (a, b) = phase1(&sim);
+        c = (c.0 + a, c.1 + b);
+    });
     println!(
-        "distance checks only: {ns:.1} ns per particle ({} contacts)",
-        c / reps
+        "distance checks only: {ns:.1} ns per particle ({} contacts, {} of them across blocks)",
+        c.0 / reps,
+        c.1 / reps
     );
     let ns = per_particle(&mut || sim.step());
     println!("full step: {ns:.1} ns per particle");
@@ -147,10 +166,14 @@ fn main() {
     }
 }
 
-fn phase1(sim: &kiln_dem::Simulation) -> usize {
+/// The touching pairs of the list, and those of them whose particles lie in
+/// different blocks (their reactions go through the cross lists).
+fn phase1(sim: &kiln_dem::Simulation) -> (usize, usize) {
     let p = &sim.p;
     let nl = &sim.nl;
     let mut cnt = 0;
+    let mut cross = 0;
+    let block = kiln_dem::neighbor::BLOCK;
     for i in 0..p.len() {
         let xi = p.pos[i];
         let ri = p.radius[i];
@@ -159,8 +182,10 @@ fn phase1(sim: &kiln_dem::Simulation) -> usize {
             let xj = p.pos[j];
             let d = [xj[0] - xi[0], xj[1] - xi[1], xj[2] - xi[2]];
             let rs = ri + p.radius[j];
-            cnt += (d[0] * d[0] + d[1] * d[1] + d[2] * d[2] < rs * rs) as usize;
+            let touch = d[0] * d[0] + d[1] * d[1] + d[2] * d[2] < rs * rs;
+            cnt += touch as usize;
+            cross += (touch && i / block != j / block) as usize;
         }
     }
-    cnt
+    (cnt, cross)
 }

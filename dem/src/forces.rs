@@ -35,7 +35,7 @@ pub struct ForceWorkspace {
     pub(crate) blocks: Vec<BlockScratch>,
     pub(crate) block_power: Vec<[f64; 3]>,
     /// Per target block: the (source block, start, end) ranges of the
-    /// sources' sorted cross keys that land in it, in source order.
+    /// sources' grouped cross keys that land in it, in source order.
     pub(crate) targets: Vec<Vec<(u32, u32, u32)>>,
     /// Per block: the largest |v|^2 of the fused integration pass.
     pub(crate) block_v2: Vec<f64>,
@@ -73,9 +73,12 @@ pub(crate) struct BlockScratch {
     /// `ncross`; long enough for one per pair of the block).
     cross: Vec<(u32, [f64; 6])>,
     ncross: usize,
-    /// `(j << 32) | k` of every cross reaction k, sorted: by particle, and
-    /// for one particle in pair order.
-    keys: Vec<u64>,
+    /// The index k of every cross reaction, grouped by target block, in
+    /// pair order within each (the first `ncross`).
+    keys: Vec<u32>,
+    /// Per target block (from the lowest one): its count of cross
+    /// reactions, then its next place in `keys` (the counting sort).
+    counts: Vec<u32>,
     /// (target block, start, end) ranges of `keys`, one per target block.
     segs: Vec<(u32, u32, u32)>,
     /// (i << 32) | j of each touching pair of a chunk (and LANES slots
@@ -101,6 +104,7 @@ impl ForceWorkspace {
             ncross: 0,
             keys: vec![],
             segs: vec![],
+            counts: vec![],
             touching: vec![0; CHUNK + LANES],
             wall_e: vec![[0.0; 2]; BLOCK],
         });
@@ -219,7 +223,7 @@ pub(crate) fn finish_block(
     for &(src, a, e) in sources {
         let b = &blocks[src as usize];
         for &key in &b.keys[a as usize..e as usize] {
-            let (j, c) = b.cross[(key & 0xffff_ffff) as usize];
+            let (j, c) = b.cross[key as usize];
             let f = &mut ft[j as usize - lo];
             for k in 0..6 {
                 f[k] += c[k];
@@ -423,7 +427,7 @@ unsafe fn row<T>(r: &[T], i: [usize; LANES]) -> [&T; LANES] {
 
 /// The forces of block `b` (slots `b * BLOCK ..`): its pairs of the list
 /// and its wall contacts into `ft`, the reactions on later blocks into the
-/// scratch's cross list (sorted, with its ranges per target block). `R`:
+/// scratch's cross list (grouped by target block, with their ranges). `R`:
 /// the rolling resistance's mode (`PairRows::roll_mode`).
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn force_block<const E: bool, const R: u8>(
@@ -470,6 +474,7 @@ pub(crate) fn force_block<const E: bool, const R: u8>(
         ncross,
         keys,
         segs,
+        counts,
         touching: cp,
         wall_e,
     } = scratch;
@@ -706,27 +711,40 @@ pub(crate) fn force_block<const E: bool, const R: u8>(
         wall_power += wall_e[s][1];
     }
     *power = [pair_diss, wall_diss, wall_power];
-    // The cross reactions sorted by particle (pair order kept for each
-    // particle), and the ranges per target block.
-    keys.clear();
-    keys.extend(
-        cross[..nc]
-            .iter()
-            .enumerate()
-            .map(|(k, (j, _))| ((*j as u64) << 32) | k as u64),
-    );
-    keys.sort_unstable();
+    // The cross reactions grouped by target block, in pair order within
+    // each (a counting sort), and the ranges per target block. Each
+    // particle's reactions thus stay in pair order, which is all that the
+    // bits of its sums depend on.
     segs.clear();
-    let target = |key: u64| (key >> 32) as usize / BLOCK;
-    let mut a = 0;
-    while a < keys.len() {
-        let t = target(keys[a]);
-        let mut e = a + 1;
-        while e < keys.len() && target(keys[e]) == t {
-            e += 1;
+    let cross = &cross[..nc];
+    let target = |j: u32| j as usize / BLOCK;
+    let (t_lo, t_hi) = cross.iter().fold((usize::MAX, 0), |(a, e), &(j, _)| {
+        (a.min(target(j)), e.max(target(j)))
+    });
+    if nc > 0 {
+        counts.clear();
+        counts.resize(t_hi - t_lo + 1, 0);
+        for &(j, _) in cross {
+            counts[target(j) - t_lo] += 1;
         }
-        segs.push((t as u32, a as u32, e as u32));
-        a = e;
+        // counts -> the start of each target's range
+        let mut at = 0;
+        for (t, c) in counts.iter_mut().enumerate() {
+            if *c > 0 {
+                segs.push(((t_lo + t) as u32, at, at + *c));
+            }
+            let n = *c;
+            *c = at;
+            at += n;
+        }
+        if keys.len() < nc {
+            keys.resize(nc, 0);
+        }
+        for (k, &(j, _)) in cross.iter().enumerate() {
+            let c = &mut counts[target(j) - t_lo];
+            keys[*c as usize] = k as u32;
+            *c += 1;
+        }
     }
 }
 
@@ -831,6 +849,59 @@ pub(crate) fn stage<const E: bool>(
 mod tests {
     use super::*;
     use crate::contact::roll;
+
+    /// Each block's cross reactions are grouped by target block (in
+    /// increasing order), in pair order within each group, and every one
+    /// is in exactly one group: each particle's reactions then arrive in
+    /// pair order, whatever the grouping.
+    #[test]
+    fn the_cross_reactions_are_grouped_by_target_block_in_pair_order() {
+        let (scene, p) = crate::bench::drum_case();
+        let mut sim = crate::Simulation::from_particles(
+            scene,
+            p,
+            0,
+            crate::SimOptions {
+                parallel: false,
+                ..Default::default()
+            },
+        );
+        // a settled bed with contacts
+        sim.advance(10_000);
+        let mut p = sim.p.clone();
+        let mut ws = ForceWorkspace::default();
+        ws.rows.pack(&p);
+        stage::<false>(
+            &mut p,
+            &sim.nl,
+            &sim.scene.pairs,
+            &sim.walls,
+            sim.dt,
+            &mut ws,
+            None,
+        );
+        let mut total = 0;
+        for (b, s) in ws.blocks.iter().enumerate() {
+            let mut seen = vec![false; s.ncross];
+            let mut last_t = b as u32;
+            for &(t, a, e) in &s.segs {
+                assert!(t > last_t && a < e, "block {b}: segment ({t}, {a}, {e})");
+                last_t = t;
+                let ks = &s.keys[a as usize..e as usize];
+                assert!(
+                    ks.windows(2).all(|w| w[0] < w[1]),
+                    "pair order in block {b}"
+                );
+                for &k in ks {
+                    assert_eq!(s.cross[k as usize].0 as usize / BLOCK, t as usize);
+                    assert!(!std::mem::replace(&mut seen[k as usize], true));
+                }
+            }
+            assert!(seen.iter().all(|&x| x), "block {b}: a reaction in no group");
+            total += s.ncross;
+        }
+        assert!(total > 100, "{total} cross reactions");
+    }
 
     /// The rolling resistance's constants per pair of species (the scenes'
     /// case: one radius and inertia per species) give the bits of the
