@@ -850,13 +850,10 @@ mod tests {
     use super::*;
     use crate::contact::roll;
 
-    /// Each block's cross reactions are grouped by target block (in
-    /// increasing order), in pair order within each group, and every one
-    /// is in exactly one group: each particle's reactions then arrive in
-    /// pair order, whatever the grouping.
-    #[test]
-    fn the_cross_reactions_are_grouped_by_target_block_in_pair_order() {
-        let (scene, p) = crate::bench::drum_case();
+    /// The benchmark's lattice in `scene` after 10,000 steps on one thread:
+    /// a bed with contacts and spins.
+    fn settled(scene: crate::Scene) -> crate::Simulation {
+        let p = crate::bench::drum_case().1;
         let mut sim = crate::Simulation::from_particles(
             scene,
             p,
@@ -866,8 +863,17 @@ mod tests {
                 ..Default::default()
             },
         );
-        // a settled bed with contacts
         sim.advance(10_000);
+        sim
+    }
+
+    /// Each block's cross reactions are grouped by target block (in
+    /// increasing order), in pair order within each group, and every one
+    /// is in exactly one group: each particle's reactions then arrive in
+    /// pair order, whatever the grouping.
+    #[test]
+    fn the_cross_reactions_are_grouped_by_target_block_in_pair_order() {
+        let sim = settled(crate::bench::drum_case().0);
         let mut p = sim.p.clone();
         let mut ws = ForceWorkspace::default();
         ws.rows.pack(&p);
@@ -908,21 +914,11 @@ mod tests {
     /// per-contact arithmetic.
     #[test]
     fn rolling_constants_per_pair_of_species_give_the_same_bits() {
-        let (mut scene, p) = crate::bench::drum_case();
+        let mut scene = crate::bench::drum_case().0;
         for pp in scene.pairs.pp.iter_mut() {
             pp.mu_roll = 0.05;
         }
-        let mut sim = crate::Simulation::from_particles(
-            scene,
-            p,
-            0,
-            crate::SimOptions {
-                parallel: false,
-                ..Default::default()
-            },
-        );
-        // a bed with contacts and spins
-        sim.advance(10_000);
+        let sim = settled(scene);
         let mut modes = vec![];
         let mut out = vec![];
         for lanes in [false, true] {
