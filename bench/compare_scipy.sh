@@ -45,10 +45,14 @@ for case in ["driftsat", "a100"]:
     ref = kc["reference_t50"]
     for a in [x for x in s["nonlinear"] if x["case"] == case]:
         dev = max(abs(p - q) for p, q in zip(a["c_t50"], ref))
-        ok = [r for r in kc["runs"] if r["max_dev_t50"] <= dev]
-        if not ok:
-            print(f"  {case}: SciPy LSODA tol {a['tol']:g}: {a['wall_s']*1e3:.2f} ms, deviation {dev:.1e}; no kiln run of the ladder is as accurate")
-            continue
-        b = min(ok, key=lambda r: r["wall_s"])
-        print(f"  {case}: SciPy LSODA tol {a['tol']:g}: {a['wall_s']*1e3:.2f} ms, {a['nfev']} rhs (deviation {dev:.1e}); kiln {b['scheme']} tol {b['tol']:g}: {b['wall_s']*1e3:.3f} ms, {b['newton_iterations']} Newton iterations (deviation {b['max_dev_t50']:.1e}): SciPy/kiln = {a['wall_s']/b['wall_s']:.1f}")
+        print(f"  {case}: SciPy LSODA tol {a['tol']:g}: {a['wall_s']*1e3:.2f} ms, {a['nfev']} rhs (deviation {dev:.1e})")
+        # kiln's fastest run at least as accurate: adaptive steps only, and
+        # any run of the ladder (graded fixed steps included)
+        for what, runs in [("adaptive", [r for r in kc["runs"] if "graded" not in r["scheme"]]), ("any", kc["runs"])]:
+            ok = [r for r in runs if r["max_dev_t50"] <= dev]
+            if not ok:
+                print(f"    kiln ({what}): no run of the ladder is as accurate")
+                continue
+            b = min(ok, key=lambda r: r["wall_s"])
+            print(f"    kiln ({what}) {b['scheme']} tol {b['tol']:g}: {b['wall_s']*1e3:.3f} ms, {b['newton_iterations']} Newton iterations (deviation {b['max_dev_t50']:.1e}): SciPy/kiln = {a['wall_s']/b['wall_s']:.1f}")
 PY

@@ -151,6 +151,19 @@ pub fn fastest(
     Ok(best)
 }
 
+/// One run of the nonlinear cases' ladder.
+struct NlRun {
+    /// The scheme and its step-size settings, in words.
+    label: String,
+    /// rtol = atol (for the graded fixed steps: of the Newton stop only).
+    tol: f64,
+    /// Best wall time of one solve to t = 50 s.
+    wall_s: f64,
+    /// Max deviation at t = 50 s from the tight reference.
+    dev: f64,
+    stats: kiln_pde::Stats,
+}
+
 /// Runs `kiln bench pde`.
 pub fn pde(a: &PdeArgs) -> CmdResult {
     let b = Benchmark::default();
@@ -229,7 +242,15 @@ pub fn pde(a: &PdeArgs) -> CmdResult {
             .solve(&times)
             .map_err(pde_err)?;
         let r50 = reference.profiles[3].clone();
+        let dev50 = |sol: &kiln_pde::Solution| {
+            sol.profiles[3]
+                .iter()
+                .zip(&r50)
+                .map(|(a, b)| (a - b).abs())
+                .fold(0.0, f64::max)
+        };
         let mut ladder = vec![];
+        // (a) adaptive step size over tolerances
         for (scheme, damp, tol) in [
             (Scheme::TrBdf2, None),
             (Scheme::Sdirk4, None),
@@ -249,15 +270,83 @@ pub fn pde(a: &PdeArgs) -> CmdResult {
             };
             let mut s = Solver::new(m, 400, opts).map_err(pde_err)?;
             let sol = s.solve(&times).map_err(pde_err)?;
-            let dref = sol.profiles[3]
-                .iter()
-                .zip(&r50)
-                .map(|(a, b)| (a - b).abs())
-                .fold(0.0, f64::max);
             let w = best_time(0.2, || {
                 s.run(&times, &mut |_, _| {}).unwrap();
             });
-            ladder.push((scheme, damp, tol, w, dref, sol.stats));
+            let label = format!(
+                "{}{}",
+                scheme.name(),
+                damp.map(|d| format!(" damped start {d} s"))
+                    .unwrap_or_default()
+            );
+            ladder.push(NlRun {
+                label,
+                tol,
+                wall_s: w,
+                dev: dev50(&sol),
+                stats: sol.stats,
+            });
+        }
+        // (b) graded fixed steps (no error control: the schedule is a
+        //     setting the search picks, as the tolerance is above), each
+        //     solved once; only the runs on the front of (Newton
+        //     iterations, deviation) are timed
+        let mut graded = vec![];
+        for scheme in [Scheme::TrBdf2, Scheme::Sdirk4] {
+            for h0 in [0.003, 0.01, 0.03, 0.1] {
+                for r in [1.3, 1.6, 2.0, 3.0] {
+                    for hmax in [0.5, 1.0, 2.0, 4.0] {
+                        for damped in [1, 2] {
+                            for tol in [1e-5, 1e-7, 1e-9] {
+                                let opts = SolverOptions {
+                                    scheme,
+                                    dt_fixed_s: Some(h0),
+                                    dt_growth: r,
+                                    dt_max_s: Some(hmax),
+                                    rannacher_steps: damped,
+                                    rtol: tol,
+                                    atol: tol,
+                                    ..Default::default()
+                                };
+                                let sol = Solver::new(m, 400, opts)
+                                    .and_then(|mut s| s.solve(&times))
+                                    .map_err(pde_err)?;
+                                let label = format!(
+                                    "{} graded dt0={h0} s growth={r} dt_max={hmax} s, {damped} damped start steps, Newton",
+                                    scheme.name()
+                                );
+                                graded.push((
+                                    sol.stats.newton_iterations,
+                                    dev50(&sol),
+                                    label,
+                                    tol,
+                                    opts,
+                                ));
+                            }
+                        }
+                    }
+                }
+            }
+        }
+        graded.sort_by(|a, b| a.0.cmp(&b.0).then(a.1.total_cmp(&b.1)));
+        let mut best_dev = f64::INFINITY;
+        for (_, dev, label, tol, opts) in graded {
+            if dev >= best_dev {
+                continue;
+            }
+            best_dev = dev;
+            let mut s = Solver::new(m, 400, opts).map_err(pde_err)?;
+            let sol = s.solve(&times).map_err(pde_err)?;
+            let w = best_time(0.2, || {
+                s.run(&times, &mut |_, _| {}).unwrap();
+            });
+            ladder.push(NlRun {
+                label,
+                tol,
+                wall_s: w,
+                dev,
+                stats: sol.stats,
+            });
         }
         nl.push((name, ladder, r50));
     }
@@ -267,7 +356,7 @@ pub fn pde(a: &PdeArgs) -> CmdResult {
             .map(|(n, ladder, r50)| {
                 let runs: Vec<String> = ladder
                     .iter()
-                    .map(|(sc, damp, tol, w, d, st)| format!("{{\"scheme\":\"{}{}\",\"tol\":{tol:e},\"wall_s\":{w:e},\"max_dev_t50\":{d:e},\"steps\":{},\"newton_iterations\":{},\"c_min\":{:e},\"c_max\":{:e}}}", sc.name(), damp.map(|d| format!(" damped start {d} s")).unwrap_or_default(), st.steps, st.newton_iterations, st.c_min, st.c_max))
+                    .map(|r| format!("{{\"scheme\":\"{}\",\"tol\":{:e},\"wall_s\":{:e},\"max_dev_t50\":{:e},\"steps\":{},\"newton_iterations\":{},\"c_min\":{:e},\"c_max\":{:e}}}", r.label, r.tol, r.wall_s, r.dev, r.stats.steps, r.stats.newton_iterations, r.stats.c_min, r.stats.c_max))
                     .collect();
                 let r: Vec<String> = r50.iter().map(|x| format!("{x:e}")).collect();
                 format!("{{\"case\":\"{n}\",\"cells\":400,\"runs\":[{}],\"reference_t50\":[{}]}}", runs.join(","), r.join(","))
@@ -303,11 +392,18 @@ pub fn pde(a: &PdeArgs) -> CmdResult {
             println!(
                 "  {n}, N = 400, to t = 50 s (max deviation at t = 50 s from SDIRK4 at rtol = atol = 1e-11):"
             );
-            for (sc, damp, tol, w, d, st) in ladder {
-                let dn = damp
-                    .map(|d| format!(" damped start {d} s"))
-                    .unwrap_or_default();
-                println!("    {}{dn} rtol = atol = {tol:e}: {:.3} ms, deviation {d:.1e}, {} steps, C in [{:.1e}, 1 + {:.1e}]", sc.name(), w * 1e3, st.steps, st.c_min, st.c_max - 1.0);
+            for r in ladder {
+                println!(
+                    "    {} rtol = atol = {:e}: {:.3} ms, deviation {:.1e}, {} steps, {} Newton iterations, C in [{:.1e}, 1 + {:.1e}]",
+                    r.label,
+                    r.tol,
+                    r.wall_s * 1e3,
+                    r.dev,
+                    r.stats.steps,
+                    r.stats.newton_iterations,
+                    r.stats.c_min,
+                    r.stats.c_max - 1.0
+                );
             }
         }
     }
