@@ -74,6 +74,21 @@ fn main() {
     };
     sim.nl.rebuild(&mut sim.p);
     let n = sim.p.len() as f64;
+    // KILN_PROBE_REBUILD=1: only time the list's rebuild (sort and list)
+    if std::env::var("KILN_PROBE_REBUILD").is_ok_and(|v| v == "1") {
+        let reps = 200;
+        let t = Instant::now();
+        for _ in 0..reps {
+            sim.nl.rebuild(&mut sim.p);
+        }
+        println!(
+            "rebuild: {:.1} us ({:.1} ns per particle, {:.2} listed pairs per particle)",
+            t.elapsed().as_secs_f64() / reps as f64 * 1e6,
+            t.elapsed().as_secs_f64() / reps as f64 / n * 1e9,
+            sim.nl.pairs() as f64 / n
+        );
+        return;
+    }
     let mut ws = kiln_dem::forces::ForceWorkspace::default();
     let reps: usize = std::env::var("KILN_PROBE_REPS")
         .ok()
@@ -133,8 +148,10 @@ fn main() {
     println!("kick-drift pass with its pack and unpack of the rows (dt = 0): {ns:.1} ns per particle ({vm:.1e})");
     // as a run advances: fused kicks, the stage timers
     sim.timers = Default::default();
+    let builds = sim.nl.builds;
     let t = Instant::now();
     sim.advance(reps as u64);
+    println!("{} list builds in {reps} steps", sim.nl.builds - builds);
     let per = |d: std::time::Duration| d.as_secs_f64() / reps as f64 / n * 1e9;
     println!(
         "advance: {:.1} ns per particle-step (forces {:.1}, integrate {:.1}, neighbour {:.1})",

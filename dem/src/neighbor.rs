@@ -140,54 +140,71 @@ impl NeighborList {
         p.permute(&self.order, &mut self.back);
 
         // Half list: the own cell (j > i) and the 13 cells after it in the
-        // linear order.
+        // linear order. The particles lie in cell order, so the list is
+        // built cell by cell, with the ranges of the 13 cells found once
+        // per cell; the pairs come in slot order, then stencil order, then
+        // j (the order the force stage sums them in).
+        const STENCIL: [(i64, i64, i64); 13] = [
+            (0, 0, 1),
+            (0, 1, -1),
+            (0, 1, 0),
+            (0, 1, 1),
+            (1, -1, -1),
+            (1, -1, 0),
+            (1, -1, 1),
+            (1, 0, -1),
+            (1, 0, 0),
+            (1, 0, 1),
+            (1, 1, -1),
+            (1, 1, 0),
+            (1, 1, 1),
+        ];
         self.offsets.clear();
         self.nbr.clear();
         self.pair.clear();
         self.offsets.push(0);
         let skin = self.skin_m;
-        for b in 0..Self::blocks(n) {
-            let block_end = ((b + 1) * BLOCK).min(n);
-            for i in b * BLOCK..block_end {
-                let xi = p.pos[i];
-                let ri = p.radius[i];
-                let [ix, iy, iz] = self.cell_coords(&xi);
-                for dz in 0..=1i64 {
-                    for dy in -1..=1i64 {
-                        for dx in -1..=1i64 {
-                            if dz == 0 && (dy < 0 || (dy == 0 && dx < 0)) {
-                                continue;
-                            }
-                            let (jx, jy, jz) = (ix as i64 + dx, iy as i64 + dy, iz as i64 + dz);
-                            if jx < 0
-                                || jy < 0
-                                || jx >= nx as i64
-                                || jy >= ny as i64
-                                || jz >= nz as i64
-                            {
-                                continue;
-                            }
-                            let c = ((jz as usize * ny + jy as usize) * nx) + jx as usize;
-                            let (s, e) =
-                                (self.cell_start[c] as usize, self.cell_start[c + 1] as usize);
-                            let s = if dz == 0 && dy == 0 && dx == 0 {
-                                i + 1
-                            } else {
-                                s
-                            };
-                            for j in s..e {
-                                let xj = p.pos[j];
+        let (pos, radius) = (&p.pos[..n], &p.radius[..n]);
+        let mut ranges = [(0usize, 0usize); 13];
+        for iz in 0..nz {
+            for iy in 0..ny {
+                for ix in 0..nx {
+                    let c = (iz * ny + iy) * nx + ix;
+                    let (cs, ce) = (self.cell_start[c] as usize, self.cell_start[c + 1] as usize);
+                    if cs == ce {
+                        continue;
+                    }
+                    let mut nr = 0;
+                    for (dz, dy, dx) in STENCIL {
+                        let (jx, jy, jz) = (ix as i64 + dx, iy as i64 + dy, iz as i64 + dz);
+                        if jx < 0 || jy < 0 || jx >= nx as i64 || jy >= ny as i64 || jz >= nz as i64
+                        {
+                            continue;
+                        }
+                        let d = ((jz as usize * ny + jy as usize) * nx) + jx as usize;
+                        let (s, e) = (self.cell_start[d] as usize, self.cell_start[d + 1] as usize);
+                        if s < e {
+                            ranges[nr] = (s, e);
+                            nr += 1;
+                        }
+                    }
+                    for i in cs..ce {
+                        let xi = pos[i];
+                        let ri = radius[i];
+                        for &(s, e) in std::iter::once(&(i + 1, ce)).chain(&ranges[..nr]) {
+                            for (j, (xj, rj)) in pos[s..e].iter().zip(&radius[s..e]).enumerate() {
                                 let d = [xj[0] - xi[0], xj[1] - xi[1], xj[2] - xi[2]];
-                                let cut = ri + p.radius[j] + skin;
+                                let cut = ri + rj + skin;
                                 if d[0] * d[0] + d[1] * d[1] + d[2] * d[2] < cut * cut {
+                                    let j = s + j;
                                     self.nbr.push(j as u32);
                                     self.pair.push(((i as u64) << 32) | j as u64);
                                 }
                             }
                         }
+                        self.offsets.push(self.nbr.len() as u32);
                     }
                 }
-                self.offsets.push(self.nbr.len() as u32);
             }
         }
         self.pair.extend([0; PAIR_PAD]);
