@@ -39,9 +39,11 @@ pub struct ForceWorkspace {
     pub(crate) targets: Vec<Vec<(u32, u32, u32)>>,
     /// Per block: the largest |v|^2 of the fused integration pass.
     pub(crate) block_v2: Vec<f64>,
-    /// Per block: its force stage's wall time, ns, smoothed over steps (the
-    /// team's load balance; no effect on the results).
+    /// Per block: its force and finish stages' wall time, ns, smoothed
+    /// over steps (the team's load balance; no effect on the results).
     pub(crate) block_ns: Vec<f64>,
+    /// Per block: its force stage's wall time in the current step, ns.
+    pub(crate) block_f_ns: Vec<f64>,
     /// The motion the time loop works on (see [`Rows`]).
     pub(crate) rows: Rows,
     /// The pair table in rows for the SIMD lanes.
@@ -80,7 +82,7 @@ pub(crate) struct BlockScratch {
     /// reactions, then its next place in `keys` (the counting sort).
     counts: Vec<u32>,
     /// (target block, start, end) ranges of `keys`, one per target block.
-    segs: Vec<(u32, u32, u32)>,
+    pub(crate) segs: Vec<(u32, u32, u32)>,
     /// (i << 32) | j of each touching pair of a chunk (and LANES slots
     /// more: the packing writes LANES at a time).
     touching: Vec<u64>,
@@ -152,6 +154,7 @@ impl ForceWorkspace {
             self.block_ns.clear();
             self.block_ns.resize(nb, 0.0);
         }
+        self.block_f_ns.resize(nb, 0.0);
     }
 
     /// The powers of the last force stage, summed in block order (energy
@@ -201,16 +204,16 @@ pub(crate) fn gather_targets(
     }
 }
 
-/// Completes block `t` once every block's forces are done: adds the
-/// reactions the earlier blocks left for it (`sources`, its entry of the
-/// targets, in source block and pair order), then runs `then` on its rows `x`, `v`, `w`; returns the largest |v|^2 after the
-/// kicks (0 without a drift).
+/// Completes block `t` once the blocks that read it are done: adds the
+/// reactions the earlier blocks left for it (`sources`: each source
+/// block's scratch and the range of its keys that land in t, in source
+/// block order; within each, pair order), then runs `then` on its rows `x`,
+/// `v`, `w`; returns the largest |v|^2 after the kicks (0 without a drift).
 #[allow(clippy::too_many_arguments)]
 #[inline]
-pub(crate) fn finish_block(
+pub(crate) fn finish_block<'b>(
     t: usize,
-    blocks: &[BlockScratch],
-    sources: &[(u32, u32, u32)],
+    sources: impl IntoIterator<Item = (&'b BlockScratch, u32, u32)>,
     ft: &mut [[f64; 6]],
     x: &mut [[f64; 4]],
     v: &mut [[f64; 4]],
@@ -220,8 +223,7 @@ pub(crate) fn finish_block(
     dt: f64,
 ) -> f64 {
     let lo = t * BLOCK;
-    for &(src, a, e) in sources {
-        let b = &blocks[src as usize];
+    for (b, a, e) in sources {
         for &key in &b.keys[a as usize..e as usize] {
             let (j, c) = b.cross[key as usize];
             let f = &mut ft[j as usize - lo];
@@ -832,7 +834,10 @@ pub(crate) fn stage<const E: bool>(
             .zip(ws.block_v2.iter_mut())
             .enumerate()
     {
-        *v2 = finish_block(t, &ws.blocks, &ws.targets[t], f, x, v, w, im, then, dt);
+        let sources = ws.targets[t]
+            .iter()
+            .map(|&(s, a, e)| (&ws.blocks[s as usize], a, e));
+        *v2 = finish_block(t, sources, f, x, v, w, im, then, dt);
     }
     ForcesDone {
         powers: if E {

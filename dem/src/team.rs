@@ -13,11 +13,16 @@
 //!
 //! 1. (thread 0) the displacement check and, when due, the rebuild of the
 //!    list; the drum's angular velocity; the block ranges;
-//! 2. every thread: [`forces::force_block`] on its blocks;
-//! 3. every thread: [`forces::gather_targets`] and [`forces::finish_block`]
-//!    on its blocks: the reactions from earlier blocks, then the second
-//!    half kick of this step and (but for the last step) the first half
-//!    kick and the drift of the next.
+//! 2. every thread: [`forces::force_block`] on its blocks, each block
+//!    marked done when its forces are;
+//! 3. every thread: [`forces::finish_block`] on its blocks, each once the
+//!    blocks that read it in step 2 are done (`first_reader`): the
+//!    reactions from earlier blocks, then the second half kick of this step
+//!    and (but for the last step) the first half kick and the drift of the
+//!    next. Thread 0 goes through its blocks in order, the others from their
+//!    last block back, so that they reach the blocks that wait for the
+//!    previous thread's range last; no barrier separates steps 2 and 3, and
+//!    the ranges balance the two stages' sum.
 //!
 //! Which thread runs a block changes nothing in its arithmetic, so the
 //! trajectory is the same bit for bit as [`forces::compute_then`]'s on any
@@ -25,7 +30,7 @@
 
 use std::cell::UnsafeCell;
 use std::ops::Range;
-use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicU64, AtomicUsize, Ordering};
 use std::sync::{Condvar, Mutex};
 use std::time::{Duration, Instant};
 
@@ -119,6 +124,24 @@ impl SpinBarrier {
     }
 }
 
+impl SpinBarrier {
+    /// Waits until `flag` reaches `want` (spinning, yielding every 64th
+    /// spin: the wait is for another thread's block, a few microseconds at
+    /// most). Panics if a thread of the team panicked.
+    fn wait_done(&self, flag: &AtomicU64, want: u64) {
+        let mut i = 0u32;
+        while flag.load(Ordering::Acquire) < want {
+            self.check_poison();
+            if i % 64 == 63 {
+                std::thread::yield_now();
+            } else {
+                std::hint::spin_loop();
+            }
+            i = i.wrapping_add(1);
+        }
+    }
+}
+
 /// Marks the barrier poisoned when its thread unwinds, and wakes the
 /// sleepers so that they see it.
 struct PoisonOnPanic<'a>(&'a SpinBarrier);
@@ -152,7 +175,7 @@ struct Arrays {
     power: *mut [f64; 3],
     v2: *mut f64,
     block_ns: *mut f64,
-    targets: *mut Vec<(u32, u32, u32)>,
+    block_f_ns: *mut f64,
     nl: *const NeighborList,
     table: *const crate::species::PairTable,
     walls: *const crate::walls::Walls,
@@ -165,6 +188,13 @@ struct Arrays {
 struct Shared {
     arrays: UnsafeCell<Option<Arrays>>,
     ranges: UnsafeCell<Vec<Range<usize>>>,
+    /// Per block t: the first block whose list reaches into t (which reads
+    /// t's rows, and may leave reactions for it), at most t.
+    first_reader: UnsafeCell<Vec<u32>>,
+    /// The list build `first_reader` is of.
+    reader_build: UnsafeCell<u64>,
+    /// Per block: the force stages done in this team's run.
+    done: Vec<AtomicU64>,
     /// The largest speed after the last drift (thread 0 only).
     vmax: UnsafeCell<f64>,
 }
@@ -209,6 +239,11 @@ pub(crate) fn advance<const E: bool>(sim: &mut Simulation, n: u64, threads: usiz
     let shared = Shared {
         arrays: UnsafeCell::new(None),
         ranges: UnsafeCell::new(Vec::with_capacity(threads)),
+        first_reader: UnsafeCell::new(vec![]),
+        reader_build: UnsafeCell::new(u64::MAX),
+        done: (0..NeighborList::blocks(sim.p.len()))
+            .map(|_| AtomicU64::new(0))
+            .collect(),
         vmax: UnsafeCell::new(vmax),
     };
     let simp = SimPtr(sim);
@@ -218,6 +253,8 @@ pub(crate) fn advance<const E: bool>(sim: &mut Simulation, n: u64, threads: usiz
         let (mut t_neighbor, mut t_forces, mut t_finish) =
             (Duration::ZERO, Duration::ZERO, Duration::ZERO);
         let mut s = 0u64;
+        // the sources of one block of the finish stage
+        let mut sources: Vec<(u32, u32, u32)> = Vec::new();
         loop {
             if k == 0 {
                 // SAFETY: thread 0 only, while the others wait at the
@@ -255,80 +292,89 @@ pub(crate) fn advance<const E: bool>(sim: &mut Simulation, n: u64, threads: usiz
                         dt: a.dt,
                     }
                 };
-                let (ft, xi, on, sc, pw, ns) = unsafe {
+                let (ft, xi, on, pw, ns) = unsafe {
                     (
                         range_mut(a.ft, a.n, &range, BLOCK),
                         range_mut(a.xi, a.n, &range, BLOCK),
                         range_mut(a.on, a.n, &range, BLOCK),
-                        range_mut(a.blocks, a.nb, &range, 1),
                         range_mut(a.power, a.nb, &range, 1),
-                        range_mut(a.block_ns, a.nb, &range, 1),
+                        range_mut(a.block_f_ns, a.nb, &range, 1),
                     )
                 };
                 let mut clock = Instant::now();
-                for (i, (((((f, x), o), c), p), ns)) in ft
+                for (i, ((((f, x), o), p), ns)) in ft
                     .chunks_mut(BLOCK)
                     .zip(xi.chunks_mut(BLOCK))
                     .zip(on.chunks_mut(BLOCK))
-                    .zip(sc.iter_mut())
                     .zip(pw.iter_mut())
                     .zip(ns.iter_mut())
                     .enumerate()
                 {
+                    // SAFETY: a block of this thread's range, referenced
+                    // only until it is marked done below (the finish stage
+                    // reads it after that).
+                    let c = unsafe { &mut *a.blocks.add(range.start + i) };
                     forces::force_block_with::<E>(&inp, range.start + i, f, x, o, c, p);
-                    // the block's time, smoothed (load balance only)
+                    // its forces are complete (Release: what it wrote is
+                    // seen by the thread that sees the count)
+                    shared.done[range.start + i].store(s + 1, Ordering::Release);
+                    // the block's time (load balance only)
                     let now = Instant::now();
-                    let t = (now - clock).as_nanos() as f64;
+                    *ns = (now - clock).as_nanos() as f64;
                     clock = now;
-                    *ns = if *ns > 0.0 {
-                        0.9 * *ns + 0.1 * t
-                    } else {
-                        t.max(1.0)
-                    };
                 }
             }
-            barrier.wait();
             let t1 = Instant::now();
             {
-                // SAFETY: during this stage the block scratch and the
-                // inverse masses are read only; the targets, ft, the rows
-                // and v2 are written only in each thread's own block range.
-                let (blocks, inv_m) = unsafe {
+                // SAFETY: read only: the inverse masses and `first_reader`.
+                let (inv_m, first_reader) = unsafe {
                     (
-                        std::slice::from_raw_parts(a.blocks, a.nb),
                         std::slice::from_raw_parts(a.inv_m, a.n),
+                        &*shared.first_reader.get(),
                     )
                 };
-                let (targets, ft, x, v, w, v2) = unsafe {
-                    (
-                        range_mut(a.targets, a.nb, &range, 1),
-                        range_mut(a.ft, a.n, &range, BLOCK),
-                        range_mut(a.x4, a.n, &range, BLOCK),
-                        range_mut(a.v4, a.n, &range, BLOCK),
-                        range_mut(a.w4, a.n, &range, BLOCK),
-                        range_mut(a.v2, a.nb, &range, 1),
-                    )
-                };
-                for (i, ((((f, x), v), w), v2)) in ft
-                    .chunks_mut(BLOCK)
-                    .zip(x.chunks_mut(BLOCK))
-                    .zip(v.chunks_mut(BLOCK))
-                    .zip(w.chunks_mut(BLOCK))
-                    .zip(v2.iter_mut())
-                    .enumerate()
-                {
+                let nb_own = range.len();
+                for q in 0..nb_own {
+                    let i = if k == 0 { q } else { nb_own - 1 - q };
                     let t = range.start + i;
-                    if i == 0 {
-                        // the sources of this thread's blocks
-                        forces::gather_targets(blocks, range.start, targets);
+                    // the sources of block t, in block order, once done
+                    sources.clear();
+                    for b in first_reader[t] as usize..t {
+                        barrier.wait_done(&shared.done[b], s + 1);
+                        // SAFETY: block b is done: its scratch is not
+                        // written again before the barrier below.
+                        let bs = unsafe { &*a.blocks.add(b) };
+                        for &(to, e0, e1) in &bs.segs {
+                            if to as usize == t {
+                                sources.push((b as u32, e0, e1));
+                            }
+                        }
                     }
-                    let lo = t * BLOCK;
-                    let hi = lo + f.len();
-                    *v2 = forces::finish_block(
+                    // (timed from here: the wait above is not the block's
+                    // work, and counting it would shift the ranges the
+                    // wrong way)
+                    let clock = Instant::now();
+                    let (lo, hi) = (t * BLOCK, ((t + 1) * BLOCK).min(a.n));
+                    // SAFETY: block t is this thread's: its forces, rows,
+                    // speed and times are written by this thread only, and
+                    // its rows only now that the blocks that read them in
+                    // the force stage are done; the sources are done.
+                    let (ft, x, v, w) = unsafe {
+                        (
+                            std::slice::from_raw_parts_mut(a.ft.add(lo), hi - lo),
+                            std::slice::from_raw_parts_mut(a.x4.add(lo), hi - lo),
+                            std::slice::from_raw_parts_mut(a.v4.add(lo), hi - lo),
+                            std::slice::from_raw_parts_mut(a.w4.add(lo), hi - lo),
+                        )
+                    };
+                    // SAFETY: the sources are done (above).
+                    let src = sources
+                        .iter()
+                        .map(|&(b, e0, e1)| (unsafe { &*a.blocks.add(b as usize) }, e0, e1));
+                    let v2 = forces::finish_block(
                         t,
-                        blocks,
-                        &targets[i],
-                        f,
+                        src,
+                        ft,
                         x,
                         v,
                         w,
@@ -336,6 +382,18 @@ pub(crate) fn advance<const E: bool>(sim: &mut Simulation, n: u64, threads: usiz
                         Some(a.then),
                         a.dt,
                     );
+                    // the block's two stages, smoothed (load balance only)
+                    // SAFETY: block t's entries, this thread's.
+                    unsafe {
+                        *a.v2.add(t) = v2;
+                        let tt = *a.block_f_ns.add(t) + clock.elapsed().as_nanos() as f64;
+                        let ns = &mut *a.block_ns.add(t);
+                        *ns = if *ns > 0.0 {
+                            0.9 * *ns + 0.1 * tt
+                        } else {
+                            tt.max(1.0)
+                        };
+                    }
                 }
             }
             barrier.wait();
@@ -425,6 +483,17 @@ unsafe fn prepare(
         "the particle arrays differ in length"
     );
     forces::team_ranges(&sim.nl, np, &sim.ws.block_ns, threads, ranges);
+    // SAFETY: the caller's.
+    let (first_reader, reader_build) = unsafe {
+        (
+            &mut *shared.first_reader.get(),
+            &mut *shared.reader_build.get(),
+        )
+    };
+    if *reader_build != sim.nl.builds {
+        first_readers(&sim.nl, nb, first_reader);
+        *reader_build = sim.nl.builds;
+    }
     let last = s + 1 == n;
     *arrays = Some(Arrays {
         n: np,
@@ -442,7 +511,7 @@ unsafe fn prepare(
         power: sim.ws.block_power.as_mut_ptr(),
         v2: sim.ws.block_v2.as_mut_ptr(),
         block_ns: sim.ws.block_ns.as_mut_ptr(),
-        targets: sim.ws.targets.as_mut_ptr(),
+        block_f_ns: sim.ws.block_f_ns.as_mut_ptr(),
         nl: &sim.nl,
         table: &sim.scene.pairs,
         walls: &sim.walls,
@@ -455,4 +524,20 @@ unsafe fn prepare(
         stop: false,
     });
     t.elapsed()
+}
+
+/// Per block t (of `nb`): the first block with a listed pair (i, j) whose j
+/// lies in t, or t itself, into `out`.
+fn first_readers(nl: &NeighborList, nb: usize, out: &mut Vec<u32>) {
+    out.clear();
+    out.extend(0..nb as u32);
+    let n = nl.built_for();
+    for b in 0..nb {
+        let (lo, hi) = (b * BLOCK, ((b + 1) * BLOCK).min(n));
+        let (q0, q1) = (nl.offsets[lo] as usize, nl.offsets[hi] as usize);
+        for &j in &nl.nbr[q0..q1] {
+            let t = j as usize / BLOCK;
+            out[t] = out[t].min(b as u32);
+        }
+    }
 }

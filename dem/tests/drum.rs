@@ -223,6 +223,75 @@ fn the_team_time_loop_equals_the_serial_one_bit_for_bit() {
     }
 }
 
+/// The team time loop on a settled bed, where many contacts cross from one
+/// block to another (so that the finish stage waits for the blocks of the
+/// thread before, and its threads after the first go through their blocks
+/// from the last back), against the serial loop on 1 to 4 threads.
+#[test]
+fn the_team_time_loop_on_a_settled_bed_equals_the_serial_one_bit_for_bit() {
+    let (scene, p) = kiln_dem::bench::drum_case();
+    let serial_opts = SimOptions {
+        parallel: false,
+        track_energy: true,
+        ..Default::default()
+    };
+    let mut bed = Simulation::from_particles(scene, p, 0, serial_opts);
+    bed.advance(12_000);
+    // contacts across blocks, and blocks whose list reaches into the next
+    let block = kiln_dem::neighbor::BLOCK;
+    let mut across = 0;
+    for i in 0..bed.p.len() {
+        for &j in bed.nl.neighbours(i) {
+            let j = j as usize;
+            let d: f64 = (0..3)
+                .map(|k| (bed.p.pos[j][k] - bed.p.pos[i][k]).powi(2))
+                .sum();
+            let r = bed.p.radius[i] + bed.p.radius[j];
+            across += (d < r * r && i / block != j / block) as usize;
+        }
+    }
+    assert!(across > 100, "{across} contacts across blocks");
+    let state = |threads: usize| {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        let mut sim = bed.clone();
+        sim.options.parallel = threads > 0;
+        pool.install(|| {
+            sim.advance(400);
+            (
+                sim.p.pos,
+                sim.p.vel,
+                sim.p.omega,
+                sim.p.ft,
+                sim.p.tag,
+                sim.energy.dissipated_j,
+                sim.energy.wall_work_j,
+            )
+        })
+    };
+    let serial = {
+        let mut sim = bed.clone();
+        sim.advance(400);
+        (
+            sim.p.pos,
+            sim.p.vel,
+            sim.p.omega,
+            sim.p.ft,
+            sim.p.tag,
+            sim.energy.dissipated_j,
+            sim.energy.wall_work_j,
+        )
+    };
+    for threads in [1, 2, 3, 4] {
+        assert!(
+            state(threads) == serial,
+            "{threads} threads differ from the serial run"
+        );
+    }
+}
+
 /// A panic on one thread of the team (here the species check) reaches the
 /// caller instead of leaving the others waiting at a barrier.
 #[test]
