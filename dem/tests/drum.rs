@@ -251,9 +251,10 @@ fn the_team_time_loop_on_a_settled_bed_equals_the_serial_one_bit_for_bit() {
         }
     }
     assert!(across > 100, "{across} contacts across blocks");
+    // the state after 400 more steps on `threads` (0: the serial loop)
     let state = |threads: usize| {
         let pool = rayon::ThreadPoolBuilder::new()
-            .num_threads(threads)
+            .num_threads(threads.max(1))
             .build()
             .unwrap();
         let mut sim = bed.clone();
@@ -271,19 +272,7 @@ fn the_team_time_loop_on_a_settled_bed_equals_the_serial_one_bit_for_bit() {
             )
         })
     };
-    let serial = {
-        let mut sim = bed.clone();
-        sim.advance(400);
-        (
-            sim.p.pos,
-            sim.p.vel,
-            sim.p.omega,
-            sim.p.ft,
-            sim.p.tag,
-            sim.energy.dissipated_j,
-            sim.energy.wall_work_j,
-        )
-    };
+    let serial = state(0);
     for threads in [1, 2, 3, 4] {
         assert!(
             state(threads) == serial,
