@@ -26,7 +26,7 @@ use crate::contact::{roll, roll_consts, touching_v, LanesV, LANES};
 use crate::neighbor::{NeighborList, BLOCK, PAIR_PAD};
 use crate::simd::{add_row, columns, halves, left_pack, neg, store_row};
 use crate::species::PairTable;
-use crate::state::{Particles, Rows};
+use crate::state::{Particles, RowView, Rows};
 use crate::walls::Walls;
 
 /// Buffers of the force stage, allocated once and reused.
@@ -328,11 +328,11 @@ pub struct ForcesDone {
 #[derive(Clone, Copy)]
 pub(crate) struct ForceInput<'a> {
     /// (x, y, z, R) per slot.
-    pub x: &'a [[f64; 4]],
+    pub x: RowView<'a>,
     /// (v_x, v_y, v_z, 1/I) per slot.
-    pub v: &'a [[f64; 4]],
+    pub v: RowView<'a>,
     /// (w_x, w_y, w_z, 0) per slot.
-    pub w: &'a [[f64; 4]],
+    pub w: RowView<'a>,
     pub species: &'a [u8],
     /// [`ForceWorkspace::pair_rows`].
     pub pair_rows: &'a PairRows,
@@ -354,9 +354,9 @@ impl<'a> ForceInput<'a> {
         dt: f64,
     ) -> Self {
         ForceInput {
-            x: &rows.x,
-            v: &rows.v,
-            w: &rows.w,
+            x: RowView::new(&rows.x),
+            v: RowView::new(&rows.v),
+            w: RowView::new(&rows.w),
             species,
             pair_rows,
             nl,
@@ -414,6 +414,16 @@ pub(crate) fn force_block_with<const E: bool>(
         roll::TYPES => force_block::<E, { roll::TYPES }>(inp, b, ft, xi, on, scratch, power),
         _ => force_block::<E, { roll::LANES }>(inp, b, ft, xi, on, scratch, power),
     }
+}
+
+/// [`row`] on a [`RowView`].
+///
+/// # Safety
+/// Every `i[l] < r.len()`.
+#[inline(always)]
+unsafe fn rows<'a>(r: RowView<'a>, i: [usize; LANES]) -> [&'a [f64; 4]; LANES] {
+    // SAFETY: the caller's.
+    i.map(|i| unsafe { r.get_unchecked(i) })
 }
 
 /// `[&r[i[0]], .., &r[i[LANES - 1]]]` without bounds checks.
@@ -503,8 +513,8 @@ pub(crate) fn force_block<const E: bool, const R: u8>(
             let k4: &[u64; LANES] = unsafe { &*(nl.pair.as_ptr().add(qq) as *const [u64; LANES]) };
             let i = k4.map(|k| (k >> 32) as usize);
             let j = k4.map(|k| (k & 0xffff_ffff) as usize);
-            let [xi_, yi, zi, ri] = columns(unsafe { row(x4, i) });
-            let [xj, yj, zj, rj] = columns(unsafe { row(x4, j) });
+            let [xi_, yi, zi, ri] = columns(unsafe { rows(x4, i) });
+            let [xj, yj, zj, rj] = columns(unsafe { rows(x4, j) });
             let (dx, dy, dz) = (xj - xi_, yj - yi, zj - zi);
             let rs = ri + rj;
             let mut mask = (dx * dx + dy * dy + dz * dz).cmp_lt(rs * rs).move_mask() as u32;
@@ -527,12 +537,12 @@ pub(crate) fn force_block<const E: bool, const R: u8>(
                 std::array::from_fn(|l| unsafe { *cp.get_unchecked(g * LANES + l) });
             let a = k4.map(|k| (k >> 32) as usize);
             let bj = k4.map(|k| (k & 0xffff_ffff) as usize);
-            let [xa, ya, za, ra] = columns(unsafe { row(x4, a) });
-            let [xb, yb, zb, rb] = columns(unsafe { row(x4, bj) });
-            let [vxa, vya, vza, iia] = columns(unsafe { row(v4, a) });
-            let [vxb, vyb, vzb, iib] = columns(unsafe { row(v4, bj) });
-            let [wxa, wya, wza, _] = columns(unsafe { row(w4, a) });
-            let [wxb, wyb, wzb, _] = columns(unsafe { row(w4, bj) });
+            let [xa, ya, za, ra] = columns(unsafe { rows(x4, a) });
+            let [xb, yb, zb, rb] = columns(unsafe { rows(x4, bj) });
+            let [vxa, vya, vza, iia] = columns(unsafe { rows(v4, a) });
+            let [vxb, vyb, vzb, iib] = columns(unsafe { rows(v4, bj) });
+            let [wxa, wya, wza, _] = columns(unsafe { rows(w4, a) });
+            let [wxb, wyb, wzb, _] = columns(unsafe { rows(w4, bj) });
             let t: [usize; LANES] = std::array::from_fn(|l| unsafe {
                 *species.get_unchecked(a[l]) as usize * ns + *species.get_unchecked(bj[l]) as usize
             });
@@ -641,7 +651,7 @@ pub(crate) fn force_block<const E: bool, const R: u8>(
         let m = (hi - i).min(LANES);
         if m == LANES {
             // SAFETY: i + 3 < hi <= the rows' length.
-            let [x, y, z, r] = columns(unsafe { row(x4, [i, i + 1, i + 2, i + 3]) });
+            let [x, y, z, r] = columns(unsafe { rows(x4, [i, i + 1, i + 2, i + 3]) });
             let reach = V::splat(walls.radius_m) - r;
             let t = (x * x + y * y).cmp_gt(reach * reach)
                 | z.cmp_lt(r)

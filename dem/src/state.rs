@@ -175,3 +175,71 @@ impl Rows {
         self.x.is_empty()
     }
 }
+
+/// Read access to the rows of [`Rows`] (one array of them) without a
+/// reference to the whole array: each read makes a reference to the one
+/// row it reads. On several threads, the team's finish stage writes the
+/// rows of a block while the force stage of another thread still reads
+/// other blocks' rows; a `&[[f64; 4]]` over all rows would then assert
+/// that none of them changes while it lives.
+#[derive(Clone, Copy)]
+pub(crate) struct RowView<'a> {
+    ptr: *const [f64; 4],
+    len: usize,
+    _rows: std::marker::PhantomData<&'a [[f64; 4]]>,
+}
+
+// SAFETY: a view reads rows only (as a shared slice would); which rows a
+// thread may read while another writes is the team loop's protocol.
+unsafe impl Send for RowView<'_> {}
+unsafe impl Sync for RowView<'_> {}
+
+impl<'a> RowView<'a> {
+    /// A view of `rows`.
+    pub(crate) fn new(rows: &'a [[f64; 4]]) -> Self {
+        RowView {
+            ptr: rows.as_ptr(),
+            len: rows.len(),
+            _rows: std::marker::PhantomData,
+        }
+    }
+
+    /// A view of the `len` rows at `ptr`.
+    ///
+    /// # Safety
+    /// They stay allocated for `'a`, and a row is not written while a read
+    /// of it (a reference the view returns) is in use.
+    pub(crate) unsafe fn from_raw(ptr: *const [f64; 4], len: usize) -> Self {
+        RowView {
+            ptr,
+            len,
+            _rows: std::marker::PhantomData,
+        }
+    }
+
+    /// Number of rows.
+    pub(crate) fn len(&self) -> usize {
+        self.len
+    }
+
+    /// Row `i`, unchecked.
+    ///
+    /// # Safety
+    /// `i < self.len()`.
+    #[inline(always)]
+    pub(crate) unsafe fn get_unchecked(&self, i: usize) -> &'a [f64; 4] {
+        debug_assert!(i < self.len);
+        // SAFETY: the caller's (the row is in bounds).
+        unsafe { &*self.ptr.add(i) }
+    }
+}
+
+impl<'a> std::ops::Index<usize> for RowView<'a> {
+    type Output = [f64; 4];
+    #[inline(always)]
+    fn index(&self, i: usize) -> &[f64; 4] {
+        assert!(i < self.len, "row {i} of {}", self.len);
+        // SAFETY: in bounds (checked).
+        unsafe { self.get_unchecked(i) }
+    }
+}

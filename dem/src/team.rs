@@ -37,6 +37,7 @@ use std::time::{Duration, Instant};
 use crate::forces::{self, BlockScratch, ForceInput, ThenIntegrate};
 use crate::neighbor::{NeighborList, BLOCK};
 use crate::sim::Simulation;
+use crate::state::RowView;
 
 /// A barrier for the threads of a team. A waiting thread spins first, so
 /// that it resumes within a few hundred nanoseconds (the usual wait is a few
@@ -275,15 +276,19 @@ pub(crate) fn advance<const E: bool>(sim: &mut Simulation, n: u64, threads: usiz
             }
             let t0 = Instant::now();
             {
-                // SAFETY: during this stage the particle state (the rows,
-                // species), the parameter rows and the list, table and
-                // walls are read only; ft, xi, on, the block scratch and
-                // powers are written only in each thread's own block range.
+                // SAFETY: during this stage the species, the parameter
+                // rows and the list, table and walls are read only; ft, xi,
+                // on, the block scratch and powers are written only in each
+                // thread's own block range. The rows are read through
+                // views (no reference to all of them): a later thread may
+                // already finish its blocks, and so write their rows, but
+                // only those of blocks that no block still in this stage
+                // reads (it waits for the blocks that read them).
                 let inp = unsafe {
                     ForceInput {
-                        x: std::slice::from_raw_parts(a.x4, a.n),
-                        v: std::slice::from_raw_parts(a.v4, a.n),
-                        w: std::slice::from_raw_parts(a.w4, a.n),
+                        x: RowView::from_raw(a.x4, a.n),
+                        v: RowView::from_raw(a.v4, a.n),
+                        w: RowView::from_raw(a.w4, a.n),
                         species: std::slice::from_raw_parts(a.species, a.n),
                         pair_rows: &*a.pair_rows,
                         nl: &*a.nl,

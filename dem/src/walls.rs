@@ -158,9 +158,9 @@ impl Walls {
         &self,
         k: [usize; 4],
         valid: usize,
-        x4: &[[f64; 4]],
-        v4: &[[f64; 4]],
-        w4: &[[f64; 4]],
+        x4: crate::state::RowView,
+        v4: crate::state::RowView,
+        w4: crate::state::RowView,
         species: &[u8],
         wall_rows: &[[[f64; 4]; 2]],
         lo: usize,
@@ -380,7 +380,18 @@ mod tests {
             let valid = (n - 1 - k).clamp(1, 4);
             let idx: [usize; 4] = std::array::from_fn(|l| if l < valid { k + l } else { k });
             let e = walls.mantle_lanes::<true>(
-                idx, valid, &x4, &v4, &w4, &sp, &rows, lo, &mut xi, &mut on, &mut ft, 4e-6,
+                idx,
+                valid,
+                crate::state::RowView::new(&x4),
+                crate::state::RowView::new(&v4),
+                crate::state::RowView::new(&w4),
+                &sp,
+                &rows,
+                lo,
+                &mut xi,
+                &mut on,
+                &mut ft,
+                4e-6,
             );
             pw[k..k + valid].copy_from_slice(&e[..valid]);
             k += valid;
