@@ -2,11 +2,13 @@
 //! rolling) and every wall contact (Eq. fn, Eq. fric2), block by block.
 //!
 //! A block owns the forces of its own slots. The reaction of a touching pair
-//! whose j lies in a later block goes to the block's cross list. Once all
-//! blocks are done, a second parallel pass over the blocks adds to each the
-//! reactions that the earlier blocks left for it, in block and pair order,
-//! and then (optionally) runs the integration stage's half kicks and drift
-//! on it, now that its forces are complete. Every floating-point sum thus
+//! whose j lies in a later block goes to the block's cross list (grouped by
+//! target block). A second pass over the blocks adds to each the reactions
+//! that the earlier blocks left for it, in block and pair order, and then
+//! (optionally) runs the integration stage's half kicks and drift on it,
+//! now that its forces are complete: on one thread once all blocks are
+//! done, in the team loop once the blocks whose lists reach into it are
+//! ([`crate::team`]). Every floating-point sum thus
 //! runs in one fixed order whatever the number of threads, and the
 //! trajectory is the same bit for bit on 1 or n threads.
 //!
