@@ -8,7 +8,7 @@
 //! (optionally) runs the integration stage's half kicks and drift on it,
 //! now that its forces are complete: on one thread once all blocks are
 //! done, in the team loop once the blocks whose lists reach into it are
-//! ([`crate::team`]). Every floating-point sum thus
+//! (`team.rs`). Every floating-point sum thus
 //! runs in one fixed order whatever the number of threads, and the
 //! trajectory is the same bit for bit on 1 or n threads.
 //!
