@@ -173,11 +173,9 @@ impl Operator {
     }
 
     fn eval_d(&mut self, c: &[f64]) {
-        let m = &self.model.diffusion;
-        for ((d, dp), &ci) in self.d_cell.iter_mut().zip(self.dp_cell.iter_mut()).zip(c) {
-            *d = m.d(ci);
-            *dp = m.d_prime(ci);
-        }
+        self.model
+            .diffusion
+            .fill_with_prime(c, &mut self.d_cell, &mut self.dp_cell);
     }
 
     /// `out = f(c)`.

@@ -207,6 +207,32 @@ impl Diffusion {
         Ok(())
     }
 
+    /// `d[i] = D(c[i])` and `dp[i] = dD/dC(c[i])` for a whole field (the
+    /// values of [`DiffusionModel::d`] and [`DiffusionModel::d_prime`]):
+    /// one loop for the constant and linear forms, which vectorise, instead
+    /// of two calls per cell.
+    pub fn fill_with_prime(&self, c: &[f64], d: &mut [f64], dp: &mut [f64]) {
+        match self {
+            Diffusion::Constant { d: v } => {
+                d.fill(*v);
+                dp.fill(0.0);
+            }
+            Diffusion::Linear { d0, d1 } => {
+                let k = d1 - d0;
+                for ((o, p), &x) in d.iter_mut().zip(dp.iter_mut()).zip(c) {
+                    *o = d0 + k * x.clamp(0.0, 1.0);
+                    *p = if (0.0..=1.0).contains(&x) { k } else { 0.0 };
+                }
+            }
+            _ => {
+                for ((o, p), &x) in d.iter_mut().zip(dp.iter_mut()).zip(c) {
+                    *o = self.d(x);
+                    *p = self.d_prime(x);
+                }
+            }
+        }
+    }
+
     /// `out[i] = D(c[i])` for a whole field: one loop per form, so the
     /// common forms vectorise instead of dispatching per cell.
     pub fn fill(&self, c: &[f64], out: &mut [f64]) {
@@ -619,6 +645,33 @@ impl Model {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The field forms give the values of `d` and `d_prime`, bit for bit,
+    /// out of [0, 1] too.
+    #[test]
+    fn field_fills_equal_the_pointwise_values() {
+        let forms = [
+            Diffusion::Constant { d: 0.3 },
+            Diffusion::Linear { d0: 1.0, d1: 3.0 },
+            Diffusion::Exponential { d0: 0.5, beta: 3.0 },
+            Diffusion::Power {
+                d0: 0.1,
+                d1: 2.0,
+                exponent: 2.5,
+            },
+        ];
+        let c = [-0.2, 0.0, 0.1, 0.5, 0.999, 1.0, 1.3];
+        for f in &forms {
+            let (mut d, mut dp, mut d2) = ([0.0; 7], [0.0; 7], [0.0; 7]);
+            f.fill_with_prime(&c, &mut d, &mut dp);
+            f.fill(&c, &mut d2);
+            for (k, &x) in c.iter().enumerate() {
+                assert_eq!(d[k].to_bits(), f.d(x).to_bits(), "{f:?} D({x})");
+                assert_eq!(d2[k].to_bits(), f.d(x).to_bits(), "{f:?} D({x}) (fill)");
+                assert_eq!(dp[k].to_bits(), f.d_prime(x).to_bits(), "{f:?} D'({x})");
+            }
+        }
+    }
 
     #[test]
     fn derivatives_match_finite_differences() {
