@@ -161,7 +161,7 @@ pub fn touching_lanes<const E: bool>(c: &Lanes, dt: f64) -> LaneForces {
             ri: v(c.ri),
             rj: v(c.rj),
             inv_i_sum: v(c.inv_i_sum),
-            reff: V::splat(0.0),
+            mu_reff: V::splat(0.0),
             c_roll: V::splat(0.0),
             k_n: v(c.k_n),
             gamma_n: v(c.gamma_n),
@@ -192,8 +192,8 @@ pub(crate) struct LanesV {
     pub ri: V,
     pub rj: V,
     pub inv_i_sum: V,
-    /// R_eff and I_eff / (2 dt) (read with [`roll::TYPES`] only).
-    pub reff: V,
+    /// mu_r R_eff and I_eff / (2 dt) (read with [`roll::TYPES`] only).
+    pub mu_reff: V,
     pub c_roll: V,
     pub k_n: V,
     pub gamma_n: V,
@@ -288,12 +288,14 @@ pub(crate) fn touching_v<const E: bool, const R: u8>(c: &LanesV, dt: f64) -> Lan
     }
     let wr = [wi[0] - wj[0], wi[1] - wj[1], wi[2] - wj[2]];
     let wr_mag = dot3(&wr, &wr).sqrt();
-    let (reff, c_roll) = if R == roll::TYPES {
-        (c.reff, c.c_roll)
+    // (mu_r R_eff, given or from the lanes: the same product either way)
+    let (mu_reff, c_roll) = if R == roll::TYPES {
+        (c.mu_reff, c.c_roll)
     } else {
-        roll_consts(ri, rj, inv_i_sum, dt)
+        let (reff, c_roll) = roll_consts(ri, rj, inv_i_sum, dt);
+        (mu_roll * reff, c_roll)
     };
-    let t_mag = (mu_roll * reff * fn_mag.abs()).fast_min(c_roll * wr_mag);
+    let t_mag = (mu_reff * fn_mag.abs()).fast_min(c_roll * wr_mag);
     let sr = -t_mag / wr_mag.fast_max(tiny);
     LaneForcesV {
         f,
@@ -473,7 +475,7 @@ mod tests {
                 ri,
                 rj,
                 inv_i_sum: r(1e9, 1e10),
-                reff: V::splat(0.0),
+                mu_reff: V::splat(0.0),
                 c_roll: V::splat(0.0),
                 k_n: V::splat(p.k_n),
                 gamma_n: V::splat(p.gamma_n),

@@ -65,7 +65,7 @@ pub(crate) struct PairRows {
     /// left out where no pair of species has it, from [`PairRows::roll`]
     /// where every species has one radius and inertia.
     pub roll_mode: u8,
-    /// Per pair of species: (R_eff, I_eff / (2 dt), 0, 0)
+    /// Per pair of species: (mu_r R_eff, I_eff / (2 dt), 0, 0)
     /// ([`crate::contact::roll_consts`]), with `roll_mode` TYPES.
     pub roll: Vec<[f64; 4]>,
 }
@@ -138,8 +138,9 @@ impl ForceWorkspace {
                         V::splat(pa[1]) + V::splat(pb[1]),
                         dt,
                     );
-                    r.roll
-                        .push([reff.to_array()[0], c_roll.to_array()[0], 0.0, 0.0]);
+                    // (the product the lanes would form: the same bits)
+                    let mu_reff = table.pp[a * table.n + b].mu_roll * reff.to_array()[0];
+                    r.roll.push([mu_reff, c_roll.to_array()[0], 0.0, 0.0]);
                 }
             }
             roll::TYPES
@@ -549,11 +550,17 @@ pub(crate) fn force_block<const E: bool, const R: u8>(
                 *species.get_unchecked(a[l]) as usize * ns + *species.get_unchecked(bj[l]) as usize
             });
             let [k_n, gamma_n, gamma_s, mu] = columns(unsafe { row(params, t) });
-            let (reff, c_roll) = if R == roll::TYPES {
-                let [reff, c_roll, _, _] = columns(unsafe { row(&pair_rows.roll, t) });
-                (reff, c_roll)
+            let (mu_reff, c_roll) = if R == roll::TYPES {
+                let [mu_reff, c_roll, _, _] = columns(unsafe { row(&pair_rows.roll, t) });
+                (mu_reff, c_roll)
             } else {
                 (V::splat(0.0), V::splat(0.0))
+            };
+            // (per lane only where the pair table has no rows for it)
+            let mu_roll = if R == roll::LANES {
+                V::new(t.map(|t| unsafe { *mu_roll.get_unchecked(t) }))
+            } else {
+                V::splat(0.0)
             };
             let o = touching_v::<E, R>(
                 &LanesV {
@@ -564,13 +571,13 @@ pub(crate) fn force_block<const E: bool, const R: u8>(
                     ri: ra,
                     rj: rb,
                     inv_i_sum: iia + iib,
-                    reff,
+                    mu_reff,
                     c_roll,
                     k_n,
                     gamma_n,
                     gamma_s,
                     mu,
-                    mu_roll: V::new(t.map(|t| unsafe { *mu_roll.get_unchecked(t) })),
+                    mu_roll,
                 },
                 dt,
             );
