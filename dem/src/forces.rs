@@ -556,7 +556,8 @@ pub(crate) fn force_block<const E: bool, const R: u8>(
             } else {
                 (V::splat(0.0), V::splat(0.0))
             };
-            // (per lane only where the pair table has no rows for it)
+            // (mu_r per lane in the LANES mode only: TYPES has it in
+            // mu_reff, NONE has none)
             let mu_roll = if R == roll::LANES {
                 V::new(t.map(|t| unsafe { *mu_roll.get_unchecked(t) }))
             } else {
