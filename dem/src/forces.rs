@@ -36,9 +36,9 @@ use crate::walls::Walls;
 pub struct ForceWorkspace {
     pub(crate) blocks: Vec<BlockScratch>,
     pub(crate) block_power: Vec<[f64; 3]>,
-    /// Per target block: the (source block, start, end) ranges of the
-    /// sources' grouped cross keys that land in it, in source order.
-    pub(crate) targets: Vec<Vec<(u32, u32, u32)>>,
+    /// The (source block, start, end) ranges of the sources' grouped cross
+    /// keys that land in one block ([`sources_of`]).
+    pub(crate) sources: Vec<(u32, u32, u32)>,
     /// Per block: the largest |v|^2 of the fused integration pass.
     pub(crate) block_v2: Vec<f64>,
     /// Per block: its force and finish stages' wall time, ns, smoothed
@@ -84,7 +84,7 @@ pub(crate) struct BlockScratch {
     /// reactions, then its next place in `keys` (the counting sort).
     counts: Vec<u32>,
     /// (target block, start, end) ranges of `keys`, one per target block.
-    pub(crate) segs: Vec<(u32, u32, u32)>,
+    segs: Vec<(u32, u32, u32)>,
     /// (i << 32) | j of each touching pair of a chunk (and LANES slots
     /// more: the packing writes LANES at a time).
     touching: Vec<u64>,
@@ -152,7 +152,6 @@ impl ForceWorkspace {
         // every block overwrites its power and speed entries each step
         self.block_power.resize(nb, [0.0; 3]);
         self.block_v2.resize(nb, 0.0);
-        self.targets.resize_with(nb, Vec::new);
         if self.block_ns.len() != nb {
             self.block_ns.clear();
             self.block_ns.resize(nb, 0.0);
@@ -176,32 +175,23 @@ impl ForceWorkspace {
     pub(crate) fn max_speed_m_s(&self) -> f64 {
         self.block_v2.iter().copied().fold(0.0, f64::max).sqrt()
     }
-
-    /// After every block's [`force_block`]: which ranges of which source
-    /// blocks' cross lists land in each block, in source order.
-    pub(crate) fn build_targets(&mut self) {
-        gather_targets(&self.blocks, 0, &mut self.targets);
-    }
 }
 
-/// After every block's [`force_block`]: for the target blocks `first ..
-/// first + targets.len()`, which ranges of which source blocks' cross
-/// lists land in each, in source order (each thread of the team gathers
-/// those of its own blocks).
-pub(crate) fn gather_targets(
-    blocks: &[BlockScratch],
-    first: usize,
-    targets: &mut [Vec<(u32, u32, u32)>],
+/// Into `out`: the (source block, start, end) ranges of the cross keys that
+/// land in block `t`, in source order, from the blocks that read `t`
+/// (`nl.first_reader[t]` .. t; `block(b)` gives block b's scratch once its
+/// forces are done).
+pub(crate) fn sources_of<'b>(
+    t: usize,
+    nl: &NeighborList,
+    mut block: impl FnMut(usize) -> &'b BlockScratch,
+    out: &mut Vec<(u32, u32, u32)>,
 ) {
-    for t in targets.iter_mut() {
-        t.clear();
-    }
-    let end = first + targets.len();
-    for (src, b) in blocks.iter().enumerate() {
-        for &(t, a, e) in &b.segs {
-            let t = t as usize;
-            if t >= first && t < end {
-                targets[t - first].push((src as u32, a, e));
+    out.clear();
+    for b in nl.first_reader[t] as usize..t {
+        for &(to, a, e) in &block(b).segs {
+            if to as usize == t {
+                out.push((b as u32, a, e));
             }
         }
     }
@@ -843,7 +833,6 @@ pub(crate) fn stage<const E: bool>(
         force_block_with::<E>(&inp, b, f, x, o, c, pw);
     }
     let t_finish = Instant::now();
-    ws.build_targets();
     let Rows { x, v, w, .. } = &mut ws.rows;
     for (t, (((((f, x), v), w), im), v2)) in
         p.ft.chunks_mut(BLOCK)
@@ -854,7 +843,9 @@ pub(crate) fn stage<const E: bool>(
             .zip(ws.block_v2.iter_mut())
             .enumerate()
     {
-        let sources = ws.targets[t]
+        sources_of(t, nl, |b| &ws.blocks[b], &mut ws.sources);
+        let sources = ws
+            .sources
             .iter()
             .map(|&(s, a, e)| (&ws.blocks[s as usize], a, e));
         *v2 = finish_block(t, sources, f, x, v, w, im, then, dt);

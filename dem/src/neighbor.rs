@@ -42,6 +42,9 @@ pub struct NeighborList {
     /// force stage runs one flat loop), then [`PAIR_PAD`] copies of (0, 0)
     /// (so that it reads four pairs at a time past a row's end).
     pub(crate) pair: Vec<u64>,
+    /// Per block t: the first block with a listed pair (i, j) whose j lies
+    /// in t (it reads t's rows, and may leave reactions for t), at most t.
+    pub(crate) first_reader: Vec<u32>,
     /// Upper bound on how far any particle has moved since the build, m.
     pub travel_m: f64,
     n_built: usize,
@@ -72,6 +75,7 @@ impl NeighborList {
             offsets: vec![],
             nbr: vec![],
             pair: vec![],
+            first_reader: vec![],
             travel_m: 0.0,
             n_built: 0,
             back: Particles::default(),
@@ -208,6 +212,15 @@ impl NeighborList {
             }
         }
         self.pair.extend([0; PAIR_PAD]);
+        self.first_reader.clear();
+        self.first_reader.extend(0..Self::blocks(n) as u32);
+        for i in 0..n {
+            let row = &self.nbr[self.offsets[i] as usize..self.offsets[i + 1] as usize];
+            for &j in row {
+                let t = j as usize / BLOCK;
+                self.first_reader[t] = self.first_reader[t].min((i / BLOCK) as u32);
+            }
+        }
         self.travel_m = 0.0;
         self.n_built = n;
         self.builds += 1;
@@ -265,5 +278,21 @@ mod tests {
         }
         assert_eq!(brute, listed.len());
         assert_eq!(nl.pair.len(), nl.nbr.len() + PAIR_PAD);
+        // first_reader: the first block listing a j in each block
+        let mut first: Vec<usize> = (0..NeighborList::blocks(p.len())).collect();
+        for i in 0..p.len() {
+            for &j in nl.neighbours(i) {
+                let t = j as usize / BLOCK;
+                first[t] = first[t].min(i / BLOCK);
+            }
+        }
+        assert_eq!(
+            nl.first_reader,
+            first.iter().map(|&b| b as u32).collect::<Vec<_>>()
+        );
+        assert!(
+            first.iter().enumerate().any(|(t, &b)| b < t),
+            "lists reach across blocks"
+        );
     }
 }

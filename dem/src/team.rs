@@ -16,7 +16,7 @@
 //! 2. every thread: [`forces::force_block`] on its blocks, each block
 //!    marked done when its forces are;
 //! 3. every thread: [`forces::finish_block`] on its blocks, each once the
-//!    blocks that read it in step 2 are done (`first_reader`): the
+//!    blocks that read it in step 2 are done (the list's `first_reader`): the
 //!    reactions from earlier blocks, then the second half kick of this step
 //!    and (but for the last step) the first half kick and the drift of the
 //!    next. Thread 0 goes through its blocks in order, the others from their
@@ -189,11 +189,6 @@ struct Arrays {
 struct Shared {
     arrays: UnsafeCell<Option<Arrays>>,
     ranges: UnsafeCell<Vec<Range<usize>>>,
-    /// Per block t: the first block whose list reaches into t (which reads
-    /// t's rows, and may leave reactions for it), at most t.
-    first_reader: UnsafeCell<Vec<u32>>,
-    /// The list build `first_reader` is of.
-    reader_build: UnsafeCell<u64>,
     /// Per block: the force stages done in this team's run.
     done: Vec<AtomicU64>,
     /// The largest speed after the last drift (thread 0 only).
@@ -240,8 +235,6 @@ pub(crate) fn advance<const E: bool>(sim: &mut Simulation, n: u64, threads: usiz
     let shared = Shared {
         arrays: UnsafeCell::new(None),
         ranges: UnsafeCell::new(Vec::with_capacity(threads)),
-        first_reader: UnsafeCell::new(vec![]),
-        reader_build: UnsafeCell::new(u64::MAX),
         done: (0..NeighborList::blocks(sim.p.len()))
             .map(|_| AtomicU64::new(0))
             .collect(),
@@ -331,30 +324,24 @@ pub(crate) fn advance<const E: bool>(sim: &mut Simulation, n: u64, threads: usiz
             }
             let t1 = Instant::now();
             {
-                // SAFETY: read only: the inverse masses and `first_reader`.
-                let (inv_m, first_reader) = unsafe {
-                    (
-                        std::slice::from_raw_parts(a.inv_m, a.n),
-                        &*shared.first_reader.get(),
-                    )
-                };
+                // SAFETY: read only: the inverse masses and the list.
+                let (inv_m, nl) = unsafe { (std::slice::from_raw_parts(a.inv_m, a.n), &*a.nl) };
                 let nb_own = range.len();
                 for q in 0..nb_own {
                     let i = if k == 0 { q } else { nb_own - 1 - q };
                     let t = range.start + i;
-                    // the sources of block t, in block order, once done
-                    sources.clear();
-                    for b in first_reader[t] as usize..t {
-                        barrier.wait_done(&shared.done[b], s + 1);
-                        // SAFETY: block b is done: its scratch is not
-                        // written again before the barrier below.
-                        let bs = unsafe { &*a.blocks.add(b) };
-                        for &(to, e0, e1) in &bs.segs {
-                            if to as usize == t {
-                                sources.push((b as u32, e0, e1));
-                            }
-                        }
-                    }
+                    // the sources of block t, in block order, each once done
+                    forces::sources_of(
+                        t,
+                        nl,
+                        |b| {
+                            barrier.wait_done(&shared.done[b], s + 1);
+                            // SAFETY: block b is done: its scratch is not
+                            // written again before the barrier below.
+                            unsafe { &*a.blocks.add(b) }
+                        },
+                        &mut sources,
+                    );
                     // (timed from here: the wait above is not the block's
                     // work, and counting it would shift the ranges the
                     // wrong way)
@@ -488,17 +475,6 @@ unsafe fn prepare(
         "the particle arrays differ in length"
     );
     forces::team_ranges(&sim.nl, np, &sim.ws.block_ns, threads, ranges);
-    // SAFETY: the caller's.
-    let (first_reader, reader_build) = unsafe {
-        (
-            &mut *shared.first_reader.get(),
-            &mut *shared.reader_build.get(),
-        )
-    };
-    if *reader_build != sim.nl.builds {
-        first_readers(&sim.nl, nb, first_reader);
-        *reader_build = sim.nl.builds;
-    }
     let last = s + 1 == n;
     *arrays = Some(Arrays {
         n: np,
@@ -529,20 +505,4 @@ unsafe fn prepare(
         stop: false,
     });
     t.elapsed()
-}
-
-/// Per block t (of `nb`): the first block with a listed pair (i, j) whose j
-/// lies in t, or t itself, into `out`.
-fn first_readers(nl: &NeighborList, nb: usize, out: &mut Vec<u32>) {
-    out.clear();
-    out.extend(0..nb as u32);
-    let n = nl.built_for();
-    for b in 0..nb {
-        let (lo, hi) = (b * BLOCK, ((b + 1) * BLOCK).min(n));
-        let (q0, q1) = (nl.offsets[lo] as usize, nl.offsets[hi] as usize);
-        for &j in &nl.nbr[q0..q1] {
-            let t = j as usize / BLOCK;
-            out[t] = out[t].min(b as u32);
-        }
-    }
 }
