@@ -315,28 +315,23 @@ pub fn pde(a: &PdeArgs) -> CmdResult {
                                     "{} graded dt0={h0} s growth={r} dt_max={hmax} s, {damped} damped start steps, Newton",
                                     scheme.name()
                                 );
-                                graded.push((
-                                    sol.stats.newton_iterations,
-                                    dev50(&sol),
-                                    label,
-                                    tol,
-                                    opts,
-                                ));
+                                graded.push((dev50(&sol), label, tol, opts, sol.stats));
                             }
                         }
                     }
                 }
             }
         }
-        graded.sort_by(|a, b| a.0.cmp(&b.0).then(a.1.total_cmp(&b.1)));
+        graded.sort_by(|a, b| {
+            (a.4.newton_iterations.cmp(&b.4.newton_iterations)).then(a.0.total_cmp(&b.0))
+        });
         let mut best_dev = f64::INFINITY;
-        for (_, dev, label, tol, opts) in graded {
+        for (dev, label, tol, opts, stats) in graded {
             if dev >= best_dev {
                 continue;
             }
             best_dev = dev;
             let mut s = Solver::new(m, 400, opts).map_err(pde_err)?;
-            let sol = s.solve(&times).map_err(pde_err)?;
             let w = best_time(0.2, || {
                 s.run(&times, &mut |_, _| {}).unwrap();
             });
@@ -345,7 +340,7 @@ pub fn pde(a: &PdeArgs) -> CmdResult {
                 tol,
                 wall_s: w,
                 dev,
-                stats: sol.stats,
+                stats,
             });
         }
         nl.push((name, ladder, r50));
