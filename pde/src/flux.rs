@@ -49,6 +49,14 @@ pub struct FaceFlux {
     pub dr: f64,
 }
 
+/// The drift forms of [`Operator::face_flux`].
+mod drift_form {
+    pub const NONE: u8 = 0;
+    pub const UPWIND: u8 = 1;
+    pub const SCHARFETTER_GUMMEL: u8 = 2;
+    pub const EXCHANGE: u8 = 3;
+}
+
 /// The discrete operator `f(C)` on one grid, with its face velocities
 /// precomputed and its scratch space allocated once.
 #[derive(Debug)]
@@ -60,8 +68,12 @@ pub struct Operator {
     /// D(C_i) and dD/dC(C_i), per cell.
     d_cell: Vec<f64>,
     dp_cell: Vec<f64>,
-    /// Face fluxes (N + 1), scratch of [`Operator::eval`].
+    /// Face fluxes (N + 1), scratch of [`Operator::eval`] and of the Jacobian.
     flux_face: Vec<f64>,
+    /// Derivatives of the face fluxes by the left and the right cell (N + 1),
+    /// scratch of the Jacobian.
+    dl_face: Vec<f64>,
+    dr_face: Vec<f64>,
     kind: Kind,
     linear: bool,
 }
@@ -97,6 +109,8 @@ impl Operator {
             d_cell: vec![0.0; n],
             dp_cell: vec![0.0; n],
             flux_face: vec![0.0; n + 1],
+            dl_face: vec![0.0; n + 1],
+            dr_face: vec![0.0; n + 1],
             kind,
             linear: model.is_linear(),
         }
@@ -112,14 +126,22 @@ impl Operator {
         self.linear
     }
 
-    #[inline]
-    fn face_flux(&self, j: usize, cl: f64, cr: f64, l: usize) -> FaceFlux {
-        let h = self.grid.h();
-        let (dl_, dr_) = (self.d_cell[l], self.d_cell[l + 1]);
-        let (pl, pr) = (self.dp_cell[l], self.dp_cell[l + 1]);
-        let (df, ddl, ddr) = match self.model.face {
-            FaceAverage::Arithmetic => (0.5 * (dl_ + dr_), 0.5 * pl, 0.5 * pr),
-            FaceAverage::Harmonic => {
+    /// The flux through a face and its derivatives, from the cells on its
+    /// left and right (C, D(C) and dD/dC of each) and the drift velocity
+    /// `v` there, for the face average `HARMONIC` and the drift form `K` (a
+    /// [`drift_form`] constant; the form is chosen once per Jacobian, not
+    /// once per face).
+    #[inline(always)]
+    fn face_flux<const HARMONIC: bool, const K: u8>(
+        [cl, cr]: [f64; 2],
+        [dl_, dr_]: [f64; 2],
+        [pl, pr]: [f64; 2],
+        v: f64,
+        h: f64,
+    ) -> FaceFlux {
+        let (df, ddl, ddr) = match HARMONIC {
+            false => (0.5 * (dl_ + dr_), 0.5 * pl, 0.5 * pr),
+            true => {
                 let s = dl_ + dr_;
                 if s <= 0.0 {
                     (0.0, 0.0, 0.0)
@@ -133,10 +155,9 @@ impl Operator {
                 }
             }
         };
-        let v = self.v_face[j];
         let g = (cr - cl) / h;
-        match (&self.model.drift, self.model.drift_scheme) {
-            (Drift::Advective { .. }, DriftScheme::ScharfetterGummel) if df > 1e-300 => {
+        match K {
+            drift_form::SCHARFETTER_GUMMEL if df > 1e-300 => {
                 let p = v * h / df;
                 let (bm, bp) = (bernoulli(-p), bernoulli(p));
                 let f = df / h * (bm * cl - bp * cr);
@@ -148,7 +169,7 @@ impl Operator {
                     dr: -df / h * bp + dfd * ddr,
                 }
             }
-            (Drift::Advective { .. }, _) => {
+            drift_form::SCHARFETTER_GUMMEL | drift_form::UPWIND => {
                 let (vp, vm) = (v.max(0.0), v.min(0.0));
                 FaceFlux {
                     f: -df * g + vp * cl + vm * cr,
@@ -156,7 +177,7 @@ impl Operator {
                     dr: -ddr * g - df / h + vm,
                 }
             }
-            (Drift::Exchange { .. }, _) => {
+            drift_form::EXCHANGE => {
                 let (up, um) = (v.max(0.0), v.min(0.0));
                 FaceFlux {
                     f: -df * g + up * cl * (1.0 - cr) + um * cr * (1.0 - cl),
@@ -164,11 +185,23 @@ impl Operator {
                     dr: -ddr * g - df / h - up * cl + um * (1.0 - cl),
                 }
             }
-            (Drift::None, _) => FaceFlux {
+            _ => FaceFlux {
                 f: -df * g,
                 dl: -ddl * g + df / h,
                 dr: -ddr * g - df / h,
             },
+        }
+    }
+
+    /// The [`drift_form`] of the model.
+    fn drift_form(&self) -> u8 {
+        match (&self.model.drift, self.model.drift_scheme) {
+            (Drift::None, _) => drift_form::NONE,
+            (Drift::Advective { .. }, DriftScheme::ScharfetterGummel) => {
+                drift_form::SCHARFETTER_GUMMEL
+            }
+            (Drift::Advective { .. }, _) => drift_form::UPWIND,
+            (Drift::Exchange { .. }, _) => drift_form::EXCHANGE,
         }
     }
 
@@ -298,21 +331,80 @@ impl Operator {
         di: &mut [f64],
         up: &mut [f64],
     ) {
-        let n = self.grid.cells;
         self.eval_d(c);
-        let inv_h = 1.0 / self.grid.h();
-        let mut left = FaceFlux::default();
-        for i in 0..n {
-            let right = if i + 1 < n {
-                self.face_flux(i + 1, c[i], c[i + 1], i)
-            } else {
-                FaceFlux::default()
+        let harmonic = self.model.face == FaceAverage::Harmonic;
+        macro_rules! with {
+            ($($h:literal, $k:expr);*) => {
+                match (harmonic, self.drift_form()) {
+                    $(($h, k) if k == $k => self.jacobian::<$h, { $k }>(c, out, lo, di, up),)*
+                    _ => unreachable!("every drift form is listed"),
+                }
             };
-            out[i] = (left.f - right.f) * inv_h;
-            lo[i] = left.dl * inv_h;
-            di[i] = (left.dr - right.dl) * inv_h;
-            up[i] = -right.dr * inv_h;
-            left = right;
+        }
+        with!(false, drift_form::NONE; false, drift_form::UPWIND;
+              false, drift_form::SCHARFETTER_GUMMEL; false, drift_form::EXCHANGE;
+              true, drift_form::NONE; true, drift_form::UPWIND;
+              true, drift_form::SCHARFETTER_GUMMEL; true, drift_form::EXCHANGE);
+    }
+
+    /// [`Operator::eval_jac`] after D and dD/dC are known, for one face
+    /// average and drift form.
+    ///
+    /// Two passes over flat arrays (which vectorise): the faces' fluxes and
+    /// derivatives (zero at the end caps), then each cell's row from its two
+    /// faces.
+    fn jacobian<const HARMONIC: bool, const K: u8>(
+        &mut self,
+        c: &[f64],
+        out: &mut [f64],
+        lo: &mut [f64],
+        di: &mut [f64],
+        up: &mut [f64],
+    ) {
+        let n = self.grid.cells;
+        let h = self.grid.h();
+        let inv_h = 1.0 / h;
+        let (ff, fl, fr) = (
+            &mut self.flux_face[..=n],
+            &mut self.dl_face[..=n],
+            &mut self.dr_face[..=n],
+        );
+        for a in [&mut *ff, &mut *fl, &mut *fr] {
+            a[0] = 0.0;
+            a[n] = 0.0;
+        }
+        let (d, dp, v) = (&self.d_cell[..n], &self.dp_cell[..n], &self.v_face[1..n]);
+        for ((((((f, dl), dr), cw), dw), pw), &v) in ff[1..n]
+            .iter_mut()
+            .zip(&mut fl[1..n])
+            .zip(&mut fr[1..n])
+            .zip(c[..n].windows(2))
+            .zip(d.windows(2))
+            .zip(dp.windows(2))
+            .zip(v)
+        {
+            let x = Self::face_flux::<HARMONIC, K>(
+                [cw[0], cw[1]],
+                [dw[0], dw[1]],
+                [pw[0], pw[1]],
+                v,
+                h,
+            );
+            (*f, *dl, *dr) = (x.f, x.dl, x.dr);
+        }
+        for ((((((o, l), m), u), fw), lw), rw) in out[..n]
+            .iter_mut()
+            .zip(&mut lo[..n])
+            .zip(&mut di[..n])
+            .zip(&mut up[..n])
+            .zip(ff.windows(2))
+            .zip(fl.windows(2))
+            .zip(fr.windows(2))
+        {
+            *o = (fw[0] - fw[1]) * inv_h;
+            *l = lw[0] * inv_h;
+            *m = (rw[0] - lw[1]) * inv_h;
+            *u = -rw[1] * inv_h;
         }
         lo[0] = 0.0;
         up[n - 1] = 0.0;

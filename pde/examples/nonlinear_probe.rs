@@ -1,0 +1,84 @@
+//! Probe: one case of `kiln bench pde`'s nonlinear ladder, solved `KILN_PROBE_REPS`
+//! times (default 200) on N = 400 to t = 50 s, with its counters and the
+//! mean wall time. Under callgrind (`KILN_PROBE_REPS=20 valgrind
+//! --tool=callgrind target/release/examples/nonlinear_probe`) the
+//! instruction counts do not move with the machine's load.
+//!
+//! - `KILN_PROBE_CASE`: `driftsat` (default: D = 0.022 cm^2/s, J = v0 sin(pi
+//!   z / L) C (1 - C), Pe = 1000) or `a100` (D = 0.022 (1 + 100 C)).
+//! - `KILN_PROBE_SCHEME`: `bdf` (default), `tr-bdf2` or `sdirk4`.
+//! - `KILN_PROBE_TOL`: rtol = atol (default 1e-6).
+//! - `KILN_PROBE_DAMPED_S`: the damped start (default 0.05 s; 0: none).
+use kiln_pde::convergence::Benchmark;
+use kiln_pde::{Diffusion, Drift, DriftProfile, Model, Scheme, Solver, SolverOptions};
+use std::time::Instant;
+
+fn env<T: std::str::FromStr>(name: &str, default: T) -> T {
+    std::env::var(name)
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(default)
+}
+
+fn main() {
+    let b = Benchmark::default();
+    let base = Model::paper(b.length_m, b.d_m2_s);
+    let l = b.length_m;
+    let model = match env("KILN_PROBE_CASE", "driftsat".to_string()).as_str() {
+        "a100" => Model {
+            diffusion: Diffusion::Linear {
+                d0: b.d_m2_s,
+                d1: 101.0 * b.d_m2_s,
+            },
+            ..base
+        },
+        _ => {
+            // the drift table of `kiln bench pde`: its nodes on the faces
+            let z_m: Vec<f64> = (0..=400).map(|k| -0.5 * l + l * k as f64 / 400.0).collect();
+            let value = z_m
+                .iter()
+                .map(|z| (std::f64::consts::PI * z / l).sin())
+                .collect();
+            Model {
+                drift: Drift::Exchange {
+                    u_m_s: 1000.0 * b.d_m2_s / l,
+                    profile: DriftProfile::Table { z_m, value },
+                },
+                ..base
+            }
+        }
+    };
+    let scheme = match env("KILN_PROBE_SCHEME", "bdf".to_string()).as_str() {
+        "tr-bdf2" => Scheme::TrBdf2,
+        "sdirk4" => Scheme::Sdirk4,
+        _ => Scheme::Bdf,
+    };
+    let tol = env("KILN_PROBE_TOL", 1e-6);
+    let damped = env("KILN_PROBE_DAMPED_S", 0.05);
+    let opts = SolverOptions {
+        scheme,
+        rtol: tol,
+        atol: tol,
+        damped_start_s: (damped > 0.0).then_some(damped),
+        ..Default::default()
+    };
+    let times = [0.1, 1.0, 10.0, 50.0];
+    let mut s = Solver::new(&model, 400, opts).expect("a valid model");
+    let sol = s.solve(&times).expect("a solution");
+    println!("{:?}", sol.stats);
+    let checksum: f64 = sol.profiles[3]
+        .iter()
+        .enumerate()
+        .map(|(i, c)| c * (i + 1) as f64)
+        .sum();
+    println!("checksum of the t = 50 s profile: {checksum:.17e}");
+    let reps = env("KILN_PROBE_REPS", 200usize);
+    let t = Instant::now();
+    for _ in 0..reps {
+        s.run(&times, &mut |_, _| {}).expect("a solution");
+    }
+    println!(
+        "{:.3} ms per solve",
+        t.elapsed().as_secs_f64() / reps as f64 * 1e3
+    );
+}
