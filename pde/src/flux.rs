@@ -416,31 +416,31 @@ mod tests {
     use super::*;
     use crate::model::{Diffusion, DriftProfile, Initial};
 
-    fn check_jacobian(model: &Model) {
-        let grid = Grid::new(model.length_m, 9).unwrap();
+    fn check_jacobian(model: &Model, n: usize) {
+        let grid = Grid::new(model.length_m, n).unwrap();
         let mut op = Operator::new(model, grid);
-        let c: Vec<f64> = (0..9)
+        let c: Vec<f64> = (0..n)
             .map(|i| 0.05 + 0.9 * ((i * 7 % 9) as f64) / 8.0)
             .collect();
-        let mut f = vec![0.0; 9];
-        let (mut lo, mut di, mut up) = (vec![0.0; 9], vec![0.0; 9], vec![0.0; 9]);
+        let mut f = vec![0.0; n];
+        let (mut lo, mut di, mut up) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
         op.eval_jac(&c, &mut f, &mut lo, &mut di, &mut up);
-        let mut f2 = vec![0.0; 9];
+        let mut f2 = vec![0.0; n];
         op.eval(&c, &mut f2);
-        for i in 0..9 {
+        for i in 0..n {
             assert!((f[i] - f2[i]).abs() < 1e-12 * (1.0 + f[i].abs()));
         }
         assert!(f.iter().sum::<f64>().abs() < 1e-12, "fluxes must telescope");
-        for j in 0..9 {
+        for j in 0..n {
             let e = 1e-6;
             let mut cp = c.clone();
             cp[j] += e;
-            let mut fp = vec![0.0; 9];
+            let mut fp = vec![0.0; n];
             op.eval(&cp, &mut fp);
             cp[j] -= 2.0 * e;
-            let mut fm = vec![0.0; 9];
+            let mut fm = vec![0.0; n];
             op.eval(&cp, &mut fm);
-            for i in 0..9 {
+            for i in 0..n {
                 let fd = (fp[i] - fm[i]) / (2.0 * e);
                 let an = if j + 1 == i {
                     lo[i]
@@ -502,8 +502,11 @@ mod tests {
                 }
             }
         }
+        // 9 cells, and the smallest grids (the end caps' rows meet)
         for m in &cases {
-            check_jacobian(m);
+            for n in [1, 2, 3, 9] {
+                check_jacobian(m, n);
+            }
         }
     }
 
