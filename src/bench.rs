@@ -58,12 +58,12 @@ impl Found {
     }
 }
 
-/// The ladders of solver settings the search runs: adaptive TR-BDF2 over
-/// tolerances, and TR-BDF2 on geometrically graded fixed steps (first step,
-/// growth factor, largest step), each with one damped start step.
+/// The ladders of solver settings the search runs: adaptive TR-BDF2, BDF
+/// and NDF over tolerances, and TR-BDF2 on geometrically graded fixed steps
+/// (first step, growth factor, largest step), each with one damped start step.
 pub fn ladder() -> Vec<(String, SolverOptions)> {
     let mut v = vec![];
-    for scheme in [Scheme::TrBdf2, Scheme::Bdf] {
+    for scheme in [Scheme::TrBdf2, Scheme::Bdf, Scheme::Ndf] {
         for tol in [1e-4, 5e-5, 2e-5, 1e-5, 5e-6, 2e-6, 1e-6, 5e-7, 2e-7, 1e-7] {
             v.push((
                 format!("{} adaptive rtol=atol={tol:e}", scheme.name()),
@@ -257,6 +257,9 @@ pub fn pde(a: &PdeArgs) -> CmdResult {
             (Scheme::Bdf, None),
             (Scheme::Bdf, Some(0.01)),
             (Scheme::Bdf, Some(0.05)),
+            (Scheme::Ndf, None),
+            (Scheme::Ndf, Some(0.01)),
+            (Scheme::Ndf, Some(0.05)),
         ]
         .into_iter()
         .flat_map(|(s, d)| [1e-4, 1e-5, 1e-6, 1e-7, 1e-8, 1e-9, 1e-10].map(|t| (s, d, t)))

@@ -6,9 +6,10 @@
 //!
 //! - `KILN_PROBE_CASE`: `driftsat` (default: D = 0.022 cm^2/s, J = v0 sin(pi
 //!   z / L) C (1 - C), Pe = 1000) or `a100` (D = 0.022 (1 + 100 C)).
-//! - `KILN_PROBE_SCHEME`: `bdf` (default), `tr-bdf2` or `sdirk4`.
+//! - `KILN_PROBE_SCHEME`: `bdf` (default), `ndf`, `tr-bdf2` or `sdirk4`.
 //! - `KILN_PROBE_TOL`: rtol = atol (default 1e-6).
 //! - `KILN_PROBE_DAMPED_S`: the damped start (default 0.05 s; 0: none).
+//! - `KILN_PROBE_DEV=1`: also the deviation from a tight reference.
 use kiln_pde::convergence::Benchmark;
 use kiln_pde::{Diffusion, Drift, DriftProfile, Model, Scheme, Solver, SolverOptions};
 use std::time::Instant;
@@ -51,6 +52,7 @@ fn main() {
     let scheme = match env("KILN_PROBE_SCHEME", "bdf".to_string()).as_str() {
         "tr-bdf2" => Scheme::TrBdf2,
         "sdirk4" => Scheme::Sdirk4,
+        "ndf" => Scheme::Ndf,
         _ => Scheme::Bdf,
     };
     let tol = env("KILN_PROBE_TOL", 1e-6);
@@ -72,7 +74,30 @@ fn main() {
         .map(|(i, c)| c * (i + 1) as f64)
         .sum();
     println!("checksum of the t = 50 s profile: {checksum:.17e}");
+    // KILN_PROBE_DEV=1: the max deviation at t = 50 s from SDIRK4 at
+    // rtol = atol = 1e-11 on the same grid (the bench's reference)
+    if env("KILN_PROBE_DEV", 0u8) == 1 {
+        let tight = SolverOptions {
+            scheme: Scheme::Sdirk4,
+            rtol: 1e-11,
+            atol: 1e-11,
+            ..Default::default()
+        };
+        let reference = Solver::new(&model, 400, tight)
+            .expect("a valid model")
+            .solve(&times)
+            .expect("a solution");
+        let dev = sol.profiles[3]
+            .iter()
+            .zip(&reference.profiles[3])
+            .map(|(a, b)| (a - b).abs())
+            .fold(0.0, f64::max);
+        println!("max deviation at t = 50 s: {dev:.2e}");
+    }
     let reps = env("KILN_PROBE_REPS", 200usize);
+    if reps == 0 {
+        return;
+    }
     let t = Instant::now();
     for _ in 0..reps {
         s.run(&times, &mut |_, _| {}).expect("a solution");

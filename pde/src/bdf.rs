@@ -19,10 +19,17 @@
 //! (m - 1 - j rho)/m`, `U = R(1)`). A step that would pass a requested output
 //! time is shortened to land on it (so outputs are solver states and keep
 //! the bounds), and the step the controller had chosen is resumed after it.
+//!
+//! [`Scheme::Ndf`](crate::Scheme::Ndf): the numerical differentiation
+//! formulas (Shampine & Reichelt's NDFs, ode15s's default). With
+//! `alpha_k = (1 - kappa_k) G_k`, the corrector becomes
+//! `y - (h / alpha_k) f(y) = y0 - sum_{j=1}^k G_j nabla^j y_n / alpha_k` and
+//! the error constant of order k `kappa_k G_k + 1/(k + 1)`; kappa = 0 is the
+//! BDF.
 #![allow(clippy::needless_range_loop)] // index loops over several arrays read clearer in numerical kernels
 
 use crate::error::{PdeError, Result};
-use crate::step::{min_max, Solver, Stage, Stats};
+use crate::step::{min_max, Scheme, Solver, Stage, Stats};
 
 const MAXK: usize = 5;
 /// `G_k = sum_{m=1}^k 1/m`.
@@ -35,6 +42,10 @@ const G: [f64; MAXK + 2] = [
     137.0 / 60.0,
     49.0 / 20.0,
 ];
+
+/// The NDFs' `kappa_k` (Shampine & Reichelt, Table 1), k = 0..6 (0 at k = 0
+/// and at the orders above 5).
+const KAPPA_NDF: [f64; MAXK + 2] = [0.0, -0.1850, -1.0 / 9.0, -0.0823, -0.0415, 0.0, 0.0];
 
 /// `R(rho)` of order `k` (row-major k x k).
 fn r_matrix(k: usize, rho: f64, out: &mut [[f64; MAXK]; MAXK]) {
@@ -105,6 +116,22 @@ impl Solver {
     ) -> Result<()> {
         let n = self.u.len();
         let opts = self.opts;
+        // alpha_k (G_k for the BDF)
+        let kappa = if opts.scheme == Scheme::Ndf {
+            KAPPA_NDF
+        } else {
+            [0.0; MAXK + 2]
+        };
+        let alpha: [f64; MAXK + 2] = std::array::from_fn(|k| (1.0 - kappa[k]) * G[k]);
+        // the local error of order k from its difference: times the error
+        // constant (the BDF's division by k + 1 kept as it is)
+        let scaled = |e: f64, k: usize| {
+            if kappa[k] == 0.0 {
+                e / (k + 1) as f64
+            } else {
+                e * (kappa[k] * G[k] + 1.0 / (k + 1) as f64)
+            }
+        };
         self.stats = Stats {
             c_min: f64::INFINITY,
             c_max: f64::NEG_INFINITY,
@@ -199,7 +226,7 @@ impl Solver {
             self.ug.copy_from_slice(&self.u);
             self.rhs.fill(0.0);
             for j in 0..k {
-                let gj = G[j + 1] / G[k];
+                let gj = G[j + 1] / alpha[k];
                 for ((y, p), &d) in self.ug.iter_mut().zip(self.rhs.iter_mut()).zip(&dif[j]) {
                     *y += d;
                     *p += gj * d;
@@ -210,7 +237,7 @@ impl Solver {
             }
             // corrector: y - (h/G_k) f(y) = y0 - psi, from the guess y0
             self.u1.copy_from_slice(&self.ug);
-            let solved = self.stage(h / G[k], Stage::U1);
+            let solved = self.stage(h / alpha[k], Stage::U1);
             let mut ok = solved;
             let mut err = f64::INFINITY;
             let (mut lo, mut hi) = (0.0, 0.0);
@@ -228,7 +255,7 @@ impl Solver {
                     *e = y - y0;
                     *w = 1.0 / (at + rt * y.abs().max(yn.abs()));
                 }
-                err = weighted_rms(&self.err, &inv_w) / (k + 1) as f64;
+                err = scaled(weighted_rms(&self.err, &inv_w), k);
                 (lo, hi) = min_max(&self.u1);
                 if lo < self.lo_bound || hi > self.hi_bound {
                     ok = false;
@@ -304,7 +331,7 @@ impl Solver {
                 let mut hopt = if temp > 0.1 { h / temp } else { 10.0 * h };
                 let mut knew = k;
                 if k > 1 {
-                    let errkm1 = weighted_rms(&dif[k - 1], &inv_w) / k as f64;
+                    let errkm1 = scaled(weighted_rms(&dif[k - 1], &inv_w), k - 1);
                     let temp = 1.3 * errkm1.powf(1.0 / k as f64);
                     let hkm1 = if temp > 0.1 { h / temp } else { 10.0 * h };
                     if hkm1 > hopt {
@@ -313,7 +340,7 @@ impl Solver {
                     }
                 }
                 if k < MAXK {
-                    let errkp1 = weighted_rms(&dif[k + 1], &inv_w) / (k + 2) as f64;
+                    let errkp1 = scaled(weighted_rms(&dif[k + 1], &inv_w), k + 1);
                     let temp = 1.4 * errkp1.powf(1.0 / (k + 2) as f64);
                     let hkp1 = if temp > 0.1 { h / temp } else { 10.0 * h };
                     if hkp1 > hopt {

@@ -6,7 +6,7 @@
 //! length_cm = 7.0
 //! cells = 200
 //! times_s = [1.0, 10.0, 50.0]
-//! scheme = "tr-bdf2"        # tr-bdf2 | bdf | sdirk4 | crank-nicolson | backward-euler
+//! scheme = "tr-bdf2"        # tr-bdf2 | bdf | ndf | sdirk4 | crank-nicolson | backward-euler
 //! rtol = 1e-6               # local error tolerances (adaptive steps)
 //! atol = 1e-8
 //! # dt_s = 0.1              # a fixed step instead of error control, then optionally
@@ -553,16 +553,22 @@ kind = "step"
             "tr-bdf2",
             "sdirk4",
             "bdf",
+            "ndf",
         ] {
             let text = EXAMPLE.replace("cells = 200", &format!("cells = 200\nscheme = \"{name}\""));
             let m = ModelFile::parse(&text, Path::new("."), "m").unwrap();
             assert_eq!(m.options.scheme.name(), name);
         }
-        let text = EXAMPLE.replace("cells = 200", "cells = 200\nscheme = \"bdf\"\ndt_s = 0.1");
-        let e = ModelFile::parse(&text, Path::new("."), "m")
-            .unwrap_err()
-            .to_string();
-        assert!(e.contains("dt_s"), "{e}");
+        for name in ["bdf", "ndf"] {
+            let text = EXAMPLE.replace(
+                "cells = 200",
+                &format!("cells = 200\nscheme = \"{name}\"\ndt_s = 0.1"),
+            );
+            let e = ModelFile::parse(&text, Path::new("."), "m")
+                .unwrap_err()
+                .to_string();
+            assert!(e.contains("dt_s") && e.contains(name), "{e}");
+        }
     }
 
     #[test]

@@ -37,6 +37,13 @@ pub enum Scheme {
     /// modification): one Newton solve per step, steps landing on the
     /// requested times. Adaptive steps only.
     Bdf,
+    /// The numerical differentiation formulas of Klopfenstein and Shampine
+    /// (ode15s's default, and SciPy's `BDF`): the BDF above with the
+    /// corrector `(1 - kappa_k) G_k (y - y0) + sum_j G_j nabla^j y_n = h f(y)`,
+    /// `kappa = (-0.1850, -1/9, -0.0823, -0.0415, 0)`, which at orders 1 to 3
+    /// allow steps about a quarter longer for the same error constant, at
+    /// slightly smaller stability angles. Adaptive steps only.
+    Ndf,
 }
 
 impl Scheme {
@@ -45,9 +52,14 @@ impl Scheme {
         match self {
             Scheme::BackwardEuler => 1,
             Scheme::Sdirk4 => 4,
-            Scheme::Bdf => 5,
+            Scheme::Bdf | Scheme::Ndf => 5,
             _ => 2,
         }
+    }
+
+    /// BDF or NDF: the multistep family (adaptive steps only).
+    pub fn is_multistep(self) -> bool {
+        matches!(self, Scheme::Bdf | Scheme::Ndf)
     }
 
     /// The name used in files and on the command line.
@@ -58,6 +70,7 @@ impl Scheme {
             Scheme::TrBdf2 => "tr-bdf2",
             Scheme::Sdirk4 => "sdirk4",
             Scheme::Bdf => "bdf",
+            Scheme::Ndf => "ndf",
         }
     }
 
@@ -69,10 +82,11 @@ impl Scheme {
             "tr-bdf2" | "trbdf2" => Ok(Scheme::TrBdf2),
             "sdirk4" => Ok(Scheme::Sdirk4),
             "bdf" => Ok(Scheme::Bdf),
+            "ndf" => Ok(Scheme::Ndf),
             _ => Err(PdeError::invalid(
                 "scheme",
                 s,
-                "backward-euler | crank-nicolson | tr-bdf2 | sdirk4 | bdf",
+                "backward-euler | crank-nicolson | tr-bdf2 | sdirk4 | bdf | ndf",
             )),
         }
     }
@@ -189,11 +203,14 @@ impl SolverOptions {
                 "1 <= dt_growth <= 10",
             ));
         }
-        if let (Scheme::Bdf, Some(dt)) = (self.scheme, self.dt_fixed_s) {
+        if let (true, Some(dt)) = (self.scheme.is_multistep(), self.dt_fixed_s) {
             return Err(PdeError::invalid(
                 "dt_s",
                 dt,
-                "absent with scheme = \"bdf\" (it controls its own steps)",
+                &format!(
+                    "absent with scheme = \"{}\" (it controls its own steps)",
+                    self.scheme.name()
+                ),
             ));
         }
         if self.max_newton == 0 {
@@ -715,7 +732,7 @@ impl Solver {
     /// of storing it.
     pub fn run(&mut self, times_s: &[f64], sink: &mut dyn FnMut(f64, &[f64])) -> Result<()> {
         check_times(times_s)?;
-        if self.opts.scheme == Scheme::Bdf {
+        if self.opts.scheme.is_multistep() {
             return self.run_bdf(times_s, sink);
         }
         self.stats = Stats {
@@ -778,7 +795,7 @@ impl Solver {
                     Scheme::CrankNicolson => Mode::Cn,
                     Scheme::TrBdf2 => Mode::TrBdf2,
                     Scheme::Sdirk4 => Mode::Sdirk4,
-                    Scheme::Bdf => unreachable!("BDF runs in run_bdf"),
+                    Scheme::Bdf | Scheme::Ndf => unreachable!("BDF and NDF run in run_bdf"),
                 }
             };
             let adaptive = opts.dt_fixed_s.is_none();

@@ -210,29 +210,37 @@ fn a_closure_through_the_library_api() {
 }
 
 #[test]
-fn bdf_matches_the_exact_solution_and_converges_with_tolerance() {
+fn bdf_and_ndf_match_the_exact_solution_and_converge_with_tolerance() {
+    for scheme in [Scheme::Bdf, Scheme::Ndf] {
+        multistep_matches_the_exact_solution(scheme);
+    }
+}
+
+fn multistep_matches_the_exact_solution(scheme: Scheme) {
     let b = Benchmark::default();
     let mut last = f64::INFINITY;
     for tol in [1e-5, 1e-7, 1e-9] {
         let opts = SolverOptions {
-            scheme: Scheme::Bdf,
+            scheme,
             rtol: tol,
             atol: tol,
             ..Default::default()
         };
-        let r = b.run("bdf", opts, 200, Reference::SemiDiscrete, 1).unwrap();
+        let r = b
+            .run(scheme.name(), opts, 200, Reference::SemiDiscrete, 1)
+            .unwrap();
         assert!(
             r.l2[1] < 0.3 * last,
-            "tol {tol}: {} (previous {last})",
+            "{scheme:?} tol {tol}: {} (previous {last})",
             r.l2[1]
         );
         last = r.l2[1];
     }
-    assert!(last < 1e-7, "{last}");
-    // dense output: times between steps come from the interpolant
+    assert!(last < 1e-7, "{scheme:?}: {last}");
+    // output times between steps: the steps land on them
     let m = Model::paper(0.07, 2.2e-6);
     let opts = SolverOptions {
-        scheme: Scheme::Bdf,
+        scheme,
         rtol: 1e-9,
         atol: 1e-9,
         ..Default::default()
@@ -286,4 +294,46 @@ fn bdf_damped_start_keeps_late_accuracy() {
         ..plain
     };
     assert!(solve(&m, 50, &[10.0], o).is_ok());
+}
+
+#[test]
+fn ndf_is_its_own_method_with_a_like_error() {
+    // The NDFs (Shampine & Reichelt) change the corrector and the error
+    // constants at orders 1 to 4: on the benchmark, at the same tolerances,
+    // other step sequences than the BDF's with errors of the same size, and
+    // at the loosest, where low orders run, clearly fewer steps (93 against
+    // 108 when this test was written).
+    let b = Benchmark::default();
+    let mut differ = false;
+    for tol in [1e-5, 1e-6, 1e-7, 1e-8] {
+        let run = |scheme: Scheme| {
+            let opts = SolverOptions {
+                scheme,
+                rtol: tol,
+                atol: tol,
+                ..Default::default()
+            };
+            b.run(scheme.name(), opts, 200, Reference::SemiDiscrete, 1)
+                .unwrap()
+        };
+        let (bdf, ndf) = (run(Scheme::Bdf), run(Scheme::Ndf));
+        differ |= ndf.steps != bdf.steps;
+        if tol == 1e-5 {
+            assert!(
+                (ndf.steps as f64) < 0.95 * bdf.steps as f64,
+                "tol {tol}: {} vs {} steps",
+                ndf.steps,
+                bdf.steps
+            );
+        }
+        for k in 0..2 {
+            assert!(
+                ndf.l2[k] < 3.0 * bdf.l2[k] && bdf.l2[k] < 3.0 * ndf.l2[k],
+                "tol {tol}: L2 {} vs {}",
+                ndf.l2[k],
+                bdf.l2[k]
+            );
+        }
+    }
+    assert!(differ, "the NDF took the BDF's steps at every tolerance");
 }

@@ -40,13 +40,12 @@ fn check(model: &Model, cells: usize, times: &[f64], opts: SolverOptions) -> Sol
 }
 
 /// The one-step schemes (they also run on fixed steps).
-/// Every scheme, the variable-order BDF included (adaptive steps only).
+/// Every scheme, the variable-order BDF and NDF included (adaptive steps only).
 fn all_schemes() -> Vec<SolverOptions> {
     let mut v = fixed_schemes().to_vec();
-    v.push(SolverOptions {
-        scheme: Scheme::Bdf,
-        ..v[0]
-    });
+    for scheme in [Scheme::Bdf, Scheme::Ndf] {
+        v.push(SolverOptions { scheme, ..v[0] });
+    }
     v
 }
 
@@ -139,7 +138,7 @@ fn peclet_up_to_1e4_both_drift_forms() {
                         drift_scheme: scheme,
                         ..Model::paper(L, D)
                     };
-                    for scheme in [Scheme::TrBdf2, Scheme::Bdf] {
+                    for scheme in [Scheme::TrBdf2, Scheme::Bdf, Scheme::Ndf] {
                         check(
                             &m,
                             200,
@@ -162,7 +161,7 @@ fn one_huge_step_reaches_the_steady_state() {
     // fraction of order 1/(dt lambda_1) of the slowest mode, lambda_1 = D pi^2 / L^2.
     let lambda1 = D * std::f64::consts::PI.powi(2) / (L * L);
     for opts in all_schemes() {
-        if opts.scheme == Scheme::Bdf {
+        if opts.scheme.is_multistep() {
             // adaptive only: its first step is BDF1, the rest as below
             let sol = check(&Model::paper(L, D), 100, &[1e6], opts);
             assert!(sol.profiles[0].iter().all(|c| (c - 0.5).abs() < 1e-6));

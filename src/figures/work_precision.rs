@@ -12,6 +12,7 @@ fn scheme_colour(s: Scheme) -> usize {
         Scheme::TrBdf2 => 2,
         Scheme::Sdirk4 => 3,
         Scheme::Bdf => 4,
+        Scheme::Ndf => 5,
     }
 }
 
