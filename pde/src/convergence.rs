@@ -154,12 +154,13 @@ impl Benchmark {
 }
 
 /// The schemes.
-pub const SCHEMES: [Scheme; 5] = [
+pub const SCHEMES: [Scheme; 6] = [
     Scheme::BackwardEuler,
     Scheme::CrankNicolson,
     Scheme::TrBdf2,
     Scheme::Sdirk4,
     Scheme::Bdf,
+    Scheme::Ndf,
 ];
 
 /// Grid ladder at a tight tolerance: the space error and its order.
