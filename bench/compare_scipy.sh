@@ -39,6 +39,16 @@ print(f"  SciPy {f['method']} jac={f['jac']} N={f['N']} rtol=atol={f['tol']:g}: 
 for what, key in [("same grid", "same_grid"), ("any grid", "any_grid")]:
     g = k[key]
     print(f"  kiln ({what}) N={g['cells']} {g['config']}: {g['wall_s']*1e3:.4f} ms (L2 {g['l2_t50']:.2e}, {g['steps']} steps): SciPy/kiln = {f['wall_s']/g['wall_s']:.0f}")
+def cancelled(r, runs):
+    """For an adaptive run: the run of the same settings at a tenth of its
+    tolerance when that one deviates more than twice as much (the run's own
+    small deviation is then a cancellation of errors), else None."""
+    if "graded" in r["scheme"]:
+        return None
+    tighter = [x for x in runs if x["scheme"] == r["scheme"] and abs(x["tol"] / r["tol"] - 0.1) < 1e-6]
+    if tighter and r["max_dev_t50"] < 0.5 * tighter[0]["max_dev_t50"]:
+        return tighter[0]
+    return None
 print("Nonlinear cases, N = 400, to t = 50 s, at equal accuracy (max deviation at t = 50 s from kiln's SDIRK4 rtol=atol=1e-11 solution on the same grid):")
 for case in ["driftsat", "a100"]:
     kc = next(x for x in k["nonlinear"] if x["case"] == case)
@@ -55,4 +65,17 @@ for case in ["driftsat", "a100"]:
                 continue
             b = min(ok, key=lambda r: r["wall_s"])
             print(f"    kiln ({what}) {b['scheme']} tol {b['tol']:g}: {b['wall_s']*1e3:.3f} ms, {b['newton_iterations']} Newton iterations (deviation {b['max_dev_t50']:.1e}): SciPy/kiln = {a['wall_s']/b['wall_s']:.1f}")
+            c = cancelled(b, runs)
+            if c is not None:
+                # a deviation below what the same settings reach at a tighter
+                # tolerance is a cancellation of errors, not something a user
+                # could ask for: the fastest run without one as well
+                steady = [r for r in ok if cancelled(r, runs) is None]
+                line = f"      (a cancellation of errors: at tol {c['tol']:g} the same settings deviate {c['max_dev_t50']:.1e}"
+                if steady:
+                    d = min(steady, key=lambda r: r["wall_s"])
+                    line += f"; without one: {d['scheme']} tol {d['tol']:g}: {d['wall_s']*1e3:.3f} ms (deviation {d['max_dev_t50']:.1e}): SciPy/kiln = {a['wall_s']/d['wall_s']:.1f})"
+                else:
+                    line += ")"
+                print(line)
 PY
