@@ -235,7 +235,7 @@ impl Solver {
             for (p, &y) in self.rhs.iter_mut().zip(&self.ug) {
                 *p = y - *p;
             }
-            // corrector: y - (h/G_k) f(y) = y0 - psi, from the guess y0
+            // corrector: y - (h/alpha_k) f(y) = y0 - psi, from the guess y0
             self.u1.copy_from_slice(&self.ug);
             let solved = self.stage(h / alpha[k], Stage::U1);
             let mut ok = solved;
