@@ -47,13 +47,18 @@ def measured(text):
     return natoms * nrun / min(loops[-3:]), loops[-3:], thermo
 lmp, loops, thermo = measured(log)
 cpu = re.findall(r"([0-9.]+)% CPU use", log)
-print(f"{'code':<26}{'threads':>8}{'particle-steps/s':>20}{'ratio to LAMMPS':>18}")
-print(f"{'LAMMPS (Debian lammps)':<26}{1:>8}{lmp:>20.3e}{1.0:>18.2f}")
+lig = None
 if liglog:
     lig, lig_loops, lig_thermo = measured(liglog)
-    print(f"{'LIGGGHTS (Debian liggghts)':<26}{1:>8}{lig:>20.3e}{lig/lmp:>18.2f}")
+def row(name, threads, rate):
+    to_lig = f"{rate / lig:>20.2f}" if lig else ""
+    print(f"{name:<26}{threads:>8}{rate:>20.3e}{rate / lmp:>18.2f}{to_lig}")
+print(f"{'code':<26}{'threads':>8}{'particle-steps/s':>20}{'ratio to LAMMPS':>18}" + (f"{'ratio to LIGGGHTS':>20}" if lig else ""))
+row("LAMMPS (Debian lammps)", 1, lmp)
+if lig:
+    row("LIGGGHTS (Debian liggghts)", 1, lig)
 for k in (k1, k2):
-    print(f"{'kiln bench dem':<26}{k['threads']:>8}{k['particle_steps_per_s']:>20.3e}{k['particle_steps_per_s']/lmp:>18.2f}")
+    row("kiln bench dem", k["threads"], k["particle_steps_per_s"])
 print(f"LAMMPS loop times {loops} s, CPU use {cpu[-3:]} %")
 print("LAMMPS thermo (step atoms ke rke cnav):")
 for t in thermo[-6:]:
