@@ -52,26 +52,41 @@ fn analytic_writes_exact_slice_averages() {
 #[test]
 fn pde_solve_matches_the_exact_solution() {
     let dir = tmp("solve");
-    let out = dir.join("p.csv");
-    let model = concat!(env!("CARGO_MANIFEST_DIR"), "/models/paper.toml");
-    let st = kiln()
-        .args(["pde", "solve", model, "--slices", "14", "--out"])
-        .arg(&out)
-        .status()
-        .unwrap();
-    assert!(st.success());
-    let p = kiln_pde::file::Profiles::read(&out).unwrap();
-    assert_eq!(p.z_cm.len(), 14);
-    let ex = kiln_pde::exact::StepSolution::paper(0.07, 2.2e-6).unwrap();
-    for (k, &t) in p.times_s.iter().enumerate() {
-        let e = ex.slice_averages(14, t, 1e-14).unwrap();
-        for i in 0..14 {
-            assert!(
-                (p.c[k][i] - e[i]).abs() < 2e-3,
-                "t {t} slice {i}: {} vs {}",
-                p.c[k][i],
-                e[i]
-            );
+    let paper = concat!(env!("CARGO_MANIFEST_DIR"), "/models/paper.toml");
+    // the example model (TR-BDF2), and the same with the multistep schemes
+    let text = std::fs::read_to_string(paper).unwrap();
+    assert!(text.contains("scheme = \"tr-bdf2\""));
+    let mut models = vec![std::path::PathBuf::from(paper)];
+    for scheme in ["bdf", "ndf"] {
+        let m = dir.join(format!("paper_{scheme}.toml"));
+        let t = text.replace("scheme = \"tr-bdf2\"", &format!("scheme = \"{scheme}\""));
+        std::fs::write(&m, t).unwrap();
+        models.push(m);
+    }
+    for model in &models {
+        let out = dir.join("p.csv");
+        let st = kiln()
+            .args(["pde", "solve"])
+            .arg(model)
+            .args(["--slices", "14", "--out"])
+            .arg(&out)
+            .status()
+            .unwrap();
+        assert!(st.success(), "{}", model.display());
+        let p = kiln_pde::file::Profiles::read(&out).unwrap();
+        assert_eq!(p.z_cm.len(), 14);
+        let ex = kiln_pde::exact::StepSolution::paper(0.07, 2.2e-6).unwrap();
+        for (k, &t) in p.times_s.iter().enumerate() {
+            let e = ex.slice_averages(14, t, 1e-14).unwrap();
+            for i in 0..14 {
+                assert!(
+                    (p.c[k][i] - e[i]).abs() < 2e-3,
+                    "{}: t {t} slice {i}: {} vs {}",
+                    model.display(),
+                    p.c[k][i],
+                    e[i]
+                );
+            }
         }
     }
     let st = kiln()
