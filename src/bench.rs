@@ -5,7 +5,7 @@
 use std::time::Instant;
 
 use kiln_pde::convergence::{Benchmark, Reference};
-use kiln_pde::{Diffusion, Drift, DriftProfile, Model, Scheme, Solver, SolverOptions};
+use kiln_pde::{Model, Scheme, Solver, SolverOptions};
 
 use crate::{pde_err, CmdResult};
 
@@ -197,39 +197,16 @@ pub fn pde(a: &PdeArgs) -> CmdResult {
         Ok((cells * steps) as f64 / w)
     };
     let lin_rate = rate(&model)?;
-    // The SciPy baseline's "driftsat" case: D = 0.022, J = v(z) C (1 - C),
-    // v = v0 sin(pi z / L), Peclet v0 L / D = 1000; and "a100": D = D0 (1 + 100 C).
-    let l = b.length_m;
-    let v0 = 1000.0 * b.d_m2_s / l;
-    let nodes = 401;
-    let z_m: Vec<f64> = (0..nodes)
-        .map(|k| -0.5 * l + l * k as f64 / (nodes - 1) as f64)
-        .collect();
-    let value: Vec<f64> = z_m
-        .iter()
-        .map(|z| (std::f64::consts::PI * z / l).sin())
-        .collect();
-    let driftsat = Model {
-        drift: Drift::Exchange {
-            u_m_s: v0,
-            profile: DriftProfile::Table { z_m, value },
-        },
-        ..model.clone()
-    };
-    let a100 = Model {
-        diffusion: Diffusion::Linear {
-            d0: b.d_m2_s,
-            d1: 101.0 * b.d_m2_s,
-        },
-        ..model.clone()
-    };
-    let nl_rate = rate(&a100)?;
+    // The SciPy baseline's nonlinear cases, "driftsat" and "a100".
+    let cases = b.nonlinear_cases();
+    let a100 = &cases[1].1;
+    let nl_rate = rate(a100)?;
     // 3. The nonlinear cases to t = 50 s on N = 400 (SciPy's grid), over a
     //    tolerance ladder, with the deviation from a tight-tolerance
     //    reference on the same grid (the accuracy each run buys).
     let times = [0.1, 1.0, 10.0, 50.0];
     let mut nl = vec![];
-    for (name, m) in [("driftsat", &driftsat), ("a100", &a100)] {
+    for (name, m) in &cases {
         // the reference: the fourth-order scheme at a tight tolerance
         let tight = SolverOptions {
             scheme: Scheme::Sdirk4,

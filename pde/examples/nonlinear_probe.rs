@@ -11,7 +11,7 @@
 //! - `KILN_PROBE_DAMPED_S`: the damped start (default 0.05 s; 0: none).
 //! - `KILN_PROBE_DEV=1`: also the deviation from a tight reference.
 use kiln_pde::convergence::Benchmark;
-use kiln_pde::{Diffusion, Drift, DriftProfile, Model, Scheme, Solver, SolverOptions};
+use kiln_pde::{Scheme, Solver, SolverOptions};
 use std::time::Instant;
 
 fn env<T: std::str::FromStr>(name: &str, default: T) -> T {
@@ -22,32 +22,10 @@ fn env<T: std::str::FromStr>(name: &str, default: T) -> T {
 }
 
 fn main() {
-    let b = Benchmark::default();
-    let base = Model::paper(b.length_m, b.d_m2_s);
-    let l = b.length_m;
+    let [driftsat, a100] = Benchmark::default().nonlinear_cases();
     let model = match env("KILN_PROBE_CASE", "driftsat".to_string()).as_str() {
-        "a100" => Model {
-            diffusion: Diffusion::Linear {
-                d0: b.d_m2_s,
-                d1: 101.0 * b.d_m2_s,
-            },
-            ..base
-        },
-        _ => {
-            // the drift table of `kiln bench pde`: its nodes on the faces
-            let z_m: Vec<f64> = (0..=400).map(|k| -0.5 * l + l * k as f64 / 400.0).collect();
-            let value = z_m
-                .iter()
-                .map(|z| (std::f64::consts::PI * z / l).sin())
-                .collect();
-            Model {
-                drift: Drift::Exchange {
-                    u_m_s: 1000.0 * b.d_m2_s / l,
-                    profile: DriftProfile::Table { z_m, value },
-                },
-                ..base
-            }
-        }
+        "a100" => a100.1,
+        _ => driftsat.1,
     };
     let scheme = match env("KILN_PROBE_SCHEME", "bdf".to_string()).as_str() {
         "tr-bdf2" => Scheme::TrBdf2,

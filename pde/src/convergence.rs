@@ -11,7 +11,7 @@ use std::time::Instant;
 use crate::error::Result;
 use crate::exact::{discrete, images, series, StepSolution};
 use crate::grid::Grid;
-use crate::model::Model;
+use crate::model::{Diffusion, Drift, DriftProfile, Model};
 use crate::step::{Scheme, Solver, SolverOptions};
 
 /// The benchmark: L = 7 cm, D = 0.022 cm^2/s, output at 1 s and 50 s.
@@ -32,6 +32,38 @@ impl Default for Benchmark {
             d_m2_s: 2.2e-6,
             times_s: [1.0, 50.0],
         }
+    }
+}
+
+impl Benchmark {
+    /// The nonlinear cases of the SciPy baseline (the peers'
+    /// `bench_stiff.py`) on this benchmark's problem: `driftsat`, the
+    /// exchange drift `J = v(z) C (1 - C)` with `v = v0 sin(pi z / L)` at the
+    /// Peclet number `v0 L / D = 1000` (a table with its nodes on the faces
+    /// of 400 cells), and `a100`, `D = D0 (1 + 100 C)`.
+    pub fn nonlinear_cases(&self) -> [(&'static str, Model); 2] {
+        let (l, d) = (self.length_m, self.d_m2_s);
+        let base = Model::paper(l, d);
+        let z_m: Vec<f64> = (0..=400).map(|k| -0.5 * l + l * k as f64 / 400.0).collect();
+        let value = z_m
+            .iter()
+            .map(|z| (std::f64::consts::PI * z / l).sin())
+            .collect();
+        let driftsat = Model {
+            drift: Drift::Exchange {
+                u_m_s: 1000.0 * d / l,
+                profile: DriftProfile::Table { z_m, value },
+            },
+            ..base.clone()
+        };
+        let a100 = Model {
+            diffusion: Diffusion::Linear {
+                d0: d,
+                d1: 101.0 * d,
+            },
+            ..base
+        };
+        [("driftsat", driftsat), ("a100", a100)]
     }
 }
 

@@ -317,6 +317,11 @@ fn ndf_is_its_own_method_with_a_like_error() {
                 .unwrap()
         };
         let (bdf, ndf) = (run(Scheme::Bdf), run(Scheme::Ndf));
+        // (`cargo test ... ndf -- --nocapture` prints the counts)
+        println!(
+            "tol {tol:e}: BDF {} steps, L2 at t = 50 s {:.2e}; NDF {} steps, {:.2e}",
+            bdf.steps, bdf.l2[1], ndf.steps, ndf.l2[1]
+        );
         differ |= ndf.steps != bdf.steps;
         if tol == 1e-5 {
             assert!(
