@@ -76,7 +76,7 @@ pub enum Command {
         #[arg(long, default_value_t = 600.0)]
         until: f64,
     },
-    /// Fits D to concentration profiles (so far the paper's norm method).
+    /// Fits D, D(C), a drift and t0 to concentration profiles (the paper's norm method, the exact series, erf, finite volumes).
     ///
     /// Example: kiln fit profiles.csv --method norm --json
     Fit(crate::fit_cmd::Args),

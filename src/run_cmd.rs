@@ -261,24 +261,36 @@ pub fn figures_for_run(
             fig::section_svg(&pts, &names, radius_mm, t),
         )?;
     }
-    if dir.join("tracks.dump").exists() {
-        if let Some((csv, svgs, ddm)) = micro(dir, &run, length_cm)? {
-            kiln_pde::file::write_atomic(&dir.join("micro.csv"), csv.as_bytes())
-                .map_err(|e| anyhow!("{e}"))?;
-            let [dm, v] = svgs;
-            put(
-                "micro_dm.svg",
-                format!(
-                    "Microscopic D_m per slice of origin, from the trajectories, per species (Fig. micro_1); Delta D_m = max D_m(large) - max D_m(small) = {ddm:.4} cm^2/s (Fig. delta_d)."
-                ),
-                Ok(dm),
-            )?;
-            put(
-                "micro_drift.svg",
-                "Drift velocity v per slice of origin, per species (Fig. micro_3).".into(),
-                Ok(v),
-            )?;
+    // D_m and v per slice of origin: from the trajectories, or, in a run
+    // folder kept without its tracks.dump, from the micro.csv they gave
+    let tables = if dir.join("tracks.dump").exists() {
+        match micro_from_tracks(dir, &run, length_cm)? {
+            Some((csv, t)) => {
+                kiln_pde::file::write_atomic(&dir.join("micro.csv"), csv.as_bytes())
+                    .map_err(|e| anyhow!("{e}"))?;
+                Some(t)
+            }
+            None => None,
         }
+    } else if dir.join("micro.csv").exists() {
+        Some(micro_from_csv(&dir.join("micro.csv"))?)
+    } else {
+        None
+    };
+    if let Some(t) = tables {
+        let ([dm, v], ddm) = micro_figures(&t, length_cm)?;
+        put(
+            "micro_dm.svg",
+            format!(
+                "Microscopic D_m per slice of origin, from the trajectories, per species (Fig. micro_1); Delta D_m = max D_m(large) - max D_m(small) = {ddm:.4} cm^2/s (Fig. delta_d)."
+            ),
+            Ok(dm),
+        )?;
+        put(
+            "micro_drift.svg",
+            "Drift velocity v per slice of origin, per species (Fig. micro_3).".into(),
+            Ok(v),
+        )?;
     }
     let pr = write_prediction(dir, &m, until)?;
     put(
@@ -327,11 +339,17 @@ pub fn figures_for_run(
     figs.push(("prediction_conc_t.svg".into(), pred_caption));
     let mut summary = vec![
         format!(
-            "{} particles, {} s of rotation, {:.0} s of wall time ({:.2e} particle-steps/s)",
+            "{} particles, {} s of rotation, {:.0} s of wall time{} ({:.2e} particle-steps/s{})",
             run["particles"],
             run["duration_s"],
             run["wall_s"].as_f64().unwrap_or(0.0),
-            run["particle_steps_per_s"].as_f64().unwrap_or(0.0)
+            segments_note(&run),
+            run["particle_steps_per_s"].as_f64().unwrap_or(0.0),
+            if run["segments"].as_u64().unwrap_or(1) > 1 {
+                " in the last"
+            } else {
+                ""
+            }
         ),
         format!(
             "reduced model (model.json): D = {:.4} +- {:.4} cm^2/s{}, t0 = {:.2} +- {:.2} s ({})",
@@ -378,15 +396,22 @@ pub fn figures_for_run(
     Ok(figs)
 }
 
+/// D_m and v per slice of origin, one table per species (`all`, and for a
+/// binary mixture `small` and `large`), with the slice centres in cm.
+struct MicroTables {
+    names: Vec<String>,
+    z_cm: Vec<f64>,
+    per: Vec<Vec<kiln_fits::micro::SliceMicro>>,
+}
+
 /// D_m and drift per slice of origin from tracks.dump (kiln-fits micro):
-/// micro.csv, the two figures, and Delta D_m; None when too few snapshots.
-#[allow(clippy::type_complexity)]
-fn micro(
+/// micro.csv and the tables; None when too few snapshots.
+fn micro_from_tracks(
     dir: &Path,
     run: &serde_json::Value,
     length_cm: f64,
-) -> Result<Option<(String, [String; 2], f64)>> {
-    use kiln_fits::micro::{self, Species};
+) -> Result<Option<(String, MicroTables)>> {
+    use kiln_fits::micro::Species;
     let text = std::fs::read_to_string(dir.join("tracks.dump"))?;
     let snaps = kiln_fits::dump::parse(&text, "z").map_err(|e| anyhow!("tracks.dump: {e}"))?;
     if snaps.len() < 3 {
@@ -417,11 +442,94 @@ fn micro(
         .collect();
     let (csv, per) = crate::dump_cmd::micro_table(&snaps, &lay, 0, dt, &kinds, &z_cm, 100.0)
         .map_err(|e| anyhow!("{e}"))?;
+    let names = kinds.iter().map(|k| k.0.to_string()).collect();
+    Ok(Some((csv, MicroTables { names, z_cm, per })))
+}
+
+/// The tables back from a run's micro.csv (what `micro_from_tracks` wrote),
+/// so that a run folder without its (large) tracks.dump keeps its figures.
+fn micro_from_csv(path: &Path) -> Result<MicroTables> {
+    let text = std::fs::read_to_string(path).with_context(|| path.display().to_string())?;
+    let mut lines = text.lines();
+    let header = "species,z_cm,particles,dm_cm2_s,dm_stderr_cm2_s,v_cm_s,v_stderr_cm_s";
+    if lines.next().map(str::trim) != Some(header) {
+        return Err(anyhow!("{}: the header must be {header}", path.display()));
+    }
+    let mut t = MicroTables {
+        names: vec![],
+        z_cm: vec![],
+        per: vec![],
+    };
+    for (n, line) in lines.enumerate().filter(|(_, l)| !l.trim().is_empty()) {
+        let row = n + 2;
+        let f: Vec<&str> = line.split(',').map(str::trim).collect();
+        if f.len() != 7 {
+            return Err(anyhow!(
+                "{} line {row}: {} fields, the header has 7",
+                path.display(),
+                f.len()
+            ));
+        }
+        let num = |k: usize| -> Result<f64> {
+            f[k].parse::<f64>().map_err(|_| {
+                anyhow!(
+                    "{} line {row}: invalid `{}` = {}: allowed a number",
+                    path.display(),
+                    header.split(',').nth(k).unwrap_or("?"),
+                    f[k]
+                )
+            })
+        };
+        let z = num(1)?;
+        let particles = f[2].parse::<usize>().map_err(|_| {
+            anyhow!(
+                "{} line {row}: invalid `particles` = {}: allowed a count >= 0",
+                path.display(),
+                f[2]
+            )
+        })?;
+        if t.names.last().map(String::as_str) != Some(f[0]) {
+            t.names.push(f[0].to_string());
+            t.per.push(vec![]);
+        }
+        let k = t.names.len() - 1;
+        if k == 0 {
+            t.z_cm.push(z);
+        } else if t.per[k].len() >= t.z_cm.len() || t.z_cm[t.per[k].len()] != z {
+            return Err(anyhow!(
+                "{} line {row}: species {} has other slices than {}",
+                path.display(),
+                f[0],
+                t.names[0]
+            ));
+        }
+        t.per[k].push(kiln_fits::micro::SliceMicro {
+            z_centre: z * 1e-2,
+            particles,
+            dm: num(3)? * 1e-4,
+            dm_stderr: num(4)? * 1e-4,
+            v: num(5)? * 1e-2,
+            v_stderr: num(6)? * 1e-2,
+        });
+    }
+    if t.per.is_empty() || t.per.iter().any(|p| p.len() != t.z_cm.len()) {
+        return Err(anyhow!(
+            "{}: every species needs one row per slice",
+            path.display()
+        ));
+    }
+    Ok(t)
+}
+
+/// Figs. micro_1 (D_m) and micro_3 (v) per slice of origin, and Delta D_m
+/// (Fig. delta_d) when the tables have `small` and `large`.
+fn micro_figures(t: &MicroTables, length_cm: f64) -> Result<([String; 2], f64)> {
+    use kiln_fits::micro;
     let (mut dm_series, mut v_series) = (vec![], vec![]);
-    for (n, ((name, _), m)) in kinds.iter().zip(&per).enumerate() {
+    for (n, (name, m)) in t.names.iter().zip(&t.per).enumerate() {
         let pts = |f: &dyn Fn(&micro::SliceMicro) -> f64| -> Vec<(f64, f64)> {
             m.iter()
-                .zip(&z_cm)
+                .zip(&t.z_cm)
                 .filter(|(s, _)| s.particles > 1 && f(s).is_finite())
                 .map(|(s, &z)| (z, f(s)))
                 .collect()
@@ -441,10 +549,10 @@ fn micro(
             dashed: false,
         });
     }
-    let ddm = if binary {
-        micro::delta_dm(&per[2], &per[1]) * 1e4
-    } else {
-        f64::NAN
+    let of = |name: &str| t.names.iter().position(|n| n == name).map(|k| &t.per[k]);
+    let ddm = match (of("large"), of("small")) {
+        (Some(l), Some(s)) => micro::delta_dm(l, s) * 1e4,
+        _ => f64::NAN,
     };
     let h = 0.5 * length_cm;
     let axes = |title: &str, y: &str, s: &[crate::figures::Series]| crate::figures::Axes {
@@ -475,7 +583,7 @@ fn micro(
         &v_series,
         None,
     )?;
-    Ok(Some((csv, [dm, v], ddm)))
+    Ok(([dm, v], ddm))
 }
 
 /// `kiln run`.
@@ -517,14 +625,30 @@ pub fn run(a: &RunArgs) -> CmdResult {
     )
     .map_err(|e| failed(anyhow!("{e}")))?;
     println!(
-        "kiln run: {} particles, {} steps in {:.1} s; {} figures and index.html in {}",
+        "kiln run: {} particles, {} steps in {:.1} s{}; {} figures and index.html in {}",
         s.particles,
         s.steps,
         s.wall_s,
+        if s.segments > 1 {
+            format!(
+                " ({:.1} s over the run's {} processes)",
+                s.total_wall_s, s.segments
+            )
+        } else {
+            String::new()
+        },
         figs.len(),
         a.out.display()
     );
     Ok(())
+}
+
+/// ", over N processes (resumed)" for a run.json whose run was resumed.
+fn segments_note(run: &serde_json::Value) -> String {
+    match run["segments"].as_u64() {
+        Some(n) if n > 1 => format!(", over {n} processes (resumed)"),
+        _ => String::new(),
+    }
 }
 
 /// `kiln predict`.

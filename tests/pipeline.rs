@@ -48,6 +48,7 @@ profiles_every_s = 0.1
 energy_every_s = 0.1
 angle = { slices = 6, every_s = 0.05, average_from_s = 0.4, average_s = 0.8 }
 section = { times_s = [1.2], thickness_mm = 4.5 }
+tracks = { every_s = 0.1 }
 "#;
 
 fn svg_elements(path: &Path, tag: &str) -> usize {
@@ -231,6 +232,33 @@ fn a_tiny_scene_goes_through_dem_fit_prediction_and_figures() {
     let o = kiln().arg("figures").arg(&out).output().unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     assert!(out.join("sigma.svg").exists());
+    // A run folder kept without its (large) tracks.dump, as
+    // figures/paper_run/, keeps Figs. micro_1 and micro_3: drawn from the
+    // micro.csv that the trajectories gave, the same SVGs. A damaged
+    // micro.csv is an error naming the line and the field.
+    let micro = ["micro_dm.svg", "micro_drift.svg", "index.html"]
+        .map(|f| std::fs::read(out.join(f)).unwrap_or_else(|e| panic!("{f}: {e}")));
+    std::fs::remove_file(out.join("tracks.dump")).unwrap();
+    std::fs::remove_file(out.join("micro_dm.svg")).unwrap();
+    std::fs::remove_file(out.join("micro_drift.svg")).unwrap();
+    let o = kiln().arg("figures").arg(&out).output().unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    for (f, before) in ["micro_dm.svg", "micro_drift.svg", "index.html"]
+        .iter()
+        .zip(&micro)
+    {
+        assert!(
+            std::fs::read(out.join(f)).unwrap() == *before,
+            "{f} differs without tracks.dump"
+        );
+    }
+    let csv = std::fs::read_to_string(out.join("micro.csv")).unwrap();
+    std::fs::write(out.join("micro.csv"), csv.replacen("all,", "all,oops", 1)).unwrap();
+    let o = kiln().arg("figures").arg(&out).output().unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success() && !err.contains("panicked"), "{err}");
+    assert!(err.contains("line 2") && err.contains("z_cm"), "{err}");
+    std::fs::write(out.join("micro.csv"), csv).unwrap();
 
     // Bad input: exit 2 with the field named.
     std::fs::write(dir.join("bad.json"), "{\"length_cm\": 7}").unwrap();

@@ -51,7 +51,12 @@ pub struct RunSummary {
     pub steps: u64,
     /// Wall time of this process, s.
     pub wall_s: f64,
-    /// Particle-steps per second.
+    /// Wall time of all the run's steps, s: this process's plus what the
+    /// processes before a resume spent up to the checkpoint it resumed from.
+    pub total_wall_s: f64,
+    /// Processes that ran the run's steps (1 for a run never resumed).
+    pub segments: u32,
+    /// Particle-steps per second of this process.
     pub particle_steps_per_s: f64,
     /// True when the run reached its end (false after `stop_after_steps`).
     pub finished: bool,
@@ -123,6 +128,9 @@ pub fn run(
     let start = Instant::now();
     let mut last_report = start;
     let first_step = sim.step;
+    // wall time and processes before this one (zero and none for a new run)
+    let wall_before = rec.state.wall_s;
+    let segments = rec.state.segments + 1;
     let unstable = |e: DemError, last: &Option<String>| match e {
         DemError::Unstable {
             t_s, step, reason, ..
@@ -172,6 +180,8 @@ pub fn run(
         if let (Some(ce), Some(k)) = (ckpt_every, sim.drum_steps()) {
             if k > 0 && k % ce == 0 && sim.step < total {
                 sim.check().map_err(|e| unstable(e, &last_ckpt))?;
+                rec.state.wall_s = wall_before + start.elapsed().as_secs_f64();
+                rec.state.segments = segments;
                 let state = rec.checkpoint_state()?;
                 Checkpoint {
                     scene_hash: hash.clone(),
@@ -206,6 +216,8 @@ pub fn run(
                 particles: n,
                 steps: done,
                 wall_s: wall,
+                total_wall_s: wall_before + wall,
+                segments,
                 particle_steps_per_s: done as f64 * n as f64 / wall.max(1e-9),
                 finished: false,
                 files: vec![],
@@ -220,6 +232,8 @@ pub fn run(
         particles: n,
         steps,
         wall_s: wall,
+        total_wall_s: wall_before + wall,
+        segments,
         particle_steps_per_s: steps as f64 * n as f64 / wall.max(1e-9),
         finished: true,
         files,
@@ -307,7 +321,9 @@ fn write_run_json(
         "slices": sc.file.output.slices,
         "interface_z_cm": (sc.interface_m - 0.5 * sc.length_m) * 100.0,
         "froude": sc.froude(),
-        "wall_s": s.wall_s,
+        "wall_s": s.total_wall_s,
+        "segment_wall_s": s.wall_s,
+        "segments": s.segments,
         "particle_steps_per_s": s.particle_steps_per_s,
         "threads": threads,
         "resumed": opts.resume,

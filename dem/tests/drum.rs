@@ -322,7 +322,11 @@ fn a_killed_run_resumes_bit_for_bit() {
         !part.join("profiles.csv").exists(),
         "no final file before the end"
     );
-    run(
+    assert_eq!(
+        (stopped.segments, stopped.total_wall_s),
+        (1, stopped.wall_s)
+    );
+    let resumed = run(
         sc,
         &part,
         &RunOptions {
@@ -337,6 +341,24 @@ fn a_killed_run_resumes_bit_for_bit() {
         let b = std::fs::read(part.join(f)).unwrap();
         assert!(a == b, "{f} differs after resuming");
     }
+    // Regression (issue 4, the paper scene's run resumed three times): the
+    // wall time of a resumed run counts the steps of the processes before
+    // it, up to the checkpoint it resumed from (the savings of `kiln run`
+    // divide it by the simulated time), not only the last process's.
+    assert_eq!(resumed.segments, 2);
+    assert!(
+        resumed.total_wall_s > resumed.wall_s
+            && resumed.total_wall_s <= resumed.wall_s + stopped.wall_s,
+        "total {} s, this process {} s, the killed one {} s",
+        resumed.total_wall_s,
+        resumed.wall_s,
+        stopped.wall_s
+    );
+    let j: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(part.join("run.json")).unwrap()).unwrap();
+    assert_eq!(j["wall_s"].as_f64(), Some(resumed.total_wall_s));
+    assert_eq!(j["segment_wall_s"].as_f64(), Some(resumed.wall_s));
+    assert_eq!(j["segments"].as_u64(), Some(2));
 }
 
 #[test]

@@ -119,6 +119,14 @@ pub struct RecorderState {
     pub vtk: Vec<(f64, String)>,
     /// Section files written.
     pub sections: Vec<String>,
+    /// Wall time of the run's steps up to this checkpoint, summed over the
+    /// processes that ran them (a resumed run adds its own), s. Work done
+    /// after the last checkpoint of a killed process is not counted.
+    #[serde(default)]
+    pub wall_s: f64,
+    /// Processes that ran the steps up to this checkpoint (1 before any resume).
+    #[serde(default)]
+    pub segments: u32,
 }
 
 /// t rounded to 1e-9 s, so that sample times print as written.
