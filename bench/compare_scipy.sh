@@ -50,7 +50,7 @@ def cancelled(r, runs):
         return tighter[0]
     return None
 print("Nonlinear cases, N = 400, to t = 50 s, at equal accuracy (max deviation at t = 50 s from kiln's SDIRK4 rtol=atol=1e-11 solution on the same grid):")
-for case in ["driftsat", "a100"]:
+for case in ["driftsat", "a100", "a100sat"]:
     kc = next(x for x in k["nonlinear"] if x["case"] == case)
     ref = kc["reference_t50"]
     for a in [x for x in s["nonlinear"] if x["case"] == case]:

@@ -32,7 +32,8 @@ for method, jm in [("LSODA", "banded"), ("BDF", "exact"), ("Radau", "exact")]:
 out["fastest"] = best
 v0 = 1000 * 0.022 / 7.0
 for name, spec in [("driftsat", dict(D0=0.022, a=0.0, drift="sat", v0=v0)),
-                   ("a100", dict(D0=0.022, a=100.0, drift=None, v0=0.0))]:
+                   ("a100", dict(D0=0.022, a=100.0, drift=None, v0=0.0)),
+                   ("a100sat", dict(D0=0.022, a=100.0, drift="sat", v0=v0))]:
     for tol in [1e-4, 1e-5, 1e-6, 1e-7, 1e-8]:
         wall, r, _ = best_of(lambda: run_mol(400, spec, "LSODA", tol, tol, "banded", [0.1, 1.0, 10.0, 50.0]),
                              min_total=0.5, max_rep=5)

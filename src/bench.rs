@@ -197,7 +197,7 @@ pub fn pde(a: &PdeArgs) -> CmdResult {
         Ok((cells * steps) as f64 / w)
     };
     let lin_rate = rate(&model)?;
-    // The SciPy baseline's nonlinear cases, "driftsat" and "a100".
+    // The SciPy baseline's nonlinear cases, "driftsat", "a100" and "a100sat".
     let cases = b.nonlinear_cases();
     let a100 = &cases[1].1;
     let nl_rate = rate(a100)?;

@@ -5,11 +5,13 @@
 //! instruction counts do not move with the machine's load.
 //!
 //! - `KILN_PROBE_CASE`: `driftsat` (default: D = 0.022 cm^2/s, J = v0 sin(pi
-//!   z / L) C (1 - C), Pe = 1000) or `a100` (D = 0.022 (1 + 100 C)).
+//!   z / L) C (1 - C), Pe = 1000), `a100` (D = 0.022 (1 + 100 C)) or
+//!   `a100sat` (both).
 //! - `KILN_PROBE_SCHEME`: `bdf` (default), `ndf`, `tr-bdf2` or `sdirk4`.
 //! - `KILN_PROBE_TOL`: rtol = atol (default 1e-6).
 //! - `KILN_PROBE_DAMPED_S`: the damped start (default 0.05 s; 0: none).
 //! - `KILN_PROBE_DEV=1`: also the deviation from a tight reference.
+//! - `KILN_PROBE_STEPS=1`: also the accepted steps up to each output time.
 use kiln_pde::convergence::Benchmark;
 use kiln_pde::{Scheme, Solver, SolverOptions};
 use std::time::Instant;
@@ -22,9 +24,10 @@ fn env<T: std::str::FromStr>(name: &str, default: T) -> T {
 }
 
 fn main() {
-    let [driftsat, a100] = Benchmark::default().nonlinear_cases();
+    let [driftsat, a100, a100sat] = Benchmark::default().nonlinear_cases();
     let model = match env("KILN_PROBE_CASE", "driftsat".to_string()).as_str() {
         "a100" => a100.1,
+        "a100sat" => a100sat.1,
         _ => driftsat.1,
     };
     let scheme = match env("KILN_PROBE_SCHEME", "bdf".to_string()).as_str() {
@@ -46,6 +49,23 @@ fn main() {
     let mut s = Solver::new(&model, 400, opts).expect("a valid model");
     let sol = s.solve(&times).expect("a solution");
     println!("{:?}", sol.stats);
+    // KILN_PROBE_STEPS=1: where the steps go, those of the same solve up to
+    // each output time (the output times are landed on, so these are the
+    // full solve's first steps)
+    if env("KILN_PROBE_STEPS", 0u8) == 1 {
+        let upto: Vec<String> = (1..times.len())
+            .map(|k| {
+                let steps = Solver::new(&model, 400, opts)
+                    .expect("a valid model")
+                    .solve(&times[..k])
+                    .expect("a solution")
+                    .stats
+                    .steps;
+                format!("{steps} to t = {} s", times[k - 1])
+            })
+            .collect();
+        println!("accepted steps: {}", upto.join(", "));
+    }
     let checksum: f64 = sol.profiles[3]
         .iter()
         .enumerate()

@@ -40,8 +40,10 @@ impl Benchmark {
     /// `bench_stiff.py`) on this benchmark's problem: `driftsat`, the
     /// exchange drift `J = v(z) C (1 - C)` with `v = v0 sin(pi z / L)` at the
     /// Peclet number `v0 L / D = 1000` (a table with its nodes on the faces
-    /// of 400 cells), and `a100`, `D = D0 (1 + 100 C)`.
-    pub fn nonlinear_cases(&self) -> [(&'static str, Model); 2] {
+    /// of 400 cells), `a100`, `D = D0 (1 + 100 C)`, and `a100sat`, both
+    /// at once: a nonlinear D(C) with a drift (the peers' solver takes the
+    /// two together; their `bench_stiff.py` has each alone).
+    pub fn nonlinear_cases(&self) -> [(&'static str, Model); 3] {
         let (l, d) = (self.length_m, self.d_m2_s);
         let base = Model::paper(l, d);
         let z_m: Vec<f64> = (0..=400).map(|k| -0.5 * l + l * k as f64 / 400.0).collect();
@@ -63,7 +65,11 @@ impl Benchmark {
             },
             ..base
         };
-        [("driftsat", driftsat), ("a100", a100)]
+        let a100sat = Model {
+            diffusion: a100.diffusion.clone(),
+            ..driftsat.clone()
+        };
+        [("driftsat", driftsat), ("a100", a100), ("a100sat", a100sat)]
     }
 }
 
