@@ -497,3 +497,57 @@ impl Recorder {
         Ok(files)
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::RecorderState;
+
+    /// Regression (issue 4): a checkpoint's recorder state goes through
+    /// JSON, and serde_json's default float parser may land one ulp off
+    /// (3.3978686799999998 came back as 3.39786868, the wall time of
+    /// `a_killed_run_resumes_bit_for_bit` in CI), which would make a
+    /// resumed run's angle means differ from an uninterrupted one's. The
+    /// workspace enables serde_json's `float_roundtrip`, so every f64
+    /// comes back bit for bit.
+    #[test]
+    fn the_recorder_state_round_trips_every_f64_bit_for_bit() {
+        // the value CI caught, then a sweep of awkward ones: sums of many
+        // small terms, long decimal expansions, extremes
+        let mut v = vec![
+            3.3978686799999998,
+            0.1 + 0.2,
+            1.0 / 3.0,
+            1e150,
+            f64::MIN_POSITIVE,
+        ];
+        let mut x = 0.0f64;
+        for k in 1..2000 {
+            x += 0.1 * (k as f64).sqrt();
+            v.push(x);
+            v.push(1.0 / k as f64);
+            v.push(x * 1e-7);
+        }
+        let s = RecorderState {
+            angle_sum: v.clone(),
+            angle_sq: v.iter().map(|a| a * a).collect(),
+            angle_c: v.iter().map(|a| a.sqrt()).collect(),
+            wall_s: v[0],
+            ..Default::default()
+        };
+        let back: RecorderState =
+            serde_json::from_str(&serde_json::to_string(&s).unwrap()).unwrap();
+        let off = |a: &[f64], b: &[f64]| {
+            a.iter()
+                .zip(b)
+                .filter(|(x, y)| x.to_bits() != y.to_bits())
+                .count()
+        };
+        let n = [
+            off(&back.angle_sum, &s.angle_sum),
+            off(&back.angle_sq, &s.angle_sq),
+            off(&back.angle_c, &s.angle_c),
+            off(&[back.wall_s], &[s.wall_s]),
+        ];
+        assert_eq!(n, [0; 4], "values that came back changed, of {}", v.len());
+    }
+}
