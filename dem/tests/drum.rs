@@ -299,7 +299,9 @@ fn a_panic_in_the_team_time_loop_reaches_the_caller() {
 
 #[test]
 fn a_killed_run_resumes_bit_for_bit() {
-    let out = "energy_every_s = 0.05\ncheckpoint_every_s = 0.1\ntracks = { every_s = 0.05 }";
+    // (the angle window spans the kill: its sums go through the checkpoint)
+    let out = "energy_every_s = 0.05\ncheckpoint_every_s = 0.1\ntracks = { every_s = 0.05 }\n\
+               angle = { slices = 4, every_s = 0.01, average_from_s = 0.05, average_s = 0.3 }";
     let sc = drum(15.0, 20.0, 15.0, 1066.0, 0.2, 15.0, 0.35, out);
     let whole = tmp("whole");
     run(sc.clone(), &whole, &RunOptions::default(), &mut quiet()).unwrap();
@@ -336,7 +338,13 @@ fn a_killed_run_resumes_bit_for_bit() {
         &mut quiet(),
     )
     .unwrap();
-    for f in ["profiles.csv", "energy.csv", "tracks.dump"] {
+    for f in [
+        "profiles.csv",
+        "energy.csv",
+        "tracks.dump",
+        "angles.csv",
+        "angles_mean.csv",
+    ] {
         let a = std::fs::read(whole.join(f)).unwrap();
         let b = std::fs::read(part.join(f)).unwrap();
         assert!(a == b, "{f} differs after resuming");
