@@ -1,18 +1,58 @@
 #!/usr/bin/env bash
 # kiln-pde against SciPy's solve_ivp, measured side by side in one run.
-# usage: bash bench/compare_scipy.sh      (needs ../shared/peers/python, PyPI)
+# usage: bash bench/compare_scipy.sh      (needs ../shared/peers/python, PyPI;
+#        REPEATS=n alternating runs of each side, default 3)
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 peers=${PEERS:-$root/../shared/peers/python}
 [ -d "$peers" ] || { echo "peer scripts not found at $peers (set PEERS=...)" >&2; exit 2; }
 work=$(mktemp -d)
-trap 'rm -rf "$work"' EXIT
+[ -n "${KEEP:-}" ] && echo "work folder: $work" >&2
+trap '[ -n "${KEEP:-}" ] || rm -rf "$work"' EXIT   # KEEP=1: keep the JSON files
 cp -r "$peers"/. "$work"/           # shared/ is read-only: run from a copy
 python3 -m venv "$work/.venv"
 "$work/.venv/bin/pip" install -q numpy==2.4.6 scipy==1.17.1 lmfit==1.3.4
 (cd "$root" && cargo build --release -q)
-"$work/.venv/bin/python" "$root/bench/scipy_baseline.py" "$work" > "$work/scipy.json"
-"$root/target/release/kiln" bench pde --json > "$work/kiln.json"
+# Both sides REPEATS times (default 3), alternating, each timing its best
+# of several solves; every entry keeps its fastest time over the repeats,
+# so that a slow spell of this shared machine during one side's turn does
+# not decide a ratio (two single runs on 2026-12-17 differed by up to 2x).
+reps=${REPEATS:-3}
+for i in $(seq "$reps"); do
+  "$work/.venv/bin/python" "$root/bench/scipy_baseline.py" "$work" > "$work/scipy_$i.json"
+  "$root/target/release/kiln" bench pde --json > "$work/kiln_$i.json"
+done
+"$work/.venv/bin/python" - "$work" "$reps" <<'PY'
+import json, sys
+w, reps = sys.argv[1], int(sys.argv[2])
+S = [json.load(open(f"{w}/scipy_{i}.json")) for i in range(1, reps + 1)]
+K = [json.load(open(f"{w}/kiln_{i}.json")) for i in range(1, reps + 1)]
+def fastest_by(rows_of, key):
+    best = {}
+    for rows in rows_of:
+        for r in rows:
+            k = key(r)
+            if k not in best or r["wall_s"] < best[k]["wall_s"]:
+                best[k] = r
+    return best
+s = S[0]
+const = fastest_by([x["const"] for x in S], lambda r: (r["method"], r["jac"], r["N"], r["tol"]))
+s["const"] = list(const.values())
+s["fastest"] = min(s["const"], key=lambda r: r["wall_s"])
+nl = fastest_by([x["nonlinear"] for x in S], lambda r: (r["case"], r["tol"]))
+s["nonlinear"] = [nl[(r["case"], r["tol"])] for r in S[0]["nonlinear"]]
+k = K[0]
+for g in ["same_grid", "any_grid"]:
+    k[g] = min((x[g] for x in K), key=lambda r: r["wall_s"])
+for c in ["cell_steps_per_s_linear", "cell_steps_per_s_nonlinear_a100"]:
+    k[c] = max(x[c] for x in K)
+for j, case in enumerate(k["nonlinear"]):
+    runs = fastest_by([x["nonlinear"][j]["runs"] for x in K], lambda r: (r["scheme"], r["tol"]))
+    case["runs"] = [runs[(r["scheme"], r["tol"])] for r in case["runs"]]
+json.dump(s, open(f"{w}/scipy.json", "w"))
+json.dump(k, open(f"{w}/kiln.json", "w"))
+print(f"(each entry: its fastest time over {reps} alternating runs of each side)")
+PY
 # fits: SciPy curve_fit and kiln fit on the peers' synthetic profiles
 "$work/.venv/bin/python" "$root/bench/scipy_fit.py" "$work" "$work/synthetic.csv" > "$work/scipy_fit.json"
 for i in 1 2 3 4 5 6 7; do

@@ -192,11 +192,12 @@ impl Benchmark {
 }
 
 /// The schemes.
-pub const SCHEMES: [Scheme; 6] = [
+pub const SCHEMES: [Scheme; 7] = [
     Scheme::BackwardEuler,
     Scheme::CrankNicolson,
     Scheme::TrBdf2,
     Scheme::Sdirk4,
+    Scheme::Esdirk4,
     Scheme::Bdf,
     Scheme::Ndf,
 ];
@@ -223,11 +224,11 @@ pub fn grid_ladder(b: &Benchmark, cells: &[usize]) -> Result<Vec<Run>> {
 pub fn time_ladder(b: &Benchmark, cells: usize, dts: &[f64]) -> Result<Vec<Run>> {
     let mut out = vec![];
     // the one-step schemes (BDF chooses its own steps)
-    for &scheme in &SCHEMES[..4] {
+    for &scheme in &SCHEMES[..5] {
         for &dt in dts {
-            // SDIRK4 without the damped start: backward-Euler start steps
-            // would cap its observed order at 2.
-            let rannacher_steps = if scheme == Scheme::Sdirk4 {
+            // SDIRK4 and ESDIRK4 without the damped start: backward-Euler
+            // start steps would cap their observed order at 2.
+            let rannacher_steps = if scheme.order() == 4 {
                 0
             } else {
                 SolverOptions::default().rannacher_steps

@@ -1,6 +1,6 @@
 //! Implicit time stepping of the semi-discrete system `dC/dt = f(C)`:
 //! backward Euler, Crank-Nicolson with a Rannacher start, the L-stable
-//! second-order TR-BDF2 and the L-stable fourth-order SDIRK4 (the
+//! second-order TR-BDF2, the L-stable fourth-order SDIRK4 and ESDIRK4 (the
 //! variable-order BDF lives in [`crate::bdf`]); Newton on the nonlinear terms
 //! with an O(N) Thomas solve per iteration; adaptive, fixed or graded steps;
 //! output at the requested times.
@@ -32,6 +32,13 @@ pub enum Scheme {
     /// `I - dt/4 J`, fourth order, L-stable, embedded third-order estimate.
     /// Fewer steps than TR-BDF2 at tight tolerances.
     Sdirk4,
+    /// ESDIRK4(3)6L[2]SA of Kennedy & Carpenter (the implicit table of
+    /// their ARK4(3)6L[2]SA, 2003; ARKODE's default fourth-order DIRK): an
+    /// explicit first stage (the slope at the old state, already known),
+    /// then five stages sharing one matrix `I - dt/4 J`; fourth order,
+    /// L-stable, stiffly accurate, stage order 2 (SDIRK4's is 1), embedded
+    /// third-order estimate.
+    Esdirk4,
     /// Variable-order (1 to 5), quasi-constant-step BDF in backward
     /// differences, as in Shampine & Reichelt's ode15s (without the NDF
     /// modification): one Newton solve per step, steps landing on the
@@ -51,7 +58,7 @@ impl Scheme {
     pub fn order(self) -> u32 {
         match self {
             Scheme::BackwardEuler => 1,
-            Scheme::Sdirk4 => 4,
+            Scheme::Sdirk4 | Scheme::Esdirk4 => 4,
             Scheme::Bdf | Scheme::Ndf => 5,
             _ => 2,
         }
@@ -69,6 +76,7 @@ impl Scheme {
             Scheme::CrankNicolson => "crank-nicolson",
             Scheme::TrBdf2 => "tr-bdf2",
             Scheme::Sdirk4 => "sdirk4",
+            Scheme::Esdirk4 => "esdirk4",
             Scheme::Bdf => "bdf",
             Scheme::Ndf => "ndf",
         }
@@ -81,12 +89,13 @@ impl Scheme {
             "crank-nicolson" | "cn" => Ok(Scheme::CrankNicolson),
             "tr-bdf2" | "trbdf2" => Ok(Scheme::TrBdf2),
             "sdirk4" => Ok(Scheme::Sdirk4),
+            "esdirk4" => Ok(Scheme::Esdirk4),
             "bdf" => Ok(Scheme::Bdf),
             "ndf" => Ok(Scheme::Ndf),
             _ => Err(PdeError::invalid(
                 "scheme",
                 s,
-                "backward-euler | crank-nicolson | tr-bdf2 | sdirk4 | bdf | ndf",
+                "backward-euler | crank-nicolson | tr-bdf2 | sdirk4 | esdirk4 | bdf | ndf",
             )),
         }
     }
@@ -600,6 +609,7 @@ enum Mode {
     Cn,
     TrBdf2,
     Sdirk4,
+    Esdirk4,
 }
 
 /// SDIRK4 of Hairer & Wanner (Solving ODEs II, Table IV.6.5): five stages,
@@ -614,6 +624,46 @@ const SDIRK4_A: [[f64; 5]; 5] = [
 ];
 /// The embedded third-order weights.
 const SDIRK4_BHAT: [f64; 5] = [59.0 / 48.0, -17.0 / 96.0, 225.0 / 32.0, -85.0 / 12.0, 0.0];
+
+/// ESDIRK4(3)6L[2]SA (Kennedy & Carpenter 2003, the implicit part of
+/// ARK4(3)6L[2]SA): row i holds `a_ij`, j < i, of the stages after the
+/// explicit first; the diagonal is 1/4 and the last row is the solution's
+/// weights `b` (stiffly accurate).
+const ESDIRK4_A: [[f64; 5]; 5] = [
+    [0.25, 0.0, 0.0, 0.0, 0.0],
+    [8611.0 / 62500.0, -1743.0 / 31250.0, 0.0, 0.0, 0.0],
+    [
+        5012029.0 / 34652500.0,
+        -654441.0 / 2922500.0,
+        174375.0 / 388108.0,
+        0.0,
+        0.0,
+    ],
+    [
+        15267082809.0 / 155376265600.0,
+        -71443401.0 / 120774400.0,
+        730878875.0 / 902184768.0,
+        2285395.0 / 8070912.0,
+        0.0,
+    ],
+    [
+        82889.0 / 524892.0,
+        0.0,
+        15625.0 / 83664.0,
+        69875.0 / 102672.0,
+        -2260.0 / 8211.0,
+    ],
+];
+/// The embedded third-order weights `b^` of ESDIRK4(3)6L[2]SA (the last
+/// is that of the final stage; b_6 = 1/4).
+const ESDIRK4_BHAT: [f64; 6] = [
+    4586570599.0 / 29645900160.0,
+    0.0,
+    178811875.0 / 945068544.0,
+    814220225.0 / 1159782912.0,
+    -3700637.0 / 11593932.0,
+    61727.0 / 225920.0,
+];
 
 /// The integrator for one model on one grid, with all workspace allocated
 /// once: a time loop allocates nothing.
@@ -678,7 +728,7 @@ impl Solver {
             fprev: v(),
             rhs: v(),
             err: v(),
-            kst: if opts.scheme == Scheme::Sdirk4 {
+            kst: if matches!(opts.scheme, Scheme::Sdirk4 | Scheme::Esdirk4) {
                 (0..5).map(|_| v()).collect()
             } else {
                 vec![]
@@ -795,6 +845,7 @@ impl Solver {
                     Scheme::CrankNicolson => Mode::Cn,
                     Scheme::TrBdf2 => Mode::TrBdf2,
                     Scheme::Sdirk4 => Mode::Sdirk4,
+                    Scheme::Esdirk4 => Mode::Esdirk4,
                     Scheme::Bdf | Scheme::Ndf => unreachable!("BDF and NDF run in run_bdf"),
                 }
             };
@@ -803,7 +854,7 @@ impl Solver {
             // exponent of the controller: the order of the error estimate
             let order = match mode {
                 Mode::Be | Mode::RannacherBe => 1.0,
-                Mode::Sdirk4 => 3.0,
+                Mode::Sdirk4 | Mode::Esdirk4 => 3.0,
                 _ => 2.0,
             };
             let err = match attempt {
@@ -1011,6 +1062,25 @@ impl Solver {
             .is_some()
     }
 
+    /// One implicit stage of SDIRK4 or ESDIRK4: `Y = rhs + s f(Y)` into
+    /// `ug` from the guess `rhs + s K_{st-1}` (the last known slope), then
+    /// its slope `K_st = (Y - rhs) / s` (exact for the converged stage) into
+    /// `kst[st]`. False when Newton failed.
+    fn dirk_stage(&mut self, s: f64, st: usize) -> bool {
+        let prev = if st == 0 { &self.f0 } else { &self.kst[st - 1] };
+        for ((g, &r), &k) in self.ug.iter_mut().zip(&self.rhs).zip(prev) {
+            *g = r + s * k;
+        }
+        if !self.stage(s, Stage::Ug) {
+            return false;
+        }
+        let inv_s = 1.0 / s;
+        for ((k, &y), &r) in self.kst[st].iter_mut().zip(&self.ug).zip(&self.rhs) {
+            *k = (y - r) * inv_s;
+        }
+        true
+    }
+
     fn try_step(
         &mut self,
         mode: Mode,
@@ -1083,29 +1153,37 @@ impl Solver {
                     }
                 }
             }
-            Mode::Sdirk4 => {
+            Mode::Sdirk4 | Mode::Esdirk4 => {
+                // SDIRK4: five implicit stages Y = rhs + h/4 f(Y). ESDIRK4:
+                // an explicit first stage, whose slope is f0, then five.
+                let explicit_first = mode == Mode::Esdirk4;
                 let s = 0.25 * h;
                 for st in 0..5 {
                     // rhs = u + h sum_{j < st} a_{st j} K_j, one axpy per earlier stage
-                    self.rhs.copy_from_slice(&self.u);
-                    for j in 0..st {
-                        let a = h * SDIRK4_A[st][j];
-                        for (r, &k) in self.rhs.iter_mut().zip(&self.kst[j]) {
-                            *r += a * k;
+                    if explicit_first {
+                        let a0 = h * ESDIRK4_A[st][0];
+                        for ((r, &u), &f) in self.rhs.iter_mut().zip(&self.u).zip(&self.f0) {
+                            *r = u + a0 * f;
+                        }
+                        for j in 1..=st {
+                            let a = h * ESDIRK4_A[st][j];
+                            if a != 0.0 {
+                                for (r, &k) in self.rhs.iter_mut().zip(&self.kst[j - 1]) {
+                                    *r += a * k;
+                                }
+                            }
+                        }
+                    } else {
+                        self.rhs.copy_from_slice(&self.u);
+                        for j in 0..st {
+                            let a = h * SDIRK4_A[st][j];
+                            for (r, &k) in self.rhs.iter_mut().zip(&self.kst[j]) {
+                                *r += a * k;
+                            }
                         }
                     }
-                    // guess Y = rhs + s f(Y) with f(Y) ~ the last known slope
-                    let prev = if st == 0 { &self.f0 } else { &self.kst[st - 1] };
-                    for ((g, &r), &k) in self.ug.iter_mut().zip(&self.rhs).zip(prev) {
-                        *g = r + s * k;
-                    }
-                    if !self.stage(s, Stage::Ug) {
+                    if !self.dirk_stage(s, st) {
                         return Attempt::NewtonFailed;
-                    }
-                    // K_st = f(Y_st) = (Y_st - rhs) / s, exact for the converged stage
-                    let inv_s = 1.0 / s;
-                    for ((k, &y), &r) in self.kst[st].iter_mut().zip(&self.ug).zip(&self.rhs) {
-                        *k = (y - r) * inv_s;
                     }
                 }
                 // stiffly accurate: the last stage is the new state
@@ -1114,16 +1192,33 @@ impl Solver {
                 if !adaptive {
                     return Attempt::Solved(0.0);
                 }
-                self.err.fill(0.0);
-                for j in 0..4 {
-                    let a = h * (SDIRK4_A[4][j] - SDIRK4_BHAT[j]);
-                    for (e, &k) in self.err.iter_mut().zip(&self.kst[j]) {
+                // error h sum_j (b_j - b^_j) K_j, b = the last row of A
+                if explicit_first {
+                    let e0 = h * (ESDIRK4_A[4][0] - ESDIRK4_BHAT[0]);
+                    for (e, &f) in self.err.iter_mut().zip(&self.f0) {
+                        *e = e0 * f;
+                    }
+                    for j in 1..6 {
+                        let b = if j < 5 { ESDIRK4_A[4][j] } else { 0.25 };
+                        let a = h * (b - ESDIRK4_BHAT[j]);
+                        if a != 0.0 {
+                            for (e, &k) in self.err.iter_mut().zip(&self.kst[j - 1]) {
+                                *e += a * k;
+                            }
+                        }
+                    }
+                } else {
+                    self.err.fill(0.0);
+                    for j in 0..4 {
+                        let a = h * (SDIRK4_A[4][j] - SDIRK4_BHAT[j]);
+                        for (e, &k) in self.err.iter_mut().zip(&self.kst[j]) {
+                            *e += a * k;
+                        }
+                    }
+                    let a = h * (SDIRK4_A[4][4] - SDIRK4_BHAT[4]);
+                    for (e, &k) in self.err.iter_mut().zip(&self.kst[4]) {
                         *e += a * k;
                     }
-                }
-                let a = h * (SDIRK4_A[4][4] - SDIRK4_BHAT[4]);
-                for (e, &k) in self.err.iter_mut().zip(&self.kst[4]) {
-                    *e += a * k;
                 }
             }
             Mode::TrBdf2 => {
@@ -1207,4 +1302,84 @@ pub fn solve(
     opts: SolverOptions,
 ) -> Result<Solution> {
     Solver::new(model, cells, opts)?.solve(times_s)
+}
+
+#[cfg(test)]
+mod tableau_tests {
+    use super::*;
+
+    /// The order conditions of a Runge-Kutta method with matrix `a` and
+    /// weights `b`, up to order 4 (Butcher's eight trees), as residuals.
+    fn order_residuals(a: &[Vec<f64>], b: &[f64]) -> Vec<(u32, f64)> {
+        let s = b.len();
+        let c: Vec<f64> = a.iter().map(|r| r.iter().sum()).collect();
+        let mv = |v: &[f64]| -> Vec<f64> {
+            (0..s)
+                .map(|i| (0..s).map(|j| a[i][j] * v[j]).sum())
+                .collect()
+        };
+        let dot = |u: &[f64], v: &[f64]| -> f64 { u.iter().zip(v).map(|(x, y)| x * y).sum() };
+        let ones = vec![1.0; s];
+        let c2: Vec<f64> = c.iter().map(|x| x * x).collect();
+        let c3: Vec<f64> = c.iter().map(|x| x * x * x).collect();
+        let ac = mv(&c);
+        let cac: Vec<f64> = c.iter().zip(&ac).map(|(x, y)| x * y).collect();
+        vec![
+            (1, dot(b, &ones) - 1.0),
+            (2, dot(b, &c) - 0.5),
+            (3, dot(b, &c2) - 1.0 / 3.0),
+            (3, dot(b, &ac) - 1.0 / 6.0),
+            (4, dot(b, &c3) - 0.25),
+            (4, dot(b, &cac) - 0.125),
+            (4, dot(b, &mv(&c2)) - 1.0 / 12.0),
+            (4, dot(b, &mv(&ac)) - 1.0 / 24.0),
+        ]
+    }
+
+    fn esdirk4_full() -> (Vec<Vec<f64>>, Vec<f64>, Vec<f64>) {
+        let mut a = vec![vec![0.0; 6]; 6];
+        for (st, row) in ESDIRK4_A.iter().enumerate() {
+            a[st + 1][..=st].copy_from_slice(&row[..=st]);
+            a[st + 1][st + 1] = 0.25;
+        }
+        let b = a[5].clone();
+        (a, b, ESDIRK4_BHAT.to_vec())
+    }
+
+    #[test]
+    fn esdirk4_has_order_4_stage_order_2_and_a_third_order_embedding() {
+        let (a, b, bhat) = esdirk4_full();
+        for (p, r) in order_residuals(&a, &b) {
+            assert!(r.abs() < 1e-14, "order-{p} condition of b: {r:e}");
+        }
+        let rs = order_residuals(&a, &bhat);
+        for &(p, r) in &rs {
+            if p <= 3 {
+                assert!(r.abs() < 1e-14, "order-{p} condition of b^: {r:e}");
+            }
+        }
+        // the embedding is of order 3 exactly, else it estimates nothing
+        assert!(rs.iter().any(|&(p, r)| p == 4 && r.abs() > 1e-4));
+        // stage order 2: A c = c^2 / 2 on every row (the explicit first included)
+        let c: Vec<f64> = a.iter().map(|r| r.iter().sum()).collect();
+        let want_c = [0.0, 0.5, 83.0 / 250.0, 31.0 / 50.0, 17.0 / 20.0, 1.0];
+        for i in 0..6 {
+            assert!((c[i] - want_c[i]).abs() < 1e-15, "c[{i}] = {}", c[i]);
+            let aci: f64 = (0..6).map(|j| a[i][j] * c[j]).sum();
+            assert!((aci - 0.5 * c[i] * c[i]).abs() < 1e-14, "stage {i}");
+        }
+    }
+
+    #[test]
+    fn sdirk4_has_order_4_and_a_third_order_embedding() {
+        let a: Vec<Vec<f64>> = SDIRK4_A.iter().map(|r| r.to_vec()).collect();
+        for (p, r) in order_residuals(&a, &SDIRK4_A[4]) {
+            assert!(r.abs() < 1e-14, "order-{p} condition of b: {r:e}");
+        }
+        for (p, r) in order_residuals(&a, &SDIRK4_BHAT) {
+            if p <= 3 {
+                assert!(r.abs() < 1e-14, "order-{p} condition of b^: {r:e}");
+            }
+        }
+    }
 }

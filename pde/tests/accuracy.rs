@@ -36,6 +36,8 @@ fn time_orders_match_the_schemes() {
         // SDIRK4 has stage order 1: on the stiff step problem its order
         // drops to 2 (order reduction), see `smooth_data_shows_fourth_order`.
         (Scheme::Sdirk4, 2.0),
+        // so does ESDIRK4's, stage order 2 notwithstanding
+        (Scheme::Esdirk4, 2.0),
     ] {
         let rs: Vec<_> = runs.iter().filter(|r| r.scheme == scheme).collect();
         let dt: Vec<f64> = rs.iter().map(|r| r.dt_s).collect();
@@ -136,7 +138,11 @@ fn smooth_data_shows_fourth_order() {
         .initial()
         .to_vec();
     let reference = discrete::semi_discrete(&start, g.h(), d, 50.0);
-    for (scheme, want) in [(Scheme::TrBdf2, 2.0), (Scheme::Sdirk4, 4.0)] {
+    for (scheme, want) in [
+        (Scheme::TrBdf2, 2.0),
+        (Scheme::Sdirk4, 4.0),
+        (Scheme::Esdirk4, 4.0),
+    ] {
         let dts = [10.0, 5.0, 2.5, 1.25];
         let e: Vec<f64> = dts
             .iter()

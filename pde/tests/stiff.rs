@@ -49,12 +49,13 @@ fn all_schemes() -> Vec<SolverOptions> {
     v
 }
 
-fn fixed_schemes() -> [SolverOptions; 4] {
+fn fixed_schemes() -> [SolverOptions; 5] {
     [
         Scheme::BackwardEuler,
         Scheme::CrankNicolson,
         Scheme::TrBdf2,
         Scheme::Sdirk4,
+        Scheme::Esdirk4,
     ]
     .map(|scheme| SolverOptions {
         scheme,

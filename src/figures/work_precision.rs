@@ -13,6 +13,7 @@ fn scheme_colour(s: Scheme) -> usize {
         Scheme::Sdirk4 => 3,
         Scheme::Bdf => 4,
         Scheme::Ndf => 5,
+        Scheme::Esdirk4 => 6,
     }
 }
 
