@@ -322,8 +322,19 @@ fn a_sweep_runs_in_shards_resumes_and_collects_a_trend() {
         assert!(p.join("model.json").exists() && p.join("mixing.svg").exists());
         assert!(!p.join("savings.csv").exists() && !p.join("savings.svg").exists());
     }
-    // Done points are not run again.
-    let t = std::time::Instant::now();
+    // Done points are not run again: none of their files is written anew
+    // (their modification times stay; a timing bound would depend on the
+    // machine's load).
+    let stamps = || {
+        (0..2)
+            .flat_map(|k| {
+                let p = out.join(format!("point_{k:03}"));
+                ["run.json", "profiles.csv", "model.json"]
+                    .map(|f| std::fs::metadata(p.join(f)).unwrap().modified().unwrap())
+            })
+            .collect::<Vec<_>>()
+    };
+    let before = stamps();
     let o = kiln()
         .arg("sweep")
         .arg(dir.join("sweep.toml"))
@@ -332,10 +343,7 @@ fn a_sweep_runs_in_shards_resumes_and_collects_a_trend() {
         .output()
         .unwrap();
     assert!(o.status.success());
-    assert!(
-        t.elapsed().as_secs_f64() < 5.0,
-        "a finished sweep reruns nothing"
-    );
+    assert_eq!(stamps(), before, "a finished sweep reruns nothing");
     let o = kiln()
         .args(["sweep", "--collect"])
         .arg(&out)
