@@ -626,9 +626,10 @@ const SDIRK4_A: [[f64; 5]; 5] = [
 const SDIRK4_BHAT: [f64; 5] = [59.0 / 48.0, -17.0 / 96.0, 225.0 / 32.0, -85.0 / 12.0, 0.0];
 
 /// ESDIRK4(3)6L[2]SA (Kennedy & Carpenter 2003, the implicit part of
-/// ARK4(3)6L[2]SA): row i holds `a_ij`, j < i, of the stages after the
-/// explicit first; the diagonal is 1/4 and the last row is the solution's
-/// weights `b` (stiffly accurate).
+/// ARK4(3)6L[2]SA): row `st` holds `a_{st+1, j}`, `j <= st`, of implicit
+/// stage `st + 1` (`j = 0` is the explicit first stage, whose slope is
+/// `f(u_n)`); the diagonal, 1/4, is left out, and the last row is the
+/// solution's weights `b` but the last (stiffly accurate: `b_5 = 1/4`).
 const ESDIRK4_A: [[f64; 5]; 5] = [
     [0.25, 0.0, 0.0, 0.0, 0.0],
     [8611.0 / 62500.0, -1743.0 / 31250.0, 0.0, 0.0, 0.0],
