@@ -24,11 +24,12 @@ scene="$root/scenes/paper.toml"
 "$kiln" dem "$scene" --out "$work/settle" --duration-s 0.004 --quiet >/dev/null
 "$root/target/release/examples/checkpoint_to_lammps" "$work/settle/settled.ckpt" "$work/paper.data"
 cp "$root/bench/in.paper_lammps" "$work/"
+dt=$(python3 -c "import json; print(json.load(open('$work/settle/run.json'))['dt_s'])")
 for style in none sds; do
   (cd "$work" && OMP_NUM_THREADS=1 lmp -in in.paper_lammps -var nrun "$nrun" -var rollstyle "$style" \
-      -log "log.$style" -screen none)
+      -var dt "$dt" -log "log.$style" -screen none)
 done
-dur=$(python3 -c "print(3 * $nrun * 4e-6)")
+dur=$(python3 -c "print(3 * $nrun * $dt)")
 for th in 1 2; do
   "$kiln" dem "$scene" --out "$work/kiln$th" --settled "$work/settle/settled.ckpt" \
       --duration-s "$dur" --threads "$th" --quiet >/dev/null
@@ -45,7 +46,7 @@ def lammps(name):
 hooke, n, cn = lammps("none")
 sds, _, cn_sds = lammps("sds")
 k = {th: json.load(open(f"{w}/kiln{th}/run.json")) for th in (1, 2)}
-steps_50s = 50.0 / 4e-6
+steps_50s = 50.0 / k[1]["dt_s"]
 print(f"paper scene's settled bed, {n} particles (LAMMPS: {cn:.2f} contacts per particle at the end)")
 print(f"{'code':<44}{'threads':>8}{'particle-steps/s':>18}{'vs LAMMPS hooke':>17}{'vs LAMMPS rolling':>19}{'50 s take':>11}")
 def row(name, th, rate):

@@ -7,7 +7,8 @@
 //! - `KILN_PROBE_CASE`: `driftsat` (default: D = 0.022 cm^2/s, J = v0 sin(pi
 //!   z / L) C (1 - C), Pe = 1000), `a100` (D = 0.022 (1 + 100 C)) or
 //!   `a100sat` (both).
-//! - `KILN_PROBE_SCHEME`: `bdf` (default), `ndf`, `tr-bdf2`, `sdirk4` or `esdirk4`.
+//! - `KILN_PROBE_SCHEME`: `bdf` (default) or any other scheme of a model file
+//!   (`ndf`, `tr-bdf2`, `sdirk4`, `esdirk4`, ...).
 //! - `KILN_PROBE_TOL`: rtol = atol (default 1e-6).
 //! - `KILN_PROBE_DAMPED_S`: the damped start (default 0.05 s; 0: none).
 //! - `KILN_PROBE_DEV=1`: also the deviation from a tight reference.
@@ -30,13 +31,8 @@ fn main() {
         "a100sat" => a100sat.1,
         _ => driftsat.1,
     };
-    let scheme = match env("KILN_PROBE_SCHEME", "bdf".to_string()).as_str() {
-        "tr-bdf2" => Scheme::TrBdf2,
-        "sdirk4" => Scheme::Sdirk4,
-        "esdirk4" => Scheme::Esdirk4,
-        "ndf" => Scheme::Ndf,
-        _ => Scheme::Bdf,
-    };
+    let scheme = Scheme::parse(&env("KILN_PROBE_SCHEME", "bdf".to_string()))
+        .expect("KILN_PROBE_SCHEME: a scheme name");
     let tol = env("KILN_PROBE_TOL", 1e-6);
     let damped = env("KILN_PROBE_DAMPED_S", 0.05);
     let opts = SolverOptions {

@@ -223,8 +223,8 @@ pub fn grid_ladder(b: &Benchmark, cells: &[usize]) -> Result<Vec<Run>> {
 /// the time error and its order.
 pub fn time_ladder(b: &Benchmark, cells: usize, dts: &[f64]) -> Result<Vec<Run>> {
     let mut out = vec![];
-    // the one-step schemes (BDF chooses its own steps)
-    for &scheme in &SCHEMES[..5] {
+    // the one-step schemes (BDF and NDF choose their own steps)
+    for &scheme in SCHEMES.iter().filter(|s| !s.is_multistep()) {
         for &dt in dts {
             // SDIRK4 and ESDIRK4 without the damped start: backward-Euler
             // start steps would cap their observed order at 2.
