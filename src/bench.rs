@@ -232,6 +232,7 @@ pub fn pde(a: &PdeArgs) -> CmdResult {
             (Scheme::TrBdf2, None),
             (Scheme::Sdirk4, None),
             (Scheme::Esdirk4, None),
+            (Scheme::Rodas4p, None),
             (Scheme::Bdf, None),
             (Scheme::Bdf, Some(0.01)),
             (Scheme::Bdf, Some(0.05)),
@@ -273,7 +274,12 @@ pub fn pde(a: &PdeArgs) -> CmdResult {
         //     solved once; only the runs on the front of (Newton
         //     iterations, deviation) are timed
         let mut graded = vec![];
-        for scheme in [Scheme::TrBdf2, Scheme::Sdirk4, Scheme::Esdirk4] {
+        for scheme in [
+            Scheme::TrBdf2,
+            Scheme::Sdirk4,
+            Scheme::Esdirk4,
+            Scheme::Rodas4p,
+        ] {
             for h0 in [0.003, 0.01, 0.03, 0.1] {
                 for r in [1.3, 1.6, 2.0, 3.0] {
                     for hmax in [0.5, 1.0, 2.0, 4.0] {

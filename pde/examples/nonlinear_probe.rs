@@ -8,9 +8,14 @@
 //!   z / L) C (1 - C), Pe = 1000), `a100` (D = 0.022 (1 + 100 C)) or
 //!   `a100sat` (both).
 //! - `KILN_PROBE_SCHEME`: `bdf` (default) or any other scheme of a model file
-//!   (`ndf`, `tr-bdf2`, `sdirk4`, `esdirk4`, ...).
+//!   (`ndf`, `tr-bdf2`, `sdirk4`, `esdirk4`, `rodas4p`, ...).
 //! - `KILN_PROBE_TOL`: rtol = atol (default 1e-6).
 //! - `KILN_PROBE_DAMPED_S`: the damped start (default 0.05 s; 0: none).
+//! - `KILN_PROBE_DT0` (s): graded fixed steps instead of adaptive ones, the
+//!   first step this long, each next `KILN_PROBE_GROWTH` (default 1.3) times
+//!   the last up to `KILN_PROBE_DTMAX` (default 1 s), after
+//!   `KILN_PROBE_DAMPED_STEPS` (default 1) damped start steps; the
+//!   tolerance then sets the Newton stop only.
 //! - `KILN_PROBE_DEV=1`: also the deviation from a tight reference.
 //! - `KILN_PROBE_STEPS=1`: also the accepted steps up to each output time.
 use kiln_pde::convergence::Benchmark;
@@ -35,12 +40,26 @@ fn main() {
         .expect("KILN_PROBE_SCHEME: a scheme name");
     let tol = env("KILN_PROBE_TOL", 1e-6);
     let damped = env("KILN_PROBE_DAMPED_S", 0.05);
-    let opts = SolverOptions {
-        scheme,
-        rtol: tol,
-        atol: tol,
-        damped_start_s: (damped > 0.0).then_some(damped),
-        ..Default::default()
+    let dt0 = env("KILN_PROBE_DT0", 0.0);
+    let opts = if dt0 > 0.0 {
+        SolverOptions {
+            scheme,
+            rtol: tol,
+            atol: tol,
+            dt_fixed_s: Some(dt0),
+            dt_growth: env("KILN_PROBE_GROWTH", 1.3),
+            dt_max_s: Some(env("KILN_PROBE_DTMAX", 1.0)),
+            rannacher_steps: env("KILN_PROBE_DAMPED_STEPS", 1),
+            ..Default::default()
+        }
+    } else {
+        SolverOptions {
+            scheme,
+            rtol: tol,
+            atol: tol,
+            damped_start_s: (damped > 0.0).then_some(damped),
+            ..Default::default()
+        }
     };
     let times = [0.1, 1.0, 10.0, 50.0];
     let mut s = Solver::new(&model, 400, opts).expect("a valid model");

@@ -20,7 +20,7 @@
 //! time is shortened to land on it (so outputs are solver states and keep
 //! the bounds), and the step the controller had chosen is resumed after it.
 //!
-//! [`Scheme::Ndf`](crate::Scheme::Ndf): the numerical differentiation
+//! The NDF, [`Scheme::Ndf`]: the numerical differentiation
 //! formulas (Shampine & Reichelt's NDFs, ode15s's default). With
 //! `alpha_k = (1 - kappa_k) G_k`, the corrector becomes
 //! `y - (h / alpha_k) f(y) = y0 - sum_{j=1}^k G_j nabla^j y_n / alpha_k` and

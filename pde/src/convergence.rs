@@ -192,12 +192,13 @@ impl Benchmark {
 }
 
 /// The schemes.
-pub const SCHEMES: [Scheme; 7] = [
+pub const SCHEMES: [Scheme; 8] = [
     Scheme::BackwardEuler,
     Scheme::CrankNicolson,
     Scheme::TrBdf2,
     Scheme::Sdirk4,
     Scheme::Esdirk4,
+    Scheme::Rodas4p,
     Scheme::Bdf,
     Scheme::Ndf,
 ];
@@ -226,8 +227,8 @@ pub fn time_ladder(b: &Benchmark, cells: usize, dts: &[f64]) -> Result<Vec<Run>>
     // the one-step schemes (BDF and NDF choose their own steps)
     for &scheme in SCHEMES.iter().filter(|s| !s.is_multistep()) {
         for &dt in dts {
-            // SDIRK4 and ESDIRK4 without the damped start: backward-Euler
-            // start steps would cap their observed order at 2.
+            // the fourth-order schemes without the damped start:
+            // backward-Euler start steps would cap their observed order at 2.
             let rannacher_steps = if scheme.order() == 4 {
                 0
             } else {

@@ -6,7 +6,7 @@
 //! length_cm = 7.0
 //! cells = 200
 //! times_s = [1.0, 10.0, 50.0]
-//! scheme = "tr-bdf2"        # tr-bdf2 | bdf | ndf | sdirk4 | esdirk4 | crank-nicolson | backward-euler
+//! scheme = "tr-bdf2"        # tr-bdf2 | bdf | ndf | sdirk4 | esdirk4 | rodas4p | crank-nicolson | backward-euler
 //! rtol = 1e-6               # local error tolerances (adaptive steps)
 //! atol = 1e-8
 //! # dt_s = 0.1              # a fixed step instead of error control, then optionally
@@ -553,6 +553,7 @@ kind = "step"
             "tr-bdf2",
             "sdirk4",
             "esdirk4",
+            "rodas4p",
             "bdf",
             "ndf",
         ] {

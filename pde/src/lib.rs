@@ -17,6 +17,7 @@
 //! - [`step`]: backward Euler, Crank-Nicolson with a Rannacher start, TR-BDF2,
 //!   SDIRK4; Newton with an O(N) Thomas solve; adaptive, fixed or graded steps.
 //! - [`bdf`]: the variable-order BDF (orders 1 to 5) of ode15s.
+//! - [`rosenbrock`]: the Rosenbrock method RODASP (Rodas4P).
 //! - [`thomas`]: the twisted tridiagonal solve.
 //! - [`exact`]: the Fourier series (Eq. Axial:eq_profile), the method of
 //!   images, the erf solution, slice averages, and the norm of Eq. (sigma)
@@ -33,6 +34,7 @@ pub mod file;
 pub mod flux;
 pub mod grid;
 pub mod model;
+pub mod rosenbrock;
 pub mod step;
 pub mod thomas;
 

@@ -10,6 +10,7 @@ use crate::error::{PdeError, Result};
 use crate::flux::Operator;
 use crate::grid::Grid;
 use crate::model::Model;
+use crate::rosenbrock::{self, Tableau, RODAS4P};
 use crate::thomas::Tridiagonal;
 
 /// The time integrator.
@@ -32,8 +33,8 @@ pub enum Scheme {
     /// `I - dt/4 J`, fourth order, L-stable, embedded third-order estimate.
     /// Fewer steps than TR-BDF2 at tight tolerances.
     Sdirk4,
-    /// ESDIRK4(3)6L[2]SA of Kennedy & Carpenter (the implicit table of
-    /// their ARK4(3)6L[2]SA, 2003; ARKODE's default fourth-order DIRK): an
+    /// ESDIRK4(3)6L\[2\]SA of Kennedy & Carpenter (the implicit table of
+    /// their ARK4(3)6L\[2\]SA, 2003; ARKODE's default fourth-order DIRK): an
     /// explicit first stage (the slope at the old state, already known),
     /// then five stages sharing one matrix `I - dt/4 J`; fourth order,
     /// L-stable, stiffly accurate, stage order 2 (SDIRK4's is 1), embedded
@@ -51,6 +52,13 @@ pub enum Scheme {
     /// allow steps about a quarter longer for the same error constant, at
     /// slightly smaller stability angles. Adaptive steps only.
     Ndf,
+    /// RODASP (Steinebach 1995; Rodas4P), a Rosenbrock method: six
+    /// linearly implicit stages sharing one matrix `I - dt/4 J` with the
+    /// Jacobian at the step's start, no Newton iteration; fourth order,
+    /// L-stable, stiffly accurate, embedded third-order estimate, built to
+    /// keep its order on the method of lines of a parabolic problem. Needs
+    /// the exact Jacobian (which the operator has). See [`crate::rosenbrock`].
+    Rodas4p,
 }
 
 impl Scheme {
@@ -58,7 +66,7 @@ impl Scheme {
     pub fn order(self) -> u32 {
         match self {
             Scheme::BackwardEuler => 1,
-            Scheme::Sdirk4 | Scheme::Esdirk4 => 4,
+            Scheme::Sdirk4 | Scheme::Esdirk4 | Scheme::Rodas4p => 4,
             Scheme::Bdf | Scheme::Ndf => 5,
             _ => 2,
         }
@@ -79,6 +87,7 @@ impl Scheme {
             Scheme::Esdirk4 => "esdirk4",
             Scheme::Bdf => "bdf",
             Scheme::Ndf => "ndf",
+            Scheme::Rodas4p => "rodas4p",
         }
     }
 
@@ -92,10 +101,11 @@ impl Scheme {
             "esdirk4" => Ok(Scheme::Esdirk4),
             "bdf" => Ok(Scheme::Bdf),
             "ndf" => Ok(Scheme::Ndf),
+            "rodas4p" => Ok(Scheme::Rodas4p),
             _ => Err(PdeError::invalid(
                 "scheme",
                 s,
-                "backward-euler | crank-nicolson | tr-bdf2 | sdirk4 | esdirk4 | bdf | ndf",
+                "backward-euler | crank-nicolson | tr-bdf2 | sdirk4 | esdirk4 | bdf | ndf | rodas4p",
             )),
         }
     }
@@ -126,8 +136,8 @@ pub struct SolverOptions {
     /// `dt_max_s`), a geometrically graded schedule that resolves the fast
     /// start of a step initial state and then takes long steps. 1 = uniform.
     pub dt_growth: f64,
-    /// Damped (Rannacher) start of the one-step schemes (CN, TR-BDF2,
-    /// SDIRK4): the first `rannacher_steps` steps are each two backward-Euler
+    /// Damped (Rannacher) start of the one-step schemes (CN, TR-BDF2, SDIRK4,
+    /// ESDIRK4, RODASP): the first `rannacher_steps` steps are each two backward-Euler
     /// half steps (it caps the observed order at 2, see `convergence`). Plain
     /// CN rings on a step initial state, and TR-BDF2's stability function is
     /// negative (about `-4.8 / |dt lambda|`) for stiff modes, so both would
@@ -567,7 +577,7 @@ pub(crate) fn min_max(v: &[f64]) -> (f64, f64) {
 /// rounding error, is spread in proportion to the last increment `delta`
 /// (cells the step did not touch stay exactly as they were), so the amount
 /// never drifts.
-fn conserve(total: f64, x: &mut [f64], delta: &[f64]) {
+pub(crate) fn conserve(total: f64, x: &mut [f64], delta: &[f64]) {
     let (sx, w) = sum8_pair(x, delta);
     let defect = total - sx;
     // nothing to restore below the rounding of the sum itself
@@ -595,7 +605,7 @@ pub(crate) enum Stage {
 }
 
 /// What one step attempt produced.
-enum Attempt {
+pub(crate) enum Attempt {
     /// The step solved; the weighted local-error estimate (0 in fixed mode).
     Solved(f64),
     /// Newton failed.
@@ -610,6 +620,17 @@ enum Mode {
     TrBdf2,
     Sdirk4,
     Esdirk4,
+    Rodas4p,
+}
+
+impl Mode {
+    /// The Rosenbrock tableau of a Rosenbrock mode.
+    fn rosenbrock(self) -> Option<&'static Tableau> {
+        match self {
+            Mode::Rodas4p => Some(&RODAS4P),
+            _ => None,
+        }
+    }
 }
 
 /// SDIRK4 of Hairer & Wanner (Solving ODEs II, Table IV.6.5): five stages,
@@ -685,6 +706,8 @@ pub struct Solver {
     pub(crate) err: Vec<f64>,
     /// Stage slopes of SDIRK4 (allocated only for that scheme).
     kst: Vec<Vec<f64>>,
+    /// Workspace of the Rosenbrock schemes (allocated only for those).
+    pub(crate) ros: Option<rosenbrock::Work>,
     pub(crate) lo_bound: f64,
     pub(crate) hi_bound: f64,
     /// `sum_i C_i` of the initial state.
@@ -734,6 +757,7 @@ impl Solver {
             } else {
                 vec![]
             },
+            ros: (opts.scheme == Scheme::Rodas4p).then(|| rosenbrock::Work::new(n)),
             lo_bound: cmin - 1e-12,
             hi_bound: if model.bounded_above() {
                 cmax + 1e-12
@@ -793,6 +817,9 @@ impl Solver {
         };
         self.u.copy_from_slice(&self.initial);
         self.track_bounds();
+        if let Some(w) = self.ros.as_mut() {
+            w.reset();
+        }
         let opts = self.opts;
         let t_end = *times_s.last().unwrap();
         self.op.eval(&self.u, &mut self.f0);
@@ -847,6 +874,7 @@ impl Solver {
                     Scheme::TrBdf2 => Mode::TrBdf2,
                     Scheme::Sdirk4 => Mode::Sdirk4,
                     Scheme::Esdirk4 => Mode::Esdirk4,
+                    Scheme::Rodas4p => Mode::Rodas4p,
                     Scheme::Bdf | Scheme::Ndf => unreachable!("BDF and NDF run in run_bdf"),
                 }
             };
@@ -855,7 +883,8 @@ impl Solver {
             // exponent of the controller: the order of the error estimate
             let order = match mode {
                 Mode::Be | Mode::RannacherBe => 1.0,
-                Mode::Sdirk4 | Mode::Esdirk4 => 3.0,
+                // the fourth-order schemes embed third-order solutions
+                Mode::Sdirk4 | Mode::Esdirk4 | Mode::Rodas4p => 3.0,
                 _ => 2.0,
             };
             let err = match attempt {
@@ -955,14 +984,7 @@ impl Solver {
 
     /// Weighted RMS norm of `e` with weights `atol + rtol max(|a|, |b|)`.
     pub(crate) fn wrms(&self, e: &[f64], a: &[f64], b: &[f64]) -> f64 {
-        let (rt, at) = (self.opts.rtol, self.opts.atol);
-        let mut s = 0.0;
-        for i in 0..e.len() {
-            let w = at + rt * a[i].abs().max(b[i].abs());
-            let r = e[i] / w;
-            s += r * r;
-        }
-        (s / e.len() as f64).sqrt()
+        wrms(e, a, b, self.opts.rtol, self.opts.atol)
     }
 
     fn be(&mut self, h: f64, from_u: bool) -> bool {
@@ -1090,6 +1112,14 @@ impl Solver {
         have_prev: bool,
         h_prev: f64,
     ) -> Attempt {
+        if let Some(tab) = mode.rosenbrock() {
+            return self.try_rosenbrock(tab, h, adaptive);
+        }
+        // another scheme takes this step: a pending Rosenbrock Jacobian
+        // would belong to a state that is not the next one
+        if let Some(w) = self.ros.as_mut() {
+            w.forget_pending();
+        }
         if mode == Mode::TrBdf2 && self.op.is_linear() {
             return self.trbdf2_linear(h, adaptive);
         }
@@ -1154,6 +1184,7 @@ impl Solver {
                     }
                 }
             }
+            Mode::Rodas4p => unreachable!("taken above"),
             Mode::Sdirk4 | Mode::Esdirk4 => {
                 // SDIRK4: five implicit stages Y = rhs + h/4 f(Y). ESDIRK4:
                 // an explicit first stage, whose slope is f0, then five.
@@ -1265,6 +1296,17 @@ impl Solver {
         }
         Attempt::Solved(self.wrms(&self.err, &self.u, &self.u1))
     }
+}
+
+/// Weighted RMS norm of `e` with weights `atol + rtol max(|a|, |b|)`.
+pub(crate) fn wrms(e: &[f64], a: &[f64], b: &[f64], rt: f64, at: f64) -> f64 {
+    let mut s = 0.0;
+    for i in 0..e.len() {
+        let w = at + rt * a[i].abs().max(b[i].abs());
+        let r = e[i] / w;
+        s += r * r;
+    }
+    (s / e.len() as f64).sqrt()
 }
 
 /// Checks an output-time list: non-empty, finite, `>= 0`, non-decreasing.

@@ -38,6 +38,9 @@ fn time_orders_match_the_schemes() {
         (Scheme::Sdirk4, 2.0),
         // so does ESDIRK4's, stage order 2 notwithstanding
         (Scheme::Esdirk4, 2.0),
+        // and RODASP's (built to lessen the order reduction of RODAS, it
+        // does not escape that of the step initial state)
+        (Scheme::Rodas4p, 2.0),
     ] {
         let rs: Vec<_> = runs.iter().filter(|r| r.scheme == scheme).collect();
         let dt: Vec<f64> = rs.iter().map(|r| r.dt_s).collect();
@@ -142,6 +145,7 @@ fn smooth_data_shows_fourth_order() {
         (Scheme::TrBdf2, 2.0),
         (Scheme::Sdirk4, 4.0),
         (Scheme::Esdirk4, 4.0),
+        (Scheme::Rodas4p, 4.0),
     ] {
         let dts = [10.0, 5.0, 2.5, 1.25];
         let e: Vec<f64> = dts

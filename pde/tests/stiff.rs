@@ -49,13 +49,14 @@ fn all_schemes() -> Vec<SolverOptions> {
     v
 }
 
-fn fixed_schemes() -> [SolverOptions; 5] {
+fn fixed_schemes() -> [SolverOptions; 6] {
     [
         Scheme::BackwardEuler,
         Scheme::CrankNicolson,
         Scheme::TrBdf2,
         Scheme::Sdirk4,
         Scheme::Esdirk4,
+        Scheme::Rodas4p,
     ]
     .map(|scheme| SolverOptions {
         scheme,

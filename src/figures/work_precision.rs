@@ -14,6 +14,7 @@ fn scheme_colour(s: Scheme) -> usize {
         Scheme::Bdf => 4,
         Scheme::Ndf => 5,
         Scheme::Esdirk4 => 6,
+        Scheme::Rodas4p => 7,
     }
 }
 
