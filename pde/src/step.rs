@@ -55,9 +55,10 @@ pub enum Scheme {
     /// RODASP (Steinebach 1995; Rodas4P), a Rosenbrock method: six
     /// linearly implicit stages sharing one matrix `I - dt/4 J` with the
     /// Jacobian at the step's start, no Newton iteration; fourth order,
-    /// L-stable, stiffly accurate, embedded third-order estimate, built to
-    /// keep its order on the method of lines of a parabolic problem. Needs
-    /// the exact Jacobian (which the operator has). See [`crate::rosenbrock`].
+    /// L-stable, stiffly accurate, embedded third-order estimate; its
+    /// coefficients were chosen to lessen the order reduction of RODAS on
+    /// the method of lines of parabolic problems. Needs the exact Jacobian
+    /// (which the operator has). See [`crate::rosenbrock`].
     Rodas4p,
 }
 
@@ -156,6 +157,8 @@ pub struct SolverOptions {
     /// stiff diffusion (the raw estimate of a step initial state is far too
     /// pessimistic), but it also shrinks the estimate of fast advective
     /// errors by about the Courant number; turn it off for drift-dominated runs.
+    /// RODASP does not use it: its estimate, the difference from its
+    /// L-stable embedded solution, damps the stiff components itself.
     pub error_filter: bool,
     /// Newton iterations before a step is rejected and retried smaller.
     pub max_newton: usize,
@@ -706,7 +709,7 @@ pub struct Solver {
     pub(crate) err: Vec<f64>,
     /// Stage slopes of SDIRK4 (allocated only for that scheme).
     kst: Vec<Vec<f64>>,
-    /// Workspace of the Rosenbrock schemes (allocated only for those).
+    /// Workspace of the Rosenbrock scheme (allocated only for it).
     pub(crate) ros: Option<rosenbrock::Work>,
     pub(crate) lo_bound: f64,
     pub(crate) hi_bound: f64,
