@@ -249,7 +249,8 @@ pub struct Stats {
     pub steps: usize,
     /// Rejected steps (error too large, Newton failed, or a bound broken).
     pub rejected: usize,
-    /// Newton iterations (one per stage for a linear problem).
+    /// Newton iterations (one per stage for a linear problem; for RODASP,
+    /// which iterates nothing, its stages, each one solve like an iteration).
     pub newton_iterations: usize,
     /// Tridiagonal factorisations.
     pub factorizations: usize,
