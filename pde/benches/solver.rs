@@ -106,3 +106,40 @@ fn a100_to_50_s_bdf(b: Bencher) {
     let mut s = Solver::new(&m, 400, opts).unwrap();
     b.bench_local(|| s.run(&[0.1, 1.0, 10.0, 50.0], &mut |_, _| {}).unwrap());
 }
+
+/// The nonlinear D(C) with drift, `a100sat` (D = D0 (1 + 100 C) and the
+/// exchange drift of `driftsat`), to t = 50 s on N = 400 with RODASP on the
+/// graded schedule `kiln bench pde` picks for SciPy's 1e-6 row (first step
+/// 0.01 s, growth 1.3, largest 4 s, one damped start step); its deviation at
+/// t = 50 s from a tight SDIRK4 solution is checked once (about 1.4e-7).
+#[divan::bench(sample_count = 20)]
+fn a100sat_to_50_s_rodas4p_graded(b: Bencher) {
+    let [_, _, (_, m)] = kiln_pde::convergence::Benchmark::default().nonlinear_cases();
+    let times = [0.1, 1.0, 10.0, 50.0];
+    let opts = SolverOptions {
+        scheme: Scheme::Rodas4p,
+        dt_fixed_s: Some(0.01),
+        dt_growth: 1.3,
+        dt_max_s: Some(4.0),
+        rannacher_steps: 1,
+        rtol: 1e-5,
+        atol: 1e-5,
+        ..Default::default()
+    };
+    let tight = SolverOptions {
+        scheme: Scheme::Sdirk4,
+        rtol: 1e-11,
+        atol: 1e-11,
+        ..Default::default()
+    };
+    let reference = solve(&m, 400, &times, tight).unwrap();
+    let mut s = Solver::new(&m, 400, opts).unwrap();
+    let sol = s.solve(&times).unwrap();
+    let dev = sol.profiles[3]
+        .iter()
+        .zip(&reference.profiles[3])
+        .map(|(a, b)| (a - b).abs())
+        .fold(0.0, f64::max);
+    assert!(dev < 2e-7, "deviation at t = 50 s: {dev:e}");
+    b.bench_local(|| s.run(&times, &mut |_, _| {}).unwrap());
+}
