@@ -208,16 +208,7 @@ pub fn pde(a: &PdeArgs) -> CmdResult {
     let mut nl = vec![];
     for (name, m) in &cases {
         // the reference: the fourth-order scheme at a tight tolerance
-        let tight = SolverOptions {
-            scheme: Scheme::Sdirk4,
-            rtol: 1e-11,
-            atol: 1e-11,
-            ..Default::default()
-        };
-        let reference = Solver::new(m, 400, tight)
-            .map_err(pde_err)?
-            .solve(&times)
-            .map_err(pde_err)?;
+        let reference = Benchmark::nonlinear_reference(m, 400, &times).map_err(pde_err)?;
         let r50 = reference.profiles[3].clone();
         let dev50 = |sol: &kiln_pde::Solution| {
             sol.profiles[3]

@@ -114,7 +114,8 @@ fn a100_to_50_s_bdf(b: Bencher) {
 /// t = 50 s from a tight SDIRK4 solution is checked once (about 1.4e-7).
 #[divan::bench(sample_count = 20)]
 fn a100sat_to_50_s_rodas4p_graded(b: Bencher) {
-    let [_, _, (_, m)] = kiln_pde::convergence::Benchmark::default().nonlinear_cases();
+    use kiln_pde::convergence::Benchmark;
+    let [_, _, (_, m)] = Benchmark::default().nonlinear_cases();
     let times = [0.1, 1.0, 10.0, 50.0];
     let opts = SolverOptions {
         scheme: Scheme::Rodas4p,
@@ -126,13 +127,7 @@ fn a100sat_to_50_s_rodas4p_graded(b: Bencher) {
         atol: 1e-5,
         ..Default::default()
     };
-    let tight = SolverOptions {
-        scheme: Scheme::Sdirk4,
-        rtol: 1e-11,
-        atol: 1e-11,
-        ..Default::default()
-    };
-    let reference = solve(&m, 400, &times, tight).unwrap();
+    let reference = Benchmark::nonlinear_reference(&m, 400, &times).unwrap();
     let mut s = Solver::new(&m, 400, opts).unwrap();
     let sol = s.solve(&times).unwrap();
     let dev = sol.profiles[3]

@@ -91,16 +91,7 @@ fn main() {
     // KILN_PROBE_DEV=1: the max deviation at t = 50 s from SDIRK4 at
     // rtol = atol = 1e-11 on the same grid (the bench's reference)
     if env("KILN_PROBE_DEV", 0u8) == 1 {
-        let tight = SolverOptions {
-            scheme: Scheme::Sdirk4,
-            rtol: 1e-11,
-            atol: 1e-11,
-            ..Default::default()
-        };
-        let reference = Solver::new(&model, 400, tight)
-            .expect("a valid model")
-            .solve(&times)
-            .expect("a solution");
+        let reference = Benchmark::nonlinear_reference(&model, 400, &times).expect("a solution");
         let dev = sol.profiles[3]
             .iter()
             .zip(&reference.profiles[3])

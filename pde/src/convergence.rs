@@ -71,6 +71,22 @@ impl Benchmark {
         };
         [("driftsat", driftsat), ("a100", a100), ("a100sat", a100sat)]
     }
+
+    /// The reference the nonlinear cases' deviations are measured from:
+    /// `model` on `cells` cells by SDIRK4 at rtol = atol = 1e-11.
+    pub fn nonlinear_reference(
+        model: &Model,
+        cells: usize,
+        times_s: &[f64],
+    ) -> Result<crate::step::Solution> {
+        let tight = SolverOptions {
+            scheme: Scheme::Sdirk4,
+            rtol: 1e-11,
+            atol: 1e-11,
+            ..Default::default()
+        };
+        Solver::new(model, cells, tight)?.solve(times_s)
+    }
 }
 
 /// What reference an error is measured against.

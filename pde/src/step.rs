@@ -10,7 +10,7 @@ use crate::error::{PdeError, Result};
 use crate::flux::Operator;
 use crate::grid::Grid;
 use crate::model::Model;
-use crate::rosenbrock::{self, Tableau, RODAS4P};
+use crate::rosenbrock::{self, RODAS4P};
 use crate::thomas::Tridiagonal;
 
 /// The time integrator.
@@ -627,16 +627,6 @@ enum Mode {
     Rodas4p,
 }
 
-impl Mode {
-    /// The Rosenbrock tableau of a Rosenbrock mode.
-    fn rosenbrock(self) -> Option<&'static Tableau> {
-        match self {
-            Mode::Rodas4p => Some(&RODAS4P),
-            _ => None,
-        }
-    }
-}
-
 /// SDIRK4 of Hairer & Wanner (Solving ODEs II, Table IV.6.5): five stages,
 /// gamma = 1/4, order 4, L-stable and stiffly accurate, with an embedded
 /// third-order solution for the error estimate.
@@ -1116,8 +1106,8 @@ impl Solver {
         have_prev: bool,
         h_prev: f64,
     ) -> Attempt {
-        if let Some(tab) = mode.rosenbrock() {
-            return self.try_rosenbrock(tab, h, adaptive);
+        if mode == Mode::Rodas4p {
+            return self.try_rosenbrock(&RODAS4P, h, adaptive);
         }
         // another scheme takes this step: a pending Rosenbrock Jacobian
         // would belong to a state that is not the next one
