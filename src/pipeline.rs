@@ -490,15 +490,31 @@ pub struct Prediction {
     pub t95_s: Option<f64>,
 }
 
+/// The longest prediction: 1e18 s (3e10 years). Far beyond it the
+/// solver's steps stop growing (at about 4e14 s on average on the demo's
+/// model), so that
+/// `kiln predict --until 1e25` ran 50 million steps for four minutes before
+/// it failed; no mixing time of a drum comes near it (the paper's scene mixes
+/// in about 1e3 s, a 100 m kiln at D = 1e-6 cm^2/s in about 1e13 s).
+pub const MAX_UNTIL_S: f64 = 1e18;
+
+/// Checks a prediction's end time `until_s` given as `name`: the message
+/// names the value and the allowed range.
+pub fn check_until(name: &str, until_s: f64) -> std::result::Result<(), String> {
+    if until_s.is_finite() && until_s > 0.0 && until_s <= MAX_UNTIL_S {
+        Ok(())
+    } else {
+        Err(format!(
+            "invalid `{name}` = {until_s}: allowed a time > 0 s and at most {MAX_UNTIL_S:e} s"
+        ))
+    }
+}
+
 /// Predicts from 0 to `until_s` at `points` times, and finds when the
 /// mixing index first reaches 0.95 (to 1/200 of the output interval,
 /// linear between those times).
 pub fn predict(m: &ReducedModel, until_s: f64, points: usize) -> Result<Prediction> {
-    if !(until_s.is_finite() && until_s > 0.0) {
-        return Err(anyhow!(
-            "invalid `--until` = {until_s}: allowed a time > 0 s"
-        ));
-    }
+    check_until("--until", until_s).map_err(|e| anyhow!(e))?;
     let n = points.max(2);
     let times_s: Vec<f64> = (0..n)
         .map(|k| until_s * k as f64 / (n - 1) as f64)

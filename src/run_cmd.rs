@@ -588,12 +588,7 @@ fn micro_figures(t: &MicroTables, length_cm: f64) -> Result<([String; 2], f64)> 
 
 /// `kiln run`.
 pub fn run(a: &RunArgs) -> CmdResult {
-    if !(a.until.is_finite() && a.until > 0.0) {
-        return Err(input(format!(
-            "invalid `--until` = {}: allowed a time > 0 s",
-            a.until
-        )));
-    }
+    pipeline::check_until("--until", a.until).map_err(input)?;
     let sc = scene_of(&a.scene, a.demo, a.duration_s)?;
     let scene_arg = a
         .scene
@@ -671,12 +666,7 @@ pub fn predict(a: &PredictArgs) -> CmdResult {
         }
         m.selected = c.clone();
     }
-    if !(a.until.is_finite() && a.until > 0.0) {
-        return Err(input(format!(
-            "invalid `--until` = {}: allowed a time > 0 s",
-            a.until
-        )));
-    }
+    pipeline::check_until("--until", a.until).map_err(input)?;
     std::fs::create_dir_all(&a.out).map_err(|e| failed(e.into()))?;
     let pr = write_prediction(&a.out, &m, a.until).map_err(failed)?;
     let dem = Profiles {
@@ -815,6 +805,7 @@ fn sw_values_index(dir: &Path, v: f64) -> Result<usize, crate::CmdError> {
 
 /// `kiln figures DIR`.
 pub fn figures(dir: &Path, until: f64) -> CmdResult {
+    pipeline::check_until("--until", until).map_err(input)?;
     if !dir.join("run.json").exists() {
         return Err(input(format!(
             "{}: not a kiln run folder (no run.json)",

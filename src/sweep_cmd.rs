@@ -143,12 +143,7 @@ fn read_sweep(path: &Path) -> Result<SweepFile, CmdError> {
             "invalid `values` = []: allowed at least one value".into(),
         ));
     }
-    if !(sw.until_s.is_finite() && sw.until_s > 0.0) {
-        return Err(input(format!(
-            "invalid `until_s` = {}: allowed a time > 0 s",
-            sw.until_s
-        )));
-    }
+    crate::pipeline::check_until("until_s", sw.until_s).map_err(input)?;
     Ok(sw)
 }
 

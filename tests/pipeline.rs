@@ -270,16 +270,31 @@ fn a_tiny_scene_goes_through_dem_fit_prediction_and_figures() {
         .output()
         .unwrap();
     assert_eq!(o.status.code(), Some(2));
-    let o = kiln()
-        .arg("predict")
-        .arg(out.join("model.json"))
-        .args(["--until", "-5", "--out"])
-        .arg(dir.join("x"))
-        .output()
-        .unwrap();
-    let err = String::from_utf8_lossy(&o.stderr);
-    assert_eq!(o.status.code(), Some(2), "{err}");
-    assert!(err.contains("--until"), "{err}");
+    // `kiln predict` of the run's model to `until` into `into`
+    let predict_to = |until: &str, into: &str| {
+        kiln()
+            .arg("predict")
+            .arg(out.join("model.json"))
+            .args(["--until", until, "--out"])
+            .arg(dir.join(into))
+            .output()
+            .unwrap()
+    };
+    // Far end times: 1e12 s runs (it failed at t = 0 with "step size
+    // underflows" before the step floor was made relative to the current
+    // time, found in a review); below 0 and beyond 1e18 s it is an input
+    // error naming the flag and the range (1e25 used to run 50 million
+    // steps for four minutes, then fail).
+    for until in ["-5", "1e25"] {
+        let o = predict_to(until, "x");
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{err}");
+        assert!(err.contains("--until") && err.contains("1e18"), "{err}");
+    }
+    let o = predict_to("1e12", "far");
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let far = kiln_pde::file::Profiles::read(&dir.join("far").join("prediction.csv")).unwrap();
+    assert!(spread(far.c.last().unwrap()) < 1e-6);
     let o = kiln()
         .arg("figures")
         .arg(dir.join("nothing"))

@@ -205,7 +205,7 @@ impl Solver {
                     reason: format!("more than max_steps = {} steps", opts.max_steps),
                 });
             }
-            if h < 1e-15 * t_end.max(1e-300) {
+            if crate::step::underflows(h, t) {
                 return Err(PdeError::IntegrationFailed {
                     t_s: t,
                     reason: format!("step size {h:e} s underflows"),

@@ -852,7 +852,7 @@ impl Solver {
             } else {
                 (dt, false)
             };
-            if h < 1e-15 * target.max(1e-300) && !lands {
+            if underflows(h, t) && !lands {
                 return Err(PdeError::IntegrationFailed {
                     t_s: t,
                     reason: format!("step size {h:e} s underflows"),
@@ -1290,6 +1290,16 @@ impl Solver {
         }
         Attempt::Solved(self.wrms(&self.err, &self.u, &self.u1))
     }
+}
+
+/// Whether a step of `h` seconds from time `t` is too small to move `t`:
+/// h < 1e-15 |t| (a few units in the last place of t, as SciPy's
+/// `min_step = 10 |nextafter(t) - t|`), or h below 1e-300 s. Relative to
+/// the current time, not to the end of the run: a step of 1e-5 s is fine
+/// at t = 0 on the way to t = 1e12 s (found in a review: `kiln predict
+/// --until 1e12` failed at t = 0 with "step size 1e-5 s underflows").
+pub(crate) fn underflows(h: f64, t: f64) -> bool {
+    h < 1e-15 * t.abs() || h < 1e-300
 }
 
 /// Weighted RMS norm of `e` with weights `atol + rtol max(|a|, |b|)`.

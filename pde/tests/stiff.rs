@@ -283,6 +283,34 @@ fn steps_far_above_and_below_the_diffusive_time() {
     }
 }
 
+/// Regression (found in a review, not an issue): the step-size floor was
+/// 1e-15 times the next output time, so that a run with outputs at 1 s and
+/// at 1e12 s (`kiln predict --until 1e12`) failed at once from t = 0 with
+/// "step size 1e-5 s underflows". The floor is now relative to the current
+/// time: every adaptive scheme starts with small steps and reaches the mixed
+/// state, and the early output still matches the exact solution.
+#[test]
+fn a_far_end_time_does_not_starve_the_first_steps() {
+    let times = [1.0, 1e8, 1e12];
+    let ex = StepSolution::paper(L, D).unwrap();
+    for opts in all_schemes() {
+        let sol = check(&Model::paper(L, D), 400, &times, opts);
+        let g = sol.grid;
+        let i = 185; // z = -2.5 mm, where C(1 s) is about 0.89
+        let a = ex.average(g.face(i), g.face(i + 1), 1.0, 1e-15);
+        assert!(
+            (sol.profiles[0][i] - a).abs() < 1e-3,
+            "{:?}: C = {} against {a} at t = 1 s",
+            opts.scheme,
+            sol.profiles[0][i]
+        );
+        for p in &sol.profiles[1..] {
+            let dev = p.iter().map(|c| (c - 0.5).abs()).fold(0.0, f64::max);
+            assert!(dev < 1e-6, "{:?}: max |C - 1/2| = {dev:e}", opts.scheme);
+        }
+    }
+}
+
 #[test]
 fn nonlinear_with_drift_and_table_forms() {
     let m = Model {
