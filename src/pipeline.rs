@@ -505,7 +505,7 @@ pub fn check_until(name: &str, until_s: f64) -> std::result::Result<(), String> 
         Ok(())
     } else {
         Err(format!(
-            "invalid `{name}` = {until_s}: allowed a time > 0 s and at most {MAX_UNTIL_S:e} s"
+            "invalid `{name}` = {until_s:?}: allowed a time > 0 s and at most {MAX_UNTIL_S:e} s"
         ))
     }
 }
