@@ -492,10 +492,10 @@ pub struct Prediction {
 
 /// The longest prediction: 1e18 s (3e10 years). Far beyond it the
 /// solver's steps stop growing (at about 4e14 s on average on the demo's
-/// model), so that
-/// `kiln predict --until 1e25` ran 50 million steps for four minutes before
-/// it failed; no mixing time of a drum comes near it (the paper's scene mixes
-/// in about 1e3 s, a 100 m kiln at D = 1e-6 cm^2/s in about 1e13 s).
+/// model), so that `kiln predict --until 1e25` ran 50 million steps for four
+/// minutes before it failed. No mixing time comes near it: the slowest mode
+/// of the step decays to a mixing index of 0.95 in about 0.3 L^2 / D, about
+/// 700 s for the paper's drum and 3e13 s for a 100 m kiln at D = 1e-6 cm^2/s.
 pub const MAX_UNTIL_S: f64 = 1e18;
 
 /// Checks a prediction's end time `until_s` given as `name`: the message
