@@ -392,8 +392,8 @@ pub struct DemArgs {
     /// Settling steps before the measured runs (the drum turns from step 0).
     #[arg(long, default_value_t = 50_000)]
     pub settle_steps: u64,
-    /// Steps of each of the three measured runs (the best counts).
-    #[arg(long, default_value_t = 10_000)]
+    /// Steps of each of the three measured runs (the best counts), at least 1.
+    #[arg(long, default_value_t = 10_000, value_parser = clap::value_parser!(u64).range(1..))]
     pub steps: u64,
     /// Print one JSON object.
     #[arg(long)]

@@ -193,6 +193,15 @@ fn bad_input_exits_2_with_a_message_naming_the_field() {
         .output()
         .unwrap();
     assert_eq!(o.status.code(), Some(2));
+    // no measured steps: an error naming the flag (it printed 0
+    // particle-steps/s and NaN % stage shares)
+    let o = kiln()
+        .args(["bench", "dem", "--steps", "0", "--settle-steps", "0"])
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(err.contains("--steps"), "{err}");
 }
 
 #[test]
