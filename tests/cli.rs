@@ -628,8 +628,28 @@ fn dem_bad_scenes_exit_2_naming_the_key() {
         .arg(dir.join("nothing-here"))
         .output()
         .unwrap();
-    assert_ne!(out.status.code(), Some(0));
-    assert!(!String::from_utf8_lossy(&out.stderr).contains("panicked"));
+    // an input error that says what --resume needs (it was the OS's "No
+    // such file or directory", printed twice)
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(err.contains("no checkpoint to resume from"), "{err}");
+    assert!(!err.contains("panicked"), "{err}");
+    // a missing file is named once with the OS's reason once (the Io
+    // errors of kiln-pde and kiln-dem had the reason in their message and
+    // as their source, and `{:#}` printed it twice)
+    for args in [
+        vec!["fit", "/nonexistent/profiles.csv"],
+        vec!["dem", "/nonexistent/scene.toml", "--out", "/tmp/kiln-no"],
+    ] {
+        let out = kiln().args(&args).output().unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_ne!(out.status.code(), Some(0), "{args:?}");
+        assert_eq!(
+            err.matches("No such file or directory").count(),
+            1,
+            "{args:?}: {err}"
+        );
+    }
 }
 
 /// A reader that goes away before kiln writes (`kiln ... | head -c 10`)

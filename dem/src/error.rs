@@ -24,12 +24,13 @@ pub enum DemError {
         message: String,
     },
     /// A file could not be read or written.
-    #[error("{path}: {source}")]
+    #[error("{path}: {error}")]
     Io {
         /// File that failed.
         path: String,
-        /// The underlying error.
-        source: std::io::Error,
+        /// The underlying error, in the message (and so not also a
+        /// `source()`, which `{:#}` would print a second time).
+        error: std::io::Error,
     },
     /// The run became unphysical (NaN, a particle outside the drum); the
     /// last good checkpoint, if any, is kept.
@@ -67,8 +68,8 @@ pub(crate) fn invalid(key: &str, value: impl std::fmt::Display, allowed: &str) -
 
 /// Shorthand for an [`DemError::Io`].
 pub(crate) fn io(path: &std::path::Path) -> impl FnOnce(std::io::Error) -> DemError + '_ {
-    move |source| DemError::Io {
+    move |error| DemError::Io {
         path: path.display().to_string(),
-        source,
+        error,
     }
 }

@@ -85,6 +85,14 @@ pub fn run(
     let ckpt_path = dir.join("checkpoint.ckpt");
     let hash = scene.hash();
     let (mut sim, mut rec) = if opts.resume {
+        if !ckpt_path.exists() {
+            return Err(DemError::Parse {
+                path: ckpt_path.display().to_string(),
+                message: "no checkpoint to resume from: `--resume` continues a run \
+                          that wrote one into this folder; leave it out to start"
+                    .into(),
+            });
+        }
         let c = Checkpoint::read(&ckpt_path)?;
         if c.scene_hash != hash {
             return Err(DemError::Parse {

@@ -23,12 +23,13 @@ pub enum PdeError {
         message: String,
     },
     /// A file could not be read or written.
-    #[error("{path}: {source}")]
+    #[error("{path}: {error}")]
     Io {
         /// File that failed.
         path: String,
-        /// The underlying error.
-        source: std::io::Error,
+        /// The underlying error, in the message (and so not also a
+        /// `source()`, which `{:#}` would print a second time).
+        error: std::io::Error,
     },
     /// The time integrator could not make progress.
     #[error("time integration failed at t = {t_s} s: {reason}")]

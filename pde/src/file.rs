@@ -131,7 +131,7 @@ impl ModelFile {
     pub fn read(path: &Path) -> Result<Self> {
         let text = std::fs::read_to_string(path).map_err(|e| PdeError::Io {
             path: path.display().to_string(),
-            source: e,
+            error: e,
         })?;
         Self::parse(
             &text,
@@ -380,7 +380,7 @@ impl Profiles {
         let name = path.display().to_string();
         let text = std::fs::read_to_string(path).map_err(|e| PdeError::Io {
             path: name.clone(),
-            source: e,
+            error: e,
         })?;
         Self::parse(&text, &name)
     }
@@ -502,7 +502,7 @@ impl Profiles {
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
     let io = |e| PdeError::Io {
         path: path.display().to_string(),
-        source: e,
+        error: e,
     };
     if let Some(dir) = path.parent() {
         if !dir.as_os_str().is_empty() {
