@@ -209,14 +209,7 @@ pub fn pde(a: &PdeArgs) -> CmdResult {
     for (name, m) in &cases {
         // the reference: the fourth-order scheme at a tight tolerance
         let reference = Benchmark::nonlinear_reference(m, 400, &times).map_err(pde_err)?;
-        let r50 = reference.profiles[3].clone();
-        let dev50 = |sol: &kiln_pde::Solution| {
-            sol.profiles[3]
-                .iter()
-                .zip(&r50)
-                .map(|(a, b)| (a - b).abs())
-                .fold(0.0, f64::max)
-        };
+        let dev50 = |sol: &kiln_pde::Solution| Benchmark::deviation_at_end(sol, &reference);
         let mut ladder = vec![];
         // (a) adaptive step size over tolerances
         for (scheme, damp, tol) in [
@@ -321,7 +314,7 @@ pub fn pde(a: &PdeArgs) -> CmdResult {
                 stats,
             });
         }
-        nl.push((name, ladder, r50));
+        nl.push((name, ladder, reference.profiles[3].clone()));
     }
     if a.json {
         let nl_json: Vec<String> = nl

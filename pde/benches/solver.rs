@@ -130,11 +130,7 @@ fn a100sat_to_50_s_rodas4p_graded(b: Bencher) {
     let reference = Benchmark::nonlinear_reference(&m, 400, &times).unwrap();
     let mut s = Solver::new(&m, 400, opts).unwrap();
     let sol = s.solve(&times).unwrap();
-    let dev = sol.profiles[3]
-        .iter()
-        .zip(&reference.profiles[3])
-        .map(|(a, b)| (a - b).abs())
-        .fold(0.0, f64::max);
+    let dev = Benchmark::deviation_at_end(&sol, &reference);
     assert!(dev < 2e-7, "deviation at t = 50 s: {dev:e}");
     b.bench_local(|| s.run(&times, &mut |_, _| {}).unwrap());
 }

@@ -92,11 +92,7 @@ fn main() {
     // rtol = atol = 1e-11 on the same grid (the bench's reference)
     if env("KILN_PROBE_DEV", 0u8) == 1 {
         let reference = Benchmark::nonlinear_reference(&model, 400, &times).expect("a solution");
-        let dev = sol.profiles[3]
-            .iter()
-            .zip(&reference.profiles[3])
-            .map(|(a, b)| (a - b).abs())
-            .fold(0.0, f64::max);
+        let dev = Benchmark::deviation_at_end(&sol, &reference);
         println!("max deviation at t = 50 s: {dev:.2e}");
     }
     let reps = env("KILN_PROBE_REPS", 200usize);

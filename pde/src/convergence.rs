@@ -87,6 +87,19 @@ impl Benchmark {
         };
         Solver::new(model, cells, tight)?.solve(times_s)
     }
+
+    /// The deviation the nonlinear cases report: max |C - C_ref| over the
+    /// cells at the last output time of `sol` against `reference` (from
+    /// [`Benchmark::nonlinear_reference`] at the same times and cells).
+    pub fn deviation_at_end(sol: &crate::step::Solution, reference: &crate::step::Solution) -> f64 {
+        let (Some(a), Some(b)) = (sol.profiles.last(), reference.profiles.last()) else {
+            return 0.0;
+        };
+        a.iter()
+            .zip(b)
+            .map(|(a, b)| (a - b).abs())
+            .fold(0.0, f64::max)
+    }
 }
 
 /// What reference an error is measured against.
