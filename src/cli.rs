@@ -4,7 +4,7 @@ use std::path::PathBuf;
 
 use clap::{Parser, Subcommand};
 
-use crate::CmdResult;
+use crate::error::CmdResult;
 
 /// kiln: axial mixing in rotating cylinders.
 #[derive(Debug, Parser)]
@@ -38,34 +38,34 @@ pub enum Command {
     /// Exact slice averages of the step problem with constant D (tidy CSV t_s,z_cm,c).
     ///
     /// Example: kiln analytic --d-cm2-s 0.022 --length-cm 7 --slices 22 --times 1,10,50 --out exact.csv
-    Analytic(crate::analytic::Args),
+    Analytic(crate::cmd::analytic::Args),
     /// A LAMMPS / LIGGGHTS custom dump into profiles and D_m / drift per slice.
     ///
     /// Example: kiln dump run.dump --dt-s 1e-5 --z-min 0 --length 0.07 --small-type 2 --out-profiles p.csv --out-micro m.csv
-    Dump(crate::dump_cmd::Args),
+    Dump(crate::cmd::dump::Args),
     /// The DEM stage: a scene (TOML) or the embedded demo into a run folder
     /// (profiles.csv, run.json, angles, energy, tracks, VTK snapshots, checkpoints).
     ///
     /// Example: kiln dem scenes/paper.toml --out runs/paper   (or: kiln dem --demo --out runs/demo)
-    Dem(crate::dem_cmd::Args),
+    Dem(crate::cmd::dem::Args),
     /// The whole pipeline: DEM, profiles, the fitted reduced model (model.json),
     /// its long-time prediction, the error against continued DEM, every figure
     /// and index.html, in one folder.
     ///
     /// Example: kiln run scenes/paper.toml --out runs/paper --until 600   (or: kiln run --demo --out runs/demo)
-    Run(crate::run_cmd::RunArgs),
+    Run(crate::cmd::run::RunArgs),
     /// Long-time mixing from a fitted model without DEM: profiles, interface
     /// position and width, the time to a mixing index of 0.95.
     ///
     /// Example: kiln predict runs/demo/model.json --until 600 --out runs/predict
-    Predict(crate::run_cmd::PredictArgs),
+    Predict(crate::cmd::predict::PredictArgs),
     /// Parameter sweeps (mu, Omega, rho/rho_l, fill, seed) as independent, resumable
     /// points run in parallel; --shard i/n splits them across machines (a
     /// Slurm job array: --shard $SLURM_ARRAY_TASK_ID/$SLURM_ARRAY_TASK_COUNT);
     /// --collect gathers the points and fits the trend.
     ///
     /// Example: kiln sweep sweeps/omega.toml --out runs/omega && kiln sweep --collect runs/omega
-    Sweep(crate::sweep_cmd::Args),
+    Sweep(crate::cmd::sweep::Args),
     /// Redraws every figure (and index.html) of a run folder from its files.
     ///
     /// Example: kiln figures runs/demo
@@ -79,7 +79,7 @@ pub enum Command {
     /// Fits D, D(C), a drift and t0 to concentration profiles (the paper's norm method, the exact series, erf, finite volumes).
     ///
     /// Example: kiln fit profiles.csv --method norm --json
-    Fit(crate::fit_cmd::Args),
+    Fit(crate::cmd::fit::Args),
     /// The 1-D diffusion-drift solver.
     Pde {
         /// The subcommand.
@@ -129,34 +129,63 @@ pub enum BenchCommand {
     /// kiln-pde: time to a given accuracy and cell-steps per second.
     ///
     /// Example: kiln bench pde --json
-    Pde(crate::bench::PdeArgs),
+    Pde(crate::cmd::bench::PdeArgs),
     /// kiln-dem: particle-steps per second on the drum benchmark (the LAMMPS peer's case).
     ///
     /// Example: kiln bench dem --threads 2 --json
-    Dem(crate::bench::DemArgs),
+    Dem(crate::cmd::bench::DemArgs),
 }
 
 /// Runs a parsed command line.
 pub fn run(cli: Cli) -> CmdResult {
     match cli.command {
-        Command::Demo { out, quick, no_dem } => crate::demo::run(&out, quick, !no_dem),
-        Command::Analytic(a) => crate::analytic::run(&a),
-        Command::Fit(a) => crate::fit_cmd::run(&a),
-        Command::Dump(a) => crate::dump_cmd::run(&a),
-        Command::Dem(a) => crate::dem_cmd::run(&a),
-        Command::Run(a) => crate::run_cmd::run(&a),
-        Command::Predict(a) => crate::run_cmd::predict(&a),
-        Command::Sweep(a) => crate::sweep_cmd::run(&a),
-        Command::Figures { dir, until } => crate::run_cmd::figures(&dir, until),
+        Command::Demo { out, quick, no_dem } => crate::cmd::demo::run(&out, quick, !no_dem),
+        Command::Analytic(a) => crate::cmd::analytic::run(&a),
+        Command::Fit(a) => crate::cmd::fit::run(&a),
+        Command::Dump(a) => crate::cmd::dump::run(&a),
+        Command::Dem(a) => crate::cmd::dem::run(&a),
+        Command::Run(a) => crate::cmd::run::run(&a),
+        Command::Predict(a) => crate::cmd::predict::predict(&a),
+        Command::Sweep(a) => crate::cmd::sweep::run(&a),
+        Command::Figures { dir, until } => crate::cmd::figures::figures(&dir, until),
         Command::Pde { command } => match command {
-            PdeCommand::Solve { model, out, slices } => crate::pde_cmd::solve(&model, &out, slices),
-            PdeCommand::Convergence { out, quick } => {
-                crate::pde_cmd::convergence(&out, quick).map(|_| ())
+            PdeCommand::Solve { model, out, slices } => {
+                crate::cmd::pde::solve(&model, &out, slices)
             }
+            PdeCommand::Convergence { out, quick } => crate::cmd::pde::convergence(&out, quick),
         },
         Command::Bench { command } => match command {
-            BenchCommand::Pde(a) => crate::bench::pde(&a),
-            BenchCommand::Dem(a) => crate::bench::dem(&a),
+            BenchCommand::Pde(a) => crate::cmd::bench::pde(&a),
+            BenchCommand::Dem(a) => crate::cmd::bench::dem(&a),
         },
+    }
+}
+
+/// The candidates of model.json (`kiln predict --candidate`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum Candidate {
+    /// Constant D.
+    #[value(name = "constant")]
+    Constant,
+    /// D(C) = d0 + d1 C.
+    #[value(name = "linear")]
+    Linear,
+    /// Constant D with an exchange drift u C (1 - C).
+    #[value(name = "constant+exchange")]
+    ConstantExchange,
+    /// Constant D with an advective drift v C.
+    #[value(name = "constant+advective")]
+    ConstantAdvective,
+}
+
+impl From<Candidate> for kiln_pipeline::model::CandidateName {
+    fn from(c: Candidate) -> Self {
+        use kiln_pipeline::model::CandidateName as N;
+        match c {
+            Candidate::Constant => N::Constant,
+            Candidate::Linear => N::Linear,
+            Candidate::ConstantExchange => N::ConstantExchange,
+            Candidate::ConstantAdvective => N::ConstantAdvective,
+        }
     }
 }

@@ -1,3 +1,14 @@
+//! kiln: axial mixing in rotating cylinders. This binary is the command
+//! line only: each command parses its flags, calls the library crates
+//! (kiln-dem, kiln-pde, kiln-fits, kiln-pipeline) and prints; `error` maps
+//! every crate's error to an exit code.
+#![warn(missing_docs)]
+
+mod cli;
+mod cmd;
+mod error;
+mod progress;
+
 use clap::Parser;
 
 fn main() {
@@ -10,8 +21,8 @@ fn main() {
     unsafe {
         libc::signal(libc::SIGPIPE, libc::SIG_DFL);
     }
-    let cli = kiln::cli::Cli::parse();
-    if let Err(e) = kiln::cli::run(cli) {
+    let cli = cli::Cli::parse();
+    if let Err(e) = cli::run(cli) {
         eprintln!("kiln: error: {:#}", e.error);
         std::process::exit(e.code);
     }

@@ -317,6 +317,18 @@ fn a_sweep_runs_in_shards_resumes_and_collects_a_trend() {
     )
     .unwrap();
     let out = dir.join("out");
+    // --prepare: the shared settled bed and the sweep's files, no point
+    let o = kiln()
+        .arg("sweep")
+        .arg(dir.join("sweep.toml"))
+        .args(["--prepare", "--out"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(out.join("settled.ckpt").exists() && out.join("sweep.toml").exists());
+    assert!(!out.join("point_000").exists());
+    let settled = std::fs::read(out.join("settled.ckpt")).unwrap();
     for shard in ["0/2", "1/2"] {
         let o = kiln()
             .arg("sweep")
@@ -327,9 +339,10 @@ fn a_sweep_runs_in_shards_resumes_and_collects_a_trend() {
             .unwrap();
         assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     }
-    assert!(
-        out.join("settled.ckpt").exists(),
-        "one settled bed for all points"
+    assert_eq!(
+        std::fs::read(out.join("settled.ckpt")).unwrap(),
+        settled,
+        "one settled bed for all points, the prepared one"
     );
     // point_savings = false: the points have their model but no savings rows.
     for k in 0..2 {

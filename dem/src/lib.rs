@@ -31,6 +31,7 @@ pub mod forces;
 pub mod integrate;
 pub mod measure;
 pub mod neighbor;
+pub mod record;
 pub mod rng;
 pub mod run;
 pub mod scene;
@@ -42,6 +43,7 @@ mod team;
 pub mod walls;
 
 pub use error::{DemError, Result};
+pub use record::{RunDir, RunRecord};
 pub use run::{run, Progress, RunOptions, RunSummary};
 pub use scene::Scene;
 pub use sim::{SimOptions, Simulation};

@@ -4,9 +4,10 @@
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use crate::checkpoint::{write_atomic, Checkpoint};
+use crate::checkpoint::Checkpoint;
 use crate::error::{io, DemError, Result};
 use crate::measure::Recorder;
+use crate::record::file;
 use crate::scene::Scene;
 use crate::sim::{SimOptions, Simulation};
 
@@ -82,7 +83,7 @@ pub fn run(
         parallel: threads > 1,
         track_energy: scene.file.output.energy_every_s.is_some(),
     };
-    let ckpt_path = dir.join("checkpoint.ckpt");
+    let ckpt_path = dir.join(file::CHECKPOINT);
     let hash = scene.hash();
     let (mut sim, mut rec) = if opts.resume {
         if !ckpt_path.exists() {
@@ -182,7 +183,7 @@ pub fn run(
                 energy: sim.energy,
                 recorder: String::new(),
             }
-            .write(&dir.join("settled.ckpt"))?;
+            .write(&dir.join(file::SETTLED))?;
         }
         rec.sample(&sim)?;
         if let (Some(ce), Some(k)) = (ckpt_every, sim.drum_steps()) {
@@ -235,7 +236,7 @@ pub fn run(
     let wall = start.elapsed().as_secs_f64();
     let steps = sim.step - first_step;
     let mut files = rec.finish(&sim)?;
-    files.push("run.json".into());
+    files.push(file::RUN_JSON.into());
     let summary = RunSummary {
         particles: n,
         steps,
@@ -289,69 +290,84 @@ fn write_run_json(
     threads: usize,
     opts: &RunOptions,
 ) -> Result<()> {
+    use crate::record::{PairRecord, RunDir, RunRecord, SpeciesRecord, StageWall};
     let sc = &sim.scene;
     let names: Vec<&str> = sc.species.iter().map(|s| s.name.as_str()).collect();
     let mut pairs = vec![];
+    let pair = |name: String, p: &crate::species::PairParams, k_s: Option<f64>| PairRecord {
+        pair: name,
+        m_eff_kg: p.m_eff,
+        gamma_n_kg_s: p.gamma_n,
+        gamma_s_kg_s: p.gamma_s,
+        k_s_n_m: k_s,
+        mu: p.mu,
+        restitution: p.restitution,
+        contact_time_s: p.contact_time_s,
+    };
     for a in 0..sc.species.len() {
         for b in a..sc.species.len() {
-            let p = sc.pairs.pair(a, b);
-            pairs.push(serde_json::json!({
-                "pair": format!("{}-{}", names[a], names[b]),
-                "m_eff_kg": p.m_eff, "gamma_n_kg_s": p.gamma_n, "gamma_s_kg_s": p.gamma_s,
-                "mu": p.mu, "restitution": p.restitution, "contact_time_s": p.contact_time_s,
-            }));
+            pairs.push(pair(
+                format!("{}-{}", names[a], names[b]),
+                sc.pairs.pair(a, b),
+                None,
+            ));
         }
         let p = &sc.pairs.wall[a];
-        pairs.push(serde_json::json!({
-            "pair": format!("{}-wall", names[a]),
-            "m_eff_kg": p.m_eff, "gamma_n_kg_s": p.gamma_n, "gamma_s_kg_s": p.gamma_s,
-            "k_s_n_m": p.k_s, "mu": p.mu, "restitution": p.restitution,
-            "contact_time_s": p.contact_time_s,
-        }));
+        pairs.push(pair(format!("{}-wall", names[a]), p, Some(p.k_s)));
     }
     let t = &sim.timers;
-    let j = serde_json::json!({
-        "kiln_version": env!("CARGO_PKG_VERSION"),
-        "scene_hash": sc.hash(),
-        "scene": sc.file,
-        "scene_toml": sc.to_toml(),
-        "particles": s.particles,
-        "species": sc.species.iter().map(|s| serde_json::json!({
-            "name": s.name, "count": s.count, "diameter_mm": 2e3 * s.radius_m,
-            "density_kg_m3": s.density_kg_m3, "mass_kg": s.mass_kg, "mu": s.mu})).collect::<Vec<_>>(),
-        "dt_s": sim.dt,
-        "settle_steps": sim.settle_steps,
-        "steps_total": sim.step,
-        "steps": s.steps,
-        "duration_s": sc.duration_s,
-        "length_cm": sc.length_m * 100.0,
-        "radius_cm": sc.radius_m * 100.0,
-        "slices": sc.file.output.slices,
-        "interface_z_cm": (sc.interface_m - 0.5 * sc.length_m) * 100.0,
-        "froude": sc.froude(),
-        "wall_s": s.total_wall_s,
-        "segment_wall_s": s.wall_s,
-        "segments": s.segments,
-        "particle_steps_per_s": s.particle_steps_per_s,
-        "threads": threads,
-        "resumed": opts.resume,
-        "settled_from": opts.settled.as_ref().map(|p| p.display().to_string()),
-        "stage_wall_s": {
-            "integrate": t.integrate.as_secs_f64(), "neighbor": t.neighbor.as_secs_f64(),
-            "forces": t.forces.as_secs_f64(), "measure": t.measure.as_secs_f64(),
+    RunRecord {
+        kiln_version: env!("CARGO_PKG_VERSION").into(),
+        scene_hash: sc.hash(),
+        scene: sc.file.clone(),
+        scene_toml: sc.to_toml(),
+        particles: s.particles,
+        species: sc
+            .species
+            .iter()
+            .map(|s| SpeciesRecord {
+                name: s.name.clone(),
+                count: s.count,
+                diameter_mm: 2e3 * s.radius_m,
+                density_kg_m3: s.density_kg_m3,
+                mass_kg: s.mass_kg,
+                mu: s.mu,
+            })
+            .collect(),
+        dt_s: sim.dt,
+        settle_steps: sim.settle_steps,
+        steps_total: sim.step,
+        steps: s.steps,
+        duration_s: sc.duration_s,
+        length_cm: sc.length_m * 100.0,
+        radius_cm: sc.radius_m * 100.0,
+        slices: sc.file.output.slices,
+        interface_z_cm: (sc.interface_m - 0.5 * sc.length_m) * 100.0,
+        froude: sc.froude(),
+        wall_s: s.total_wall_s,
+        segment_wall_s: s.wall_s,
+        segments: s.segments,
+        particle_steps_per_s: s.particle_steps_per_s,
+        threads,
+        resumed: opts.resume,
+        settled_from: opts.settled.as_ref().map(|p| p.display().to_string()),
+        stage_wall_s: StageWall {
+            integrate: t.integrate.as_secs_f64(),
+            neighbor: t.neighbor.as_secs_f64(),
+            forces: t.forces.as_secs_f64(),
+            measure: t.measure.as_secs_f64(),
         },
-        "neighbor_builds": sim.nl.builds,
-        "neighbor_pairs_per_particle": sim.nl.pairs() as f64 / s.particles.max(1) as f64,
-        "pairs": pairs,
-        "shortest_contact_time_s": sc.pairs.shortest_contact_time_s(),
-        "paper_contact_time_s": 8.5e-5,
-        "kinetic_energy_j": sim.kinetic_energy(),
-        "dissipated_j": sim.energy.dissipated_j,
-        "wall_work_j": sim.energy.wall_work_j,
-        "files": s.files,
-    });
-    write_atomic(
-        &dir.join("run.json"),
-        serde_json::to_string_pretty(&j).expect("json").as_bytes(),
-    )
+        neighbor_builds: sim.nl.builds,
+        neighbor_pairs_per_particle: sim.nl.pairs() as f64 / s.particles.max(1) as f64,
+        pairs,
+        shortest_contact_time_s: sc.pairs.shortest_contact_time_s(),
+        paper_contact_time_s: 8.5e-5,
+        kinetic_energy_j: sim.kinetic_energy(),
+        dissipated_j: sim.energy.dissipated_j,
+        wall_work_j: sim.energy.wall_work_j,
+        files: s.files.clone(),
+        pipeline: None,
+        extra: Default::default(),
+    }
+    .write(&RunDir::new(dir))
 }

@@ -146,6 +146,11 @@ pub struct FvFit {
     pub iterations: usize,
     /// Parameters the data do not determine or separate.
     pub warnings: Vec<String>,
+    /// Whether a parameter is not determined (at the edge of its range,
+    /// not identifiable, t0 after the data, or the fit did not converge),
+    /// where the model would not run as fitted; strong correlations alone
+    /// do not count.
+    pub undetermined: bool,
     /// Residuals `c - model` at the fitted parameters, per profile and slice
     /// (for the bootstrap's block length).
     pub residuals: Vec<Vec<f64>>,
@@ -530,6 +535,7 @@ fn fit_from(
         })
         .collect();
     let mut warnings = vec![];
+    let mut undetermined = not_converged.is_some();
     for i in 0..k {
         let rel = if log[i] {
             stderr[i] / values[i]
@@ -537,11 +543,13 @@ fn fit_from(
             f64::NAN
         };
         if log[i] && !(values[i].is_finite() && values[i] > 1e-12 * values[0].abs().max(1e-300)) {
+            undetermined = true;
             warnings.push(format!(
                 "{} went to {:.3e}, the edge of its range: the data do not determine it",
                 names[i], values[i]
             ));
         } else if !stderr[i].is_finite() || stderr[i] == 0.0 || (log[i] && rel > 1.0) {
+            undetermined = true;
             warnings.push(format!("{} is not identifiable from these data (standard error {:.3e} for a value of {:.3e})", names[i], stderr[i], values[i]));
         }
         for j in i + 1..k {
@@ -554,6 +562,7 @@ fn fit_from(
     if spec.fit_t0 {
         let t0 = values[k - 1];
         if t0 >= t_last {
+            undetermined = true;
             warnings.push(format!(
                 "t0_s = {t0:.3} s is at or after the last profile ({t_last} s): the data show no diffusion to fit"
             ));
@@ -572,6 +581,7 @@ fn fit_from(
         bic: ll + k as f64 * nf.ln(),
         iterations,
         warnings,
+        undetermined,
         residuals,
     })
 }

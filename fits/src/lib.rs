@@ -1,11 +1,13 @@
 //! kiln-fits: macroscopic and microscopic diffusion coefficients, drift and
-//! parameter trends, with uncertainties (issue 5).
+//! parameter trends, with uncertainties.
 //!
-//! **State**: the norm method of the paper ([`norm`]), the least-squares
-//! fit of the exact series ([`series`]) and of the erf solution ([`erf`]),
-//! and the finite-volume model fits through kiln-pde ([`fv`]) are
-//! implemented, with a block bootstrap ([`uncertainty`]); the microscopic
-//! D_m and the trends are not yet.
+//! The paper's norm method ([`norm`]), least squares of the exact series
+//! ([`series`]) and of the erf solution ([`erf`]), finite-volume model fits
+//! through kiln-pde ([`fv`]: D(C), drift, t0), a moving-block bootstrap over
+//! time ([`uncertainty`]), the interface's growth exponent, local D and the
+//! window dependence of a constant D ([`growth`]), LAMMPS/LIGGGHTS dumps
+//! ([`dump`]), the microscopic D_m and drift per slice ([`micro`]) and trend
+//! fits across runs ([`trends`]).
 #![warn(missing_docs)]
 
 pub mod data;
@@ -14,6 +16,7 @@ pub mod erf;
 pub mod error;
 pub mod fv;
 pub mod gauss_newton;
+pub mod growth;
 pub mod linreg;
 pub mod lm;
 pub mod micro;

@@ -14,6 +14,10 @@ use rayon::prelude::*;
 use crate::data::SliceData;
 use crate::error::{FitError, Result};
 
+/// The seed of every bootstrap kiln runs, so that its results are
+/// reproducible.
+pub const BOOTSTRAP_SEED: u64 = 20240611;
+
 /// SplitMix64: a small, fast, reproducible generator (no dependency).
 #[derive(Debug, Clone)]
 pub struct SplitMix64(pub u64);

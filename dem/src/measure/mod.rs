@@ -30,6 +30,7 @@ use std::path::{Path, PathBuf};
 use serde::{Deserialize, Serialize};
 
 use crate::error::{io, DemError, Result};
+use crate::record::file;
 use crate::sim::Simulation;
 
 struct Stream {
@@ -154,33 +155,33 @@ pub struct Recorder {
 }
 
 const HEADERS: [(&str, &str); 6] = [
-    ("profiles.csv", "t_s,z_cm,c\n"),
-    ("angles.csv", "t_s,z_cm,angle_deg\n"),
-    ("radial.csv", "t_s,r_outer_mm,c\n"),
-    ("segregation.csv", "t_s,q\n"),
+    (file::PROFILES, "t_s,z_cm,c\n"),
+    (file::ANGLES, "t_s,z_cm,angle_deg\n"),
+    (file::RADIAL, "t_s,r_outer_mm,c\n"),
+    (file::SEGREGATION, "t_s,q\n"),
     (
-        "energy.csv",
+        file::ENERGY,
         "t_s,kinetic_j,rotational_j,potential_j,elastic_j,dissipated_j,wall_work_j,contacts_per_particle\n",
     ),
-    ("tracks.dump", ""),
+    (file::TRACKS, ""),
 ];
 
 impl Recorder {
     fn wanted(sim: &Simulation) -> Vec<&'static str> {
         let o = &sim.scene.file.output;
-        let mut v = vec!["profiles.csv"];
+        let mut v = vec![file::PROFILES];
         if o.angle.is_some() {
-            v.push("angles.csv");
+            v.push(file::ANGLES);
         }
         if o.radial.is_some() && sim.scene.species.len() > 1 {
-            v.push("radial.csv");
-            v.push("segregation.csv");
+            v.push(file::RADIAL);
+            v.push(file::SEGREGATION);
         }
         if o.energy_every_s.is_some() {
-            v.push("energy.csv");
+            v.push(file::ENERGY);
         }
         if o.tracks.is_some() {
-            v.push("tracks.dump");
+            v.push(file::TRACKS);
         }
         v
     }
@@ -238,7 +239,7 @@ impl Recorder {
     pub fn resume(sim: &Simulation, dir: &Path, state_json: &str) -> Result<Recorder> {
         let state: RecorderState =
             serde_json::from_str(state_json).map_err(|e| DemError::Parse {
-                path: dir.join("checkpoint.ckpt").display().to_string(),
+                path: dir.join(file::CHECKPOINT).display().to_string(),
                 message: format!("recorder state: {e}"),
             })?;
         let mut r = Recorder::plan(sim, dir, state);
@@ -313,7 +314,7 @@ impl Recorder {
             for (j, c) in slices::concentration(&sim.p, l, n).iter().enumerate() {
                 let _ = writeln!(buf, "{t},{},{c}", zc(j, n));
             }
-            self.put("profiles.csv", &buf)?;
+            self.put(file::PROFILES, &buf)?;
         }
         if let Some((ev, from, to)) = self.angle {
             if k % ev == 0 {
@@ -323,7 +324,7 @@ impl Recorder {
                 for (j, v) in a.iter().enumerate() {
                     let _ = writeln!(buf, "{t},{},{v}", zc(j, n));
                 }
-                self.put("angles.csv", &buf)?;
+                self.put(file::ANGLES, &buf)?;
                 if k >= from && k <= to {
                     let c = slices::concentration(&sim.p, l, n);
                     let s = &mut self.state;
@@ -343,15 +344,15 @@ impl Recorder {
             }
         }
         if let Some(ev) = self.radial {
-            if k % ev == 0 && self.streams.contains_key("radial.csv") {
+            if k % ev == 0 && self.streams.contains_key(file::RADIAL) {
                 let rings = sc.file.output.radial.as_ref().unwrap().rings;
                 let r = slices::radial(&sim.p, sc.radius_m, rings);
                 buf.clear();
                 for (ro, c) in r.r_outer_m.iter().zip(&r.c) {
                     let _ = writeln!(buf, "{t},{},{c}", ro * 1e3);
                 }
-                self.put("radial.csv", &buf)?;
-                self.put("segregation.csv", &format!("{t},{}\n", r.q))?;
+                self.put(file::RADIAL, &buf)?;
+                self.put(file::SEGREGATION, &format!("{t},{}\n", r.q))?;
             }
         }
         if let Some(ev) = self.energy_every {
@@ -367,7 +368,7 @@ impl Recorder {
                     sim.energy.wall_work_j,
                     2.0 * e.contacts as f64 / sim.p.len().max(1) as f64
                 );
-                self.put("energy.csv", &line)?;
+                self.put(file::ENERGY, &line)?;
             }
         }
         if let Some((ev, from)) = self.tracks {
@@ -428,7 +429,7 @@ impl Recorder {
                 self.state.slice0[p.tag[i] as usize]
             );
         }
-        self.put("tracks.dump", &s)
+        self.put(file::TRACKS, &s)
     }
 
     fn section(&mut self, sim: &Simulation, k: u64) -> Result<()> {
@@ -480,15 +481,15 @@ impl Recorder {
                 };
                 let _ = writeln!(out, "{z},{m},{sd},{c},{cnt}");
             }
-            crate::checkpoint::write_atomic(&self.dir.join("angles_mean.csv"), out.as_bytes())?;
-            files.push("angles_mean.csv".into());
+            crate::checkpoint::write_atomic(&self.dir.join(file::ANGLES_MEAN), out.as_bytes())?;
+            files.push(file::ANGLES_MEAN.into());
         }
         if !self.state.vtk.is_empty() {
             crate::checkpoint::write_atomic(
-                &self.dir.join("snapshots.pvd"),
+                &self.dir.join(file::SNAPSHOTS),
                 vtk::collection(&self.state.vtk).as_bytes(),
             )?;
-            files.push("snapshots.pvd".into());
+            files.push(file::SNAPSHOTS.into());
         }
         files.extend(self.state.sections.iter().cloned());
         for (_, s) in std::mem::take(&mut self.streams) {

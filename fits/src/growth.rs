@@ -1,0 +1,572 @@
+//! How the interface grows, measured without assuming a model of it, and
+//! how far a constant D depends on the fit window.
+//!
+//! **Width.** The mass of small particles that has crossed the initial
+//! interface at z = 0, `M(t) = int_0^{L/2} C dz` (small particles start on
+//! the left; slice averages give the integral exactly), is mapped to the
+//! time-like variable `tau = D t` of the finite-cylinder step solution with
+//! the same crossed mass, `M_exact(tau) = M(t)`, and `sigma^2 = 2 tau`. For
+//! normal diffusion with constant D, `tau = D t` exactly at every time, end
+//! caps included; on an infinite cylinder `M = sigma / sqrt(2 pi)`, the
+//! relation the issue's `sigma^2 = 2 pi M^2` uses. For a step and any D(C)
+//! the profile is a function of `z / sqrt(t)` (Boltzmann), so `sigma^2 ~ t`
+//! as well until the end caps are felt.
+//!
+//! **Growth exponent.** On a window `[t_a, t_b]`, `alpha` is the slope of
+//! `ln sigma^2` against `ln (t - t0)` (1 for normal diffusion, below 1 when
+//! mixing slows down, 0 when it arrests), and the local
+//! `D = (1/2) d sigma^2 / dt` is the slope of `tau` against `t`, both by
+//! least squares with a moving-block bootstrap over time for their errors.
+//! t0, the flow's start (a drum's bed needs part of a revolution to flow),
+//! is where the first window's line `tau = D (t - t0)` crosses zero.
+//!
+//! **Window stability.** A constant D (the exact series, [`crate::series`])
+//! fitted on `[0, T_k]` for growing `T_k`, with bootstrap errors; it
+//! depends on the window when two windows' D differ by more than twice
+//! their combined standard error.
+
+use kiln_pde::exact::StepSolution;
+
+use crate::data::SliceData;
+use crate::error::{FitError, Result};
+use crate::linreg;
+use crate::norm::Sampling;
+use crate::uncertainty::block_bootstrap_params;
+
+/// The crossed mass `M(t) = int_0^{L/2} C dz` per profile, m (a slice that
+/// straddles z = 0 counts with its part on the right).
+pub fn crossed_mass(data: &SliceData) -> Vec<f64> {
+    let n = data.c.first().map_or(0, Vec::len);
+    let h = data.length_m / n.max(1) as f64;
+    data.c
+        .iter()
+        .map(|row| {
+            row.iter()
+                .enumerate()
+                .map(|(k, &c)| {
+                    let (a, b) = (
+                        -0.5 * data.length_m + k as f64 * h,
+                        -0.5 * data.length_m + (k + 1) as f64 * h,
+                    );
+                    c * (b.max(0.0) - a.max(0.0))
+                })
+                .sum()
+        })
+        .collect()
+}
+
+/// The crossed mass of the exact step solution at `tau = D t` on a cylinder
+/// of length `length_m`: `(L/2)` times the right half's average.
+fn exact_mass(length_m: f64, tau: f64) -> Result<f64> {
+    let s = StepSolution::paper(length_m, 1.0)?;
+    Ok(0.5 * length_m * s.slice_averages(2, tau, 1e-13)?[1])
+}
+
+/// `tau = D t` of the finite-cylinder step solution whose crossed mass is
+/// `m` (None when `m` is outside `(0, L/4)`, the unmixed and the mixed
+/// ends, within 1e-9 L).
+pub fn equivalent_tau(length_m: f64, m: f64) -> Result<Option<f64>> {
+    let full = 0.25 * length_m;
+    if !(m > 1e-9 * length_m && m < full - 1e-9 * length_m) {
+        return Ok(None);
+    }
+    // M(tau) increases from 0 to L/4: bisection in ln tau
+    let (mut lo, mut hi) = (
+        (1e-16 * length_m * length_m).ln(),
+        (1e3 * length_m * length_m).ln(),
+    );
+    for _ in 0..200 {
+        let mid = 0.5 * (lo + hi);
+        if exact_mass(length_m, mid.exp())? < m {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+        if hi - lo < 1e-12 {
+            break;
+        }
+    }
+    Ok(Some((0.5 * (lo + hi)).exp()))
+}
+
+/// The interface's width per profile.
+#[derive(Debug, Clone)]
+pub struct Width {
+    /// Times, s (those with a defined width: crossed mass inside `(0, L/4)`).
+    pub times_s: Vec<f64>,
+    /// `sigma^2 = 2 tau`, m^2.
+    pub sigma2_m2: Vec<f64>,
+}
+
+/// The width of every profile with `t > 0` whose crossed mass defines one.
+pub fn width(data: &SliceData) -> Result<Width> {
+    let m = crossed_mass(data);
+    let (mut times_s, mut sigma2_m2) = (vec![], vec![]);
+    for (&t, &mk) in data.times_s.iter().zip(&m) {
+        if t > 0.0 {
+            if let Some(tau) = equivalent_tau(data.length_m, mk)? {
+                times_s.push(t);
+                sigma2_m2.push(2.0 * tau);
+            }
+        }
+    }
+    Ok(Width { times_s, sigma2_m2 })
+}
+
+/// Growth of the interface on one window.
+#[derive(Debug, Clone)]
+pub struct WindowGrowth {
+    /// The window, s.
+    pub window_s: (f64, f64),
+    /// The flow's start, from the first window's width growing as
+    /// D (t - t0); alpha is the exponent in t - t0.
+    pub t0_s: f64,
+    /// Profiles in it.
+    pub profiles: usize,
+    /// The exponent of `sigma^2 ~ t^alpha`.
+    pub alpha: f64,
+    /// Its standard error (the bootstrap's where it ran, else the line's).
+    pub alpha_stderr: f64,
+    /// The local D = (1/2) d sigma^2 / dt, m^2/s.
+    pub d_local_m2_s: f64,
+    /// Its standard error, m^2/s.
+    pub d_local_stderr_m2_s: f64,
+}
+
+/// `alpha` and the local D on each window that holds at least three
+/// widths, with moving-block bootstrap errors (`resamples` of blocks of
+/// `block` profiles; 0 resamples: the lines' own errors).
+pub fn growth_on_windows(
+    data: &SliceData,
+    windows_s: &[(f64, f64)],
+    block: usize,
+    resamples: usize,
+    seed: u64,
+) -> Result<Vec<WindowGrowth>> {
+    let w = width(data)?;
+    // a resample holds profiles of the data: their widths are looked up
+    let sigma2_at = |t: f64| -> Option<f64> {
+        w.times_s
+            .iter()
+            .position(|&s| s == t)
+            .map(|k| w.sigma2_m2[k])
+    };
+    let fit_window = |times: &[f64], a: f64, b: f64, t0: f64| -> Result<[f64; 4]> {
+        let pts: Vec<(f64, f64)> = times
+            .iter()
+            .filter(|&&t| t >= a - 1e-9 && t <= b + 1e-9 && t > t0 + 1e-9)
+            .filter_map(|&t| sigma2_at(t).map(|s| (t, s)))
+            .collect();
+        let distinct = {
+            let mut t: Vec<f64> = pts.iter().map(|p| p.0).collect();
+            t.dedup();
+            t.len()
+        };
+        if distinct < 3 {
+            return Err(FitError::NotIdentifiable {
+                parameter: "alpha".into(),
+                why: format!(
+                    "{distinct} profiles with a width in the window {a} to {b} s: at least 3 are needed"
+                ),
+            });
+        }
+        let lx: Vec<f64> = pts.iter().map(|p| (p.0 - t0).ln()).collect();
+        let ly: Vec<f64> = pts.iter().map(|p| p.1.ln()).collect();
+        let none = || FitError::NotIdentifiable {
+            parameter: "alpha".into(),
+            why: format!("no spread in time in the window {a} to {b} s"),
+        };
+        let g = linreg::fit(&lx, &ly).ok_or_else(none)?;
+        let x: Vec<f64> = pts.iter().map(|p| p.0).collect();
+        let y: Vec<f64> = pts.iter().map(|p| 0.5 * p.1).collect();
+        let d = linreg::fit(&x, &y).ok_or_else(none)?;
+        Ok([g.slope, g.slope_stderr, d.slope, d.slope_stderr])
+    };
+    // the flow's start t0 from the first window, where the width grows
+    // as D (t - t0): alpha is measured in t - t0 (a late start would
+    // otherwise read as a fast growth at early times)
+    let t0 = windows_s
+        .first()
+        .and_then(|&(a, b)| {
+            let pts: Vec<(f64, f64)> = w
+                .times_s
+                .iter()
+                .zip(&w.sigma2_m2)
+                .filter(|(&t, _)| t >= a - 1e-9 && t <= b + 1e-9)
+                .map(|(&t, &s)| (t, 0.5 * s))
+                .collect();
+            let (x, y): (Vec<f64>, Vec<f64>) = pts.into_iter().unzip();
+            linreg::fit(&x, &y)
+        })
+        .filter(|l| l.slope > 0.0)
+        .map(|l| (-l.intercept / l.slope).max(0.0))
+        .filter(|&t0| windows_s.first().is_some_and(|w| t0 < w.1))
+        .unwrap_or(0.0);
+    let mut out = vec![];
+    for &(a, b) in windows_s {
+        // a window without three widths (mixed, or unmixed) is left out
+        let Ok(f) = fit_window(&data.times_s, a, b, t0) else {
+            continue;
+        };
+        let profiles = w
+            .times_s
+            .iter()
+            .filter(|&&t| t >= a - 1e-9 && t <= b + 1e-9 && t > t0 + 1e-9)
+            .count();
+        let (mut alpha_se, mut d_se) = (f[1], f[3]);
+        if resamples >= 2 {
+            // blocks of at most a third of the window's profiles
+            let m = data.times_s.len() - usize::from(data.times_s.first() == Some(&0.0));
+            if let Ok(bs) = block_bootstrap_params(
+                data,
+                &["alpha", "d_local_m2_s"],
+                block.clamp(1, (profiles / 3).max(1)).min(m.max(1)),
+                resamples,
+                seed,
+                |s| fit_window(&s.times_s, a, b, t0).map(|g| vec![g[0], g[2]]),
+            ) {
+                alpha_se = bs.stderr[0];
+                d_se = bs.stderr[1];
+            }
+        }
+        out.push(WindowGrowth {
+            window_s: (a, b),
+            t0_s: t0,
+            profiles,
+            alpha: f[0],
+            alpha_stderr: alpha_se,
+            d_local_m2_s: f[2],
+            d_local_stderr_m2_s: d_se,
+        });
+    }
+    Ok(out)
+}
+
+/// Windows of the growth: octaves of the data's last time, from its first
+/// positive time (`[t1, T/8], [T/8, T/4], [T/4, T/2], [T/2, T]`), those that
+/// hold at least 4 profiles.
+pub fn octave_windows(times_s: &[f64]) -> Vec<(f64, f64)> {
+    let t_end = times_s.last().copied().unwrap_or(0.0);
+    let t1 = times_s.iter().copied().find(|&t| t > 0.0).unwrap_or(0.0);
+    let edges = [t1, t_end / 8.0, t_end / 4.0, t_end / 2.0, t_end];
+    edges
+        .windows(2)
+        .map(|e| (e[0].max(t1), e[1]))
+        .filter(|&(a, b)| {
+            b > a
+                && times_s
+                    .iter()
+                    .filter(|&&t| t >= a - 1e-9 && t <= b + 1e-9)
+                    .count()
+                    >= 4
+        })
+        .collect()
+}
+
+/// A constant D fitted on one window `[0, T]`.
+#[derive(Debug, Clone)]
+pub struct WindowD {
+    /// The window's end T, s.
+    pub t_end_s: f64,
+    /// D, m^2/s.
+    pub d_m2_s: f64,
+    /// Its standard error (the bootstrap's where it ran, else the Jacobian's), m^2/s.
+    pub d_stderr_m2_s: f64,
+}
+
+/// The window dependence of a constant D.
+#[derive(Debug, Clone)]
+pub struct WindowStability {
+    /// D on each window `[0, T_k]`.
+    pub windows: Vec<WindowD>,
+    /// The largest difference between two windows' D in their combined
+    /// standard errors.
+    pub worst_z: f64,
+    /// Whether D depends on the window beyond its errors (`worst_z > 2`).
+    pub depends_on_window: bool,
+    /// The flow's start the fits assumed, s.
+    pub t0_s: f64,
+}
+
+impl WindowStability {
+    /// In words, for a report.
+    pub fn describe(&self) -> String {
+        let list: Vec<String> = self
+            .windows
+            .iter()
+            .map(|w| {
+                format!(
+                    "{:.4} +- {:.4} on 0-{} s",
+                    w.d_m2_s * 1e4,
+                    w.d_stderr_m2_s * 1e4,
+                    w.t_end_s
+                )
+            })
+            .collect();
+        format!(
+            "constant D (exact series{}) on growing windows: {} cm^2/s; {}",
+            if self.t0_s > 0.0 {
+                format!(", the flow starting at t0 = {:.2} s", self.t0_s)
+            } else {
+                String::new()
+            },
+            list.join(", "),
+            if self.depends_on_window {
+                format!(
+                    "D depends on the fit window beyond its error ({:.1} combined standard errors apart): report D with its window; a model with constant D does not describe these data at every time",
+                    self.worst_z
+                )
+            } else {
+                format!(
+                    "D does not depend on the window beyond its error (at most {:.1} combined standard errors apart)",
+                    self.worst_z
+                )
+            }
+        )
+    }
+}
+
+/// Constant D (the exact series) on the windows `[0, T]` for each `T` of
+/// `t_ends_s`, the flow starting at `t0_s` (the profiles after it, on the
+/// clock t - t0), with block-bootstrap errors when `resamples >= 2`.
+pub fn window_stability(
+    data: &SliceData,
+    sampling: Sampling,
+    t_ends_s: &[f64],
+    t0_s: f64,
+    block: usize,
+    resamples: usize,
+    seed: u64,
+) -> Result<WindowStability> {
+    let mut windows = vec![];
+    for &t_end in t_ends_s {
+        let keep: Vec<usize> = (0..data.times_s.len())
+            .filter(|&k| {
+                data.times_s[k] <= t_end + 1e-9
+                    && (data.times_s[k] > t0_s + 1e-9 || data.times_s[k] == 0.0)
+            })
+            .collect();
+        let sub = SliceData {
+            length_m: data.length_m,
+            times_s: keep
+                .iter()
+                .map(|&k| (data.times_s[k] - t0_s).max(0.0))
+                .collect(),
+            c: keep.iter().map(|&k| data.c[k].clone()).collect(),
+        };
+        // a window needs four profiles after the start to weigh against another
+        if sub.times_s.iter().filter(|&&t| t > 0.0).count() < 4 {
+            continue;
+        }
+        let d0 = windows.last().map_or(2e-6, |w: &WindowD| w.d_m2_s);
+        let Ok(f) = crate::series::fit(&sub, sampling, d0) else {
+            continue;
+        };
+        let mut se = f.d_stderr_m2_s;
+        let m = sub.times_s.len() - usize::from(sub.times_s.first() == Some(&0.0));
+        if resamples >= 2 && m >= 3 {
+            if let Ok(b) = block_bootstrap_params(
+                &sub,
+                &["d_cm2_s"],
+                block.clamp(1, (m / 3).max(1)),
+                resamples,
+                seed,
+                |s| crate::series::fit(s, sampling, f.d_m2_s).map(|g| vec![g.d_m2_s]),
+            ) {
+                se = b.stderr[0];
+            }
+        }
+        windows.push(WindowD {
+            t_end_s: t_end,
+            d_m2_s: f.d_m2_s,
+            d_stderr_m2_s: se,
+        });
+    }
+    if windows.len() < 2 {
+        return Err(FitError::NotIdentifiable {
+            parameter: "d_cm2_s".into(),
+            why: format!(
+                "a constant D could be fitted on {} of the windows ending at {t_ends_s:?} s: at least 2 are needed",
+                windows.len()
+            ),
+        });
+    }
+    let mut worst_z: f64 = 0.0;
+    for (i, a) in windows.iter().enumerate() {
+        for b in &windows[i + 1..] {
+            // (a floor for exact data, whose errors are round-off)
+            let se = a
+                .d_stderr_m2_s
+                .hypot(b.d_stderr_m2_s)
+                .max(1e-9 * a.d_m2_s.abs().max(b.d_m2_s.abs()));
+            if se > 0.0 {
+                worst_z = worst_z.max((a.d_m2_s - b.d_m2_s).abs() / se);
+            }
+        }
+    }
+    Ok(WindowStability {
+        windows,
+        worst_z,
+        depends_on_window: worst_z > 2.0,
+        t0_s,
+    })
+}
+
+/// Both diagnostics of a field, as `kiln fit` reports them unasked.
+#[derive(Debug, Clone)]
+pub struct Diagnostics {
+    /// alpha and the local D on octave windows (empty with too few profiles).
+    pub growth: Vec<WindowGrowth>,
+    /// The window dependence of a constant D (None with too few profiles).
+    pub stability: Option<WindowStability>,
+    /// Profiles per bootstrap block.
+    pub block: usize,
+    /// Bootstrap resamples.
+    pub resamples: usize,
+}
+
+/// [`growth_on_windows`] on the octave windows and [`window_stability`] on
+/// `[0, T/4]`, `[0, T/2]` and `[0, T]` with the flow's start t0 that the
+/// growth found, with a block bootstrap of `resamples` (the block from the
+/// constant-D fit's residuals); what the data do not allow is left out.
+pub fn diagnostics(
+    data: &SliceData,
+    sampling: Sampling,
+    resamples: usize,
+    seed: u64,
+) -> Diagnostics {
+    let t_end = data.times_s.last().copied().unwrap_or(0.0);
+    let block = crate::series::fit(data, sampling, 2e-6)
+        .and_then(|f| crate::series::residuals(data, sampling, f.d_m2_s))
+        .map(|r| crate::uncertainty::block_length(&r))
+        .unwrap_or(1);
+    let growth = growth_on_windows(data, &octave_windows(&data.times_s), block, resamples, seed)
+        .unwrap_or_default();
+    let t0 = growth.first().map_or(0.0, |w| w.t0_s);
+    let stability = window_stability(
+        data,
+        sampling,
+        &[t_end / 4.0, t_end / 2.0, t_end],
+        t0,
+        block,
+        resamples,
+        seed,
+    )
+    .ok();
+    Diagnostics {
+        growth,
+        stability,
+        block,
+        resamples,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn exact(d: f64, times: &[f64], slices: usize) -> SliceData {
+        let s = StepSolution::paper(0.07, d).unwrap();
+        SliceData {
+            length_m: 0.07,
+            times_s: times.to_vec(),
+            c: times
+                .iter()
+                .map(|&t| s.slice_averages(slices, t, 1e-13).unwrap())
+                .collect(),
+        }
+    }
+
+    #[test]
+    fn normal_diffusion_grows_with_alpha_one_and_its_own_d_at_every_time() {
+        let times: Vec<f64> = (0..=100).map(|k| 0.5 * k as f64).collect();
+        let data = exact(2.2e-6, &times, 14);
+        // tau = D t exactly, end caps included
+        let w = width(&data).unwrap();
+        for (t, s2) in w.times_s.iter().zip(&w.sigma2_m2) {
+            assert!((s2 / (2.0 * 2.2e-6 * t) - 1.0).abs() < 1e-6, "{t}: {s2}");
+        }
+        let g = growth_on_windows(&data, &octave_windows(&times), 3, 0, 1).unwrap();
+        assert_eq!(g.len(), 4);
+        for x in &g {
+            assert!((x.alpha - 1.0).abs() < 1e-6, "{x:?}");
+            assert!((x.d_local_m2_s / 2.2e-6 - 1.0).abs() < 1e-6, "{x:?}");
+        }
+        let s = window_stability(
+            &data,
+            Sampling::SliceAverages,
+            &[10.0, 20.0, 50.0],
+            0.0,
+            3,
+            0,
+            1,
+        )
+        .unwrap();
+        assert!(!s.depends_on_window, "{s:?}");
+    }
+
+    #[test]
+    fn an_arresting_interface_is_seen_and_said() {
+        // D falls in time: tau = D0 t0 ln(1 + t/t0) (sigma^2 ~ t early, ~ ln t late)
+        let (d0, t0) = (3e-6, 5.0);
+        let s = StepSolution::paper(0.07, 1.0).unwrap();
+        let times: Vec<f64> = (0..=100).map(|k| 0.5 * k as f64).collect();
+        let mut c: Vec<Vec<f64>> = times
+            .iter()
+            .map(|&t| {
+                s.slice_averages(14, d0 * t0 * (t / t0).ln_1p(), 1e-13)
+                    .unwrap()
+            })
+            .collect();
+        // a little noise, reproducible
+        let mut x: u64 = 7;
+        for row in c.iter_mut().skip(1) {
+            for v in row.iter_mut() {
+                x = x
+                    .wrapping_mul(6364136223846793005)
+                    .wrapping_add(1442695040888963407);
+                *v += 2e-3 * ((x >> 11) as f64 / (1u64 << 53) as f64 - 0.5);
+            }
+        }
+        let data = SliceData {
+            length_m: 0.07,
+            times_s: times.clone(),
+            c,
+        };
+        let g = growth_on_windows(&data, &octave_windows(&times), 4, 64, 3).unwrap();
+        let first = &g[0];
+        let last = g.last().unwrap();
+        assert!(first.alpha > 0.75 && last.alpha < 0.45, "{g:?}");
+        assert!(last.d_local_m2_s < 0.3 * first.d_local_m2_s, "{g:?}");
+        assert!(
+            g.iter()
+                .all(|w| w.alpha_stderr > 0.0 && w.alpha_stderr < 0.2),
+            "{g:?}"
+        );
+        let s = window_stability(
+            &data,
+            Sampling::SliceAverages,
+            &[6.25, 12.5, 25.0, 50.0],
+            0.0,
+            4,
+            64,
+            3,
+        )
+        .unwrap();
+        assert!(s.depends_on_window, "{s:?}");
+        assert!(s.windows[0].d_m2_s > 1.5 * s.windows[3].d_m2_s, "{s:?}");
+        assert!(s.describe().contains("depends on the fit window"));
+    }
+
+    #[test]
+    fn the_crossed_mass_of_a_centred_slice_counts_its_right_half() {
+        let data = SliceData {
+            length_m: 0.03,
+            times_s: vec![1.0],
+            c: vec![vec![1.0, 0.5, 0.0]],
+        };
+        assert!((crossed_mass(&data)[0] - 0.5 * 0.005).abs() < 1e-15);
+        assert_eq!(equivalent_tau(0.07, 0.0).unwrap(), None);
+        assert_eq!(equivalent_tau(0.07, 0.0175).unwrap(), None);
+    }
+}

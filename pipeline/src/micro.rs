@@ -1,0 +1,233 @@
+//! D_m and the drift v per slice of origin (Figs. micro_1, micro_3) from a
+//! run's trajectories (kiln-fits micro), their table (micro.csv) and
+//! figures, and Delta D_m = max D_m(large) - max D_m(small) (Fig. delta_d).
+
+use std::fmt::Write as _;
+use std::path::Path;
+
+use kiln_fits::dump::{self, Layout};
+use kiln_fits::micro::{self, Species};
+use kiln_fits::FitError;
+
+use crate::error::{Context, Result};
+use crate::run_dir::{RunDir, RunRecord};
+
+/// D_m and v per slice of origin, one table per species (`all`, and for a
+/// binary mixture `small` and `large`), with the slice centres in cm.
+pub struct MicroTables {
+    /// Kinds of particle (`all`, `small`, `large`).
+    pub names: Vec<String>,
+    /// Slice centres, cm from the middle.
+    pub z_cm: Vec<f64>,
+    /// Per kind, per slice.
+    pub per: Vec<Vec<kiln_fits::micro::SliceMicro>>,
+}
+
+/// D_m and drift per slice of origin from tracks.dump (kiln-fits micro):
+/// micro.csv and the tables; None when too few snapshots.
+pub fn from_tracks(dir: &RunDir, run: &RunRecord) -> Result<Option<(String, MicroTables)>> {
+    let length_cm = run.length_cm;
+    use kiln_fits::micro::Species;
+    let text = std::fs::read_to_string(dir.tracks())?;
+    let snaps = kiln_fits::dump::parse(&text, "z").map_err(|e| fail!("tracks.dump: {e}"))?;
+    if snaps.len() < 3 {
+        return Ok(None);
+    }
+    let (slices, dt) = (run.slices, run.dt_s);
+    let lay = kiln_fits::dump::Layout {
+        z_min: 0.0,
+        length: length_cm * 1e-2,
+        slices,
+        small_type: 1,
+    };
+    let binary = run.species.len() > 1;
+    let kinds: Vec<(&str, Species)> = if binary {
+        vec![
+            ("all", Species::All),
+            ("small", Species::Small),
+            ("large", Species::Large),
+        ]
+    } else {
+        vec![("all", Species::All)]
+    };
+    let z_cm: Vec<f64> = (0..slices)
+        .map(|k| (k as f64 + 0.5) * length_cm / slices as f64 - 0.5 * length_cm)
+        .collect();
+    let (csv, per) = table(&snaps, &lay, 0, dt, &kinds, &z_cm, 100.0).map_err(|e| fail!("{e}"))?;
+    let names = kinds.iter().map(|k| k.0.to_string()).collect();
+    Ok(Some((csv, MicroTables { names, z_cm, per })))
+}
+
+/// The tables back from a run's micro.csv (what `micro_from_tracks` wrote),
+/// so that a run folder without its (large) tracks.dump keeps its figures.
+pub fn from_csv(path: &Path) -> Result<MicroTables> {
+    let text = std::fs::read_to_string(path).with_context(|| path.display().to_string())?;
+    let mut lines = text.lines();
+    let header = "species,z_cm,particles,dm_cm2_s,dm_stderr_cm2_s,v_cm_s,v_stderr_cm_s";
+    if lines.next().map(str::trim) != Some(header) {
+        return Err(fail!("{}: the header must be {header}", path.display()));
+    }
+    let mut t = MicroTables {
+        names: vec![],
+        z_cm: vec![],
+        per: vec![],
+    };
+    for (n, line) in lines.enumerate().filter(|(_, l)| !l.trim().is_empty()) {
+        let row = n + 2;
+        let f: Vec<&str> = line.split(',').map(str::trim).collect();
+        if f.len() != 7 {
+            return Err(fail!(
+                "{} line {row}: {} fields, the header has 7",
+                path.display(),
+                f.len()
+            ));
+        }
+        let num = |k: usize| -> Result<f64> {
+            f[k].parse::<f64>().map_err(|_| {
+                fail!(
+                    "{} line {row}: invalid `{}` = {}: allowed a number",
+                    path.display(),
+                    header.split(',').nth(k).unwrap_or("?"),
+                    f[k]
+                )
+            })
+        };
+        let z = num(1)?;
+        let particles = f[2].parse::<usize>().map_err(|_| {
+            fail!(
+                "{} line {row}: invalid `particles` = {}: allowed a count >= 0",
+                path.display(),
+                f[2]
+            )
+        })?;
+        if t.names.last().map(String::as_str) != Some(f[0]) {
+            t.names.push(f[0].to_string());
+            t.per.push(vec![]);
+        }
+        let k = t.names.len() - 1;
+        if k == 0 {
+            t.z_cm.push(z);
+        } else if t.per[k].len() >= t.z_cm.len() || t.z_cm[t.per[k].len()] != z {
+            return Err(fail!(
+                "{} line {row}: species {} has other slices than {}",
+                path.display(),
+                f[0],
+                t.names[0]
+            ));
+        }
+        t.per[k].push(kiln_fits::micro::SliceMicro {
+            z_centre: z * 1e-2,
+            particles,
+            dm: num(3)? * 1e-4,
+            dm_stderr: num(4)? * 1e-4,
+            v: num(5)? * 1e-2,
+            v_stderr: num(6)? * 1e-2,
+        });
+    }
+    if t.per.is_empty() || t.per.iter().any(|p| p.len() != t.z_cm.len()) {
+        return Err(fail!(
+            "{}: every species needs one row per slice",
+            path.display()
+        ));
+    }
+    Ok(t)
+}
+
+/// Figs. micro_1 (D_m) and micro_3 (v) per slice of origin, and Delta D_m
+/// (Fig. delta_d) when the tables have `small` and `large`.
+pub fn figures(t: &MicroTables, length_cm: f64) -> Result<([String; 2], f64)> {
+    use kiln_fits::micro;
+    let (mut dm_series, mut v_series) = (vec![], vec![]);
+    for (n, (name, m)) in t.names.iter().zip(&t.per).enumerate() {
+        let pts = |f: &dyn Fn(&micro::SliceMicro) -> f64| -> Vec<(f64, f64)> {
+            m.iter()
+                .zip(&t.z_cm)
+                .filter(|(s, _)| s.particles > 1 && f(s).is_finite())
+                .map(|(s, &z)| (z, f(s)))
+                .collect()
+        };
+        dm_series.push(crate::figures::Series {
+            label: format!("{name} particles"),
+            points: pts(&|s| s.dm * 1e4),
+            colour: n,
+            markers: true,
+            dashed: false,
+        });
+        v_series.push(crate::figures::Series {
+            label: format!("{name} particles"),
+            points: pts(&|s| s.v * 1e2),
+            colour: n,
+            markers: true,
+            dashed: false,
+        });
+    }
+    let of = |name: &str| t.names.iter().position(|n| n == name).map(|k| &t.per[k]);
+    let ddm = match (of("large"), of("small")) {
+        (Some(l), Some(s)) => micro::delta_dm(l, s) * 1e4,
+        _ => f64::NAN,
+    };
+    let h = 0.5 * length_cm;
+    let axes = |title: &str, y: &str, s: &[crate::figures::Series]| crate::figures::Axes {
+        title: title.into(),
+        x_label: "z of the slice of origin (cm), interface at 0".into(),
+        y_label: y.into(),
+        x: (-h, h),
+        y: crate::figures::range(s.iter().flat_map(|s| s.points.iter().map(|p| p.1)), false),
+        log_x: false,
+        log_y: false,
+        legend: plotters::prelude::SeriesLabelPosition::UpperRight,
+    };
+    let dm = crate::figures::chart_svg(
+        &axes(
+            "Microscopic D_m per slice (Fig. micro_1)",
+            "D_m (cm^2/s)",
+            &dm_series,
+        ),
+        &dm_series,
+        None,
+    )?;
+    let v = crate::figures::chart_svg(
+        &axes(
+            "Drift velocity per slice (Fig. micro_3)",
+            "v (cm/s)",
+            &v_series,
+        ),
+        &v_series,
+        None,
+    )?;
+    Ok(([dm, v], ddm))
+}
+
+/// D_m and drift per slice of origin for each kind of particle (kiln-fits
+/// micro), and the CSV `species,z_cm,particles,dm_cm2_s,dm_stderr_cm2_s,v_cm_s,v_stderr_cm_s`;
+/// `z_cm` are the slice centres to print, `cm` centimetres per length unit.
+pub fn table(
+    snaps: &[dump::Snapshot],
+    lay: &Layout,
+    start: usize,
+    dt_s: f64,
+    kinds: &[(&str, Species)],
+    z_cm: &[f64],
+    cm: f64,
+) -> Result<(String, Vec<Vec<micro::SliceMicro>>), FitError> {
+    let mut csv =
+        String::from("species,z_cm,particles,dm_cm2_s,dm_stderr_cm2_s,v_cm_s,v_stderr_cm_s\n");
+    let mut per = vec![];
+    for &(name, sp) in kinds {
+        let m = micro::per_slice(snaps, lay, start, dt_s, sp)?;
+        for (k, s) in m.iter().enumerate() {
+            let _ = writeln!(
+                csv,
+                "{name},{},{},{:e},{:e},{:e},{:e}",
+                z_cm[k],
+                s.particles,
+                s.dm * cm * cm,
+                s.dm_stderr * cm * cm,
+                s.v * cm,
+                s.v_stderr * cm
+            );
+        }
+        per.push(m);
+    }
+    Ok((csv, per))
+}

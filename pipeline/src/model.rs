@@ -1,0 +1,657 @@
+//! The reduced model fitted to a run's profiles (model.json).
+//!
+//! The reduced model starts from the paper's: constant D (Eq. Axial:eq_diff)
+//! with the flow starting at t0 (fitted; the paper starts its measurements
+//! one eighth of a revolution in), fitted by finite volumes through kiln-pde
+//! (`kiln fit --method fv --t0`), with the paper's norm method beside it and
+//! a block bootstrap over time. Beside it, candidates with a linear D(C) and
+//! with a drift at the interface (exchange `u C (1 - C)` and advective `v C`,
+//! Eq. drift) are fitted and compared by AIC and by how well they predict
+//! held-out data: each is fitted again on the first half of the times and
+//! predicts the second half. The prediction uses the candidate that
+//! predicts the held-out data best (drift candidates included: on the
+//! paper's scene a segregating counter-flux builds up while mixing
+//! arrests, so a drift fitted early matters late).
+//! The constant-D prediction uses kiln-pde's exact slice averages of the step
+//! problem (exact at any time); a D(C) model uses kiln-pde's finite volumes.
+
+use std::path::Path;
+
+use crate::error::Result;
+use kiln_fits::data::SliceData;
+use kiln_fits::norm::{self, NormOptions, Sampling};
+use kiln_fits::uncertainty::{block_bootstrap_params, block_length};
+use kiln_fits::{fv, FitError};
+use kiln_pde::exact::StepSolution;
+use kiln_pde::file::{write_atomic, Profiles};
+use serde::{Deserialize, Serialize};
+
+/// A fitted value with its standard error.
+#[derive(Debug, Clone, Copy, Serialize, Deserialize, PartialEq)]
+pub struct Estimate {
+    /// Value.
+    pub value: f64,
+    /// Standard error (from the Jacobian and the residual variance).
+    pub stderr: f64,
+    /// Standard error from a moving-block bootstrap over time, where one ran
+    /// (profiles in time are correlated, which the Jacobian's error ignores).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub bootstrap_stderr: Option<f64>,
+}
+
+impl Estimate {
+    /// A value with its Jacobian standard error.
+    pub fn new(value: f64, stderr: f64) -> Estimate {
+        Estimate {
+            value,
+            stderr,
+            bootstrap_stderr: None,
+        }
+    }
+}
+
+/// A fitted parameter of a candidate model.
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct Parameter {
+    /// Name with its unit (`d_cm2_s`, `d0_cm2_s`, `d1_cm2_s`, `u_cm_s`, `t0_s`).
+    pub name: String,
+    /// Value.
+    pub value: f64,
+    /// Standard error.
+    pub stderr: f64,
+}
+
+/// One candidate reduced model fitted by finite volumes.
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct Candidate {
+    /// Which candidate.
+    pub name: CandidateName,
+    /// D(C) form (kiln fit's `--diffusion`).
+    pub diffusion: String,
+    /// Drift form (kiln fit's `--drift`).
+    pub drift: String,
+    /// Width of the Gaussian drift profile at the interface, cm.
+    pub drift_width_cm: Option<f64>,
+    /// Cells of the kiln-pde grid.
+    pub cells: usize,
+    /// Fitted parameters (t0 included).
+    pub parameters: Vec<Parameter>,
+    /// Akaike information criterion.
+    pub aic: f64,
+    /// Bayesian information criterion.
+    pub bic: f64,
+    /// AIC minus the lowest AIC of the candidates.
+    pub delta_aic: f64,
+    /// Root mean square residual.
+    pub rms_residual: f64,
+    /// Warnings of the fit.
+    pub warnings: Vec<String>,
+    /// RMS error of its prediction of the held-out data (see
+    /// [`ReducedModel::selection`]), where it was measured.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub heldout_rms: Option<f64>,
+    /// A parameter is not determined by the data (see `warnings`): the
+    /// candidate is not chosen to predict.
+    #[serde(default)]
+    pub undetermined: bool,
+}
+
+impl Candidate {
+    fn spec(&self) -> Result<fv::FvSpec> {
+        Ok(fv::FvSpec {
+            diffusion: fv::DiffusionForm::parse(&self.diffusion).ok_or_else(|| {
+                fail!(
+                    "invalid candidate `diffusion` = {}: allowed {}",
+                    self.diffusion,
+                    fv::DiffusionForm::NAMES
+                )
+            })?,
+            drift: fv::DriftForm::parse(&self.drift).ok_or_else(|| {
+                fail!(
+                    "invalid candidate `drift` = {}: allowed {}",
+                    self.drift,
+                    fv::DriftForm::NAMES
+                )
+            })?,
+            fit_t0: true,
+            cells: self.cells,
+            sampling: Sampling::SliceAverages,
+            drift_width_cm: self.drift_width_cm,
+        })
+    }
+
+    /// A parameter by name.
+    pub fn get(&self, name: &str) -> Option<&Parameter> {
+        self.parameters.iter().find(|p| p.name == name)
+    }
+}
+
+/// The candidate reduced models fitted by [`ReducedModel::fit`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+pub enum CandidateName {
+    /// Constant D (Eq. Axial:eq_diff).
+    #[serde(rename = "constant")]
+    Constant,
+    /// D(C) = d0 + d1 C.
+    #[serde(rename = "linear")]
+    Linear,
+    /// Constant D with an exchange drift `u C (1 - C)` at the interface (Eq. drift).
+    #[serde(rename = "constant+exchange")]
+    ConstantExchange,
+    /// Constant D with an advective drift `v C` at the interface.
+    #[serde(rename = "constant+advective")]
+    ConstantAdvective,
+}
+
+impl CandidateName {
+    /// Every candidate, in the order they are fitted.
+    pub const ALL: [CandidateName; 4] = [
+        CandidateName::Constant,
+        CandidateName::Linear,
+        CandidateName::ConstantExchange,
+        CandidateName::ConstantAdvective,
+    ];
+
+    /// The name in model.json and on the command line.
+    pub fn name(self) -> &'static str {
+        match self {
+            CandidateName::Constant => "constant",
+            CandidateName::Linear => "linear",
+            CandidateName::ConstantExchange => "constant+exchange",
+            CandidateName::ConstantAdvective => "constant+advective",
+        }
+    }
+
+    /// The candidate of a name, None for another name.
+    pub fn parse(s: &str) -> Option<CandidateName> {
+        CandidateName::ALL.into_iter().find(|c| c.name() == s)
+    }
+
+    /// Its D(C) form and drift.
+    pub fn forms(self) -> (fv::DiffusionForm, fv::DriftForm) {
+        use fv::{DiffusionForm as D, DriftForm as V};
+        match self {
+            CandidateName::Constant => (D::Constant, V::None),
+            CandidateName::Linear => (D::Linear, V::None),
+            CandidateName::ConstantExchange => (D::Constant, V::Exchange),
+            CandidateName::ConstantAdvective => (D::Constant, V::Advective),
+        }
+    }
+}
+
+impl std::fmt::Display for CandidateName {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+fn constant_name() -> CandidateName {
+    CandidateName::Constant
+}
+
+/// model.json: the reduced model and how it was obtained.
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct ReducedModel {
+    /// kiln's version.
+    pub kiln_version: String,
+    /// Cylinder length.
+    pub length_cm: f64,
+    /// Slices of the data (predictions are slice averages on the same slices).
+    pub slices: usize,
+    /// D(C) form (`constant`).
+    pub diffusion: String,
+    /// D.
+    pub d_cm2_s: Estimate,
+    /// Time at which the diffusive flow starts.
+    pub t0_s: Estimate,
+    /// The paper's norm method on the same data (for comparison).
+    pub d_norm_cm2_s: Option<Estimate>,
+    /// Method of the model's D.
+    pub method: String,
+    /// Data fitted: first and last time.
+    pub data_t_s: (f64, f64),
+    /// Profiles fitted.
+    pub data_profiles: usize,
+    /// Root mean square residual of the fit.
+    pub rms_residual: f64,
+    /// Warnings of the fit.
+    pub warnings: Vec<String>,
+    /// The candidate models fitted beside the constant one, with AIC and BIC.
+    #[serde(default)]
+    pub candidates: Vec<Candidate>,
+    /// The candidate the prediction uses (see `selection`; `constant`: the
+    /// exact solution with `d_cm2_s`, `t0_s`).
+    #[serde(default = "constant_name")]
+    pub selected: CandidateName,
+    /// How `selected` was chosen (absent: the diffusion-only candidate with
+    /// the lowest AIC, as kiln chose before it measured predictions).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub selection: Option<Selection>,
+}
+
+fn fit_err(e: FitError) -> crate::PipelineError {
+    fail!("{e}")
+}
+
+/// What [`ReducedModel::fit`] does beside the constant model.
+#[derive(Debug, Clone, Copy)]
+pub struct FitOptions {
+    /// Resamples of a block bootstrap over time of the constant model's D
+    /// and t0 (0: none).
+    pub bootstrap: usize,
+    /// Fit the drift candidates too.
+    pub drift_candidates: bool,
+    /// Choose the candidate that predicts held-out data best (fitted on
+    /// the first half of the times, predicting the second), rather than by
+    /// AIC alone.
+    pub select_by_prediction: bool,
+}
+
+/// How [`ReducedModel::selected`] was chosen.
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct Selection {
+    /// `held-out prediction` or `AIC`.
+    pub criterion: String,
+    /// The candidates were fitted on the data up to this time, s (held-out
+    /// prediction only) ...
+    pub fitted_to_s: Option<f64>,
+    /// ... and predicted the data after it up to this one, s.
+    pub predicted_to_s: Option<f64>,
+}
+
+impl ReducedModel {
+    /// Fits the model to profiles (times >= 0), using only those up to
+    /// `t_max_s`, as `opts` says.
+    pub fn fit(
+        p: &Profiles,
+        length_cm: f64,
+        t_max_s: Option<f64>,
+        opts: FitOptions,
+    ) -> Result<ReducedModel> {
+        let bootstrap = opts.bootstrap;
+        let keep: Vec<usize> = (0..p.times_s.len())
+            .filter(|&k| t_max_s.is_none_or(|t| p.times_s[k] <= t + 1e-9))
+            .collect();
+        let sub = Profiles {
+            times_s: keep.iter().map(|&k| p.times_s[k]).collect(),
+            z_cm: p.z_cm.clone(),
+            c: keep.iter().map(|&k| p.c[k].clone()).collect(),
+        };
+        let data = SliceData::from_profiles(&sub, Some(length_cm)).map_err(fit_err)?;
+        let slices = p.z_cm.len();
+        let nf = norm::fit(&data, &NormOptions::default()).ok();
+        let d_norm = nf.as_ref().and_then(|f| {
+            norm::calibrated(&data, f, Sampling::SliceAverages)
+                .ok()
+                .map(|(d, se)| Estimate::new(d * 1e4, se * 1e4))
+        });
+        // the norm method's D as the first guess, kept to a plausible range
+        // (the norm method fails on data that are not diffusive)
+        let start = d_norm
+            .map(|e| e.value)
+            .filter(|d| d.is_finite() && *d > 0.0)
+            .unwrap_or(0.03)
+            .clamp(3e-3, 0.3);
+        let spec = fv::FvSpec {
+            diffusion: fv::DiffusionForm::Constant,
+            drift: fv::DriftForm::None,
+            fit_t0: true,
+            // 20 cells per slice, at least 100: on the 7 slices of the demo's
+            // sweep points D moves by 1e-4 cm^2/s (under 1 % of its standard
+            // error) from 140 to 400 cells, and the fit costs a third
+            cells: (20 * slices).max(100),
+            sampling: Sampling::SliceAverages,
+            drift_width_cm: None,
+        };
+        let f = fv::fit(&data, spec, start).map_err(fit_err)?;
+        let get = |name: &str| {
+            f.names
+                .iter()
+                .position(|n| *n == name)
+                .map(|i| Estimate::new(f.values[i], f.stderr[i]))
+                .ok_or_else(|| fail!("the fit has no parameter {name}"))
+        };
+        let (mut d_est, mut t0_est) = (get("d_cm2_s")?, get("t0_s")?);
+        if bootstrap > 0 {
+            let block = block_length(&f.residuals);
+            if let Ok(b) = block_bootstrap_params(
+                &data,
+                &["d_cm2_s", "t0_s"],
+                block,
+                bootstrap,
+                kiln_fits::uncertainty::BOOTSTRAP_SEED,
+                |s| fv::fit_near(s, spec, f.values[0], f.values[1]).map(|g| g.values),
+            ) {
+                d_est.bootstrap_stderr = Some(b.stderr[0]).filter(|v| v.is_finite());
+                t0_est.bootstrap_stderr = Some(b.stderr[1]).filter(|v| v.is_finite());
+            }
+        }
+        // the candidates beside the constant one
+        let width_cm = 2.0 * length_cm / slices as f64;
+        let mut candidates = vec![];
+        for (name, (diffusion, drift)) in CandidateName::ALL
+            .into_iter()
+            .map(|c| (c, c.forms()))
+            .filter(|c| opts.drift_candidates || c.1 .1 == fv::DriftForm::None)
+        {
+            let cspec = fv::FvSpec {
+                diffusion,
+                drift,
+                drift_width_cm: (drift != fv::DriftForm::None).then_some(width_cm),
+                ..spec
+            };
+            let g = if name == CandidateName::Constant {
+                f.clone()
+            } else {
+                match fv::fit_near(&data, cspec, f.values[0], f.values[1]) {
+                    Ok(g) => g,
+                    Err(_) => continue,
+                }
+            };
+            candidates.push(Candidate {
+                name,
+                diffusion: diffusion.name(),
+                drift: drift.name().into(),
+                drift_width_cm: cspec.drift_width_cm,
+                cells: cspec.cells,
+                parameters: g
+                    .names
+                    .iter()
+                    .zip(g.values.iter().zip(&g.stderr))
+                    .map(|(n, (v, e))| Parameter {
+                        name: n.to_string(),
+                        value: *v,
+                        stderr: *e,
+                    })
+                    .collect(),
+                aic: g.aic,
+                bic: g.bic,
+                delta_aic: 0.0,
+                rms_residual: (g.rss / g.points.max(1) as f64).sqrt(),
+                warnings: g.warnings.clone(),
+                heldout_rms: None,
+                undetermined: g.undetermined,
+            });
+        }
+        let best = candidates
+            .iter()
+            .map(|c| c.aic)
+            .fold(f64::INFINITY, f64::min);
+        for c in &mut candidates {
+            c.delta_aic = c.aic - best;
+        }
+        // the candidate that predicts held-out data best, of those whose
+        // parameters are all determined (one at the edge of its range would
+        // not run as fitted; strongly correlated ones still predict); without
+        // held-out data, the best diffusion-only one by AIC without warnings;
+        // else the constant one
+        let mut selection = None;
+        if opts.select_by_prediction {
+            if let Some(h) = heldout(&sub, length_cm, &mut candidates, spec, &f.values) {
+                selection = Some(h);
+            }
+        }
+        let selected = if selection.is_some() {
+            candidates
+                .iter()
+                .filter(|c| !c.undetermined && c.heldout_rms.is_some())
+                .min_by(|a, b| a.heldout_rms.unwrap().total_cmp(&b.heldout_rms.unwrap()))
+                .map(|c| c.name)
+        } else {
+            candidates
+                .iter()
+                .filter(|c| c.name.forms().1 == fv::DriftForm::None && c.warnings.is_empty())
+                .min_by(|a, b| a.aic.total_cmp(&b.aic))
+                .map(|c| c.name)
+        }
+        .unwrap_or(CandidateName::Constant);
+        if selection.is_none() && opts.select_by_prediction {
+            selection = Some(Selection {
+                criterion: "AIC".into(),
+                fitted_to_s: None,
+                predicted_to_s: None,
+            });
+        }
+        Ok(ReducedModel {
+            kiln_version: env!("CARGO_PKG_VERSION").into(),
+            length_cm,
+            slices,
+            diffusion: "constant".into(),
+            d_cm2_s: d_est,
+            t0_s: t0_est,
+            d_norm_cm2_s: d_norm,
+            method: "fv (kiln-pde finite volumes, Levenberg-Marquardt, t0 fitted)".into(),
+            data_t_s: (
+                *sub.times_s.first().unwrap_or(&0.0),
+                *sub.times_s.last().unwrap_or(&0.0),
+            ),
+            data_profiles: sub.times_s.len(),
+            rms_residual: (f.rss / f.points.max(1) as f64).sqrt(),
+            warnings: f.warnings.clone(),
+            candidates,
+            selected,
+            selection,
+        })
+    }
+
+    /// The candidate the prediction uses (None: the constant model).
+    pub fn selected_candidate(&self) -> Option<&Candidate> {
+        if self.selected == CandidateName::Constant {
+            return None;
+        }
+        self.candidates.iter().find(|c| c.name == self.selected)
+    }
+
+    /// A one-line description of the model the prediction uses.
+    pub fn describe(&self) -> String {
+        match self.selected_candidate() {
+            None => format!(
+                "constant D = {:.4} cm^2/s, t0 = {:.2} s",
+                self.d_cm2_s.value, self.t0_s.value
+            ),
+            Some(c) => {
+                let p: Vec<String> = c
+                    .parameters
+                    .iter()
+                    .map(|p| format!("{} = {:.4}", p.name, p.value))
+                    .collect();
+                format!("{} D(C): {}", c.name, p.join(", "))
+            }
+        }
+    }
+
+    /// Two lines for a report: the constant model with its errors, and the
+    /// candidates with their AIC, held-out error and the one that predicts.
+    pub fn summary(&self) -> [String; 2] {
+        [
+            format!(
+                "reduced model (model.json): D = {:.4} +- {:.4} cm^2/s{}, t0 = {:.2} +- {:.2} s ({}), fitted on {} to {} s",
+                self.d_cm2_s.value,
+                self.d_cm2_s.stderr,
+                self.d_cm2_s
+                    .bootstrap_stderr
+                    .map(|b| format!(" (block bootstrap over time: +- {b:.4})"))
+                    .unwrap_or_default(),
+                self.t0_s.value,
+                self.t0_s.stderr,
+                self.method,
+                self.data_t_s.0,
+                self.data_t_s.1
+            ),
+            format!(
+                "candidates: {}; the prediction uses {} ({}), chosen by {}",
+                self.candidates
+                    .iter()
+                    .map(|c| {
+                        let u = c
+                            .get("u_cm_s")
+                            .map(|p| format!(", u = {:.4} +- {:.4} cm/s", p.value, p.stderr))
+                            .unwrap_or_default();
+                        let h = c
+                            .heldout_rms
+                            .map(|r| format!(", held-out RMS {r:.4}"))
+                            .unwrap_or_default();
+                        format!("{} dAIC {:.1}{h}{u}", c.name, c.delta_aic)
+                    })
+                    .collect::<Vec<_>>()
+                    .join("; "),
+                self.selected,
+                self.describe(),
+                match &self.selection {
+                    Some(Selection {
+                        criterion,
+                        fitted_to_s: Some(a),
+                        predicted_to_s: Some(b),
+                    }) => format!("{criterion} (fitted to {a} s, predicting {a} to {b} s)"),
+                    Some(s) => s.criterion.clone(),
+                    None => "AIC".into(),
+                }
+            ),
+        ]
+    }
+
+    /// Reads model.json; every problem is an input error.
+    pub fn read(path: &Path) -> Result<ReducedModel> {
+        let text = std::fs::read_to_string(path)
+            .map_err(|e| crate::input(format!("reading {}: {e}", path.display())))?;
+        let m: ReducedModel = serde_json::from_str(&text)
+            .map_err(|e| crate::input(format!("{}: not a kiln model.json: {e}", path.display())))?;
+        if !(m.d_cm2_s.value.is_finite() && m.d_cm2_s.value > 0.0) {
+            return Err(crate::input(format!(
+                "{}: invalid `d_cm2_s.value` = {}: allowed a finite number > 0",
+                path.display(),
+                m.d_cm2_s.value
+            )));
+        }
+        if !(m.length_cm.is_finite() && m.length_cm > 0.0) || m.slices == 0 {
+            return Err(crate::input(format!(
+                "{}: invalid `length_cm` = {} or `slices` = {}: allowed a length > 0 and slices >= 1",
+                path.display(),
+                m.length_cm,
+                m.slices
+            )));
+        }
+        if m.selected != CandidateName::Constant && m.selected_candidate().is_none() {
+            return Err(crate::input(format!(
+                "{}: invalid `selected` = {}: allowed constant or the name of one of its candidates",
+                path.display(),
+                m.selected
+            )));
+        }
+        if let Some(c) = m.selected_candidate() {
+            c.spec().map_err(|e| {
+                crate::input(format!("{}: candidate {}: {e}", path.display(), c.name))
+            })?;
+        }
+        Ok(m)
+    }
+
+    /// Writes model.json atomically.
+    pub fn write(&self, path: &Path) -> Result<()> {
+        let s = serde_json::to_string_pretty(self).expect("json");
+        write_atomic(path, s.as_bytes()).map_err(|e| fail!("{e}"))
+    }
+
+    /// Slice averages of the prediction at DEM time `t_s` (model time t - t0).
+    pub fn predict(&self, t_s: f64) -> Result<Vec<f64>> {
+        Ok(self.predict_many(&[t_s])?.remove(0))
+    }
+
+    /// Slice averages of the prediction at DEM times `times_s` (any order):
+    /// the exact solution for the constant model, one kiln-pde solve for a
+    /// D(C) candidate.
+    pub fn predict_many(&self, times_s: &[f64]) -> Result<Vec<Vec<f64>>> {
+        if times_s.is_empty() {
+            return Ok(vec![]);
+        }
+        if let Some(c) = self.selected_candidate() {
+            let mut order: Vec<usize> = (0..times_s.len()).collect();
+            order.sort_by(|&a, &b| times_s[a].total_cmp(&times_s[b]));
+            let sorted: Vec<f64> = order.iter().map(|&k| times_s[k].max(0.0)).collect();
+            let values: Vec<f64> = c.parameters.iter().map(|p| p.value).collect();
+            let out = fv::predict(
+                c.spec()?,
+                &values,
+                self.length_cm * 1e-2,
+                self.slices,
+                &sorted,
+            )
+            .map_err(fit_err)?;
+            let mut res = vec![vec![]; times_s.len()];
+            for (row, &k) in out.into_iter().zip(&order) {
+                res[k] = row;
+            }
+            return Ok(res);
+        }
+        let s = StepSolution::paper(self.length_cm * 1e-2, self.d_cm2_s.value * 1e-4)
+            .map_err(|e| fail!("{e}"))?;
+        times_s
+            .iter()
+            .map(|&t| {
+                s.slice_averages(self.slices, (t - self.t0_s.value).max(0.0), 1e-12)
+                    .map_err(|e| fail!("{e}"))
+            })
+            .collect()
+    }
+}
+
+/// Fits every candidate on the first half of `p`'s times and predicts the
+/// second half; writes each candidate's RMS error into `heldout_rms`.
+/// None when there are too few times to hold any out.
+fn heldout(
+    p: &Profiles,
+    length_cm: f64,
+    candidates: &mut [Candidate],
+    spec: fv::FvSpec,
+    start: &[f64],
+) -> Option<Selection> {
+    let t_end = *p.times_s.last()?;
+    let t1 = 0.5 * t_end;
+    let (early, late): (Vec<usize>, Vec<usize>) =
+        (0..p.times_s.len()).partition(|&k| p.times_s[k] <= t1 + 1e-9);
+    if early.len() < 4 || late.len() < 2 {
+        return None;
+    }
+    let sub = Profiles {
+        times_s: early.iter().map(|&k| p.times_s[k]).collect(),
+        z_cm: p.z_cm.clone(),
+        c: early.iter().map(|&k| p.c[k].clone()).collect(),
+    };
+    let data = SliceData::from_profiles(&sub, Some(length_cm)).ok()?;
+    let later: Vec<f64> = late.iter().map(|&k| p.times_s[k]).collect();
+    let width_cm = 2.0 * length_cm / p.z_cm.len() as f64;
+    let mut any = false;
+    for c in candidates.iter_mut() {
+        let (diffusion, drift) = c.name.forms();
+        let cspec = fv::FvSpec {
+            diffusion,
+            drift,
+            drift_width_cm: (drift != fv::DriftForm::None).then_some(width_cm),
+            ..spec
+        };
+        let Ok(g) = fv::fit_near(&data, cspec, start[0], start[1]) else {
+            continue;
+        };
+        let Ok(pred) = fv::predict(cspec, &g.values, length_cm * 1e-2, p.z_cm.len(), &later) else {
+            continue;
+        };
+        let (mut sq, mut n) = (0.0, 0usize);
+        for (row, &k) in pred.iter().zip(&late) {
+            for (a, b) in row.iter().zip(&p.c[k]) {
+                sq += (a - b) * (a - b);
+                n += 1;
+            }
+        }
+        c.heldout_rms = Some((sq / n.max(1) as f64).sqrt());
+        any = true;
+    }
+    any.then_some(Selection {
+        criterion: "held-out prediction".into(),
+        fitted_to_s: Some(t1),
+        predicted_to_s: Some(t_end),
+    })
+}

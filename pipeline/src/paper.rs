@@ -1,0 +1,66 @@
+//! The paper's digitized figure data, embedded in the binary (copied from the
+//! study's reference set into `data/paper/`), for overlays.
+
+/// Fig. sigma: (sqrt(t) in s^1/2, normalised norm).
+pub const FIG_SIGMA: &str = include_str!("../../data/paper/fig_sigma_norm_decay.csv");
+/// Fig. profile: (z in cm, C) at t = 10 s.
+pub const FIG_PROFILE_T10: &str = include_str!("../../data/paper/fig_profile_t10.csv");
+
+/// Parses the columns `x` and `y` (by index) of an embedded CSV whose first
+/// line is a comment and second a header.
+pub fn columns(csv: &str, x: usize, y: usize) -> Vec<(f64, f64)> {
+    csv.lines()
+        .skip_while(|l| l.starts_with('#'))
+        .skip(1)
+        .filter_map(|l| {
+            let f: Vec<&str> = l.split(',').collect();
+            Some((
+                f.get(x)?.trim().parse().ok()?,
+                f.get(y)?.trim().parse().ok()?,
+            ))
+        })
+        .collect()
+}
+
+/// The slope of the paper's own dotted fit in Fig. sigma, per sqrt(s)
+/// (from the line it draws, (0.377, 0.996) to (7.497, 0.230)).
+pub const FIG_SIGMA_SLOPE: f64 = (0.996 - 0.230) / (7.497 - 0.377);
+
+/// D stated in the paper's text, cm^2/s.
+pub const PAPER_D_CM2_S: f64 = 0.022;
+
+/// Fig. dep_mu: (mu of the small particles, D in cm^2/s, lower, upper).
+pub const FIG_DEP_MU: &str = include_str!("../../data/paper/fig_dep_mu.csv");
+/// Fig. dep_rho(a): (rho/rho_l, D in cm^2/s, lower, upper).
+pub const FIG_DEP_RHO: &str = include_str!("../../data/paper/fig_dep_rho_a.csv");
+/// Fig. dep_rho(b): (rho/rho_l, q_inf, lower, upper).
+pub const FIG_DEP_RHO_Q: &str = include_str!("../../data/paper/fig_dep_rho_q_inf.csv");
+/// Fig. diff_omega: (Omega in rpm, D in cm^2/s).
+pub const FIG_DEP_OMEGA: &str = include_str!("../../data/paper/fig_dep_omega.csv");
+/// Hogg's line through the origin drawn in Fig. diff_omega, cm^2/s per rpm.
+pub const FIG_DEP_OMEGA_SLOPE: f64 = 8.33e-4;
+/// Fig. dep_rho(a) inset: (rho/rho_l, D in cm^2/s).
+pub const FIG_DEP_RHO_INSET: &str = include_str!("../../data/paper/fig_dep_rho_inset.csv");
+/// The inset's non-linear fit curve: (rho/rho_l, D in cm^2/s).
+pub const FIG_DEP_RHO_INSET_FIT: &str = include_str!("../../data/paper/fig_dep_rho_inset_fit.csv");
+/// Fig. delta_d: (rho/rho_l, Delta D_m in cm^2/s).
+pub const FIG_DELTA_DM: &str = include_str!("../../data/paper/fig_delta_Dm.csv");
+/// The least-squares line drawn in Fig. delta_d: from (0, -0.0363) to (4.49, 0.1606).
+pub const FIG_DELTA_DM_LINE: (f64, f64) = (-0.0363, (0.1606 + 0.0363) / 4.49);
+/// Fig. micro_1(a): D_m per slice for the unary mixture and rho/rho_l = 0.5, 1, 2, 4 (series, z_cm, Dm_cm2_s).
+pub const FIG_MICRO_DM_A: &str = include_str!("../../data/paper/fig_micro_Dm_a.csv");
+/// Fig. micro_3(a): drift velocity per slice for the same runs (series, z_cm, v_cm_s).
+pub const FIG_MICRO_DRIFT_A: &str = include_str!("../../data/paper/fig_micro_drift_a.csv");
+
+/// The rows of a digitized CSV whose first column is `series`, as (x, y) from columns 1 and 2.
+pub fn series_of(csv: &str, series: &str) -> Vec<(f64, f64)> {
+    csv.lines()
+        .filter(|l| !l.starts_with('#'))
+        .filter_map(|l| {
+            let f: Vec<&str> = l.split(',').collect();
+            (f.len() >= 3 && f[0].trim() == series)
+                .then(|| Some((f[1].trim().parse().ok()?, f[2].trim().parse().ok()?)))
+                .flatten()
+        })
+        .collect()
+}

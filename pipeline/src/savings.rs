@@ -1,0 +1,82 @@
+//! The reduced model's error against the DEM time it saves: fitted on the
+//! DEM up to t1, predicted to the run's end t2, compared with the DEM there.
+
+use crate::model::{CandidateName, FitOptions, ReducedModel};
+use kiln_pde::file::Profiles;
+use serde::Serialize;
+
+/// One row of the method's error against the DEM time it saves.
+#[derive(Debug, Clone, Serialize)]
+pub struct SavingRow {
+    /// The model was fitted on DEM data up to this time, s.
+    pub t1_s: f64,
+    /// It predicted to this time, s (the end of the DEM run).
+    pub t2_s: f64,
+    /// The candidate that predicted.
+    pub model: CandidateName,
+    /// Fitted D.
+    pub d_cm2_s: f64,
+    /// RMS error of the predicted slice concentrations against the DEM's
+    /// for t1 < t <= t2.
+    pub rms_error: f64,
+    /// The largest error over those slices and times.
+    pub max_error: f64,
+    /// DEM wall time the prediction replaced, s.
+    pub dem_wall_saved_s: f64,
+    /// Wall time of the fit and the prediction, s.
+    pub model_wall_s: f64,
+}
+
+/// Fit on DEM up to t1 for several t1, predict to the end, compare.
+pub fn savings(p: &Profiles, length_cm: f64, dem_wall_per_sim_s: f64) -> Vec<SavingRow> {
+    let t2 = *p.times_s.last().unwrap_or(&0.0);
+    let mut rows = vec![];
+    for frac in [0.25, 0.5, 0.75] {
+        let t1 = t2 * frac;
+        let start = std::time::Instant::now();
+        // only what the prediction may use: no bootstrap, no drift candidates
+        let opts = FitOptions {
+            bootstrap: 0,
+            drift_candidates: false,
+            select_by_prediction: false,
+        };
+        let Ok(m) = ReducedModel::fit(p, length_cm, Some(t1), opts) else {
+            continue;
+        };
+        let later: Vec<f64> = p
+            .times_s
+            .iter()
+            .copied()
+            .filter(|&t| t > t1 + 1e-9)
+            .collect();
+        let Ok(pred) = m.predict_many(&later) else {
+            continue;
+        };
+        let mut pred = pred.into_iter();
+        let mut sq = 0.0;
+        let mut n = 0usize;
+        let mut worst: f64 = 0.0;
+        for (k, &t) in p.times_s.iter().enumerate() {
+            if t <= t1 + 1e-9 {
+                continue;
+            }
+            let Some(c) = pred.next() else { break };
+            for (a, b) in c.iter().zip(&p.c[k]) {
+                sq += (a - b) * (a - b);
+                worst = worst.max((a - b).abs());
+                n += 1;
+            }
+        }
+        rows.push(SavingRow {
+            t1_s: t1,
+            t2_s: t2,
+            model: m.selected,
+            d_cm2_s: m.d_cm2_s.value,
+            rms_error: (sq / n.max(1) as f64).sqrt(),
+            max_error: worst,
+            dem_wall_saved_s: (t2 - t1) * dem_wall_per_sim_s,
+            model_wall_s: start.elapsed().as_secs_f64(),
+        });
+    }
+    rows
+}

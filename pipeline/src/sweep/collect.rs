@@ -1,0 +1,587 @@
+//! Gathering a sweep's points: each point's fitted D, t0, q, angle, drift
+//! and Delta D_m (trends.csv), the trend fits through them (trends.json),
+//! the ensemble's scatter over seeds, and their figures.
+
+use std::path::Path;
+
+use super::file::{read_sweep, Parameter};
+use super::render::{across_runs_figures, trend_svg};
+use crate::error::Result;
+use crate::figures::{chart_svg, range, write_svg, Axes, Series};
+use crate::input;
+use crate::model::CandidateName;
+use crate::run_dir::file;
+use serde::Serialize;
+
+/// One row of trends.csv.
+#[derive(Debug, Clone, Serialize)]
+pub struct TrendRow {
+    /// The parameter's value.
+    pub value: f64,
+    /// D of the reduced model.
+    pub d_cm2_s: f64,
+    /// Its standard error.
+    pub d_stderr_cm2_s: f64,
+    /// t0.
+    pub t0_s: f64,
+    /// D by the paper's norm method.
+    pub d_norm_cm2_s: f64,
+    /// Radial segregation q at the end of the run (segregation.csv), NaN if not measured.
+    pub q_final: f64,
+    /// Dynamic angle of repose over the central slices (all but the three at
+    /// each end, as the paper's 16 of 22), NaN if not measured.
+    pub angle_central_deg: f64,
+    /// D's standard error from the block bootstrap over time (NaN if none ran).
+    pub d_bootstrap_stderr_cm2_s: f64,
+    /// The candidate the point's prediction uses.
+    pub selected: CandidateName,
+    /// Amplitude of the exchange drift `u C (1 - C)` at the interface (the
+    /// `constant+exchange` candidate), NaN if it was not fitted.
+    pub u_exchange_cm_s: f64,
+    /// Its standard error.
+    pub u_exchange_stderr_cm_s: f64,
+    /// The largest |v| of the microscopic drift over the slices of origin
+    /// (all particles, Eq. drift, Fig. micro_3), NaN without trajectories.
+    pub v_micro_peak_cm_s: f64,
+    /// Delta D_m = max D_m(large) - max D_m(small) (Fig. delta_d), NaN without trajectories.
+    pub delta_dm_cm2_s: f64,
+    /// Depth of the bed at the drum's centre line from the fill fraction, cm
+    /// (h_d of Eq. pressure), NaN when the scene gives particle counts.
+    pub h_d_cm: f64,
+}
+
+/// D_m(z) and v(z) of all particles of one point (micro.csv).
+pub struct MicroProfile {
+    /// Slice centres, cm.
+    pub z_cm: Vec<f64>,
+    /// D_m per slice, cm^2/s.
+    pub dm_cm2_s: Vec<f64>,
+    /// v per slice, cm/s.
+    pub v_cm_s: Vec<f64>,
+}
+
+/// Reads a point's micro.csv: the all-particle D_m(z) and v(z), and
+/// Delta D_m between the second (large) and the first (small) species.
+fn read_micro(path: &Path, small: &str, large: &str) -> Option<(MicroProfile, f64)> {
+    let r = crate::csv::rows(path, &["species", "z_cm", "dm_cm2_s", "v_cm_s"]).ok()?;
+    let num = crate::csv::num;
+    let of = |sp: &str| -> Vec<&Vec<String>> { r.iter().filter(|r| r[0] == sp).collect() };
+    let all = of("all");
+    if all.is_empty() {
+        return None;
+    }
+    let max_dm = |sp: &str| {
+        of(sp)
+            .iter()
+            .map(|r| num(&r[2]))
+            .filter(|v| v.is_finite())
+            .fold(f64::NAN, f64::max)
+    };
+    Some((
+        MicroProfile {
+            z_cm: all.iter().map(|r| num(&r[1])).collect(),
+            dm_cm2_s: all.iter().map(|r| num(&r[2])).collect(),
+            v_cm_s: all.iter().map(|r| num(&r[3])).collect(),
+        },
+        max_dm(large) - max_dm(small),
+    ))
+}
+
+/// Depth of a bed filling `fill` of the drum's cross-section at its centre
+/// line: the circular segment of area `fill pi R^2` has the angle theta with
+/// `theta - sin theta = 2 pi fill` and the depth `R (1 - cos(theta / 2))`.
+fn bed_depth(radius: f64, fill: f64) -> f64 {
+    let target = 2.0 * std::f64::consts::PI * fill;
+    let (mut lo, mut hi) = (0.0, 2.0 * std::f64::consts::PI);
+    for _ in 0..100 {
+        let mid = 0.5 * (lo + hi);
+        if mid - mid.sin() < target {
+            lo = mid
+        } else {
+            hi = mid
+        }
+    }
+    radius * (1.0 - (0.5 * lo).cos())
+}
+
+fn last_q(path: &Path) -> f64 {
+    crate::csv::rows(path, &["q"])
+        .ok()
+        .and_then(|r| r.last().map(|r| crate::csv::num(&r[0])))
+        .unwrap_or(f64::NAN)
+}
+
+fn central_angle(path: &Path) -> f64 {
+    let Ok(r) = crate::csv::rows(path, &["angle_deg"]) else {
+        return f64::NAN;
+    };
+    let a: Vec<f64> = r.iter().map(|r| crate::csv::num(&r[0])).collect();
+    let cut = if a.len() > 8 { 3 } else { 0 };
+    let mid: Vec<f64> = a[cut..a.len() - cut]
+        .iter()
+        .copied()
+        .filter(|v: &f64| v.is_finite())
+        .collect();
+    if mid.is_empty() {
+        f64::NAN
+    } else {
+        mid.iter().sum::<f64>() / mid.len() as f64
+    }
+}
+
+/// What [`collect`] gathered.
+#[derive(Debug, Clone)]
+pub struct Collected {
+    /// The sweep's parameter.
+    pub parameter: Parameter,
+    /// The points whose D is determined, in the sweep file's order.
+    pub rows: Vec<TrendRow>,
+    /// The trend figure's file (`dep_PARAMETER.svg`).
+    pub trend_figure: String,
+    /// The figures written (file, caption).
+    pub figures: Vec<(String, String)>,
+    /// The trends and the ensemble's scatter, in words (as index.html shows them).
+    pub summary: Vec<String>,
+}
+
+/// `kiln sweep --collect DIR`: gathers the points, fits the trends, draws
+/// the figures and index.html.
+pub fn collect(dir: &Path) -> Result<Collected> {
+    let sw = read_sweep(&dir.join("sweep.toml"))?;
+    let mut rows = vec![];
+    let mut micro = vec![];
+    let mut missing = vec![];
+    for (k, &v) in sw.values.iter().enumerate() {
+        let pd = dir.join(format!("point_{k:03}"));
+        let m = match crate::model::ReducedModel::read(&pd.join(file::MODEL)) {
+            Ok(m) => m,
+            Err(_) => {
+                missing.push(k);
+                continue;
+            }
+        };
+        let run: serde_json::Value = std::fs::read_to_string(pd.join(file::RUN_JSON))
+            .ok()
+            .and_then(|t| serde_json::from_str(&t).ok())
+            .unwrap_or_default();
+        let sc = &run["scene"];
+        let name = |i: usize| sc["species"][i]["name"].as_str().unwrap_or("").to_string();
+        let h_d_cm = match (
+            sc["drum"]["radius_mm"].as_f64(),
+            sc["fill"]["fill_fraction"].as_f64(),
+        ) {
+            (Some(r), Some(f)) => bed_depth(r * 0.1, f),
+            _ => f64::NAN,
+        };
+        let mp = read_micro(&pd.join(file::MICRO), &name(0), &name(1));
+        let exch = m
+            .candidates
+            .iter()
+            .find(|c| c.name == CandidateName::ConstantExchange)
+            .and_then(|c| c.get("u_cm_s"));
+        rows.push(TrendRow {
+            value: v,
+            d_cm2_s: m.d_cm2_s.value,
+            d_stderr_cm2_s: m.d_cm2_s.stderr,
+            t0_s: m.t0_s.value,
+            d_norm_cm2_s: m.d_norm_cm2_s.map(|e| e.value).unwrap_or(f64::NAN),
+            q_final: last_q(&pd.join(file::SEGREGATION)),
+            angle_central_deg: central_angle(&pd.join(file::ANGLES_MEAN)),
+            d_bootstrap_stderr_cm2_s: m.d_cm2_s.bootstrap_stderr.unwrap_or(f64::NAN),
+            selected: m.selected,
+            u_exchange_cm_s: exch.map(|p| p.value).unwrap_or(f64::NAN),
+            u_exchange_stderr_cm_s: exch.map(|p| p.stderr).unwrap_or(f64::NAN),
+            v_micro_peak_cm_s: mp
+                .as_ref()
+                .map(|(p, _)| p.v_cm_s.iter().map(|v| v.abs()).fold(f64::NAN, f64::max))
+                .unwrap_or(f64::NAN),
+            delta_dm_cm2_s: mp.as_ref().map(|(_, d)| *d).unwrap_or(f64::NAN),
+            h_d_cm,
+        });
+        micro.push((v, mp.map(|(p, _)| p)));
+    }
+    if rows.is_empty() {
+        return Err(input(format!(
+            "{}: no point has a model.json yet",
+            dir.display()
+        )));
+    }
+    let mut csv = String::from("value,d_cm2_s,d_stderr_cm2_s,t0_s,d_norm_cm2_s,q_final,angle_central_deg,d_bootstrap_stderr_cm2_s,selected,u_exchange_cm_s,u_exchange_stderr_cm_s,v_micro_peak_cm_s,delta_dm_cm2_s,h_d_cm\n");
+    for r in &rows {
+        csv.push_str(&format!(
+            "{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n",
+            r.value,
+            r.d_cm2_s,
+            r.d_stderr_cm2_s,
+            r.t0_s,
+            r.d_norm_cm2_s,
+            r.q_final,
+            r.angle_central_deg,
+            r.d_bootstrap_stderr_cm2_s,
+            r.selected,
+            r.u_exchange_cm_s,
+            r.u_exchange_stderr_cm_s,
+            r.v_micro_peak_cm_s,
+            r.delta_dm_cm2_s,
+            r.h_d_cm
+        ));
+    }
+    kiln_pde::file::write_atomic(&dir.join("trends.csv"), csv.as_bytes())
+        .map_err(|e| fail!("{e}"))?;
+    // the trends use the points whose D the data determine (trends.csv keeps all)
+    let (rows, unusable): (Vec<TrendRow>, Vec<TrendRow>) = rows.into_iter().partition(|r| {
+        r.d_cm2_s.is_finite()
+            && r.d_cm2_s > 0.0
+            && r.d_stderr_cm2_s.is_finite()
+            && r.d_stderr_cm2_s > 0.0
+            && r.d_stderr_cm2_s < r.d_cm2_s
+    });
+    if rows.is_empty() {
+        return Err(fail!(
+            "{}: no point's D is determined by its data (see each point's model.json warnings)",
+            dir.display()
+        ));
+    }
+    let svg = trend_svg(sw.parameter, &rows)?;
+    let name = format!("dep_{}.svg", sw.parameter);
+    write_svg(&dir.join(&name), &svg)?;
+    let x: Vec<f64> = rows.iter().map(|r| r.value).collect();
+    let y: Vec<f64> = rows.iter().map(|r| r.d_cm2_s).collect();
+    let mut summary = vec![format!(
+        "{} points of {} collected; missing: {:?}",
+        rows.len() + unusable.len(),
+        sw.values.len(),
+        missing
+    )];
+    if !unusable.is_empty() {
+        summary.push(format!(
+            "left out of the trends, their D not determined by their data: {} = {:?}",
+            sw.parameter,
+            unusable.iter().map(|r| r.value).collect::<Vec<_>>()
+        ));
+    }
+    let mut fits = serde_json::Map::new();
+    // a seed is not a physical parameter: an ensemble has no trend to fit
+    let trend = sw.parameter != Parameter::Seed;
+    if trend && rows.len() == 2 {
+        // a line through two points has no residual to estimate its error
+        // from: the slope's error is propagated from the points' own
+        let (a, b) = (&rows[0], &rows[1]);
+        let dx = b.value - a.value;
+        if dx != 0.0 {
+            let slope = (b.d_cm2_s - a.d_cm2_s) / dx;
+            let se = a.d_stderr_cm2_s.hypot(b.d_stderr_cm2_s) / dx.abs();
+            // and from their block-bootstrap errors, which see the
+            // correlation in time that the Jacobian's do not
+            let boot = a.d_bootstrap_stderr_cm2_s.hypot(b.d_bootstrap_stderr_cm2_s) / dx.abs();
+            summary.push(format!(
+                "two points: dD/d{} = {slope:.4} cm^2/s per unit of {}, +- {se:.4} from the points' Jacobian standard errors ({:.1} of them from zero){}",
+                sw.parameter,
+                sw.parameter,
+                slope.abs() / se,
+                if boot.is_finite() {
+                    format!(", +- {boot:.4} from their block-bootstrap errors ({:.1} of them from zero)", slope.abs() / boot)
+                } else {
+                    String::new()
+                }
+            ));
+            fits.insert("two_point_slope".into(), serde_json::json!({"slope": slope, "stderr": se, "bootstrap_stderr": boot.is_finite().then_some(boot)}));
+        }
+    }
+    if trend && rows.len() >= 2 {
+        if let Ok(l) = kiln_fits::trends::line(&x, &y) {
+            summary.push(format!(
+                "D = {:.4} + {:.4} x (stderr {:.4}, {:.4})",
+                l.values[0], l.values[1], l.stderr[0], l.stderr[1]
+            ));
+            fits.insert("line".into(), serde_json::json!({"names": l.names, "values": l.values, "stderr": l.stderr, "aic": l.aic}));
+        }
+        if sw.parameter == Parameter::OmegaRpm {
+            if let Ok(l) = kiln_fits::trends::through_origin(&x, &y) {
+                summary.push(format!(
+                    "Hogg's line through the origin: D = {:.3e} Omega (paper: {:.3e})",
+                    l.values[0],
+                    crate::paper::FIG_DEP_OMEGA_SLOPE
+                ));
+                fits.insert("through_origin".into(), serde_json::json!({"names": l.names, "values": l.values, "stderr": l.stderr, "aic": l.aic}));
+            }
+        }
+    }
+    if trend && rows.len() >= 3 {
+        if let Ok(q) = kiln_fits::trends::quadratic(&x, &y) {
+            if sw.parameter == Parameter::OmegaRpm {
+                if let Ok(h) = kiln_fits::trends::through_origin(&x, &y) {
+                    let best = if h.aic <= q.aic {
+                        "Hogg's line through the origin"
+                    } else {
+                        "the quadratic"
+                    };
+                    summary.push(format!(
+                        "AIC: line through the origin {:.2}, quadratic {:.2}: the data support {best}",
+                        h.aic, q.aic
+                    ));
+                }
+            }
+            fits.insert("quadratic".into(), serde_json::json!({"names": q.names, "values": q.values, "stderr": q.stderr, "aic": q.aic}));
+        }
+        if sw.parameter == Parameter::DensityRatio {
+            if let Ok(c) = kiln_fits::trends::abs_power(&x, &y) {
+                summary.push(format!(
+                    "D = {} (the paper's inset form D0 + a |rho/rho_l - 1|^b)",
+                    c.names
+                        .iter()
+                        .zip(&c.values)
+                        .map(|(n, v)| format!("{n} {v:.4}"))
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                ));
+                fits.insert("abs_power".into(), serde_json::json!({"names": c.names, "values": c.values, "stderr": c.stderr, "aic": c.aic}));
+            }
+        }
+    }
+    across_runs(sw.parameter, &rows, &mut summary, &mut fits);
+    kiln_pde::file::write_atomic(
+        &dir.join("trends.json"),
+        serde_json::to_string_pretty(&serde_json::json!({"parameter": sw.parameter, "rows": rows, "fits": fits, "missing_points": missing}))
+            .expect("json")
+            .as_bytes(),
+    )
+    .map_err(|e| fail!("{e}"))?;
+    let mut figs = vec![(name.clone(), format!("D of the reduced model against {} (points with standard errors), with the paper's digitized data where it has them.", sw.parameter))];
+    let q_of: fn(&TrendRow) -> f64 = |r| r.q_final;
+    let angle_of: fn(&TrendRow) -> f64 = |r| r.angle_central_deg;
+    for (what, get, paper, file, caption) in [
+        (
+            "q at the end of the run",
+            q_of,
+            if sw.parameter == Parameter::DensityRatio { crate::paper::FIG_DEP_RHO_Q } else { "" },
+            format!("dep_{}_q.svg", sw.parameter),
+            format!("Radial segregation q at the end of each run against {} (for the density ratio beside the paper's q_inf, Fig. dep_rho(b)).", sw.parameter),
+        ),
+        (
+            "dynamic angle of repose, central slices (degrees)",
+            angle_of,
+            "",
+            format!("dep_{}_angle.svg", sw.parameter),
+            format!("Dynamic angle of repose over the central slices against {} (Figs. conc_z, conc_c).", sw.parameter),
+        ),
+    ] {
+        let pts: Vec<(f64, f64)> = rows.iter().map(|r| (r.value, get(r))).filter(|p| p.1.is_finite()).collect();
+        if pts.is_empty() {
+            continue;
+        }
+        let paper_pts = crate::paper::columns(paper, 0, 1);
+        let mut series = vec![Series { label: "kiln".into(), points: pts.clone(), colour: 0, markers: true, dashed: false }];
+        if !paper_pts.is_empty() {
+            series.push(Series { label: "the paper (digitized)".into(), points: paper_pts.clone(), colour: 1, markers: true, dashed: false });
+        }
+        let axes = Axes {
+            title: format!("{what} against {}", sw.parameter),
+            x_label: sw.parameter.to_string(),
+            y_label: what.into(),
+            x: range(pts.iter().chain(&paper_pts).map(|p| p.0), false),
+            y: range(pts.iter().chain(&paper_pts).map(|p| p.1), false),
+            log_x: false,
+            log_y: false,
+            legend: plotters::prelude::SeriesLabelPosition::UpperLeft,
+        };
+        write_svg(&dir.join(&file), &chart_svg(&axes, &series, None)?)?;
+        figs.push((file, caption));
+    }
+    figs.extend(across_runs_figures(dir, sw.parameter, &rows, &micro)?);
+    crate::report::index_html(
+        dir,
+        &format!("kiln sweep over {}", sw.parameter),
+        &summary,
+        &figs,
+    )?;
+    Ok(Collected {
+        parameter: sw.parameter,
+        rows,
+        trend_figure: name,
+        figures: figs,
+        summary,
+    })
+}
+
+/// A fitted curve as JSON.
+fn curve_json(c: &kiln_fits::trends::Curve) -> serde_json::Value {
+    serde_json::json!({"names": c.names, "values": c.values, "stderr": c.stderr, "aic": c.aic})
+}
+
+/// The trends that need more than D: the scatter of an ensemble over seeds,
+/// Delta D_m against the parameter (Fig. delta_d), and for the density
+/// ratio the drift amplitude against the hydrostatic picture of Eq.
+/// (pressure), `|u| = K |rho/rho_l - 1| (1 - exp(-h_d / c))`.
+pub(crate) fn across_runs(
+    parameter: Parameter,
+    rows: &[TrendRow],
+    summary: &mut Vec<String>,
+    fits: &mut serde_json::Map<String, serde_json::Value>,
+) {
+    let n = rows.len() as f64;
+    if parameter == Parameter::Seed && rows.len() >= 2 {
+        let mean = rows.iter().map(|r| r.d_cm2_s).sum::<f64>() / n;
+        let sd = (rows.iter().map(|r| (r.d_cm2_s - mean).powi(2)).sum::<f64>() / (n - 1.0)).sqrt();
+        let jac = rows.iter().map(|r| r.d_stderr_cm2_s).sum::<f64>() / n;
+        let boot: Vec<f64> = rows
+            .iter()
+            .map(|r| r.d_bootstrap_stderr_cm2_s)
+            .filter(|v| v.is_finite())
+            .collect();
+        let boot_mean = boot.iter().sum::<f64>() / boot.len().max(1) as f64;
+        summary.push(format!(
+            "ensemble of {} seeds: D = {mean:.4} +- {:.4} cm^2/s (mean +- its standard error); the scatter between seeds, {sd:.4}, is {:.1} times one run's Jacobian standard error ({jac:.4}){}",
+            rows.len(),
+            sd / n.sqrt(),
+            sd / jac,
+            if boot.is_empty() { String::new() } else { format!(" and {:.1} times its block-bootstrap standard error ({boot_mean:.4})", sd / boot_mean) }
+        ));
+        fits.insert(
+            "ensemble".into(),
+            serde_json::json!({"seeds": rows.len(), "d_mean_cm2_s": mean, "d_sd_cm2_s": sd, "d_mean_stderr_cm2_s": sd / n.sqrt(), "jacobian_stderr_mean_cm2_s": jac, "bootstrap_stderr_mean_cm2_s": if boot.is_empty() { None } else { Some(boot_mean) }}),
+        );
+    }
+    let dd: Vec<(f64, f64)> = rows
+        .iter()
+        .map(|r| (r.value, r.delta_dm_cm2_s))
+        .filter(|p| p.1.is_finite())
+        .collect();
+    if dd.len() >= 3 && parameter != Parameter::Seed {
+        let (x, y): (Vec<f64>, Vec<f64>) = dd.iter().copied().unzip();
+        if let Ok(l) = kiln_fits::trends::line(&x, &y) {
+            summary.push(format!(
+                "Delta D_m = {:.4} + {:.4} x cm^2/s (Fig. delta_d; the paper's line for the density ratio: {:.4} + {:.4} x)",
+                l.values[0],
+                l.values[1],
+                crate::paper::FIG_DELTA_DM_LINE.0,
+                crate::paper::FIG_DELTA_DM_LINE.1
+            ));
+            fits.insert("delta_dm_line".into(), curve_json(&l));
+        }
+    }
+    if parameter != Parameter::DensityRatio {
+        return;
+    }
+    let pts: Vec<&TrendRow> = rows
+        .iter()
+        .filter(|r| r.u_exchange_cm_s.is_finite())
+        .collect();
+    if pts.len() < 2 {
+        return;
+    }
+    let x: Vec<f64> = pts.iter().map(|r| (r.value - 1.0).abs()).collect();
+    let u: Vec<f64> = pts.iter().map(|r| r.u_exchange_cm_s.abs()).collect();
+    if let Ok(l) = kiln_fits::trends::through_origin(&x, &u) {
+        summary.push(format!(
+            "drift: |u| = {:.4} (+- {:.4}) |rho/rho_l - 1| cm/s (exchange drift at the interface; the hydrostatic picture of Eq. pressure at one depth)",
+            l.values[0], l.stderr[0]
+        ));
+        fits.insert("drift_through_origin".into(), curve_json(&l));
+    }
+    if pts.len() >= 3 {
+        if let Ok(l) = kiln_fits::trends::line(&x, &u) {
+            summary.push(format!(
+                "drift with an offset: |u| = {:.4} (+- {:.4}) + {:.4} (+- {:.4}) |rho/rho_l - 1| cm/s (the offset: a drift at equal densities, from the sizes alone)",
+                l.values[0], l.stderr[0], l.values[1], l.stderr[1]
+            ));
+            fits.insert("drift_line".into(), curve_json(&l));
+        }
+    }
+    let h: Vec<f64> = pts.iter().map(|r| r.h_d_cm * 1e-2).collect();
+    let distinct = h.iter().any(|v| (v - h[0]).abs() > 1e-9);
+    if h.iter().all(|v| v.is_finite()) && !distinct {
+        summary.push(format!(
+            "hydrostatic picture: every run has the bed depth h_d = {:.2} cm, so the slope above is K (1 - exp(-h_d/c)); c needs runs at several fill fractions",
+            h[0] * 100.0
+        ));
+    }
+    if pts.len() >= 3 && h.iter().all(|v| v.is_finite()) && distinct {
+        if let Ok(c) =
+            kiln_fits::trends::hydrostatic(&pts.iter().map(|r| r.value).collect::<Vec<_>>(), &h, &u)
+        {
+            summary.push(format!(
+                "hydrostatic picture: |u| = K |rho/rho_l - 1| (1 - exp(-h_d/c)) with K = {:.4} +- {:.4} cm/s, c = {:.2} +- {:.2} cm",
+                c.values[0],
+                c.stderr[0],
+                c.values[1] * 100.0,
+                c.stderr[1] * 100.0
+            ));
+            fits.insert("drift_hydrostatic".into(), curve_json(&c));
+        }
+    }
+}
+
+#[cfg(test)]
+pub(crate) mod tests {
+    use super::*;
+
+    pub(crate) fn row(value: f64, d: f64, u: f64, ddm: f64) -> TrendRow {
+        TrendRow {
+            value,
+            d_cm2_s: d,
+            d_stderr_cm2_s: 0.001,
+            t0_s: 0.5,
+            d_norm_cm2_s: d,
+            q_final: 0.1 * value,
+            angle_central_deg: 30.0,
+            d_bootstrap_stderr_cm2_s: 0.003,
+            selected: CandidateName::Constant,
+            u_exchange_cm_s: u,
+            u_exchange_stderr_cm_s: 0.001,
+            v_micro_peak_cm_s: 0.5 * u,
+            delta_dm_cm2_s: ddm,
+            h_d_cm: 2.0,
+        }
+    }
+
+    #[test]
+    fn bed_depth_of_a_circular_segment() {
+        assert!((bed_depth(2.0, 0.5) - 2.0).abs() < 1e-12);
+        // the area of the segment of depth h, back to the fill fraction
+        for f in [0.1, 0.3, 0.7] {
+            let (r, h) = (1.5, bed_depth(1.5, f));
+            let area = r * r * ((r - h) / r).acos() - (r - h) * (2.0 * r * h - h * h).sqrt();
+            assert!((area / (std::f64::consts::PI * r * r) - f).abs() < 1e-12);
+        }
+    }
+
+    #[test]
+    fn trends_across_runs_recover_the_drift_and_the_ensemble_scatter() {
+        // issue 5: the drift amplitude against the hydrostatic picture
+        let xs = [0.25, 0.5, 0.8, 1.0, 1.5, 2.0, 4.0];
+        let rows: Vec<TrendRow> = xs
+            .iter()
+            .map(|&x| {
+                row(
+                    x,
+                    0.01 + 0.02 * (x - 1.0f64).abs().powf(1.5),
+                    0.01 + 0.05 * (x - 1.0f64).abs(),
+                    -0.03 + 0.04 * x,
+                )
+            })
+            .collect();
+        let (mut summary, mut fits) = (vec![], serde_json::Map::new());
+        across_runs(Parameter::DensityRatio, &rows, &mut summary, &mut fits);
+        let v = |k: &str, i: usize| fits[k]["values"][i].as_f64().unwrap();
+        assert!((v("drift_line", 0) - 0.01).abs() < 1e-9);
+        assert!((v("drift_line", 1) - 0.05).abs() < 1e-9);
+        assert!((v("delta_dm_line", 1) - 0.04).abs() < 1e-9);
+        // one fill depth: the hydrostatic length c is said to be undetermined
+        assert!(!fits.contains_key("drift_hydrostatic"));
+        assert!(summary.iter().any(|s| s.contains("several fill fractions")));
+        // an ensemble over seeds: the scatter against one run's errors
+        let seeds: Vec<TrendRow> = [0.030, 0.034, 0.038, 0.042]
+            .iter()
+            .enumerate()
+            .map(|(k, &d)| row(k as f64, d, f64::NAN, f64::NAN))
+            .collect();
+        let (mut summary, mut fits) = (vec![], serde_json::Map::new());
+        across_runs(Parameter::Seed, &seeds, &mut summary, &mut fits);
+        let e = &fits["ensemble"];
+        let sd = e["d_sd_cm2_s"].as_f64().unwrap();
+        assert!((sd - 0.005163977794943222).abs() < 1e-12, "{sd}");
+        assert!((e["d_mean_cm2_s"].as_f64().unwrap() - 0.036).abs() < 1e-12);
+        assert!(summary[0].contains("times one run's Jacobian"));
+    }
+}

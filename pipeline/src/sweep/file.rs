@@ -1,0 +1,226 @@
+//! The sweep file and the scene of each point.
+
+use std::path::Path;
+
+use kiln_dem::Scene;
+use serde::{Deserialize, Serialize};
+
+use crate::error::Result;
+use crate::input;
+
+/// The sweep file.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SweepFile {
+    /// "demo" or a scene path.
+    pub scene: String,
+    /// The swept parameter.
+    pub parameter: Parameter,
+    /// Its values.
+    pub values: Vec<f64>,
+    /// Override of the scene's duration.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub duration_s: Option<f64>,
+    /// Prediction horizon.
+    #[serde(default = "default_until")]
+    pub until_s: f64,
+    /// Whether each point also gets its savings.csv and savings.svg.
+    #[serde(default = "default_point_savings")]
+    pub point_savings: bool,
+}
+
+fn default_point_savings() -> bool {
+    true
+}
+
+fn default_until() -> f64 {
+    600.0
+}
+
+/// The parameter a sweep varies.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(try_from = "String", into = "String")]
+pub enum Parameter {
+    /// The first (small) species' friction coefficient.
+    Mu,
+    /// The drum's rotation speed, rpm.
+    OmegaRpm,
+    /// The first species' density over the second's, rho/rho_l.
+    DensityRatio,
+    /// The fraction of the drum the bed fills.
+    FillFraction,
+    /// The fill's random seed (an ensemble of realisations).
+    Seed,
+}
+
+impl Parameter {
+    /// Every parameter.
+    pub const ALL: [Parameter; 5] = [
+        Parameter::Mu,
+        Parameter::OmegaRpm,
+        Parameter::DensityRatio,
+        Parameter::FillFraction,
+        Parameter::Seed,
+    ];
+
+    /// The name in the sweep file.
+    pub fn name(self) -> &'static str {
+        match self {
+            Parameter::Mu => "mu",
+            Parameter::OmegaRpm => "omega_rpm",
+            Parameter::DensityRatio => "density_ratio",
+            Parameter::FillFraction => "fill_fraction",
+            Parameter::Seed => "seed",
+        }
+    }
+
+    /// Whether the points share one settled bed (the fill's particles do
+    /// not change with the parameter).
+    pub fn shares_settled_bed(self) -> bool {
+        !matches!(self, Parameter::FillFraction | Parameter::Seed)
+    }
+}
+
+impl std::fmt::Display for Parameter {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+impl TryFrom<String> for Parameter {
+    type Error = String;
+    fn try_from(s: String) -> std::result::Result<Parameter, String> {
+        Parameter::ALL
+            .into_iter()
+            .find(|p| p.name() == s)
+            .ok_or_else(|| {
+                format!(
+                    "invalid `parameter` = {s}: allowed {}",
+                    Parameter::ALL.map(|p| p.name()).join(" | ")
+                )
+            })
+    }
+}
+
+impl From<Parameter> for String {
+    fn from(p: Parameter) -> String {
+        p.name().into()
+    }
+}
+
+/// The base scene of a sweep file in folder `dir`.
+pub fn base_scene(sw: &SweepFile, dir: &Path) -> Result<Scene> {
+    let sc = if sw.scene == "demo" {
+        Scene::demo()
+    } else {
+        let p = dir.join(&sw.scene);
+        Scene::read(&p)?
+    };
+    Ok(sc)
+}
+
+/// The scene of one point.
+pub fn point_scene(base: &Scene, sw: &SweepFile, v: f64) -> Result<Scene> {
+    let mut f = base.file.clone();
+    match sw.parameter {
+        Parameter::Mu => f.species[0].mu = v,
+        Parameter::OmegaRpm => f.drum.omega_rpm = v,
+        Parameter::DensityRatio => {
+            let rho_l = f.species.get(1).map(|s| s.density_kg_m3).ok_or_else(|| {
+                input("invalid `parameter` = density_ratio: the scene has one species".into())
+            })?;
+            f.species[0].density_kg_m3 = v * rho_l
+        }
+        Parameter::FillFraction => f.fill.fill_fraction = Some(v),
+        Parameter::Seed => {
+            if !(v.is_finite() && v >= 0.0 && v.fract() == 0.0 && v < 9.0e15) {
+                return Err(input(format!(
+                    "invalid sweep value `seed` = {v}: allowed a whole number >= 0"
+                )));
+            }
+            f.fill.seed = v as u64
+        }
+    }
+    if let Some(d) = sw.duration_s {
+        f.time.duration_s = d;
+    }
+    Scene::from_file(f).map_err(|e| input(format!("sweep value {v} of `{}`: {e}", sw.parameter)))
+}
+
+/// Reads and checks a sweep file.
+pub fn read_sweep(path: &Path) -> Result<SweepFile> {
+    let text =
+        std::fs::read_to_string(path).map_err(|e| input(format!("{}: {e}", path.display())))?;
+    let sw: SweepFile = toml::from_str(&text)
+        .map_err(|e| input(format!("{}: {}", path.display(), e.to_string().trim_end())))?;
+    if sw.values.is_empty() {
+        return Err(input(
+            "invalid `values` = []: allowed at least one value".into(),
+        ));
+    }
+    crate::check_until("until_s", sw.until_s).map_err(input)?;
+    Ok(sw)
+}
+
+/// One of `n` machines' share of a sweep's points: those k with k % n == i.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Shard {
+    /// This machine, 0 <= i < n.
+    pub i: usize,
+    /// Machines.
+    pub n: usize,
+}
+
+impl Default for Shard {
+    fn default() -> Shard {
+        Shard { i: 0, n: 1 }
+    }
+}
+
+impl std::str::FromStr for Shard {
+    type Err = String;
+    /// Parses `i/n`.
+    fn from_str(s: &str) -> std::result::Result<Shard, String> {
+        let bad = || format!("invalid `--shard` = {s}: allowed i/n with 0 <= i < n");
+        let (i, n) = s.split_once('/').ok_or_else(bad)?;
+        let (i, n): (usize, usize) = (
+            i.trim().parse().map_err(|_| bad())?,
+            n.trim().parse().map_err(|_| bad())?,
+        );
+        if n == 0 || i >= n {
+            return Err(bad());
+        }
+        Ok(Shard { i, n })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn parameters_and_shards_parse_or_name_what_is_allowed() {
+        for p in Parameter::ALL {
+            assert_eq!(Parameter::try_from(p.name().to_string()), Ok(p));
+        }
+        let e = Parameter::try_from("speed".to_string()).unwrap_err();
+        assert!(
+            e.contains("`parameter` = speed") && e.contains("omega_rpm"),
+            "{e}"
+        );
+        assert_eq!("1/3".parse::<Shard>(), Ok(Shard { i: 1, n: 3 }));
+        for bad in ["3/3", "0/0", "1", "a/b", "-1/2"] {
+            let e = bad.parse::<Shard>().unwrap_err();
+            assert!(e.contains("--shard"), "{bad}: {e}");
+        }
+        let sw: SweepFile =
+            toml::from_str("scene = \"demo\"\nparameter = \"seed\"\nvalues = [1.0]\n").unwrap();
+        assert_eq!(sw.parameter, Parameter::Seed);
+        assert!(!sw.parameter.shares_settled_bed());
+        let e =
+            toml::from_str::<SweepFile>("scene = \"demo\"\nparameter = \"x\"\nvalues = [1.0]\n")
+                .unwrap_err()
+                .to_string();
+        assert!(e.contains("invalid `parameter` = x"), "{e}");
+    }
+}

@@ -1,0 +1,41 @@
+//! Parameter sweeps (`kiln sweep`) as independent, resumable points (each a
+//! `kiln run` folder), run in parallel on the local cores and split across
+//! machines with `--shard i/n`; `kiln sweep --collect DIR` gathers the
+//! fitted D of every point and fits the trend (D(mu), D(Omega), D(rho)),
+//! drawn beside the paper's digitized data.
+//!
+//! The sweep file (TOML):
+//!
+//! ```toml
+//! scene = "demo"              # "demo" (embedded) or a scene file, relative to this file
+//! parameter = "omega_rpm"     # mu | omega_rpm | density_ratio | fill_fraction | seed
+//! values = [10.0, 15.0, 20.0]
+//! duration_s = 4.0            # optional: override the scene's
+//! until_s = 600.0             # optional: the prediction's horizon
+//! point_savings = true        # optional: each point's savings.csv (the
+//!                             # reduced model's error against the DEM time
+//!                             # it saves; as long as the fit again)
+//! ```
+//!
+//! `mu` is the first (small) species' friction, `density_ratio` its density
+//! over the second species', `seed` the fill's random seed (an ensemble of
+//! realisations of one scene: `--collect` reports the scatter of D between
+//! them against the standard errors of one run). Points that vary mu, Omega
+//! or the density start from one settled bed (`DIR/settled.ckpt`), so that
+//! they differ in the parameter only.
+
+//!
+//! One file a job: [`mod@file`] (the sweep file and each point's scene),
+//! [`mod@run`] (the points, in parallel and in shards), [`mod@collect`] (the
+//! points' fitted values and the trends, as data), [`render`] (their
+//! figures) and [`interpolate`] (a model between fitted points).
+
+pub mod collect;
+pub mod file;
+pub mod interpolate;
+pub mod render;
+pub mod run;
+
+pub use collect::{collect, Collected, TrendRow};
+pub use file::{Parameter, Shard, SweepFile};
+pub use run::{run, PointDone, SweepRun};

@@ -1,0 +1,515 @@
+//! The figures of a collected sweep: D against the parameter with the
+//! fitted trends, D_m(z) and v(z) of every point (Figs. micro_1, micro_3),
+//! Delta D_m (Fig. delta_d), the drift amplitude and Fig. dep_rho.
+
+use std::path::Path;
+
+use super::collect::{MicroProfile, TrendRow};
+use super::file::Parameter;
+use crate::error::{Context, Result};
+use crate::figures::{axes_around, chart_svg, curve, range, write_svg, Axes, Series};
+
+/// The trend figure: D with its standard errors against the parameter, the
+/// fitted trends and the paper's digitized points.
+pub(crate) fn trend_svg(parameter: Parameter, rows: &[TrendRow]) -> Result<String> {
+    let mut series = vec![Series {
+        label: "kiln (reduced model fitted to the DEM)".into(),
+        points: rows.iter().map(|r| (r.value, r.d_cm2_s)).collect(),
+        colour: 0,
+        markers: true,
+        dashed: false,
+    }];
+    for r in rows {
+        series.push(Series {
+            label: String::new(),
+            points: vec![
+                (r.value, r.d_cm2_s - r.d_stderr_cm2_s),
+                (r.value, r.d_cm2_s + r.d_stderr_cm2_s),
+            ],
+            colour: 0,
+            markers: false,
+            dashed: false,
+        });
+    }
+    // The fitted trends, drawn over the swept range.
+    let x: Vec<f64> = rows.iter().map(|r| r.value).collect();
+    let y: Vec<f64> = rows.iter().map(|r| r.d_cm2_s).collect();
+    let (x0, x1) = x.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |a, &v| {
+        (a.0.min(v), a.1.max(v))
+    });
+    let mut fits: Vec<Series> = vec![];
+    if parameter == Parameter::Seed {
+        // an ensemble: no trend
+    } else if let Ok(l) = kiln_fits::trends::line(&x, &y) {
+        let v = l.values.clone();
+        fits.push(curve("line fit", (x0, x1), 0, false, |u| v[0] + v[1] * u));
+    }
+    if parameter == Parameter::OmegaRpm {
+        if let Ok(h) = kiln_fits::trends::through_origin(&x, &y) {
+            let b = h.values[0];
+            fits.push(curve(
+                "Hogg: D proportional to Omega",
+                (0.0, x1),
+                0,
+                true,
+                |u| b * u,
+            ));
+        }
+        if let Ok(q) = kiln_fits::trends::quadratic(&x, &y) {
+            let v = q.values.clone();
+            fits.push(curve("quadratic fit", (x0, x1), 0, false, |u| {
+                v[0] + v[1] * u + v[2] * u * u
+            }));
+        }
+    }
+    if parameter == Parameter::DensityRatio {
+        if let Ok(c) = kiln_fits::trends::abs_power(&x, &y) {
+            let v = c.values.clone();
+            fits.push(curve("D0 + a |x - 1|^b", (x0, x1), 0, false, |u| {
+                v[0] + v[1] * (u - 1.0).abs().powf(v[2])
+            }));
+        }
+    }
+    for (k, mut f) in fits.into_iter().enumerate() {
+        f.colour = 2 + k;
+        series.push(f);
+    }
+    let (paper, x_label, fig) = match parameter {
+        Parameter::Mu => (
+            crate::paper::FIG_DEP_MU,
+            "mu of the small particles",
+            "Fig. dep_mu",
+        ),
+        Parameter::OmegaRpm => (
+            crate::paper::FIG_DEP_OMEGA,
+            "Omega (rpm)",
+            "Fig. diff_omega",
+        ),
+        Parameter::DensityRatio => (crate::paper::FIG_DEP_RHO, "rho / rho_l", "Fig. dep_rho"),
+        Parameter::FillFraction | Parameter::Seed => {
+            ("", "fill fraction", "no figure in the paper")
+        }
+    };
+    let pts = crate::paper::columns(paper, 0, 1);
+    if !pts.is_empty() {
+        series.push(Series {
+            label: format!("the paper ({fig}, digitized)"),
+            points: pts.clone(),
+            colour: 1,
+            markers: true,
+            dashed: false,
+        });
+    }
+    let xs = rows.iter().map(|r| r.value).chain(pts.iter().map(|p| p.0));
+    let ys = rows
+        .iter()
+        .flat_map(|r| [r.d_cm2_s - r.d_stderr_cm2_s, r.d_cm2_s + r.d_stderr_cm2_s])
+        .chain(pts.iter().map(|p| p.1));
+    let axes = Axes {
+        title: format!("D against {parameter} ({fig})"),
+        x_label: x_label.into(),
+        y_label: "D (cm^2/s)".into(),
+        x: range(xs, false),
+        y: range(ys, false),
+        log_x: false,
+        log_y: false,
+        legend: plotters::prelude::SeriesLabelPosition::UpperLeft,
+    };
+    chart_svg(&axes, &series, None).context("trend figure")
+}
+
+/// Figures across the points: D_m(z) and v(z) of every point (Figs. micro_1,
+/// micro_3), Delta D_m (Fig. delta_d), the drift amplitude, and for the
+/// density ratio Fig. dep_rho with its inset and q (a) and (b).
+pub(crate) fn across_runs_figures(
+    dir: &Path,
+    parameter: Parameter,
+    rows: &[TrendRow],
+    micro: &[(f64, Option<MicroProfile>)],
+) -> Result<Vec<(String, String)>> {
+    use plotters::prelude::SeriesLabelPosition as Pos;
+    let mut figs = vec![];
+    let rho = parameter == Parameter::DensityRatio;
+    let have: Vec<(f64, &MicroProfile)> = micro
+        .iter()
+        .filter_map(|(v, m)| m.as_ref().map(|m| (*v, m)))
+        .collect();
+    if !have.is_empty() {
+        for (file, title, ylabel, paper, get, caption) in [
+            (
+                "micro_1.svg",
+                "D_m per slice of origin (Fig. micro_1(a))",
+                "D_m (cm^2/s)",
+                crate::paper::FIG_MICRO_DM_A,
+                (|m: &MicroProfile| m.dm_cm2_s.clone()) as fn(&MicroProfile) -> Vec<f64>,
+                format!("Microscopic D_m of all particles per slice of origin for each {parameter} (lines){}.", if rho { ", with the paper's Fig. micro_1(a) (markers)" } else { "" }),
+            ),
+            (
+                "micro_3.svg",
+                "Drift velocity per slice of origin (Fig. micro_3(a))",
+                "v (cm/s)",
+                crate::paper::FIG_MICRO_DRIFT_A,
+                (|m: &MicroProfile| m.v_cm_s.clone()) as fn(&MicroProfile) -> Vec<f64>,
+                format!("Microscopic drift velocity v of all particles per slice of origin for each {parameter} (lines){}.", if rho { ", with the paper's Fig. micro_3(a) (markers)" } else { "" }),
+            ),
+        ] {
+            let mut series: Vec<Series> = have
+                .iter()
+                .enumerate()
+                .map(|(k, (v, m))| Series {
+                    label: format!("kiln, {parameter} = {v}"),
+                    points: m.z_cm.iter().copied().zip(get(m)).collect(),
+                    colour: k,
+                    markers: false,
+                    dashed: false,
+                })
+                .collect();
+            if rho {
+                for (k, name) in ["0.5", "1.0", "2.0", "4.0"].iter().enumerate() {
+                    let p = crate::paper::series_of(paper, name);
+                    if !p.is_empty() {
+                        // the paper's ratio in the colour of kiln's point at the same ratio
+                        let x: f64 = name.parse().unwrap_or(f64::NAN);
+                        let colour = have
+                            .iter()
+                            .position(|(v, _)| (v - x).abs() < 1e-9)
+                            .unwrap_or(have.len() + k);
+                        series.push(Series {
+                            label: format!("paper, rho/rho_l = {name}"),
+                            points: p,
+                            colour,
+                            markers: true,
+                            dashed: false,
+                        });
+                    }
+                }
+            }
+            let axes = axes_around(title, "z of origin (cm)", ylabel, &series, Pos::UpperRight);
+            write_svg(&dir.join(file), &chart_svg(&axes, &series, None)?)?;
+            figs.push((file.to_string(), caption));
+        }
+    }
+    let dd: Vec<(f64, f64)> = rows
+        .iter()
+        .map(|r| (r.value, r.delta_dm_cm2_s))
+        .filter(|p| p.1.is_finite())
+        .collect();
+    if !dd.is_empty() {
+        let mut series = vec![Series {
+            label: "kiln".into(),
+            points: dd.clone(),
+            colour: 0,
+            markers: true,
+            dashed: false,
+        }];
+        let (x, y): (Vec<f64>, Vec<f64>) = dd.iter().copied().unzip();
+        let (x0, x1) = (
+            x.iter().copied().fold(f64::INFINITY, f64::min),
+            x.iter().copied().fold(f64::NEG_INFINITY, f64::max),
+        );
+        if let Ok(l) = kiln_fits::trends::line(&x, &y) {
+            series.push(Series {
+                label: "line fit".into(),
+                points: vec![
+                    (x0, l.values[0] + l.values[1] * x0),
+                    (x1, l.values[0] + l.values[1] * x1),
+                ],
+                colour: 2,
+                markers: false,
+                dashed: false,
+            });
+        }
+        if rho {
+            let (a, b) = crate::paper::FIG_DELTA_DM_LINE;
+            series.push(Series {
+                label: "the paper (Fig. delta_d, digitized)".into(),
+                points: crate::paper::columns(crate::paper::FIG_DELTA_DM, 0, 1),
+                colour: 1,
+                markers: true,
+                dashed: false,
+            });
+            series.push(Series {
+                label: "the paper's line".into(),
+                points: vec![(0.0, a), (4.49, a + b * 4.49)],
+                colour: 1,
+                markers: false,
+                dashed: true,
+            });
+        }
+        let axes = axes_around(
+            format!("Delta D_m against {parameter} (Fig. delta_d)"),
+            parameter.name(),
+            "max D_m(large) - max D_m(small) (cm^2/s)",
+            &series,
+            Pos::UpperLeft,
+        );
+        write_svg(&dir.join("delta_d.svg"), &chart_svg(&axes, &series, None)?)?;
+        figs.push(("delta_d.svg".into(), format!("Delta D_m = max D_m(large) - max D_m(small) against {parameter}, with a line fit{} (Fig. delta_d).", if rho { " and the paper's data and line" } else { "" })));
+    }
+    let drift: Vec<&TrendRow> = rows
+        .iter()
+        .filter(|r| r.u_exchange_cm_s.is_finite() || r.v_micro_peak_cm_s.is_finite())
+        .collect();
+    if !drift.is_empty() {
+        let mut series = vec![
+            Series {
+                label: "|u|, exchange drift u C (1 - C) at the interface (FV fit)".into(),
+                points: drift
+                    .iter()
+                    .map(|r| (r.value, r.u_exchange_cm_s.abs()))
+                    .collect(),
+                colour: 0,
+                markers: true,
+                dashed: false,
+            },
+            Series {
+                label: "largest |v| of the microscopic drift (Eq. drift)".into(),
+                points: drift
+                    .iter()
+                    .map(|r| (r.value, r.v_micro_peak_cm_s))
+                    .collect(),
+                colour: 1,
+                markers: true,
+                dashed: false,
+            },
+        ];
+        for r in &drift {
+            series.push(Series {
+                label: String::new(),
+                points: vec![
+                    (r.value, r.u_exchange_cm_s.abs() - r.u_exchange_stderr_cm_s),
+                    (r.value, r.u_exchange_cm_s.abs() + r.u_exchange_stderr_cm_s),
+                ],
+                colour: 0,
+                markers: false,
+                dashed: false,
+            });
+        }
+        if rho {
+            let x: Vec<f64> = drift.iter().map(|r| (r.value - 1.0).abs()).collect();
+            let u: Vec<f64> = drift.iter().map(|r| r.u_exchange_cm_s.abs()).collect();
+            if let Ok(l) = kiln_fits::trends::through_origin(&x, &u) {
+                let (lo, hi) = range(drift.iter().map(|r| r.value), false);
+                let k = l.values[0];
+                series.push(curve(
+                    "hydrostatic picture: K |rho/rho_l - 1|",
+                    (lo, hi),
+                    2,
+                    true,
+                    |x| k * (x - 1.0).abs(),
+                ));
+            }
+        }
+        let axes = axes_around(
+            format!("Drift amplitude against {parameter}"),
+            parameter.name(),
+            "drift (cm/s)",
+            &series,
+            Pos::UpperLeft,
+        );
+        write_svg(&dir.join("drift.svg"), &chart_svg(&axes, &series, None)?)?;
+        figs.push(("drift.svg".into(), format!("The drift amplitude at the interface against {parameter}: the exchange drift of the FV candidate with its standard error and the peak of the microscopic drift{}.", if rho { "; dashed, the hydrostatic picture |u| = K |rho/rho_l - 1| (Eq. pressure at one depth)" } else { "" })));
+    }
+    if rho {
+        figs.push(dep_rho_figure(dir, rows, "dep_rho.svg")?);
+    }
+    Ok(figs)
+}
+
+/// Fig. dep_rho as in the paper: (a) D against rho/rho_l with the inset
+/// near 1 and its fit D0 + a |x - 1|^b, (b) q at the end of each run beside
+/// the paper's q_inf.
+pub fn dep_rho_figure(dir: &Path, rows: &[TrendRow], file: &str) -> Result<(String, String)> {
+    use crate::figures::{panels_svg, Panel};
+    use plotters::prelude::SeriesLabelPosition as Pos;
+    let kiln_d: Vec<(f64, f64)> = rows.iter().map(|r| (r.value, r.d_cm2_s)).collect();
+    let x: Vec<f64> = rows.iter().map(|r| r.value).collect();
+    let y: Vec<f64> = rows.iter().map(|r| r.d_cm2_s).collect();
+    let fit = kiln_fits::trends::abs_power(&x, &y).ok();
+    let d_series = |lo: f64, hi: f64, paper: &str, paper_fit: Option<&str>| {
+        let inside = |p: &(f64, f64)| p.0 >= lo && p.0 <= hi;
+        let mut s = vec![
+            Series {
+                label: "kiln".into(),
+                points: kiln_d.iter().copied().filter(inside).collect(),
+                colour: 0,
+                markers: true,
+                dashed: false,
+            },
+            Series {
+                label: "the paper (digitized)".into(),
+                points: crate::paper::columns(paper, 0, 1)
+                    .into_iter()
+                    .filter(inside)
+                    .collect(),
+                colour: 1,
+                markers: true,
+                dashed: false,
+            },
+        ];
+        if let Some(c) = &fit {
+            let v = c.values.clone();
+            s.push(curve("kiln: D0 + a |x - 1|^b", (lo, hi), 2, false, |u| {
+                v[0] + v[1] * (u - 1.0).abs().powf(v[2])
+            }));
+        }
+        if let Some(pf) = paper_fit {
+            s.push(Series {
+                label: "the paper's fit".into(),
+                points: crate::paper::columns(pf, 0, 1)
+                    .into_iter()
+                    .filter(inside)
+                    .collect(),
+                colour: 1,
+                markers: false,
+                dashed: true,
+            });
+        }
+        s
+    };
+    let (lo, hi) = range(
+        x.iter().copied().chain(
+            crate::paper::columns(crate::paper::FIG_DEP_RHO, 0, 1)
+                .iter()
+                .map(|p| p.0),
+        ),
+        false,
+    );
+    let main = d_series(lo, hi, crate::paper::FIG_DEP_RHO, None);
+    let inset = d_series(
+        0.4,
+        1.6,
+        crate::paper::FIG_DEP_RHO_INSET,
+        Some(crate::paper::FIG_DEP_RHO_INSET_FIT),
+    );
+    let ys = |s: &[Series]| range(s.iter().flat_map(|s| s.points.iter().map(|p| p.1)), false);
+    let q: Vec<(f64, f64)> = rows
+        .iter()
+        .map(|r| (r.value, r.q_final))
+        .filter(|p| p.1.is_finite())
+        .collect();
+    let q_paper = crate::paper::columns(crate::paper::FIG_DEP_RHO_Q, 0, 1);
+    let q_series = vec![
+        Series {
+            label: "kiln: q at the end of the run".into(),
+            points: q.clone(),
+            colour: 0,
+            markers: true,
+            dashed: false,
+        },
+        Series {
+            label: "the paper: q_inf (digitized)".into(),
+            points: q_paper.clone(),
+            colour: 1,
+            markers: true,
+            dashed: false,
+        },
+    ];
+    let panels = [
+        Panel {
+            axes: Axes {
+                title: "(a) D against rho/rho_l".into(),
+                x_label: "rho / rho_l".into(),
+                y_label: "D (cm^2/s)".into(),
+                x: (lo, hi),
+                y: ys(&main),
+                log_x: false,
+                log_y: false,
+                legend: Pos::LowerLeft,
+            },
+            series: main,
+            inset: Some((
+                Axes {
+                    title: "near rho/rho_l = 1".into(),
+                    x_label: "rho / rho_l".into(),
+                    y_label: "D".into(),
+                    x: (0.4, 1.6),
+                    y: ys(&inset),
+                    log_x: false,
+                    log_y: false,
+                    legend: Pos::UpperRight,
+                },
+                inset
+                    .into_iter()
+                    .map(|s| Series {
+                        label: String::new(),
+                        ..s
+                    })
+                    .collect(),
+            )),
+        },
+        Panel {
+            axes: Axes {
+                title: "(b) radial segregation q".into(),
+                x_label: "rho / rho_l".into(),
+                y_label: "q".into(),
+                x: range(q.iter().chain(&q_paper).map(|p| p.0), false),
+                y: range(q.iter().chain(&q_paper).map(|p| p.1), false),
+                log_x: false,
+                log_y: false,
+                legend: Pos::UpperLeft,
+            },
+            series: q_series,
+            inset: None,
+        },
+    ];
+    write_svg(&dir.join(file), &panels_svg(&panels)?)?;
+    Ok((file.into(), "Fig. dep_rho: (a) D of the reduced model against rho/rho_l with the paper's data, the fit D0 + a |x - 1|^b, and the inset near rho/rho_l = 1 with the paper's inset and its fit (dashed); (b) the radial segregation q at the end of each run beside the paper's q_inf.".into()))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::sweep::collect::{tests::row, MicroProfile, TrendRow};
+
+    #[test]
+    fn figures_across_runs_parse_and_hold_their_points() {
+        let dir = std::env::temp_dir().join(format!("kiln_sweep_figs_{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let xs = [0.5, 1.0, 2.0, 4.0];
+        let rows: Vec<TrendRow> = xs
+            .iter()
+            .map(|&x| row(x, 0.01 + 0.03 * (x - 1.0f64).abs(), 0.02 * x, 0.01 * x))
+            .collect();
+        let micro: Vec<(f64, Option<MicroProfile>)> = xs
+            .iter()
+            .map(|&x| {
+                let z: Vec<f64> = (0..14).map(|k| -3.25 + 0.5 * k as f64).collect();
+                (
+                    x,
+                    Some(MicroProfile {
+                        dm_cm2_s: z.iter().map(|z| 0.02 + 0.001 * z * z * x).collect(),
+                        v_cm_s: z.iter().map(|z| 0.01 * z * x).collect(),
+                        z_cm: z,
+                    }),
+                )
+            })
+            .collect();
+        let figs = across_runs_figures(&dir, Parameter::DensityRatio, &rows, &micro).unwrap();
+        let names: Vec<&str> = figs.iter().map(|f| f.0.as_str()).collect();
+        assert_eq!(
+            names,
+            [
+                "micro_1.svg",
+                "micro_3.svg",
+                "delta_d.svg",
+                "drift.svg",
+                "dep_rho.svg"
+            ]
+        );
+        let circles = |f: &str| {
+            let text = std::fs::read_to_string(dir.join(f)).unwrap();
+            let doc = roxmltree::Document::parse(&text).unwrap();
+            doc.descendants()
+                .filter(|n| n.has_tag_name("circle"))
+                .count()
+        };
+        // the paper's four density ratios of Fig. micro_1(a), 14 slices each
+        assert!(circles("micro_1.svg") >= 4 * 14);
+        assert!(circles("delta_d.svg") >= xs.len() + 5);
+        assert!(circles("drift.svg") >= 2 * xs.len());
+        // dep_rho: kiln's points and the paper's in (a), its inset and (b)
+        assert!(circles("dep_rho.svg") >= xs.len() + 10 + 3 + xs.len() + 5);
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+}

@@ -1,0 +1,101 @@
+//! `kiln predict`: long-time mixing from a fitted model (model.json), or
+//! with `--at` from a collected sweep's models, without DEM.
+
+use std::path::PathBuf;
+
+use kiln_pde::file::Profiles;
+use kiln_pipeline::figures::run::mixing_svg;
+use kiln_pipeline::figures::write_svg;
+use kiln_pipeline::model::{CandidateName, ReducedModel};
+use kiln_pipeline::process::write_prediction;
+use kiln_pipeline::sweep::interpolate::interpolate;
+
+use crate::error::{failed, input, CmdResult};
+
+/// Flags of `kiln predict`.
+#[derive(Debug, clap::Args)]
+pub struct PredictArgs {
+    /// The fitted model (model.json of a run), or with --at a collected sweep folder.
+    pub model: PathBuf,
+    /// Interpolate the model of a collected sweep (MODEL is its folder) at
+    /// this value of its parameter (linear in D and t0 between fitted points).
+    #[arg(long, allow_negative_numbers = true)]
+    pub at: Option<f64>,
+    /// Predict up to this time (s).
+    #[arg(long, default_value_t = 600.0, allow_negative_numbers = true)]
+    pub until: f64,
+    /// The candidate of model.json that predicts (default: its `selected`,
+    /// the candidate that best predicted held-out data).
+    #[arg(long, value_enum)]
+    pub candidate: Option<crate::cli::Candidate>,
+    /// Output folder.
+    #[arg(long)]
+    pub out: PathBuf,
+}
+
+/// `kiln predict`.
+pub fn predict(a: &PredictArgs) -> CmdResult {
+    let mut m = match a.at {
+        None => ReducedModel::read(&a.model)?,
+        Some(x) => interpolate(&a.model, x)?,
+    };
+    if let Some(c) = a.candidate.map(CandidateName::from) {
+        if c != CandidateName::Constant && !m.candidates.iter().any(|k| k.name == c) {
+            let mut names: Vec<&str> = m.candidates.iter().map(|k| k.name.name()).collect();
+            if !names.contains(&"constant") {
+                names.insert(0, "constant");
+            }
+            return Err(input(format!(
+                "invalid `--candidate` = {c}: allowed {} (the candidates of {})",
+                names.join(" | "),
+                a.model.display()
+            )));
+        }
+        m.selected = c;
+    }
+    kiln_pipeline::check_until("--until", a.until).map_err(input)?;
+    std::fs::create_dir_all(&a.out).map_err(failed)?;
+    let pr = write_prediction(&a.out, &m, a.until).map_err(failed)?;
+    let dem = Profiles {
+        times_s: vec![],
+        z_cm: pr.z_cm.clone(),
+        c: vec![],
+    };
+    write_svg(
+        &a.out.join("mixing.svg"),
+        &mixing_svg(&pr, &dem).map_err(failed)?,
+    )
+    .map_err(failed)?;
+    kiln_pipeline::report::index_html(
+        &a.out,
+        "kiln predict",
+        &[
+            format!("model {}: {}", a.model.display(), m.describe()),
+            format!(
+                "time to a mixing index of 0.95: {}",
+                pr.t95_s
+                    .map(|t| format!("{t:.0} s"))
+                    .unwrap_or_else(|| format!("beyond {} s", a.until))
+            ),
+        ],
+        &[
+            (
+                "mixing.svg".into(),
+                "Mixing index predicted by the reduced model.".into(),
+            ),
+            (
+                "prediction_conc_t.svg".into(),
+                "C(z, t) predicted by the reduced model.".into(),
+            ),
+        ],
+    )
+    .map_err(failed)?;
+    println!(
+        "kiln predict: {} to {} s; mixing index 0.95 {}; wrote prediction.csv, predict.json, mixing.svg, prediction_conc_t.svg, index.html in {}",
+        m.describe(),
+        a.until,
+        pr.t95_s.map(|t| format!("at {t:.0} s")).unwrap_or_else(|| "not reached".into()),
+        a.out.display()
+    );
+    Ok(())
+}

@@ -1,0 +1,203 @@
+//! A user's own data, written by another program, through `kiln fit --out`
+//! and `kiln predict`; the diagnostics `kiln fit` reports unasked; the bad
+//! inputs of the new options.
+
+use std::path::PathBuf;
+use std::process::Command;
+
+fn kiln() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_kiln"))
+}
+
+fn tmp(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("kiln-own-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+/// A field as another program writes it: erf profiles of D = 0.03 cm^2/s
+/// at 14 slice centres of a 7 cm drum, every 0.5 s to 20 s, six decimals,
+/// rows in slice-major order.
+fn foreign_csv(dir: &std::path::Path) -> PathBuf {
+    let erfc = |x: f64| {
+        // Abramowitz & Stegun 7.1.26 (|error| < 1.5e-7): another program's erf
+        let t = 1.0 / (1.0 + 0.3275911 * x.abs());
+        let y = t
+            * (0.254829592
+                + t * (-0.284496736 + t * (1.421413741 + t * (-1.453152027 + t * 1.061405429))))
+            * (-x * x).exp();
+        if x >= 0.0 {
+            y
+        } else {
+            2.0 - y
+        }
+    };
+    let mut s = String::from("t_s,z_cm,c\n");
+    for k in 0..14 {
+        let z = -3.25 + 0.5 * k as f64;
+        for i in 0..=40 {
+            let t = 0.5 * i as f64;
+            let c = if t == 0.0 {
+                if z < 0.0 {
+                    1.0
+                } else {
+                    0.0
+                }
+            } else {
+                0.5 * erfc(z / (2.0 * (0.03 * t).sqrt()))
+            };
+            s.push_str(&format!("{t:.6},{z:.6},{c:.6}\n"));
+        }
+    }
+    let p = dir.join("mine.csv");
+    std::fs::write(&p, s).unwrap();
+    p
+}
+
+#[test]
+fn a_foreign_csv_goes_through_fit_out_and_predict() {
+    let dir = tmp("foreign");
+    let csv = foreign_csv(&dir);
+    let fit = dir.join("fit");
+    let o = kiln()
+        .arg("fit")
+        .arg(&csv)
+        .args(["--method", "series", "--out"])
+        .arg(&fit)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let text = String::from_utf8_lossy(&o.stdout);
+    // the diagnostics come unasked: normal growth, no window dependence
+    assert!(text.contains("growth sigma^2 ~ t^alpha"), "{text}");
+    assert!(text.contains("does not depend on the window"), "{text}");
+    for f in [
+        "model.json",
+        "index.html",
+        "conc_t.svg",
+        "profile.svg",
+        "sigma.svg",
+    ] {
+        assert!(fit.join(f).exists(), "{f}");
+    }
+    let m: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(fit.join("model.json")).unwrap()).unwrap();
+    let d = m["d_cm2_s"]["value"].as_f64().unwrap();
+    // the erf profiles on a 7 cm drum: the end caps are barely felt by 20 s
+    assert!((d / 0.03 - 1.0).abs() < 0.05, "{d}");
+    assert_eq!(m["candidates"].as_array().unwrap().len(), 4);
+    let pred = dir.join("pred");
+    let o = kiln()
+        .arg("predict")
+        .arg(fit.join("model.json"))
+        .args(["--until", "600", "--out"])
+        .arg(&pred)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let p = std::fs::read_to_string(pred.join("prediction.csv")).unwrap();
+    assert!(p.starts_with("t_s,z_cm,c\n") && p.lines().count() > 14 * 61);
+    // and with another candidate
+    let o = kiln()
+        .arg("predict")
+        .arg(fit.join("model.json"))
+        .args(["--candidate", "linear", "--until", "100", "--out"])
+        .arg(dir.join("pred_linear"))
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn the_new_options_refuse_bad_values_with_exit_2() {
+    let dir = tmp("bad");
+    let csv = foreign_csv(&dir);
+    for (args, needle) in [
+        (
+            vec!["--method", "series", "--window-s", "5,1"],
+            "--window-s",
+        ),
+        (
+            vec!["--method", "series", "--window-s", "100,200"],
+            "--window-s",
+        ),
+        (vec!["--omega-rpm", "0"], "--omega-rpm"),
+        (vec!["--omega-rpm", "nan"], "--omega-rpm"),
+        (vec!["--method", "lsq"], "--method"),
+        (
+            vec!["--method", "fv", "--diffusion", "cubic"],
+            "--diffusion",
+        ),
+        (vec!["--sampling", "points"], "--sampling"),
+    ] {
+        let o = kiln().arg("fit").arg(&csv).args(&args).output().unwrap();
+        assert_eq!(o.status.code(), Some(2), "{args:?}");
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(err.contains(needle), "{args:?}: {err}");
+    }
+    // --candidate names its choices
+    let o = kiln()
+        .args(["predict", "nothing.json", "--candidate", "cubic", "--out"])
+        .arg(dir.join("p"))
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("constant+exchange"));
+    // a sweep's --prepare takes no shard
+    let o = kiln()
+        .args([
+            "sweep",
+            "x.toml",
+            "--out",
+            "o",
+            "--prepare",
+            "--shard",
+            "0/2",
+        ])
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn a_series_window_fits_only_its_profiles() {
+    let dir = tmp("window");
+    let csv = foreign_csv(&dir);
+    let d = |w: &str| {
+        let o = kiln()
+            .arg("fit")
+            .arg(&csv)
+            // the field holds point values at the slice centres
+            .args([
+                "--method",
+                "series",
+                "--sampling",
+                "point-values",
+                "--json",
+                "--window-s",
+                w,
+            ])
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let j: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+        assert!(
+            j["growth"].is_array() && j["window_stability"].is_object(),
+            "{j}"
+        );
+        (
+            j["d_cm2_s"].as_f64().unwrap(),
+            j["points"].as_u64().unwrap(),
+        )
+    };
+    let (d_all, n_all) = d("0,20");
+    let (d_early, n_early) = d("0,5");
+    assert_eq!(n_all, 14 * 41);
+    assert_eq!(n_early, 14 * 11);
+    assert!((d_all / 0.03 - 1.0).abs() < 0.01, "{d_all}");
+    assert!((d_early / 0.03 - 1.0).abs() < 0.01, "{d_early}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
