@@ -38,7 +38,6 @@ fn main() {
         skin_m: std::env::var("KILN_PROBE_SKIN")
             .ok()
             .and_then(|v| v.parse().ok()),
-        ..Default::default()
     };
     // KILN_PROBE_STATE: a checkpoint of the settled state, written on the
     // first run and read on later ones (so that callgrind sees only the

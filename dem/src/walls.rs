@@ -325,7 +325,7 @@ mod tests {
         let (mut xi, mut on, mut ft, mut sp) = (vec![], vec![], vec![], vec![]);
         for i in 0..n {
             let r = u(0.001, 0.0015);
-            let phi = u(0.0, 6.283);
+            let phi = u(0.0, std::f64::consts::TAU);
             // deep and slow contacts stick, shallow and fast ones slide
             let deep = i % 2 == 0;
             let rho = 0.03 - r + if deep { u(1e-5, 2e-4) } else { u(1e-9, 1e-7) };
@@ -405,6 +405,6 @@ mod tests {
         }
         // with a history kept and without one (that sliding, sticking and
         // rolling occur here was checked by breaking each select in turn)
-        assert!(on_s.iter().any(|&o| o == 1) && on_s.iter().any(|&o| o == 0));
+        assert!(on_s.contains(&1) && on_s.contains(&0));
     }
 }

@@ -327,9 +327,9 @@ fn momentum_is_conserved_without_walls_and_gravity() {
         let mut m = [0.0; 3];
         let mut scale = 0.0;
         for i in 0..s.p.len() {
-            for k in 0..3 {
-                m[k] += s.p.mass(i) * s.p.vel[i][k];
-                scale += s.p.mass(i) * s.p.vel[i][k].abs();
+            for (mk, v) in m.iter_mut().zip(s.p.vel[i]) {
+                *mk += s.p.mass(i) * v;
+                scale += s.p.mass(i) * v.abs();
             }
         }
         (m, scale)
@@ -337,9 +337,9 @@ fn momentum_is_conserved_without_walls_and_gravity() {
     // Particles converge on the centre, so that they collide.
     for i in 0..sim.p.len() {
         let x = sim.p.pos[i];
-        for k in 0..3 {
+        for (k, xk) in x.iter().enumerate() {
             let c = if k == 2 { 0.03 } else { 0.0 };
-            sim.p.vel[i][k] += -2.0 * (x[k] - c);
+            sim.p.vel[i][k] += -2.0 * (xk - c);
         }
     }
     let (m0, scale) = momentum(&sim);
