@@ -5,7 +5,7 @@
 #   sbatch --array=0-4 scripts/sweep.sbatch sweeps/mu.toml runs/mu
 #   kiln sweep --collect runs/mu                                  # when all tasks are done
 #
-# One point of the paper's scene (12,505 particles) runs about 55 min per
+# One point of the paper's scene (12,505 particles) runs 1 to 2 h per
 # 20 s of drum time on two cores of the project's machine and needs under
 # 200 MB of memory; the limits below leave room for slower nodes. A task
 # that is killed or times out resumes from its checkpoint when it is
