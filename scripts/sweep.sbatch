@@ -7,7 +7,7 @@
 #
 # One point of the paper's scene (12,505 particles) runs 1 to 2 h per
 # 20 s of drum time on two cores of the project's machine and needs under
-# 200 MB of memory; the limits below leave room for slower nodes. A task
+# 200 MB of memory (its DEM process holds about 25 MB); the limits below leave room for slower nodes. A task
 # that is killed or times out resumes from its checkpoint when it is
 # submitted again, and a finished point is skipped.
 #SBATCH --job-name=kiln-sweep

@@ -55,10 +55,9 @@ pub fn crossed_mass(data: &SliceData) -> Vec<f64> {
         .collect()
 }
 
-/// The crossed mass of the exact step solution at `tau = D t` on a cylinder
-/// of length `length_m`: `(L/2)` times the right half's average.
-fn exact_mass(length_m: f64, tau: f64) -> Result<f64> {
-    let s = StepSolution::paper(length_m, 1.0)?;
+/// The crossed mass of the exact step solution `s` (D = 1) at `tau = D t`:
+/// `(L/2)` times the right half's average.
+fn exact_mass(s: &StepSolution, length_m: f64, tau: f64) -> Result<f64> {
     Ok(0.5 * length_m * s.slice_averages(2, tau, 1e-13)?[1])
 }
 
@@ -71,13 +70,14 @@ pub fn equivalent_tau(length_m: f64, m: f64) -> Result<Option<f64>> {
         return Ok(None);
     }
     // M(tau) increases from 0 to L/4: bisection in ln tau
+    let s = StepSolution::paper(length_m, 1.0)?;
     let (mut lo, mut hi) = (
         (1e-16 * length_m * length_m).ln(),
         (1e3 * length_m * length_m).ln(),
     );
     for _ in 0..200 {
         let mid = 0.5 * (lo + hi);
-        if exact_mass(length_m, mid.exp())? < m {
+        if exact_mass(&s, length_m, mid.exp())? < m {
             lo = mid;
         } else {
             hi = mid;

@@ -111,16 +111,7 @@ pub fn process(dir: &RunDir, opts: &ProcessOptions) -> Result<Processed> {
     let m = if model_path.exists() && !refit {
         ReducedModel::read(&model_path)?
     } else {
-        let m = ReducedModel::fit(
-            &p,
-            length_cm,
-            None,
-            FitOptions {
-                bootstrap: BOOTSTRAP_RESAMPLES,
-                drift_candidates: true,
-                select_by_prediction: true,
-            },
-        )?;
+        let m = fit_full(&p, length_cm)?;
         m.write(&model_path)?;
         m
     };
@@ -132,9 +123,6 @@ pub fn process(dir: &RunDir, opts: &ProcessOptions) -> Result<Processed> {
         Ok(())
     };
     for (name, caption, svg) in data_figures(&p, &m, length_cm) {
-        if name == "growth.svg" && svg.is_err() {
-            continue;
-        }
         put(name, caption, svg)?;
     }
     if dir.angles_mean().exists() {
@@ -323,16 +311,31 @@ pub fn process(dir: &RunDir, opts: &ProcessOptions) -> Result<Processed> {
     })
 }
 
+/// The reduced model on all of `p`, as a run and a user's profiles get it:
+/// every candidate, the block bootstrap, the choice by held-out prediction.
+fn fit_full(p: &Profiles, length_cm: f64) -> Result<ReducedModel> {
+    ReducedModel::fit(
+        p,
+        length_cm,
+        None,
+        FitOptions {
+            bootstrap: BOOTSTRAP_RESAMPLES,
+            drift_candidates: true,
+            select_by_prediction: true,
+        },
+    )
+}
+
 /// The figures of the profiles and the model fitted to them: C(z, t)
 /// (Fig. conc_t), the profiles with the model (Fig. profile), the norm of
-/// Eq. (sigma) (Fig. sigma) and the interface's growth, as (file, caption,
-/// SVG); the growth's SVG is an error where it cannot be measured.
+/// Eq. (sigma) (Fig. sigma) and, where it can be measured, the interface's
+/// growth, as (file, caption, SVG).
 fn data_figures(
     p: &Profiles,
     m: &ReducedModel,
     length_cm: f64,
 ) -> Vec<(&'static str, String, Result<String>)> {
-    vec![
+    let mut figs = vec![
         (
             "conc_t.svg",
             "C(z, t) of the DEM, small particles dark (Fig. conc_t).".into(),
@@ -356,17 +359,19 @@ fn data_figures(
             ),
             figures::run::sigma_svg(p, m),
         ),
-        growth_figure(p, m, length_cm),
-    ]
+    ];
+    figs.extend(growth_figure(p, m, length_cm));
+    figs
 }
 
 /// The interface's growth exponent and local D on windows, and the window
-/// dependence of a constant D, in the caption (kiln-fits' `growth`).
+/// dependence of a constant D, in the caption (kiln-fits' `growth`); None
+/// with too few profiles with a width to measure it.
 fn growth_figure(
     p: &Profiles,
     m: &ReducedModel,
     length_cm: f64,
-) -> (&'static str, String, Result<String>) {
+) -> Option<(&'static str, String, Result<String>)> {
     let d = kiln_fits::data::SliceData::from_profiles(p, Some(length_cm)).map(|data| {
         kiln_fits::growth::diagnostics(
             &data,
@@ -375,27 +380,22 @@ fn growth_figure(
             kiln_fits::uncertainty::BOOTSTRAP_SEED,
         )
     });
-    let (caption, svg) = match d {
-        Ok(d) if !d.growth.is_empty() => (
-            format!(
-                "Growth of the interface: the exponent alpha of sigma^2 ~ (t - t0)^alpha (t0 = {:.2} s; 1 for normal diffusion) and the local D on windows, sigma^2 from the mass crossed into the other half (block bootstrap errors). {}.",
-                d.growth[0].t0_s,
-                d.stability
-                    .as_ref()
-                    .map(|s| {
-                        let t = s.describe();
-                        t[..1].to_uppercase() + &t[1..]
-                    })
-                    .unwrap_or_else(|| "Too few profiles to test the window dependence of D".into())
-            ),
-            figures::run::growth_svg(&d.growth, m.d_cm2_s.value),
+    let d = d.ok().filter(|d| !d.growth.is_empty())?;
+    Some((
+        "growth.svg",
+        format!(
+            "Growth of the interface: the exponent alpha of sigma^2 ~ (t - t0)^alpha (t0 = {:.2} s; 1 for normal diffusion) and the local D on windows, sigma^2 from the mass crossed into the other half (block bootstrap errors). {}.",
+            d.growth[0].t0_s,
+            d.stability
+                .as_ref()
+                .map(|s| {
+                    let t = s.describe();
+                    t[..1].to_uppercase() + &t[1..]
+                })
+                .unwrap_or_else(|| "Too few profiles to test the window dependence of D".into())
         ),
-        _ => (
-            "Growth of the interface: too few profiles with a width to measure it.".into(),
-            Err(fail!("too few profiles to measure the growth")),
-        ),
-    };
-    ("growth.svg", caption, svg)
+        figures::run::growth_svg(&d.growth, m.d_cm2_s.value),
+    ))
 }
 
 /// What [`fit_profiles`] made.
@@ -413,22 +413,10 @@ pub struct FittedProfiles {
 /// reads), the figures of the data with the model, and `out/index.html`.
 pub fn fit_profiles(p: &Profiles, length_cm: f64, out: &Path) -> Result<FittedProfiles> {
     std::fs::create_dir_all(out)?;
-    let m = ReducedModel::fit(
-        p,
-        length_cm,
-        None,
-        FitOptions {
-            bootstrap: BOOTSTRAP_RESAMPLES,
-            drift_candidates: true,
-            select_by_prediction: true,
-        },
-    )?;
+    let m = fit_full(p, length_cm)?;
     m.write(&out.join(crate::run_dir::file::MODEL))?;
     let mut figs = vec![];
     for (name, caption, svg) in data_figures(p, &m, length_cm) {
-        if name == "growth.svg" && svg.is_err() {
-            continue;
-        }
         write_svg(&out.join(name), &svg?)?;
         figs.push((
             name.to_string(),
