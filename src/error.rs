@@ -1,7 +1,9 @@
 //! The command line's error: what went wrong and the exit code it maps to,
-//! decided here once for every crate's error. Input problems (a flag, a
-//! scene, a model or data file) exit with 2; failures after the input was
-//! accepted with 1.
+//! decided here once for every crate's error. The rule: 2 when something
+//! the user gave cannot be used (a flag; a scene, model, data or settled
+//! file that is missing, unreadable or wrong; an output folder another kiln
+//! process owns); 1 when kiln could not finish with input it accepted (a
+//! solve or a run failed, an output could not be written).
 
 use kiln_dem::DemError;
 use kiln_fits::FitError;
@@ -44,7 +46,7 @@ pub fn failed(e: impl Into<anyhow::Error>) -> CmdError {
 
 fn pde_code(e: &PdeError) -> i32 {
     match e {
-        PdeError::IntegrationFailed { .. } => EXIT_FAILED,
+        PdeError::IntegrationFailed { .. } | PdeError::Write { .. } => EXIT_FAILED,
         _ => EXIT_INPUT,
     }
 }

@@ -676,3 +676,461 @@ fn a_closed_pipe_ends_kiln_quietly() {
         out.status
     );
 }
+
+#[test]
+fn predict_t95_does_not_depend_on_until() {
+    // issue 21, item 2: t95 was read off the output grid (59 s with
+    // --until 100, 78,833 s with 1e9)
+    let dir = tmp("t95");
+    let model = concat!(env!("CARGO_MANIFEST_DIR"), "/figures/paper_run/model.json");
+    let t95 = |until: &str| {
+        let out = dir.join(until);
+        let o = kiln()
+            .args([
+                "predict",
+                model,
+                "--candidate",
+                "constant",
+                "--until",
+                until,
+                "--out",
+            ])
+            .arg(&out)
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let j: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(out.join("predict.json")).unwrap())
+                .unwrap();
+        j["t_mixing_index_0_95_s"].as_f64().unwrap()
+    };
+    let t = t95("2000");
+    assert!(t > 500.0 && t < 2000.0, "{t}");
+    for until in ["1e4", "1e6", "1e9", "1e18"] {
+        let u = t95(until);
+        assert!(
+            (u - t).abs() < 1e-6 * t,
+            "--until {until}: {u} s against {t} s"
+        );
+    }
+}
+
+#[test]
+fn fit_refuses_flags_it_would_ignore_and_echoes_the_data() {
+    // issue 21, item 6: fv-only flags with the default method were ignored;
+    // z in mm gave D 100 times too large without a word
+    let dir = tmp("fitflags");
+    let data = dir.join("p.csv");
+    let times: Vec<f64> = (0..=20).map(|k| 0.5 * k as f64).collect();
+    analytic(&data, 0.03, 14, &times);
+    for args in [
+        &["--diffusion", "linear"][..],
+        &["--t0"],
+        &["--drift", "exchange"],
+        &["--method", "series", "--t-cut-s", "3"],
+        &["--block", "3"],
+    ] {
+        let e = fit_fails(&data, args, 2);
+        assert!(
+            e.contains("only") || e.contains("--bootstrap"),
+            "{args:?}: {e}"
+        );
+    }
+    // the same data with z in mm under a z_mm header: the same D
+    let text = std::fs::read_to_string(&data).unwrap();
+    let mut mm = String::from("t_s,z_mm,c\n");
+    for line in text.lines().skip(1) {
+        let f: Vec<&str> = line.split(',').collect();
+        let z: f64 = f[1].parse().unwrap();
+        mm.push_str(&format!("{},{},{}\n", f[0], z * 10.0, f[2]));
+    }
+    let mm_path = dir.join("mm.csv");
+    std::fs::write(&mm_path, mm).unwrap();
+    let a = json_num(&fit_json(&data, &["--method", "series"]), "d_cm2_s");
+    let b = json_num(&fit_json(&mm_path, &["--method", "series"]), "d_cm2_s");
+    assert!((a - b).abs() < 1e-9 * a, "{a} {b}");
+    // the text output says what was read
+    let o = kiln().arg("fit").arg(&data).output().unwrap();
+    let s = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        s.contains("14 slices")
+            && s.contains("L = 7.000 cm")
+            && s.contains("21 times from 0 to 10 s"),
+        "{s}"
+    );
+}
+
+#[test]
+fn solves_that_would_not_finish_or_would_abort_are_refused() {
+    // issue 21, items 10 and 11: no answer within a minute, or an abort
+    // allocating terabytes; each is now an input error naming its cause
+    let dir = tmp("budget");
+    let base = "length_cm = 7.0\ncells = 200\ntimes_s = [1.0, 10.0, 50.0]\n[diffusion]\nkind = \"constant\"\nd_cm2_s = 0.022\n";
+    let cases = [
+        (
+            base.replace("d_cm2_s = 0.022", "d_cm2_s = 1e20"),
+            "4 D / h^2",
+        ),
+        (
+            base.replace("length_cm = 7.0", "length_cm = 1e-30"),
+            "4 D / h^2",
+        ),
+        (
+            base.replace("[1.0, 10.0, 50.0]", "[1.0, 1e25]"),
+            "times_s[1]",
+        ),
+        (
+            base.replace(
+                "cells = 200",
+                "cells = 200\nscheme = \"crank-nicolson\"\ndt_s = 1e-12",
+            ),
+            "dt_s",
+        ),
+        (base.replace("cells = 200", "cells = 1000000000"), "cells"),
+    ];
+    for (k, (text, field)) in cases.iter().enumerate() {
+        let m = dir.join(format!("m{k}.toml"));
+        std::fs::write(&m, text).unwrap();
+        let out = dir.join(format!("o{k}.csv"));
+        let t = std::time::Instant::now();
+        let o = kiln()
+            .args(["pde", "solve"])
+            .arg(&m)
+            .arg("--out")
+            .arg(&out)
+            .output()
+            .unwrap();
+        let e = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{field}: {e}");
+        assert!(e.contains(field) && !e.contains("panicked"), "{field}: {e}");
+        assert!(
+            t.elapsed().as_secs_f64() < 10.0,
+            "{field}: {:?}",
+            t.elapsed()
+        );
+        assert!(!out.exists(), "{field}: output left behind");
+    }
+    // model.json with the same caps as the model file
+    let model: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/figures/paper_run/model.json"
+        ))
+        .unwrap(),
+    )
+    .unwrap();
+    let mut big = model.clone();
+    big["slices"] = serde_json::json!(1_000_000_000_000u64);
+    let mut cells = model.clone();
+    cells["candidates"][1]["cells"] = serde_json::json!(1_000_000_000u64);
+    let mut stiff = model.clone();
+    for c in stiff["candidates"].as_array_mut().unwrap() {
+        if c["name"] == "linear" {
+            for p in c["parameters"].as_array_mut().unwrap() {
+                if p["name"] == "d1_cm2_s" {
+                    p["value"] = serde_json::json!(1e30);
+                }
+            }
+        }
+    }
+    stiff["selected"] = serde_json::json!("linear");
+    for (name, m, field) in [
+        ("slices", big, "slices"),
+        ("cells", cells, "cells"),
+        ("stiff", stiff, "4 D / h^2"),
+    ] {
+        let p = dir.join(format!("{name}.json"));
+        std::fs::write(&p, m.to_string()).unwrap();
+        let o = kiln()
+            .arg("predict")
+            .arg(&p)
+            .arg("--out")
+            .arg(dir.join(name))
+            .output()
+            .unwrap();
+        let e = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{name}: {e}");
+        assert!(e.contains(field), "{name}: {e}");
+    }
+}
+
+#[test]
+fn one_writer_per_output_folder() {
+    // issue 21, item 1: two runs into one --out interleaved their files;
+    // a folder owned by a live kiln process is refused with exit 2
+    let Some(stat) = std::fs::read_to_string("/proc/self/stat").ok() else {
+        return;
+    };
+    let start = stat[stat.rfind(')').unwrap() + 1..]
+        .split_whitespace()
+        .nth(19)
+        .unwrap()
+        .to_string();
+    let host = std::fs::read_to_string("/proc/sys/kernel/hostname").unwrap();
+    let dir = tmp("locked");
+    let owner = format!("{} {start} {}\n", std::process::id(), host.trim());
+    std::fs::write(dir.join(".kiln.lock"), &owner).unwrap();
+    let model = concat!(env!("CARGO_MANIFEST_DIR"), "/figures/paper_run/model.json");
+    let o = kiln()
+        .args(["predict", model, "--out"])
+        .arg(&dir)
+        .output()
+        .unwrap();
+    let e = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{e}");
+    assert!(
+        e.contains("another kiln process") && e.contains(&format!("PID {}", std::process::id())),
+        "{e}"
+    );
+    assert!(!dir.join("predict.json").exists());
+    let o = kiln()
+        .args(["dem", "--demo", "--quiet", "--duration-s", "0.1", "--out"])
+        .arg(&dir)
+        .output()
+        .unwrap();
+    assert_eq!(
+        o.status.code(),
+        Some(2),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    // the owner gone (its start time no longer matches): taken over
+    std::fs::write(
+        dir.join(".kiln.lock"),
+        format!("{} 1 {}\n", std::process::id(), host.trim()),
+    )
+    .unwrap();
+    let o = kiln()
+        .args(["predict", model, "--out"])
+        .arg(&dir)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(dir.join("predict.json").exists() && !dir.join(".kiln.lock").exists());
+}
+
+#[test]
+fn exit_codes_follow_one_rule() {
+    // issue 21, item 12: a missing scene or --settled file exited 1 where a
+    // missing CSV exited 2; unwritable outputs exited 2 or 1 by command.
+    // Input that cannot be used: 2. Output that cannot be written: 1.
+    let dir = tmp("codes");
+    let code = |args: &[&str]| {
+        let o = kiln().args(args).output().unwrap();
+        let e = String::from_utf8_lossy(&o.stderr).to_string();
+        assert!(!e.contains("panicked"), "{args:?}: {e}");
+        o.status.code()
+    };
+    let out = dir.join("out");
+    let out = out.to_str().unwrap();
+    let missing = dir.join("missing");
+    let missing = missing.to_str().unwrap();
+    assert_eq!(code(&["dem", missing, "--out", out]), Some(2));
+    assert_eq!(
+        code(&["dem", "--demo", "--settled", missing, "--out", out]),
+        Some(2)
+    );
+    assert_eq!(code(&["fit", missing]), Some(2));
+    assert_eq!(code(&["predict", missing, "--out", out]), Some(2));
+    // an output below a plain file cannot be created, even by root
+    let file = dir.join("plain");
+    std::fs::write(&file, "x").unwrap();
+    let bad = file.join("sub");
+    let bad = bad.to_str().unwrap();
+    let model = concat!(env!("CARGO_MANIFEST_DIR"), "/figures/paper_run/model.json");
+    let data = dir.join("p.csv");
+    analytic(
+        &data,
+        0.03,
+        14,
+        &[0.0, 1.0, 2.0, 4.0, 8.0, 12.0, 16.0, 20.0],
+    );
+    let m = dir.join("m.toml");
+    std::fs::write(&m, "length_cm = 7.0\ncells = 50\ntimes_s = [1.0]\n[diffusion]\nkind = \"constant\"\nd_cm2_s = 0.02\n").unwrap();
+    assert_eq!(code(&["predict", model, "--out", bad]), Some(1));
+    assert_eq!(
+        code(&[
+            "dem",
+            "--demo",
+            "--quiet",
+            "--duration-s",
+            "0.1",
+            "--out",
+            bad
+        ]),
+        Some(1)
+    );
+    assert_eq!(
+        code(&[
+            "pde",
+            "solve",
+            m.to_str().unwrap(),
+            "--out",
+            &format!("{bad}/x.csv")
+        ]),
+        Some(1)
+    );
+    assert_eq!(
+        code(&["fit", data.to_str().unwrap(), "--out", bad]),
+        Some(1)
+    );
+}
+
+#[test]
+fn dump_faults_are_errors_and_leave_no_output() {
+    // issue 21, item 4: each of these gave profiles (exit 0) or left a file
+    let snap = |ts: u64, rows: &[(&str, &str, f64)]| {
+        let mut s = format!("ITEM: TIMESTEP\n{ts}\nITEM: NUMBER OF ATOMS\n{}\nITEM: BOX BOUNDS ff ff ff\n-1 1\n-1 1\n0 4\nITEM: ATOMS id type radius x y z\n", rows.len());
+        for (id, ty, z) in rows {
+            s.push_str(&format!("{id} {ty} 0.1 0 0 {z}\n"));
+        }
+        s
+    };
+    let good = [
+        ("1", "1", 0.5),
+        ("2", "1", 1.5),
+        ("3", "2", 2.5),
+        ("4", "2", 3.5),
+    ];
+    let ok = format!("{}{}", snap(0, &good), snap(100, &good));
+    let dir = tmp("dumpfaults");
+    let run = |name: &str, text: &str, layout: &[&str]| {
+        let dump = dir.join(format!("{name}.dump"));
+        std::fs::write(&dump, text).unwrap();
+        let p = dir.join(format!("{name}.csv"));
+        let o = kiln()
+            .arg("dump")
+            .arg(&dump)
+            .args(["--dt-s", "1e-4", "--z-min", "0", "--slices", "2"])
+            .args(layout)
+            .arg("--out-profiles")
+            .arg(&p)
+            .output()
+            .unwrap();
+        (
+            o.status.code(),
+            String::from_utf8_lossy(&o.stderr).to_string(),
+            p.exists(),
+        )
+    };
+    let std = ["--length", "4", "--small-type", "2"];
+    assert_eq!(run("ok", &ok, &std).0, Some(0));
+    let outside = [
+        ("1", "1", 0.5),
+        ("2", "1", 1.5),
+        ("3", "2", 2.5),
+        ("4", "2", 4.5),
+    ];
+    let cases: Vec<(&str, String, Vec<&str>, &str)> = vec![
+        (
+            "outside",
+            format!("{}{}", snap(0, &good), snap(100, &outside)),
+            std.to_vec(),
+            "outside the cylinder",
+        ),
+        (
+            "cut",
+            ok[..ok.len() - 2].to_string(),
+            std.to_vec(),
+            "ends inside a line",
+        ),
+        (
+            "reverse",
+            format!("{}{}", snap(100, &good), snap(0, &good)),
+            std.to_vec(),
+            "increasing time",
+        ),
+        (
+            "twice",
+            format!("{}{}", snap(0, &good), snap(0, &good)),
+            std.to_vec(),
+            "increasing time",
+        ),
+        (
+            "negative id",
+            snap(
+                0,
+                &[
+                    ("-1", "1", 0.5),
+                    ("2", "1", 1.5),
+                    ("3", "2", 2.5),
+                    ("4", "2", 3.5),
+                ],
+            ),
+            std.to_vec(),
+            "not an integer",
+        ),
+        (
+            "fractional id",
+            snap(
+                0,
+                &[
+                    ("1.7", "1", 0.5),
+                    ("2", "1", 1.5),
+                    ("3", "2", 2.5),
+                    ("4", "2", 3.5),
+                ],
+            ),
+            std.to_vec(),
+            "not an integer",
+        ),
+        (
+            "no small",
+            ok.clone(),
+            vec!["--length", "4", "--small-type", "3"],
+            "no particle has this type",
+        ),
+        (
+            "short",
+            ok.clone(),
+            vec!["--length", "3", "--small-type", "2"],
+            "outside the cylinder",
+        ),
+    ];
+    for (name, text, extra, want) in cases {
+        let (code, e, wrote) = run(name, &text, &extra);
+        assert_eq!(code, Some(2), "{name}: {e}");
+        assert!(e.contains(want) && !e.contains("panicked"), "{name}: {e}");
+        assert!(!wrote, "{name}: profiles left behind");
+    }
+}
+
+#[test]
+fn a_run_killed_during_its_fit_resumes_without_redoing_the_dem() {
+    // issue 21, item 9: `kiln run --resume` after its DEM had finished
+    // failed with "profiles.csv.part: No such file" on every try
+    let dir = tmp("run-resume");
+    let args = [
+        "run",
+        "--demo",
+        "--duration-s",
+        "0.3",
+        "--until",
+        "60",
+        "--quiet",
+        "--out",
+    ];
+    let o = kiln().args(args).arg(&dir).output().unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let profiles = std::fs::read(dir.join("profiles.csv")).unwrap();
+    // the state of a kill during the fit: the DEM's files, no model yet
+    for f in ["model.json", "index.html"] {
+        std::fs::remove_file(dir.join(f)).unwrap();
+    }
+    let o = kiln()
+        .args(args)
+        .arg(&dir)
+        .arg("--resume")
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(dir.join("model.json").exists() && dir.join("index.html").exists());
+    assert_eq!(std::fs::read(dir.join("profiles.csv")).unwrap(), profiles);
+    let left: Vec<String> = std::fs::read_dir(&dir)
+        .unwrap()
+        .flatten()
+        .map(|e| e.file_name().to_string_lossy().to_string())
+        .filter(|n| n.ends_with(".tmp") || n.ends_with(".part") || n == ".kiln.lock")
+        .collect();
+    assert!(left.is_empty(), "left behind: {left:?}");
+}

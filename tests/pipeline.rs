@@ -308,7 +308,8 @@ fn a_sweep_runs_in_shards_resumes_and_collects_a_trend() {
     let dir = tmp("sweep");
     std::fs::write(
         dir.join("tiny.toml"),
-        TINY.replace("duration_s = 1.2", "duration_s = 0.8"),
+        TINY.replace("duration_s = 1.2", "duration_s = 0.8")
+            .replace("times_s = [1.2]", "times_s = [0.8]"),
     )
     .unwrap();
     std::fs::write(

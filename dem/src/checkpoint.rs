@@ -168,7 +168,7 @@ impl Checkpoint {
         let mut b = vec![];
         std::fs::File::open(path)
             .and_then(|mut f| f.read_to_end(&mut b))
-            .map_err(io(path))?;
+            .map_err(crate::error::read_err(path))?;
         Checkpoint::from_bytes(&b, &path.display().to_string())
     }
 }
@@ -184,12 +184,14 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
     let mut tmp = path.as_os_str().to_owned();
     tmp.push(format!(".{}.tmp", std::process::id()));
     let tmp = std::path::PathBuf::from(tmp);
-    {
-        let mut f = std::fs::File::create(&tmp).map_err(io(&tmp))?;
-        f.write_all(bytes).map_err(io(&tmp))?;
-        f.sync_all().map_err(io(&tmp))?;
-    }
-    std::fs::rename(&tmp, path).map_err(io(path))
+    let written = std::fs::File::create(&tmp)
+        .and_then(|mut f| f.write_all(bytes).and_then(|_| f.sync_all()))
+        .and_then(|_| std::fs::rename(&tmp, path));
+    // a failed write (a full disk) leaves no temporary file behind
+    written.map_err(|e| {
+        let _ = std::fs::remove_file(&tmp);
+        io(path)(e)
+    })
 }
 
 #[cfg(test)]

@@ -23,7 +23,16 @@ pub enum DemError {
         /// What was wrong with it.
         message: String,
     },
-    /// A file could not be read or written.
+    /// An input file (a scene, a settled bed, a checkpoint) could not be
+    /// read: the user's input, exit code 2 in the command line.
+    #[error("{path}: {error}")]
+    Read {
+        /// File that failed.
+        path: String,
+        /// The underlying error.
+        error: std::io::Error,
+    },
+    /// A file could not be written (or a folder created).
     #[error("{path}: {error}")]
     Io {
         /// File that failed.
@@ -31,6 +40,14 @@ pub enum DemError {
         /// The underlying error, in the message (and so not also a
         /// `source()`, which `{:#}` would print a second time).
         error: std::io::Error,
+    },
+    /// Another process owns the output folder (see [`crate::lock`]).
+    #[error("{dir} is being written by another kiln process ({}); wait for it to end, use another --out, or remove {dir}/.kiln.lock if no kiln process writes there", describe_owner(.owner))]
+    Locked {
+        /// The folder.
+        dir: String,
+        /// The owner as its lock file names it: `pid start host`.
+        owner: String,
     },
     /// The run became unphysical (NaN, a particle outside the drum); the
     /// last good checkpoint, if any, is kept.
@@ -45,6 +62,14 @@ pub enum DemError {
         /// The last good checkpoint.
         checkpoint: Option<String>,
     },
+}
+
+fn describe_owner(owner: &str) -> String {
+    let f: Vec<&str> = owner.split_whitespace().collect();
+    match (f.first(), f.get(2)) {
+        (Some(pid), Some(host)) => format!("PID {pid} on {host}"),
+        _ => format!("lock `{owner}`"),
+    }
 }
 
 fn checkpoint_note(c: &Option<String>) -> String {
@@ -63,6 +88,14 @@ pub(crate) fn invalid(key: &str, value: impl std::fmt::Display, allowed: &str) -
         key: key.into(),
         value: value.to_string(),
         allowed: allowed.into(),
+    }
+}
+
+/// Shorthand for a [`DemError::Read`].
+pub(crate) fn read_err(path: &std::path::Path) -> impl FnOnce(std::io::Error) -> DemError + '_ {
+    move |error| DemError::Read {
+        path: path.display().to_string(),
+        error,
     }
 }
 

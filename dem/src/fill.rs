@@ -69,15 +69,26 @@ fn lattice(
         [0.5, 0.0, 0.5],
         [0.0, 0.5, 0.5],
     ];
-    let mut sites = vec![];
+    // The lowest sites are taken: the lattice is built one height (one y,
+    // half a cube apart) at a time from the bottom and stops once it holds
+    // the species, so that its size follows the particle count, not the
+    // drum's volume (200 particles in a 2 m drum asked for 6.4 GB: issue 21,
+    // item 11). The sites and their order are those of the whole lattice
+    // sorted by (y, z, x).
+    let mut sites: Vec<[f64; 3]> = vec![];
     let nr = (big_r / c).ceil() as i64 + 1;
     let nz = ((z1 - z0) / c).ceil() as i64 + 1;
-    for iz in 0..nz {
-        for iy in -nr..=nr {
+    for level in -2 * nr..=2 * nr + 1 {
+        if sites.len() >= sp.count {
+            break;
+        }
+        let (iy, by) = (level.div_euclid(2), 0.5 * level.rem_euclid(2) as f64);
+        let y = c * (iy as f64 + by);
+        let from = sites.len();
+        for iz in 0..nz {
             for ix in -nr..=nr {
-                for b in &basis {
+                for b in basis.iter().filter(|b| b[1] == by) {
                     let x = c * (ix as f64 + b[0]);
-                    let y = c * (iy as f64 + b[1]);
                     let z = z0 + 0.5 * a + c * (iz as f64 + b[2]);
                     if z <= z1 - 0.5 * a && x * x + y * y <= reach * reach {
                         sites.push([x, y, z]);
@@ -85,6 +96,11 @@ fn lattice(
                 }
             }
         }
+        sites[from..].sort_by(|u, v| {
+            (u[2], u[0])
+                .partial_cmp(&(v[2], v[0]))
+                .expect("finite sites")
+        });
     }
     if sites.len() < sp.count {
         return Err(invalid(
@@ -100,12 +116,6 @@ fn lattice(
             ),
         ));
     }
-    // Lowest sites first (then along z and x, so the choice is deterministic).
-    sites.sort_by(|u, v| {
-        (u[1], u[2], u[0])
-            .partial_cmp(&(v[1], v[2], v[0]))
-            .expect("finite sites")
-    });
     for site in sites.iter().take(sp.count) {
         let j = 0.01 * d;
         let x = [
@@ -164,7 +174,8 @@ fn random(
     ];
     // Particles already placed (another part of the drum) block sites too.
     let first_new = p.len();
-    let mut grid: Vec<Vec<u32>> = vec![vec![]; dims[0] * dims[1] * dims[2]];
+    // sparse: the cells hold the particles only, not the drum's volume
+    let mut grid: std::collections::HashMap<usize, Vec<u32>> = Default::default();
     let cell = |x: &[f64; 3]| {
         let c = [
             ((x[0] + big_r) / h) as usize,
@@ -180,7 +191,9 @@ fn random(
     // Large particles first; species order within equal sizes.
     for (i, x) in p.pos.iter().enumerate().take(first_new) {
         let c = cell(x);
-        grid[(c[2] * dims[1] + c[1]) * dims[0] + c[0]].push(i as u32);
+        grid.entry((c[2] * dims[1] + c[1]) * dims[0] + c[0])
+            .or_default()
+            .push(i as u32);
     }
     let mut order: Vec<usize> = which.to_vec();
     order.sort_by(|&a, &b| {
@@ -214,7 +227,7 @@ fn random(
                             }
                             let k =
                                 (q[2] as usize * dims[1] + q[1] as usize) * dims[0] + q[0] as usize;
-                            for &o in &grid[k] {
+                            for &o in grid.get(&k).map_or(&[][..], |v| &v[..]) {
                                 let o = o as usize;
                                 let y = p.pos[o];
                                 let dd: f64 = (0..3).map(|m| (y[m] - x[m]).powi(2)).sum();
@@ -229,7 +242,7 @@ fn random(
                 }
                 if free {
                     let k = (c[2] * dims[1] + c[1]) * dims[0] + c[0];
-                    grid[k].push(p.len() as u32);
+                    grid.entry(k).or_default().push(p.len() as u32);
                     p.push(x, r, sp.mass_kg, s as u8);
                     placed = true;
                     break;

@@ -29,6 +29,7 @@ pub mod error;
 pub mod fill;
 pub mod forces;
 pub mod integrate;
+pub mod lock;
 pub mod measure;
 pub mod neighbor;
 pub mod record;
@@ -43,6 +44,7 @@ mod team;
 pub mod walls;
 
 pub use error::{DemError, Result};
+pub use lock::OutputLock;
 pub use record::{RunDir, RunRecord};
 pub use run::{run, Progress, RunOptions, RunSummary};
 pub use scene::Scene;

@@ -239,7 +239,7 @@ impl RunRecord {
     /// Reads `dir/run.json`.
     pub fn read(dir: &RunDir) -> Result<RunRecord> {
         let path = dir.run_json();
-        let text = std::fs::read_to_string(&path).map_err(|error| DemError::Io {
+        let text = std::fs::read_to_string(&path).map_err(|error| DemError::Read {
             path: path.display().to_string(),
             error,
         })?;

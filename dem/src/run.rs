@@ -73,6 +73,12 @@ pub fn run(
     progress: &mut dyn FnMut(&Progress),
 ) -> Result<RunSummary> {
     std::fs::create_dir_all(dir).map_err(io(dir))?;
+    let _lock = crate::lock::OutputLock::acquire(dir)?;
+    if opts.resume {
+        if let Some(s) = finished_before(&scene, dir) {
+            return Ok(s);
+        }
+    }
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(opts.threads)
         .build()
@@ -251,6 +257,29 @@ pub fn run(
     Ok(summary)
 }
 
+/// The summary of a run that already finished in `dir` (its run.json is
+/// for this scene and every file it lists is there): `--resume` of a run
+/// killed after its DEM, during its post-processing, has nothing to redo
+/// (issue 21, item 9).
+fn finished_before(scene: &Scene, dir: &Path) -> Option<RunSummary> {
+    let rd = crate::record::RunDir::new(dir);
+    let r = crate::record::RunRecord::read(&rd).ok()?;
+    let same = r.scene_hash == scene.hash() && r.duration_s == scene.duration_s;
+    if !same || !r.files.iter().all(|f| rd.join(f).exists()) {
+        return None;
+    }
+    Some(RunSummary {
+        particles: r.particles,
+        steps: 0,
+        wall_s: 0.0,
+        total_wall_s: r.wall_s,
+        segments: r.segments,
+        particle_steps_per_s: 0.0,
+        finished: true,
+        files: r.files,
+    })
+}
+
 fn check_settled(scene: &Scene, c: &Checkpoint, path: &Path) -> Result<()> {
     let want: Vec<(usize, f64)> = scene
         .species
@@ -279,6 +308,36 @@ fn check_settled(scene: &Scene, c: &Checkpoint, path: &Path) -> Result<()> {
                 ),
             });
         }
+    }
+    // a bed settled in another drum with the same particles starts inside
+    // its walls (3.57 J of elastic energy where a settled bed holds 5e-8 J)
+    // and ran without a word (issue 21, item 3); a settled bed's contacts
+    // overlap the walls by far less than 5 % of a radius
+    let (big_r, len) = (scene.radius_m, scene.length_m);
+    let mut worst: Option<(f64, usize)> = None;
+    for i in 0..c.particles.len() {
+        let [x, y, z] = c.particles.pos[i];
+        let r = c.particles.radius[i];
+        let pen = ((x * x + y * y).sqrt() + r - big_r)
+            .max(r - z)
+            .max(z + r - len);
+        if pen > 0.05 * r && worst.is_none_or(|(p, _)| pen > p) {
+            worst = Some((pen, i));
+        }
+    }
+    if let Some((pen, i)) = worst {
+        let [x, y, z] = c.particles.pos[i];
+        return Err(DemError::Parse {
+            path: path.display().to_string(),
+            message: format!(
+                "settled bed does not fit this scene's drum (radius {:.2} mm, length {:.2} mm): particle {i} at {:.2} mm from the axis, z = {:.2} mm, lies {:.3} mm inside the wall; it was settled in another drum, so settle this scene's own bed (leave out --settled)",
+                big_r * 1e3,
+                len * 1e3,
+                (x * x + y * y).sqrt() * 1e3,
+                z * 1e3,
+                pen * 1e3
+            ),
+        });
     }
     Ok(())
 }

@@ -385,6 +385,10 @@ pub struct Scene {
     pub interface_m: f64,
 }
 
+/// The most cells the neighbour grid may have (8 bytes each in its index,
+/// 400 MB at the cap).
+pub const MAX_GRID_CELLS: f64 = 5e7;
+
 fn positive(key: &str, v: f64) -> Result<()> {
     if v.is_finite() && v > 0.0 {
         Ok(())
@@ -409,6 +413,46 @@ fn in_range(key: &str, v: f64, lo: f64, hi: f64, allowed: &str) -> Result<()> {
     }
 }
 
+impl SceneFile {
+    /// Sets `time.duration_s` (a `--duration-s` or a sweep's override) and
+    /// drops the outputs the shorter run would never take: the section times
+    /// after its end, the tracks that would start after it. Returns what was
+    /// dropped, one line each, for the caller to say; in a scene file itself
+    /// the same outputs are errors.
+    pub fn set_duration(&mut self, duration_s: f64) -> Vec<String> {
+        self.time.duration_s = duration_s;
+        let mut dropped = vec![];
+        if let Some(sec) = &mut self.output.section {
+            let late: Vec<f64> = sec
+                .times_s
+                .iter()
+                .copied()
+                .filter(|&t| t > duration_s)
+                .collect();
+            if !late.is_empty() {
+                sec.times_s.retain(|&t| t <= duration_s);
+                dropped.push(format!(
+                    "output.section.times_s {late:?} s are after the run's end at {duration_s} s: not taken"
+                ));
+            }
+            if sec.times_s.is_empty() {
+                self.output.section = None;
+            }
+        }
+        if let Some(tr) = &self.output.tracks {
+            let revolutions = duration_s * self.drum.omega_rpm.abs() / 60.0;
+            if tr.from_revolutions > revolutions {
+                dropped.push(format!(
+                    "output.tracks start at {} revolutions, after the run's {revolutions} (duration {duration_s} s): no tracks",
+                    tr.from_revolutions
+                ));
+                self.output.tracks = None;
+            }
+        }
+        dropped
+    }
+}
+
 impl Scene {
     /// Parses and validates a scene; `path` only names the file in errors.
     pub fn from_toml(text: &str, path: &str) -> Result<Scene> {
@@ -421,7 +465,7 @@ impl Scene {
 
     /// Reads and validates a scene file.
     pub fn read(path: &std::path::Path) -> Result<Scene> {
-        let text = std::fs::read_to_string(path).map_err(crate::error::io(path))?;
+        let text = std::fs::read_to_string(path).map_err(crate::error::read_err(path))?;
         Scene::from_toml(&text, &path.display().to_string())
     }
 
@@ -474,6 +518,30 @@ impl Scene {
         )?;
         non_negative("fill.settle_s", f.settle_s)?;
 
+        // The neighbour grid tiles the drum's box with cells about 1.2 of
+        // the largest diameter (the default skin): its size follows the
+        // drum, not the particle count (200 particles in a 2 m drum asked
+        // for gigabytes and aborted: issue 21, item 11).
+        let d_max = file
+            .species
+            .iter()
+            .map(|s| s.diameter_mm)
+            .fold(0.0, f64::max);
+        if d_max > 0.0 {
+            let h = 1.2 * d_max;
+            let cells = (2.0 * d.radius_mm / h).floor().max(1.0).powi(2)
+                * (d.length_mm / h).floor().max(1.0);
+            if cells > MAX_GRID_CELLS {
+                return Err(invalid(
+                    "drum.radius_mm",
+                    d.radius_mm,
+                    &format!(
+                        "a drum whose neighbour grid (cells of 1.2 times the largest diameter, {d_max} mm) holds at most {MAX_GRID_CELLS:e} cells; with drum.length_mm = {} it would hold {cells:.3e} (a drum at most a few hundred diameters across and along)",
+                        d.length_mm
+                    ),
+                ));
+            }
+        }
         let drum_volume = std::f64::consts::PI * radius_m * radius_m * length_m;
         let use_share = file.species.iter().any(|s| s.volume_share.is_some());
         let mut shares = 0.0;
@@ -483,7 +551,22 @@ impl Scene {
                 return Err(invalid(&key("name"), "\"\"", "a non-empty name"));
             }
             positive(&key("diameter_mm"), s.diameter_mm)?;
-            positive(&key("density_kg_m3"), s.density_kg_m3)?;
+            in_range(
+                &key("density_kg_m3"),
+                s.density_kg_m3,
+                10.0,
+                30_000.0,
+                "10 to 30000 kg/m^3, from expanded polystyrene to tungsten (a density in g/cm^3? multiply it by 1000)",
+            )?;
+            if let Some(j) = file.species[..k].iter().position(|o| o.name == s.name) {
+                return Err(invalid(
+                    &key("name"),
+                    format!("{:?}", s.name),
+                    &format!(
+                        "a name of its own (species[{j}] has it; outputs tell species by name)"
+                    ),
+                ));
+            }
             in_range(&key("mu"), s.mu, 0.0, 10.0, "0 to 10")?;
             if s.diameter_mm >= d.radius_mm {
                 return Err(invalid(
@@ -724,16 +807,35 @@ impl Scene {
             )?;
             positive("output.radial.every_s", r.every_s)?;
         }
+        let duration = file.time.duration_s;
         if let Some(tr) = &o.tracks {
             positive("output.tracks.every_s", tr.every_s)?;
-            non_negative("output.tracks.from_revolutions", tr.from_revolutions)?;
+            // tracks that start after the run's end wrote an empty file
+            // reported as written (issue 21, item 13)
+            let revolutions = duration * d.omega_rpm.abs() / 60.0;
+            in_range(
+                "output.tracks.from_revolutions",
+                tr.from_revolutions,
+                0.0,
+                revolutions,
+                &format!(
+                    "0 to the run's {revolutions} revolutions (time.duration_s = {duration} at drum.omega_rpm = {})",
+                    d.omega_rpm
+                ),
+            )?;
         }
         if let Some(v) = o.vtk_every_s {
             positive("output.vtk_every_s", v)?;
         }
         if let Some(s) = &o.section {
             for (k, &t) in s.times_s.iter().enumerate() {
-                non_negative(&format!("output.section.times_s[{k}]"), t)?;
+                in_range(
+                    &format!("output.section.times_s[{k}]"),
+                    t,
+                    0.0,
+                    duration,
+                    &format!("0 to time.duration_s = {duration} (a section after the end is never taken)"),
+                )?;
             }
             positive("output.section.thickness_mm", s.thickness_mm)?;
             if let Some(z) = s.z_mm {
@@ -857,6 +959,34 @@ mod tests {
         assert!(e.contains("arrangement") || e.contains("sorted"), "{e}");
         let e = err(&with("volume_share = 0.5\n", "volume_share = 0.7\n"));
         assert!(e.contains("volume_share"), "{e}");
+    }
+
+    #[test]
+    fn requests_a_run_would_ignore_are_errors() {
+        // issue 21, item 13: each of these ran without a word
+        let e = err(&with("density_kg_m3 = 1066.0", "density_kg_m3 = 1.066"));
+        assert!(
+            e.contains("species[0].density_kg_m3") && e.contains("g/cm^3"),
+            "{e}"
+        );
+        let e = err(&with("name = \"large\"", "name = \"small\""));
+        assert!(
+            e.contains("species[1].name") && e.contains("species[0]"),
+            "{e}"
+        );
+        let e = err(&with("times_s = [0.0, 4.0]", "times_s = [0.0, 5.0]"));
+        assert!(
+            e.contains("output.section.times_s[1]") && e.contains("time.duration_s = 4"),
+            "{e}"
+        );
+        let e = err(&with(
+            "tracks = { every_s = 0.1 }",
+            "tracks = { every_s = 0.1, from_revolutions = 2.0 }",
+        ));
+        assert!(
+            e.contains("output.tracks.from_revolutions") && e.contains("1 revolutions"),
+            "{e}"
+        );
     }
 
     #[test]

@@ -300,7 +300,7 @@ fn a_panic_in_the_team_time_loop_reaches_the_caller() {
 #[test]
 fn a_killed_run_resumes_bit_for_bit() {
     // (the angle window spans the kill: its sums go through the checkpoint)
-    let out = "energy_every_s = 0.05\ncheckpoint_every_s = 0.1\ntracks = { every_s = 0.05 }\n\
+    let out = "energy_every_s = 0.05\ncheckpoint_every_s = 0.1\ntracks = { every_s = 0.05, from_revolutions = 0.0 }\n\
                angle = { slices = 4, every_s = 0.01, average_from_s = 0.05, average_s = 0.3 }";
     let sc = drum(15.0, 20.0, 15.0, 1066.0, 0.2, 15.0, 0.35, out);
     let whole = tmp("whole");
@@ -401,4 +401,93 @@ fn advance_n_equals_n_steps_bit_for_bit() {
         (sim.p.pos, sim.p.vel, sim.p.omega)
     };
     assert!(run(true) == run(false));
+}
+
+/// Issue 21, item 9: a run killed while it renamed its finished streams
+/// (some final, some still `.part`, no run.json) resumes to the
+/// uninterrupted run's bytes; a run whose DEM finished (killed during the
+/// post-processing) resumes to nothing to redo; no temporary file is left.
+#[test]
+fn a_run_killed_while_it_renames_its_files_resumes() {
+    let out = "energy_every_s = 0.05\ncheckpoint_every_s = 0.1\ntracks = { every_s = 0.05, from_revolutions = 0.0 }";
+    let sc = drum(15.0, 20.0, 15.0, 1066.0, 0.2, 15.0, 0.25, out);
+    let whole = tmp("renames-whole");
+    run(sc.clone(), &whole, &RunOptions::default(), &mut quiet()).unwrap();
+    let files = ["profiles.csv", "energy.csv", "tracks.dump"];
+    // the state of a kill after energy.csv was renamed, before the others
+    let part = tmp("renames-part");
+    std::fs::create_dir_all(&part).unwrap();
+    for e in std::fs::read_dir(&whole).unwrap().flatten() {
+        if e.file_type().unwrap().is_file() {
+            std::fs::copy(e.path(), part.join(e.file_name())).unwrap();
+        }
+    }
+    std::fs::remove_file(part.join("run.json")).unwrap();
+    for f in ["profiles.csv", "tracks.dump"] {
+        std::fs::rename(part.join(f), part.join(format!("{f}.part"))).unwrap();
+    }
+    std::fs::write(part.join("checkpoint.ckpt.999999.tmp"), b"half").unwrap();
+    let resume = RunOptions {
+        resume: true,
+        ..Default::default()
+    };
+    let r = run(sc.clone(), &part, &resume, &mut quiet()).unwrap();
+    assert!(r.finished && r.steps > 0);
+    for f in files {
+        let a = std::fs::read(whole.join(f)).unwrap();
+        let b = std::fs::read(part.join(f)).unwrap();
+        assert!(a == b, "{f} differs after resuming");
+    }
+    let left: Vec<String> = std::fs::read_dir(&part)
+        .unwrap()
+        .flatten()
+        .map(|e| e.file_name().to_string_lossy().to_string())
+        .filter(|n| n.ends_with(".tmp") || n.ends_with(".part") || n == ".kiln.lock")
+        .collect();
+    assert!(left.is_empty(), "left behind: {left:?}");
+    // finished: resuming again has nothing to redo and changes nothing
+    let again = run(sc, &part, &resume, &mut quiet()).unwrap();
+    assert!(again.finished && again.steps == 0, "{again:?}");
+    for f in files {
+        assert!(std::fs::read(whole.join(f)).unwrap() == std::fs::read(part.join(f)).unwrap());
+    }
+}
+
+/// Issue 21, item 3: a bed settled in another drum with the same particle
+/// counts started inside the walls and ran without a word.
+#[test]
+fn a_bed_settled_in_another_drum_is_refused() {
+    let species = |r: f64, l: f64| {
+        format!(
+            "[drum]\nradius_mm = {r}\nlength_mm = {l}\nomega_rpm = 15.0\n\
+             [[species]]\nname = \"small\"\ndiameter_mm = 3.0\ndensity_kg_m3 = 1300.0\nmu = 0.2\ncount = 100\n\
+             [[species]]\nname = \"large\"\ndiameter_mm = 4.0\ndensity_kg_m3 = 1300.0\nmu = 0.2\ncount = 50\n\
+             [fill]\narrangement = \"segregated\"\nsettle_s = 0.2\n[time]\nsteps_per_contact = 15.0\nduration_s = 0.05\n\
+             [output]\nslices = 2\nprofiles_every_s = 0.05\n"
+        )
+    };
+    let scene = |r, l| Scene::from_toml(&species(r, l), "test").unwrap();
+    let first = tmp("settled-15");
+    run(
+        scene(15.0, 20.0),
+        &first,
+        &RunOptions::default(),
+        &mut quiet(),
+    )
+    .unwrap();
+    let settled = first.join("settled.ckpt");
+    // the same drum: accepted
+    let same = tmp("settled-same");
+    let opts = RunOptions {
+        settled: Some(settled.clone()),
+        ..Default::default()
+    };
+    run(scene(15.0, 20.0), &same, &opts, &mut quiet()).unwrap();
+    for (r, l) in [(12.0, 20.0), (15.0, 14.0)] {
+        let other = tmp(&format!("settled-{r}-{l}"));
+        let e = run(scene(r, l), &other, &opts, &mut quiet())
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("does not fit this scene's drum"), "{r} {l}: {e}");
+    }
 }

@@ -40,16 +40,7 @@ impl SliceData {
                 )));
             }
         }
-        let w = p.z_cm[1] - p.z_cm[0];
-        for k in 1..n {
-            let wk = p.z_cm[k] - p.z_cm[k - 1];
-            if (wk - w).abs() > 1e-6 * w.abs() {
-                return Err(FitError::Data(format!(
-                    "slice centres are not equally spaced ({} cm then {} cm): a slice missing?",
-                    w, wk
-                )));
-            }
-        }
+        let (w, length_inferred) = spacing(&p.z_cm)?;
         let length_cm = match length_cm {
             Some(l) if l.is_finite() && l > 0.0 => l,
             Some(l) => {
@@ -57,16 +48,13 @@ impl SliceData {
                     "--length-cm = {l}: allowed a finite length > 0"
                 )))
             }
-            None => {
-                let l = w * n as f64;
-                if (p.z_cm[0] - (-0.5 * l + 0.5 * w)).abs() > 1e-6 * l {
-                    return Err(FitError::Data(format!(
-                        "cannot infer the cylinder length: centres from {} cm with spacing {} cm are not centred on z = 0; give --length-cm",
-                        p.z_cm[0], w
-                    )));
-                }
-                l
-            }
+            None => length_inferred.ok_or_else(|| {
+                FitError::Data(format!(
+                    "cannot infer the cylinder length: centres from {} to {} cm with spacing {w} cm are not centred on z = 0; give --length-cm",
+                    p.z_cm[0],
+                    p.z_cm[n - 1]
+                ))
+            })?,
         };
         let all_same =
             p.c.iter()
@@ -82,6 +70,72 @@ impl SliceData {
             c: p.c.clone(),
         })
     }
+}
+
+/// The decimal exponent and the number of mantissa decimals of `x` in its
+/// shortest exact form (-3.34091 -> (0, 5)).
+fn printed_digits(x: f64) -> (i32, i32) {
+    let s = format!("{x:e}");
+    let (mantissa, exp) = s.split_once('e').unwrap_or((&s, "0"));
+    let decimals = mantissa.split_once('.').map_or(0, |(_, d)| d.len()) as i32;
+    (exp.parse().unwrap_or(0), decimals)
+}
+
+/// The rounding of each of `z` as printed: half a unit in the last digit
+/// of the precision the set shows. A value with trailing zeros (1.75 among
+/// numpy's `%g` centres) was printed as finely as the others, so the set's
+/// significant digits (for `%g`) and its decimals (for `%.4f`) are the
+/// widest of any of its values.
+fn printed_rounding(z: &[f64]) -> Vec<f64> {
+    let d: Vec<(i32, i32)> = z.iter().map(|&x| printed_digits(x)).collect();
+    let sig = d.iter().map(|&(_, m)| m + 1).max().unwrap_or(17);
+    let decimals = d.iter().map(|&(e, m)| (m - e).max(0)).max().unwrap_or(17);
+    d.iter()
+        .map(|&(e, _)| 0.5 * 10f64.powi(e - sig + 1).max(10f64.powi(-decimals)))
+        .collect()
+}
+
+/// The spacing of slice centres `z` (in cm) and the length they imply
+/// (None where they are not centred on z = 0). Equal spacing is checked to
+/// the precision the centres were printed with (issue 21, item 7), and a
+/// gap of a whole number of spacings is reported as missing slices.
+fn spacing(z: &[f64]) -> Result<(f64, Option<f64>)> {
+    let n = z.len();
+    let r = printed_rounding(z).into_iter().fold(0.0, f64::max);
+    let span = z[n - 1] - z[0];
+    // two spacings differ by at most four roundings, plus float noise
+    let tol = 4.0 * r + 1e-9 * span.abs();
+    let mut gaps: Vec<f64> = z.windows(2).map(|w| w[1] - w[0]).collect();
+    let mut sorted = gaps.clone();
+    sorted.sort_by(f64::total_cmp);
+    // the lower median: missing slices only widen gaps
+    let median = sorted[(sorted.len() - 1) / 2];
+    for (k, g) in gaps.iter_mut().enumerate() {
+        if (*g - median).abs() <= tol {
+            continue;
+        }
+        let m = *g / median;
+        let whole = m.round();
+        return Err(FitError::Data(
+            if whole >= 2.0 && (*g - whole * median).abs() <= whole * tol {
+                format!(
+                "{} slice(s) missing between z_cm = {} and {}: their spacing is {g} cm where the others' is {median} cm",
+                whole - 1.0,
+                z[k],
+                z[k + 1]
+            )
+            } else {
+                format!(
+                "slice centres are not equally spaced: z_cm = {} to {} is {g} cm where the others are {median} cm apart, beyond the precision the centres are printed with (+- {r:e} cm)",
+                z[k],
+                z[k + 1]
+            )
+            },
+        ));
+    }
+    let w = span / (n - 1) as f64;
+    let centred = (z[0] + z[n - 1]).abs() <= tol;
+    Ok((w, centred.then_some(w * n as f64)))
 }
 
 #[cfg(test)]
@@ -116,6 +170,43 @@ mod tests {
             vec![-1.5, -0.5, 1.5],
             vec![vec![1.0, 1.0, 0.0], vec![1.0, 0.6, 0.1]],
         );
-        assert!(err(&gap).contains("a slice missing"));
+        assert!(err(&gap).contains("1 slice(s) missing between z_cm = -0.5 and 1.5"));
+    }
+
+    #[test]
+    fn centres_printed_with_six_digits_are_equally_spaced() {
+        // issue 21, item 7: 22 slices of 7 cm as numpy's %g writes them
+        let z: Vec<f64> = (0..22)
+            .map(|k| {
+                format!("{:.5e}", (k as f64 + 0.5) * 7.0 / 22.0 - 3.5)
+                    .parse()
+                    .unwrap()
+            })
+            .collect();
+        let c0: Vec<f64> = (0..22).map(|k| if k < 11 { 1.0 } else { 0.0 }).collect();
+        let c1: Vec<f64> = (0..22).map(|k| 1.0 - k as f64 / 21.0).collect();
+        let d = SliceData::from_profiles(&profiles(z.clone(), vec![c0.clone(), c1.clone()]), None)
+            .unwrap();
+        assert!((d.length_m - 0.07).abs() < 1e-7, "{}", d.length_m);
+        // a slice taken out is reported as missing, not as rounding
+        let mut zm = z.clone();
+        zm.remove(5);
+        let (mut a, mut b) = (c0.clone(), c1.clone());
+        a.remove(5);
+        b.remove(5);
+        let e = SliceData::from_profiles(&profiles(zm, vec![a, b]), None)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("1 slice(s) missing"), "{e}");
+        // a centre off by more than its printed precision is not
+        let mut zo = z;
+        zo[7] = format!("{:.5e}", zo[7] + 1e-3).parse().unwrap();
+        let e = SliceData::from_profiles(&profiles(zo, vec![c0, c1]), None)
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("not equally spaced") && e.contains("precision"),
+            "{e}"
+        );
     }
 }

@@ -25,9 +25,17 @@ pub struct Snapshot {
 
 /// Parses a custom dump; `axis` names the column along the cylinder (`z`).
 pub fn parse(text: &str, axis: &str) -> Result<Vec<Snapshot>> {
-    let mut out = vec![];
+    let mut out: Vec<Snapshot> = vec![];
     let mut lines = text.lines().enumerate().peekable();
     let err = |ln: usize, m: String| FitError::Data(format!("dump line {}: {m}", ln + 1));
+    // a dump cut short inside its last line would parse that line's last
+    // number cut short too (a z of 0.01 for 0.01234; issue 21, item 4)
+    if !text.is_empty() && !text.ends_with('\n') {
+        return Err(err(
+            text.lines().count().saturating_sub(1),
+            "the dump ends inside a line (cut short while it was written?); remove the last, incomplete line".into(),
+        ));
+    }
     while let Some((ln, line)) = lines.next() {
         if line.trim().is_empty() {
             continue;
@@ -112,10 +120,46 @@ pub fn parse(text: &str, axis: &str) -> Result<Vec<Snapshot>> {
                 }
                 Ok(v)
             };
+            let int = |c: usize, what: &str| -> Result<u64> {
+                let s = f
+                    .get(c)
+                    .ok_or_else(|| err(ln, format!("too few columns in `{l}`")))?;
+                s.parse()
+                    .map_err(|_| err(ln, format!("{what} `{s}` is not an integer >= 0")))
+            };
+            if f.len() != cols.len() {
+                return Err(err(
+                    ln,
+                    format!(
+                        "{} columns where `ITEM: ATOMS` names {}",
+                        f.len(),
+                        cols.len()
+                    ),
+                ));
+            }
             let r = num(cr)? * if halve { 0.5 } else { 1.0 };
-            rows.push((num(ci)? as u64, num(ct)? as u32, r, num(cz)?));
+            let ty =
+                u32::try_from(int(ct, "type")?).map_err(|_| err(ln, "type too large".into()))?;
+            rows.push((int(ci, "id")?, ty, r, num(cz)?));
         }
         rows.sort_by_key(|r| r.0);
+        if let Some(w) = rows.windows(2).find(|w| w[0].0 == w[1].0) {
+            return Err(FitError::Data(format!(
+                "timestep {timestep}: particle id {} appears twice",
+                w[0].0
+            )));
+        }
+        if let Some(prev) = out.last() {
+            if timestep <= prev.timestep {
+                return Err(err(
+                    ln,
+                    format!(
+                        "timestep {timestep} after timestep {}: snapshots must be in increasing time, each once",
+                        prev.timestep
+                    ),
+                ));
+            }
+        }
         out.push(Snapshot {
             timestep,
             ids: rows.iter().map(|r| r.0).collect(),
@@ -162,12 +206,31 @@ pub fn profiles(snaps: &[Snapshot], lay: &Layout) -> Result<Vec<Vec<f64>>> {
             lay.slices, lay.length
         )));
     }
+    if !snaps.iter().any(|s| s.types.contains(&lay.small_type)) {
+        let mut types: Vec<u32> = snaps.iter().flat_map(|s| s.types.iter().copied()).collect();
+        types.sort_unstable();
+        types.dedup();
+        let types: Vec<String> = types.iter().map(|t| t.to_string()).collect();
+        return Err(FitError::Data(format!(
+            "--small-type {}: no particle has this type (the dump's types: {})",
+            lay.small_type,
+            types.join(", ")
+        )));
+    }
+    let (lo, hi) = (lay.z_min, lay.z_min + lay.length);
+    let slack = 1e-9 * lay.length;
     snaps
         .iter()
         .map(|s| {
             let mut small = vec![0.0; lay.slices];
             let mut all = vec![0.0; lay.slices];
             for i in 0..s.z.len() {
+                if !(lo - slack..=hi + slack).contains(&s.z[i]) {
+                    return Err(FitError::Data(format!(
+                        "timestep {}: particle id {} at {} lies outside the cylinder [z_min, z_min + length] = [{lo}, {hi}]; check --z-min, --length and --axis",
+                        s.timestep, s.ids[i], s.z[i]
+                    )));
+                }
                 let k = lay.slice_of(s.z[i]);
                 let v = s.radius[i].powi(3);
                 all[k] += v;
@@ -176,9 +239,12 @@ pub fn profiles(snaps: &[Snapshot], lay: &Layout) -> Result<Vec<Vec<f64>>> {
                 }
             }
             if let Some(k) = all.iter().position(|&a| a == 0.0) {
+                let w = lay.length / lay.slices as f64;
                 return Err(FitError::Data(format!(
-                    "timestep {}: slice {k} holds no particle",
-                    s.timestep
+                    "timestep {}: slice {k} ({} to {}) holds no particle; check --z-min, --length and --slices",
+                    s.timestep,
+                    lo + k as f64 * w,
+                    lo + (k + 1) as f64 * w
                 )));
             }
             Ok(small.iter().zip(&all).map(|(a, b)| a / b).collect())

@@ -202,7 +202,7 @@ impl Solver {
             if attempts > opts.max_steps {
                 return Err(PdeError::IntegrationFailed {
                     t_s: t,
-                    reason: format!("more than max_steps = {} steps", opts.max_steps),
+                    reason: crate::step::too_many_steps(opts.max_steps, t_end),
                 });
             }
             if crate::step::underflows(h, t) {

@@ -22,7 +22,16 @@ pub enum PdeError {
         /// What was wrong with it.
         message: String,
     },
-    /// A file could not be read or written.
+    /// A file could not be written: the input was fine, the output place
+    /// was not (exit code 1 in the command line).
+    #[error("writing {path}: {error}")]
+    Write {
+        /// File that failed.
+        path: String,
+        /// The underlying error.
+        error: std::io::Error,
+    },
+    /// An input file could not be read.
     #[error("{path}: {error}")]
     Io {
         /// File that failed.

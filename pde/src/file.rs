@@ -146,11 +146,11 @@ impl ModelFile {
             path: name.to_string(),
             message: e.to_string(),
         })?;
-        if raw.cells < 1 || raw.cells > 100_000_000 {
+        if raw.cells < 1 || raw.cells > crate::grid::MAX_CELLS as i64 {
             return Err(PdeError::invalid(
                 "cells",
                 raw.cells,
-                "an integer 1 <= cells <= 1e8",
+                &format!("an integer 1 <= cells <= {}", crate::grid::MAX_CELLS),
             ));
         }
         check_times(&raw.times_s)?;
@@ -361,6 +361,20 @@ fn parse_initial(i: &RawInitial, base: &Path) -> Result<Initial> {
     })
 }
 
+/// How far outside [0, 1] a concentration in a profile file may lie
+/// (measurement noise, a calibration's offset) before the file is refused.
+pub const C_NOISE: f64 = 0.05;
+
+/// Whether a header text (a commented one, without its `#`) names the
+/// columns z (with a unit) and c.
+fn names_columns(text: &str) -> bool {
+    let cols: Vec<&str> = text
+        .split(',')
+        .map(|s| s.trim().trim_matches('"'))
+        .collect();
+    cols.contains(&"c") && cols.iter().any(|c| matches!(*c, "z_cm" | "z_mm" | "z_m"))
+}
+
 /// Profiles on a fixed set of positions at several times (the tidy CSV
 /// `t_s,z_cm,c`).
 #[derive(Debug, Clone, PartialEq)]
@@ -385,87 +399,176 @@ impl Profiles {
         Self::parse(&text, &name)
     }
 
-    /// Parses CSV text (see [`Profiles::read`]).
+    /// Parses CSV text (see [`Profiles::read`]). A CSV reader, not a split
+    /// on commas: quoted fields (R's `write.csv`), a UTF-8 byte-order mark,
+    /// `#` comment lines and a commented header (numpy's `savetxt` writes
+    /// `# t_s,z_cm,c`) are read; z may be given as `z_mm` or `z_m` instead of
+    /// `z_cm`. Every error names the file's line. Times must be >= 0 and c
+    /// a fraction in [0, 1], up to [`C_NOISE`] outside for measurement noise.
     pub fn parse(text: &str, name: &str) -> Result<Self> {
-        let perr = |line: usize, m: String| PdeError::Parse {
+        let perr = |line: u64, m: String| PdeError::Parse {
             path: name.to_string(),
             message: format!("line {line}: {m}"),
         };
-        let mut lines = text
-            .lines()
-            .enumerate()
-            .filter(|(_, l)| !l.trim().is_empty() && !l.starts_with('#'));
-        let (hl, header) = lines
-            .next()
-            .ok_or_else(|| perr(1, "empty file: expected the header t_s,z_cm,c".into()))?;
-        let cols: Vec<&str> = header.split(',').map(|s| s.trim()).collect();
-        let find = |n: &str| cols.iter().position(|c| *c == n);
-        let (ct, cz, cc) = match (find("t_s"), find("z_cm"), find("c")) {
-            (Some(a), Some(b), Some(c)) => (Some(a), b, c),
-            (None, Some(b), Some(c)) => (None, b, c),
-            _ => {
-                return Err(perr(
-                    hl + 1,
-                    format!("header `{header}` must name the columns t_s, z_cm and c"),
-                ))
+        let text = text.strip_prefix('\u{feff}').unwrap_or(text);
+        // comment lines are blanked (not removed) so that the reader's line
+        // numbers stay the file's; the header may be the first of them
+        let mut clean = String::with_capacity(text.len());
+        let mut header_seen = false;
+        for line in text.lines() {
+            let t = line.trim_start();
+            match t.strip_prefix('#') {
+                Some(rest) if !header_seen && names_columns(rest) => {
+                    clean.push_str(rest);
+                    header_seen = true;
+                }
+                Some(_) => {}
+                None => {
+                    header_seen |= !t.trim().is_empty();
+                    clean.push_str(line);
+                }
+            }
+            clean.push('\n');
+        }
+        let mut reader = csv::ReaderBuilder::new()
+            .has_headers(false)
+            .flexible(true)
+            .trim(csv::Trim::All)
+            .from_reader(clean.as_bytes());
+        let mut records = reader.records();
+        let record_line = |r: &csv::StringRecord| r.position().map_or(0, |p| p.line());
+        let csv_err = |e: csv::Error| {
+            let line = e.position().map_or(0, |p| p.line());
+            perr(line, format!("not readable as CSV: {e}"))
+        };
+        let header = loop {
+            match records.next() {
+                None => return Err(perr(1, "empty file: expected the header t_s,z_cm,c".into())),
+                Some(r) => {
+                    let r = r.map_err(csv_err)?;
+                    if r.iter().any(|f| !f.is_empty()) {
+                        break r;
+                    }
+                }
             }
         };
-        let mut blocks: BTreeMap<u64, (f64, Vec<(f64, f64)>)> = BTreeMap::new();
-        let mut order: Vec<u64> = vec![];
-        for (ln, line) in lines {
-            let f: Vec<&str> = line.split(',').map(|s| s.trim()).collect();
+        let hl = record_line(&header);
+        let cols: Vec<&str> = header.iter().collect();
+        let find = |n: &str| cols.iter().position(|c| *c == n);
+        let z_col = [("z_cm", 1.0), ("z_mm", 0.1), ("z_m", 100.0)]
+            .into_iter()
+            .find_map(|(n, f)| find(n).map(|i| (i, f)));
+        let (ct, (cz, z_factor), cc) = match (find("t_s"), z_col, find("c")) {
+            (t, Some(z), Some(c)) => (t, z, c),
+            _ => {
+                let unitless = if find("z").is_some() {
+                    " (the column `z` has no unit: name it z_cm, z_mm or z_m)"
+                } else {
+                    ""
+                };
+                return Err(perr(
+                    hl,
+                    format!(
+                        "header `{}` must name the columns t_s, z_cm (or z_mm, z_m) and c{unitless}",
+                        cols.join(",")
+                    ),
+                ));
+            }
+        };
+        // per time: the time, its first line, and (z, c, line) per row
+        type Block = (f64, u64, Vec<(f64, f64, u64)>);
+        let mut blocks: BTreeMap<u64, Block> = BTreeMap::new();
+        for rec in records {
+            let rec = rec.map_err(csv_err)?;
+            if rec.iter().all(|f| f.is_empty()) {
+                continue;
+            }
+            let ln = record_line(&rec);
             let get = |i: usize, what: &str| -> Result<f64> {
-                let s = f
+                let s = rec
                     .get(i)
-                    .ok_or_else(|| perr(ln + 1, format!("missing column {what}")))?;
+                    .filter(|s| !s.is_empty())
+                    .ok_or_else(|| perr(ln, format!("missing column {what}")))?;
                 let v: f64 = s
                     .parse()
-                    .map_err(|_| perr(ln + 1, format!("{what} = `{s}` is not a number")))?;
+                    .map_err(|_| perr(ln, format!("{what} = `{s}` is not a number")))?;
                 if !v.is_finite() {
-                    return Err(perr(ln + 1, format!("{what} = {v} is not finite")));
+                    return Err(perr(ln, format!("{what} = {v} is not finite")));
                 }
                 Ok(v)
             };
+            // + 0.0 makes -0 the same time as 0
             let t = match ct {
-                Some(i) => get(i, "t_s")?,
+                Some(i) => get(i, "t_s")? + 0.0,
                 None => 0.0,
             };
-            let (z, c) = (get(cz, "z_cm")?, get(cc, "c")?);
-            let key = t.to_bits();
-            if !blocks.contains_key(&key) {
-                order.push(key);
+            let z = get(cz, cols[cz])? * z_factor;
+            let c = get(cc, "c")?;
+            if t < 0.0 {
+                return Err(perr(
+                    ln,
+                    format!("t_s = {t}: allowed a time >= 0 s (the clock starts with the step)"),
+                ));
             }
-            blocks.entry(key).or_insert((t, vec![])).1.push((z, c));
+            if !(-C_NOISE..=1.0 + C_NOISE).contains(&c) {
+                return Err(perr(
+                    ln,
+                    format!(
+                        "c = {c} at t_s = {t}: allowed a fraction 0 <= c <= 1 (up to {C_NOISE} outside for noise){}",
+                        if c > 1.0 && c <= 100.0 + C_NOISE { "; a percentage? divide it by 100" } else { "" }
+                    ),
+                ));
+            }
+            blocks
+                .entry(t.to_bits())
+                .or_insert((t, ln, vec![]))
+                .2
+                .push((z, c, ln));
         }
         if blocks.is_empty() {
-            return Err(perr(hl + 1, "no data rows".into()));
+            return Err(perr(hl, "no data rows".into()));
         }
-        let mut keys: Vec<(f64, u64)> = order.iter().map(|k| (blocks[k].0, *k)).collect();
-        keys.sort_by(|a, b| a.0.total_cmp(&b.0));
-        let mut z_ref: Option<Vec<f64>> = None;
-        let mut times = vec![];
-        let mut cs = vec![];
-        for (t, k) in keys {
-            let mut rows = blocks[&k].1.clone();
+        let mut sorted: Vec<Block> = blocks.into_values().collect();
+        sorted.sort_by(|a, b| a.0.total_cmp(&b.0));
+        let mut z_ref: Option<(f64, u64, Vec<f64>)> = None;
+        let mut times = Vec::with_capacity(sorted.len());
+        let mut cs = Vec::with_capacity(sorted.len());
+        for (t, first_line, mut rows) in sorted {
             rows.sort_by(|a, b| a.0.total_cmp(&b.0));
-            let z: Vec<f64> = rows.iter().map(|r| r.0).collect();
-            for w in z.windows(2) {
-                if w[1] <= w[0] {
+            for w in rows.windows(2) {
+                if w[1].0 <= w[0].0 {
                     return Err(perr(
-                        0,
-                        format!("t_s = {t}: position z_cm = {} appears twice", w[0]),
+                        w[0].2.max(w[1].2),
+                        format!(
+                            "t_s = {t}: position z_cm = {} appears twice (lines {} and {})",
+                            w[0].0,
+                            w[0].2.min(w[1].2),
+                            w[0].2.max(w[1].2)
+                        ),
                     ));
                 }
             }
+            let z: Vec<f64> = rows.iter().map(|r| r.0).collect();
             match &z_ref {
-                None => z_ref = Some(z),
-                Some(r) => {
-                    if r.len() != z.len()
-                        || r.iter()
-                            .zip(&z)
-                            .any(|(a, b)| (a - b).abs() > 1e-9 * (1.0 + a.abs()))
-                    {
-                        return Err(perr(0, format!("t_s = {t} has {} positions, different from the first time's {} (a slice missing?)", z.len(), r.len())));
+                None => z_ref = Some((t, first_line, z)),
+                Some((t_ref, line_ref, r)) => {
+                    let same = |a: f64, b: f64| (a - b).abs() <= 1e-9 * (1.0 + a.abs());
+                    let missing = r.iter().find(|a| !z.iter().any(|b| same(**a, *b)));
+                    let extra = z.iter().find(|b| !r.iter().any(|a| same(*a, **b)));
+                    if r.len() != z.len() || missing.is_some() || extra.is_some() {
+                        let what = match (missing, extra) {
+                            (Some(m), _) => format!("z_cm = {m} is missing"),
+                            (None, Some(x)) => format!("z_cm = {x} is new"),
+                            (None, None) => "positions differ".into(),
+                        };
+                        return Err(perr(
+                            first_line,
+                            format!(
+                                "t_s = {t} has {} positions and t_s = {t_ref} (from line {line_ref}) has {}: {what}; every time needs the same slice positions",
+                                z.len(),
+                                r.len()
+                            ),
+                        ));
                     }
                 }
             }
@@ -474,7 +577,7 @@ impl Profiles {
         }
         Ok(Profiles {
             times_s: times,
-            z_cm: z_ref.unwrap(),
+            z_cm: z_ref.map(|r| r.2).unwrap_or_default(),
             c: cs,
         })
     }
@@ -500,7 +603,7 @@ impl Profiles {
 /// Writes `bytes` to `path` through a temporary file in the same folder and
 /// a rename, so that a reader never sees half a file.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
-    let io = |e| PdeError::Io {
+    let io = |e| PdeError::Write {
         path: path.display().to_string(),
         error: e,
     };
@@ -512,8 +615,13 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
     let mut tmp = path.as_os_str().to_owned();
     tmp.push(format!(".{}.tmp", std::process::id()));
     let tmp = PathBuf::from(tmp);
-    std::fs::write(&tmp, bytes).map_err(io)?;
-    std::fs::rename(&tmp, path).map_err(io)
+    // a failed write (a full disk) leaves no temporary file behind
+    std::fs::write(&tmp, bytes)
+        .and_then(|_| std::fs::rename(&tmp, path))
+        .map_err(|e| {
+            let _ = std::fs::remove_file(&tmp);
+            io(e)
+        })
 }
 
 #[cfg(test)]
@@ -635,5 +743,50 @@ kind = "step"
                 .contains("missing")
         );
         assert!(Profiles::parse("a,b\n", "x").is_err());
+    }
+
+    #[test]
+    fn profiles_as_other_tools_write_them() {
+        // issue 21, item 8: a byte-order mark, R's write.csv (quoted fields
+        // and a row-name column), numpy's savetxt (a commented header), -0
+        let want = Profiles::parse("t_s,z_cm,c\n0,-1,1\n0,1,0\n2,-1,0.6\n2,1,0.4\n", "x").unwrap();
+        let bom = "\u{feff}t_s,z_cm,c\n0,-1,1\n0,1,0\n2,-1,0.6\n2,1,0.4\n";
+        let r = "\"\",\"t_s\",\"z_cm\",\"c\"\n\"1\",0,-1,1\n\"2\",0,1,0\n\"3\",2,-1,0.6\n\"4\",2,1,0.4\n";
+        let numpy =
+            "# t_s,z_cm,c\n0.000000e+00,-1.000000e+00,1.000000e+00\n-0.0,1,0\n2,-1,0.6\n2,1,0.4\n";
+        let mm = "t_s,z_mm,c\n0,-10,1\n0,10,0\n2,-10,0.6\n2,10,0.4\n";
+        for (what, text) in [("bom", bom), ("R", r), ("numpy", numpy), ("mm", mm)] {
+            assert_eq!(Profiles::parse(text, "x").unwrap(), want, "{what}");
+        }
+    }
+
+    #[test]
+    fn profile_errors_name_the_line_and_the_range() {
+        // issue 21, items 5 and 8: c outside [0, 1], negative times, errors on "line 0"
+        let e = |t: &str| Profiles::parse(t, "x").unwrap_err().to_string();
+        let m = e("t_s,z_cm,c\n0,-1,1\n0,1,0\n1,-1,2\n1,1,0\n");
+        assert!(
+            m.contains("line 4") && m.contains("c = 2") && m.contains("0 <= c <= 1"),
+            "{m}"
+        );
+        let m = e("t_s,z_cm,c\n0,-1,1\n0,1,0\n1,-1,-5\n1,1,0\n");
+        assert!(m.contains("line 4") && m.contains("c = -5"), "{m}");
+        assert!(Profiles::parse("t_s,z_cm,c\n0,-1,1.03\n0,1,-0.02\n", "x").is_ok());
+        let m = e("t_s,z_cm,c\n-1,-1,1\n-1,1,0\n");
+        assert!(
+            m.contains("line 2") && m.contains("t_s = -1") && m.contains(">= 0"),
+            "{m}"
+        );
+        let m = e("t_s,z_cm,c\n0,-1,1\n0,1,0\n1,-1,0.6\n");
+        assert!(
+            m.contains("line 4") && m.contains("z_cm = 1 is missing") && !m.contains("line 0"),
+            "{m}"
+        );
+        let m = e("t_s,z_cm,c\n0,-1,1\n0,1,0\n0,1,0.2\n");
+        assert!(m.contains("appears twice (lines 3 and 4)"), "{m}");
+        let m = e("t_s,z,c\n0,-1,1\n");
+        assert!(m.contains("line 1") && m.contains("no unit"), "{m}");
+        let m = e("t_s,z_cm,c\n0,-1,1\n0,\"1,0\n");
+        assert!(m.contains("line"), "{m}");
     }
 }

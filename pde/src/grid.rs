@@ -15,8 +15,13 @@ pub struct Grid {
     pub cells: usize,
 }
 
+/// The most cells a grid may have: a solve holds about 15 vectors of this
+/// length (120 MB at 1e6), and 1e9 asked for 8 GB before it aborted (issue
+/// 21, item 11). The paper's drum needs 200 to 1,000.
+pub const MAX_CELLS: usize = 1_000_000;
+
 impl Grid {
-    /// Builds a grid, checking `L > 0` and `N >= 1`.
+    /// Builds a grid, checking `L > 0` and `1 <= N <=` [`MAX_CELLS`].
     pub fn new(length_m: f64, cells: usize) -> Result<Self> {
         check_range(
             "length",
@@ -25,8 +30,12 @@ impl Grid {
             f64::MAX,
             "a finite length > 0",
         )?;
-        if cells == 0 {
-            return Err(PdeError::invalid("cells", cells, "an integer >= 1"));
+        if cells == 0 || cells > MAX_CELLS {
+            return Err(PdeError::invalid(
+                "cells",
+                cells,
+                &format!("an integer 1 <= cells <= {MAX_CELLS}"),
+            ));
         }
         Ok(Grid { length_m, cells })
     }

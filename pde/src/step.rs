@@ -182,7 +182,7 @@ impl Default for SolverOptions {
             newton_kappa: 0.1,
             error_filter: true,
             max_newton: 40,
-            max_steps: 50_000_000,
+            max_steps: 10_000_000,
         }
     }
 }
@@ -717,6 +717,7 @@ impl Solver {
         model.validate(crate::model::Units::Si)?;
         opts.validate()?;
         let grid = Grid::new(model.length_m, cells)?;
+        check_stiffness(model, &grid)?;
         let initial = model.initial.cell_averages(&grid);
         let mut newton = Newton::new(cells);
         newton.weights = (opts.atol, opts.rtol, opts.newton_kappa);
@@ -816,6 +817,9 @@ impl Solver {
         }
         let opts = self.opts;
         let t_end = *times_s.last().unwrap();
+        if let Some(h) = opts.dt_fixed_s {
+            check_fixed_steps(h, t_end, opts.max_steps)?;
+        }
         self.op.eval(&self.u, &mut self.f0);
         let mut t = 0.0f64;
         let mut dt = match (opts.dt_fixed_s, opts.dt_initial_s) {
@@ -843,7 +847,7 @@ impl Solver {
             if attempts > opts.max_steps {
                 return Err(PdeError::IntegrationFailed {
                     t_s: t,
-                    reason: format!("more than max_steps = {} steps", opts.max_steps),
+                    reason: too_many_steps(opts.max_steps, t_end),
                 });
             }
             let remaining = target - t;
@@ -1313,6 +1317,70 @@ pub(crate) fn wrms(e: &[f64], a: &[f64], b: &[f64], rt: f64, at: f64) -> f64 {
     (s / e.len() as f64).sqrt()
 }
 
+/// The stiffest rate a model may have: `4 D_max / h^2 + |v|_max / h` in
+/// 1/s. Beyond it a step's Newton system loses double precision and the
+/// adaptive steps stall (a D of 1e20 cm^2/s, or a cylinder 1e-30 cm long,
+/// ran for minutes without an answer: issue 21, item 10); kiln's drums are
+/// near 1 1/s.
+pub const MAX_STIFFNESS_PER_S: f64 = 1e16;
+
+/// The latest output time: 1e18 s (3e10 years). No mixing time comes near
+/// it (0.3 L^2 / D is 3e13 s for a 100 m kiln at D = 1e-6 cm^2/s).
+pub const MAX_TIME_S: f64 = 1e18;
+
+/// Checks that `model` on `grid` is not too stiff to integrate (see
+/// [`MAX_STIFFNESS_PER_S`]); the error names D, the cell size and the
+/// inputs that set them.
+fn check_stiffness(model: &Model, grid: &Grid) -> Result<()> {
+    let h = grid.h();
+    let d = model.diffusion.d_max();
+    let v = (0..=256)
+        .map(|k| {
+            model
+                .drift
+                .velocity(-0.5 * model.length_m + model.length_m * k as f64 / 256.0)
+                .abs()
+        })
+        .fold(0.0, f64::max);
+    let rate = 4.0 * d / (h * h) + v / h;
+    if rate.is_finite() && rate <= MAX_STIFFNESS_PER_S {
+        return Ok(());
+    }
+    Err(PdeError::invalid(
+        "4 D / h^2 + |v| / h",
+        format!("{rate:e} 1/s"),
+        &format!(
+            "at most {MAX_STIFFNESS_PER_S:e} 1/s: D up to {:.3e} cm^2/s on cells of h = {:.3e} cm (length_cm / cells){}; beyond it the steps lose double precision (lower D or the drift, or a longer cylinder or fewer cells)",
+            d * 1e4,
+            h * 1e2,
+            if v > 0.0 { format!(", drift up to {:.3e} cm/s", v * 1e2) } else { String::new() }
+        ),
+    ))
+}
+
+/// Checks that fixed steps of `dt_s` reach `t_end_s` within `max_steps`.
+fn check_fixed_steps(dt_s: f64, t_end_s: f64, max_steps: usize) -> Result<()> {
+    let n = t_end_s / dt_s;
+    if n <= max_steps as f64 {
+        return Ok(());
+    }
+    Err(PdeError::invalid(
+        "dt_s",
+        dt_s,
+        &format!(
+            "a step that reaches the last time {t_end_s} s in at most max_steps = {max_steps} steps (dt_s >= {:e} s; it would take {n:.3e})",
+            t_end_s / max_steps as f64
+        ),
+    ))
+}
+
+/// The reason of a run that used up its step budget.
+pub(crate) fn too_many_steps(max_steps: usize, t_end_s: f64) -> String {
+    format!(
+        "more than max_steps = {max_steps} steps (accepted and rejected) before the last time {t_end_s} s: the tolerances (rtol, atol), dt_max_s or the model's stiffness ask for more work than a solve is given"
+    )
+}
+
 /// Checks an output-time list: non-empty, finite, `>= 0`, non-decreasing.
 pub fn check_times(times_s: &[f64]) -> Result<()> {
     if times_s.is_empty() {
@@ -1323,11 +1391,11 @@ pub fn check_times(times_s: &[f64]) -> Result<()> {
         ));
     }
     for (k, &t) in times_s.iter().enumerate() {
-        if !t.is_finite() || t < 0.0 {
+        if !t.is_finite() || !(0.0..=MAX_TIME_S).contains(&t) {
             return Err(PdeError::invalid(
                 &format!("times_s[{k}]"),
                 t,
-                "finite and >= 0",
+                &format!("0 <= t <= {MAX_TIME_S:e} s"),
             ));
         }
         if k > 0 && t < times_s[k - 1] {

@@ -96,6 +96,7 @@ pub trait Observer {
 /// Runs the demo into `out`: `quick` skips the convergence ladders and the
 /// sweeps and runs the DEM for 1 s; `dem` false leaves the DEM out.
 pub fn run(out: &Path, quick: bool, dem: bool, obs: &mut dyn Observer) -> Result<()> {
+    let _lock = kiln_dem::OutputLock::acquire(out)?;
     let t_start = std::time::Instant::now();
     let (l_cm, d_cm2_s) = (7.0, paper::PAPER_D_CM2_S);
     let (l, d) = (l_cm * 1e-2, d_cm2_s * 1e-4);
@@ -249,7 +250,9 @@ pub fn run(out: &Path, quick: bool, dem: bool, obs: &mut dyn Observer) -> Result
     if dem {
         let mut f = kiln_dem::Scene::demo().file;
         if quick {
-            f.time.duration_s = 1.0;
+            for w in f.set_duration(1.0) {
+                obs.note(&format!("kiln demo --quick: {w}"));
+            }
         }
         let sc = kiln_dem::Scene::from_file(f)?;
         let dir = out.join("run");

@@ -518,34 +518,52 @@ impl ReducedModel {
     pub fn read(path: &Path) -> Result<ReducedModel> {
         let text = std::fs::read_to_string(path)
             .map_err(|e| crate::input(format!("reading {}: {e}", path.display())))?;
-        let m: ReducedModel = serde_json::from_str(&text)
-            .map_err(|e| crate::input(format!("{}: not a kiln model.json: {e}", path.display())))?;
+        ReducedModel::from_json(&text, &path.display().to_string())
+    }
+
+    /// Parses and checks model.json text (see [`ReducedModel::read`]);
+    /// `name` labels the errors.
+    pub fn from_json(text: &str, name: &str) -> Result<ReducedModel> {
+        let m: ReducedModel = serde_json::from_str(text)
+            .map_err(|e| crate::input(format!("{}: not a kiln model.json: {e}", name)))?;
         if !(m.d_cm2_s.value.is_finite() && m.d_cm2_s.value > 0.0) {
             return Err(crate::input(format!(
                 "{}: invalid `d_cm2_s.value` = {}: allowed a finite number > 0",
-                path.display(),
-                m.d_cm2_s.value
+                name, m.d_cm2_s.value
             )));
         }
-        if !(m.length_cm.is_finite() && m.length_cm > 0.0) || m.slices == 0 {
+        let max = kiln_pde::grid::MAX_CELLS;
+        if !(m.length_cm.is_finite() && m.length_cm > 0.0) || m.slices == 0 || m.slices > max {
             return Err(crate::input(format!(
-                "{}: invalid `length_cm` = {} or `slices` = {}: allowed a length > 0 and slices >= 1",
-                path.display(),
+                "{}: invalid `length_cm` = {} or `slices` = {}: allowed a length > 0 and 1 <= slices <= {max}",
+                name,
                 m.length_cm,
                 m.slices
+            )));
+        }
+        if let Some(c) = m.candidates.iter().find(|c| c.cells == 0 || c.cells > max) {
+            return Err(crate::input(format!(
+                "{}: candidate {}: invalid `cells` = {}: allowed 1 <= cells <= {max}",
+                name, c.name, c.cells
             )));
         }
         if m.selected != CandidateName::Constant && m.selected_candidate().is_none() {
             return Err(crate::input(format!(
                 "{}: invalid `selected` = {}: allowed constant or the name of one of its candidates",
-                path.display(),
+                name,
                 m.selected
             )));
         }
         if let Some(c) = m.selected_candidate() {
-            c.spec().map_err(|e| {
-                crate::input(format!("{}: candidate {}: {e}", path.display(), c.name))
-            })?;
+            let spec = c
+                .spec()
+                .map_err(|e| crate::input(format!("{}: candidate {}: {e}", name, c.name)))?;
+            // the initial state builds the solver, which checks the
+            // parameters and the stiffness (a d1 of 1e30 cm^2/s is the
+            // file's problem, not a failed solve)
+            let values: Vec<f64> = c.parameters.iter().map(|p| p.value).collect();
+            fv::predict(spec, &values, m.length_cm * 1e-2, m.slices, &[0.0])
+                .map_err(|e| crate::input(format!("{}: candidate {}: {e}", name, c.name)))?;
         }
         Ok(m)
     }

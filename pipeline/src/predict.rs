@@ -68,8 +68,8 @@ pub fn check_until(name: &str, until_s: f64) -> std::result::Result<(), String> 
 }
 
 /// Predicts from 0 to `until_s` at `points` times, and finds when the
-/// mixing index first reaches 0.95 (to 1/200 of the output interval,
-/// linear between those times).
+/// mixing index first reaches 0.95 (see [`first_crossing`]: the time does
+/// not depend on `until_s` or `points`).
 pub fn predict(m: &ReducedModel, until_s: f64, points: usize) -> Result<Prediction> {
     check_until("--until", until_s).map_err(crate::input)?;
     let n = points.max(2);
@@ -82,32 +82,7 @@ pub fn predict(m: &ReducedModel, until_s: f64, points: usize) -> Result<Predicti
         .collect();
     let c = m.predict_many(&times_s)?;
     let mixing: Vec<f64> = c.iter().map(|c| mixing_index(c)).collect();
-    // the first crossing of 0.95: bracketed on the output times, then
-    // located on 201 times inside the bracket (one more evaluation of the
-    // model, a single kiln-pde solve for a D(C) model) and interpolated
-    let first = |t: &[f64], mix: &[f64]| -> Option<f64> {
-        let k = mix.iter().position(|&v| v >= 0.95)?;
-        Some(if k == 0 {
-            t[0]
-        } else {
-            let w = (0.95 - mix[k - 1]) / (mix[k] - mix[k - 1]);
-            t[k - 1] + w * (t[k] - t[k - 1])
-        })
-    };
-    let t95_s = match mixing.iter().position(|&v| v >= 0.95) {
-        None => None,
-        Some(0) => Some(0.0),
-        Some(k) => {
-            let (a, b) = (times_s[k - 1], times_s[k]);
-            let fine: Vec<f64> = (0..=200).map(|i| a + (b - a) * i as f64 / 200.0).collect();
-            let mf: Vec<f64> = m
-                .predict_many(&fine)?
-                .iter()
-                .map(|c| mixing_index(c))
-                .collect();
-            first(&fine, &mf)
-        }
-    };
+    let t95_s = first_crossing(m, 0.95, &times_s, &mixing, until_s)?;
     Ok(Prediction {
         times_s,
         z_cm,
@@ -115,6 +90,69 @@ pub fn predict(m: &ReducedModel, until_s: f64, points: usize) -> Result<Predicti
         mixing,
         t95_s,
     })
+}
+
+/// The first time at which the mixing index of `m` reaches `level`, if
+/// before `until_s`; `times_s` and `mixing` are a prediction already made.
+///
+/// The crossing is bracketed on those times together with a grid of 8
+/// times per decade from 1e-12 `until_s`, so that it does not depend on the
+/// output grid (issue 21, item 2: it was read off the output times, 59 s with
+/// `--until 100` and 78,833 s with `--until 1e9`), and then narrowed by
+/// rounds of 16 sub-intervals, each round one evaluation of the model (one
+/// kiln-pde solve for a D(C) model), to 1e-9 of the time.
+pub fn first_crossing(
+    m: &ReducedModel,
+    level: f64,
+    times_s: &[f64],
+    mixing: &[f64],
+    until_s: f64,
+) -> Result<Option<f64>> {
+    let decades = 12;
+    let log: Vec<f64> = (0..=8 * decades)
+        .map(|k| until_s * 10f64.powf(k as f64 / 8.0 - decades as f64))
+        .collect();
+    let log_mix: Vec<f64> = m
+        .predict_many(&log)?
+        .iter()
+        .map(|c| mixing_index(c))
+        .collect();
+    let mut scan: Vec<(f64, f64)> = times_s
+        .iter()
+        .copied()
+        .zip(mixing.iter().copied())
+        .chain(log.into_iter().zip(log_mix))
+        .filter(|(t, _)| *t <= until_s)
+        .collect();
+    scan.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let Some(k) = scan.iter().position(|&(_, v)| v >= level) else {
+        return Ok(None);
+    };
+    if k == 0 {
+        return Ok(Some(scan[0].0));
+    }
+    let (mut a, mut b) = (scan[k - 1], scan[k]);
+    for _ in 0..10 {
+        if b.0 - a.0 <= 1e-9 * b.0 {
+            break;
+        }
+        let inner: Vec<f64> = (1..16)
+            .map(|i| a.0 + (b.0 - a.0) * i as f64 / 16.0)
+            .collect();
+        let mix = m.predict_many(&inner)?;
+        let mut prev = a;
+        for (t, c) in inner.into_iter().zip(mix) {
+            let v = mixing_index(&c);
+            if v >= level {
+                b = (t, v);
+                break;
+            }
+            prev = (t, v);
+        }
+        a = prev;
+    }
+    let w = ((level - a.1) / (b.1 - a.1)).clamp(0.0, 1.0);
+    Ok(Some(a.0 + w * (b.0 - a.0)))
 }
 
 /// The prediction as tidy CSV (`t_s,z_cm,c`).

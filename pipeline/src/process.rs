@@ -98,8 +98,9 @@ pub fn process(dir: &RunDir, opts: &ProcessOptions) -> Result<Processed> {
         last: Instant::now(),
         walls: vec![],
     };
+    let _lock = kiln_dem::OutputLock::acquire(dir.path())?;
     let run = RunRecord::read(dir).map_err(|e| match e {
-        kiln_dem::DemError::Io { .. } => fail!(
+        kiln_dem::DemError::Read { .. } => fail!(
             "{}: not a kiln run folder (no run.json)",
             dir.path().display()
         ),
@@ -412,7 +413,7 @@ pub struct FittedProfiles {
 /// `kiln run` fits it, written to `out/model.json` (which `kiln predict`
 /// reads), the figures of the data with the model, and `out/index.html`.
 pub fn fit_profiles(p: &Profiles, length_cm: f64, out: &Path) -> Result<FittedProfiles> {
-    std::fs::create_dir_all(out)?;
+    let _lock = kiln_dem::OutputLock::acquire(out)?;
     let m = fit_full(p, length_cm)?;
     m.write(&out.join(crate::run_dir::file::MODEL))?;
     let mut figs = vec![];

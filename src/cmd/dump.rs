@@ -90,12 +90,14 @@ pub fn run(a: &Args) -> CmdResult {
         .iter()
         .map(|s| (s.timestep - t0) as f64 * a.dt_s)
         .collect();
-    Profiles {
+    let profiles = Profiles {
         times_s,
         z_cm: z_cm.clone(),
         c,
-    }
-    .write(&a.out_profiles)?;
+    };
+    // both outputs are computed before either is written, so that a
+    // trajectory error leaves no profiles behind (issue 21, item 4)
+    let mut micro_out = None;
     if let Some(path) = &a.out_micro {
         let kinds = [
             ("all", Species::All),
@@ -104,11 +106,12 @@ pub fn run(a: &Args) -> CmdResult {
         ];
         let (csv, per) =
             kiln_pipeline::micro::table(&snaps, &lay, a.micro_start, a.dt_s, &kinds, &z_cm, cm)?;
+        micro_out = Some((path, csv, micro::delta_dm(&per[2], &per[1]) * cm * cm));
+    }
+    profiles.write(&a.out_profiles)?;
+    if let Some((path, csv, delta)) = micro_out {
         write_atomic(path, csv.as_bytes())?;
-        eprintln!(
-            "kiln dump: Delta D_m (max large - max small) = {:.4e} cm^2/s",
-            micro::delta_dm(&per[2], &per[1]) * cm * cm
-        );
+        eprintln!("kiln dump: Delta D_m (max large - max small) = {delta:.4e} cm^2/s");
     }
     eprintln!(
         "kiln dump: {} snapshots of {} particles -> {}",

@@ -151,8 +151,10 @@ fn bootstrap_text(b: &Option<Bootstrap>, names: &[&str]) {
     );
     for (i, n) in names.iter().enumerate() {
         println!(
-            "    {n:<10} s.e. {:.6}, 95 % interval [{:.6}, {:.6}]",
-            b.stderr[i], b.lo95[i], b.hi95[i]
+            "    {n:<10} s.e. {}, 95 % interval [{}, {}]",
+            sig(b.stderr[i]),
+            sig(b.lo95[i]),
+            sig(b.hi95[i])
         );
     }
 }
@@ -226,6 +228,7 @@ pub fn run(a: &Args) -> CmdResult {
         SamplingArg::SliceAverages => norm::Sampling::SliceAverages,
         SamplingArg::PointValues => norm::Sampling::PointValues,
     };
+    check_flags(a)?;
     let mut p = Profiles::read(&a.profiles)?;
     if let (Some((t0, t1)), false) = (window_s, a.method == Method::Norm) {
         // the other methods fit the profiles in the window (the step at
@@ -257,7 +260,11 @@ pub fn run(a: &Args) -> CmdResult {
             )));
         }
     }
-    let diag = Diag::of(&data, sampling, a);
+    let summary = DataSummary::of(&p, &data, a.length_cm.is_none());
+    if !a.json {
+        summary.print();
+    }
+    let diag = Diag::of(&data, sampling, a, summary);
     if let Some(out) = &a.out {
         let f = kiln_pipeline::process::fit_profiles(&p, data.length_m * 1e2, out)?;
         eprintln!(
@@ -345,7 +352,11 @@ pub fn run(a: &Args) -> CmdResult {
                 f.points, f.iterations
             );
             for (i, name) in f.names.iter().enumerate() {
-                println!("  {name:<10} = {:.6} +- {:.6}", f.values[i], f.stderr[i]);
+                println!(
+                    "  {name:<10} = {} +- {}",
+                    sig(f.values[i]),
+                    sig(f.stderr[i])
+                );
             }
             println!("  AIC {:.2}, BIC {:.2}, RSS {:.4e}", f.aic, f.bic, f.rss);
             bootstrap_text(&boot, &bnames);
@@ -396,9 +407,9 @@ pub fn run(a: &Args) -> CmdResult {
                 }
             );
             println!(
-                "  D     = {:.6} +- {:.6} cm^2/s",
-                f.d_m2_s * 1e4,
-                f.d_stderr_m2_s * 1e4
+                "  D     = {} +- {} cm^2/s",
+                sig(f.d_m2_s * 1e4),
+                sig(f.d_stderr_m2_s * 1e4)
             );
             println!("  sigma = {:.4e} (residual standard deviation)", f.sigma);
             bootstrap_text(&boot, &names);
@@ -434,9 +445,9 @@ pub fn run(a: &Args) -> CmdResult {
         } else {
             println!("series method ({} points, exact step solution, {} Gauss-Newton iterations, {:.2} ms):", f.points, f.iterations, wall * 1e3);
             println!(
-                "  D     = {:.6} +- {:.6} cm^2/s",
-                f.d_m2_s * 1e4,
-                f.d_stderr_m2_s * 1e4
+                "  D     = {} +- {} cm^2/s",
+                sig(f.d_m2_s * 1e4),
+                sig(f.d_stderr_m2_s * 1e4)
             );
             println!("  sigma = {:.4e} (residual standard deviation)", f.sigma);
             bootstrap_text(&boot, &names);
@@ -504,9 +515,9 @@ pub fn run(a: &Args) -> CmdResult {
         );
         println!("  relation: {}", f.relation);
         println!(
-            "  D           = {:.5} +- {:.5} cm^2/s",
-            f.d_m2_s * 1e4,
-            f.d_stderr_m2_s * 1e4
+            "  D           = {} +- {} cm^2/s",
+            sig(f.d_m2_s * 1e4),
+            sig(f.d_stderr_m2_s * 1e4)
         );
         println!(
             "  slope       = {:.5e} +- {:.2e} per sqrt(s)",
@@ -516,12 +527,143 @@ pub fn run(a: &Args) -> CmdResult {
             "  intercept   = {:.5} +- {:.5} (correlation with the slope {:.2})",
             l.intercept, l.intercept_stderr, l.correlation
         );
-        println!("  calibrated  = {:.5} +- {:.5} cm^2/s (the method's bias for these slices, times and sampling removed; step at z = 0)", dc * 1e4, dc_se * 1e4);
-        println!("  the paper's text relation (Eq. short_t applied to ||A||) would give D = {:.5} cm^2/s", f.d_as_stated_m2_s * 1e4);
+        println!("  calibrated  = {} +- {} cm^2/s (the method's bias for these slices, times and sampling removed; step at z = 0)", sig(dc * 1e4), sig(dc_se * 1e4));
+        println!(
+            "  the paper's text relation (Eq. short_t applied to ||A||) would give D = {} cm^2/s",
+            sig(f.d_as_stated_m2_s * 1e4)
+        );
         bootstrap_text(&boot, &names);
     }
     diag.print(a);
     Ok(())
+}
+
+/// Flags that only one method reads are refused with the others, so that
+/// none is ignored without a word (issue 21, item 6).
+fn check_flags(a: &Args) -> CmdResult {
+    let mut only_fv = vec![];
+    if a.diffusion != fv::DiffusionForm::Constant {
+        only_fv.push("--diffusion");
+    }
+    if a.drift != fv::DriftForm::None {
+        only_fv.push("--drift");
+    }
+    if a.drift_width_cm.is_some() {
+        only_fv.push("--drift-width-cm");
+    }
+    if a.t0 {
+        only_fv.push("--t0");
+    }
+    if a.cells.is_some() {
+        only_fv.push("--cells");
+    }
+    let method = clap::ValueEnum::to_possible_value(&a.method).map(|v| v.get_name().to_string());
+    let method = method.unwrap_or_default();
+    if a.method != Method::Fv && !only_fv.is_empty() {
+        return Err(input(format!(
+            "{} appl{} to --method fv only, not to --method {method}",
+            only_fv.join(", "),
+            if only_fv.len() == 1 { "ies" } else { "y" }
+        )));
+    }
+    if a.method != Method::Erf && a.t_cut_s.is_some() {
+        return Err(input(format!(
+            "--t-cut-s applies to --method erf only, not to --method {method} (use --window-s)"
+        )));
+    }
+    if a.block.is_some() && a.bootstrap == 0 {
+        return Err(input(
+            "--block sets the bootstrap's block length: give --bootstrap N too".into(),
+        ));
+    }
+    Ok(())
+}
+
+/// What the data are, as kiln read them: echoed before any result so that
+/// a unit or a layout read wrongly is seen (issue 21, item 6).
+struct DataSummary {
+    slices: usize,
+    spacing_cm: f64,
+    length_cm: f64,
+    length_inferred: bool,
+    times: usize,
+    t_span_s: (f64, f64),
+    c_range: (f64, f64),
+}
+
+impl DataSummary {
+    fn of(p: &Profiles, data: &SliceData, length_inferred: bool) -> DataSummary {
+        let n = p.z_cm.len();
+        let (lo, hi) =
+            p.c.iter()
+                .flatten()
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &c| {
+                    (a.min(c), b.max(c))
+                });
+        DataSummary {
+            slices: n,
+            spacing_cm: (p.z_cm[n - 1] - p.z_cm[0]) / (n - 1) as f64,
+            length_cm: data.length_m * 1e2,
+            length_inferred,
+            times: p.times_s.len(),
+            t_span_s: (p.times_s[0], p.times_s[p.times_s.len() - 1]),
+            c_range: (lo, hi),
+        }
+    }
+
+    fn print(&self) {
+        println!(
+            "data: {} slices {} cm apart, L = {} cm ({}), {} times from {} to {} s, c from {} to {}",
+            self.slices,
+            sig(self.spacing_cm),
+            sig(self.length_cm),
+            if self.length_inferred {
+                "inferred from the slice centres"
+            } else {
+                "--length-cm"
+            },
+            self.times,
+            self.t_span_s.0,
+            self.t_span_s.1,
+            sig(self.c_range.0),
+            sig(self.c_range.1)
+        );
+        if !(1.0..=1e4).contains(&self.length_cm) {
+            println!(
+                "  warning: a cylinder {} cm long: is z in cm? (a column z_mm or z_m is converted)",
+                sig(self.length_cm)
+            );
+        }
+    }
+
+    fn json(&self) -> String {
+        format!(
+            "\"data\":{{\"slices\":{},\"spacing_cm\":{:e},\"length_cm\":{:e},\"length_inferred\":{},\"times\":{},\"t_min_s\":{:e},\"t_max_s\":{:e},\"c_min\":{:e},\"c_max\":{:e}}}",
+            self.slices,
+            self.spacing_cm,
+            self.length_cm,
+            self.length_inferred,
+            self.times,
+            self.t_span_s.0,
+            self.t_span_s.1,
+            self.c_range.0,
+            self.c_range.1
+        )
+    }
+}
+
+/// `x` with four significant digits, in plain notation between 1e-4 and
+/// 1e6 (a D of 2.2e-6 cm^2/s is not printed as 0.00000).
+fn sig(x: f64) -> String {
+    let a = x.abs();
+    if x == 0.0 {
+        "0".into()
+    } else if (1e-4..1e6).contains(&a) {
+        let decimals = (3 - a.log10().floor() as i32).max(0) as usize;
+        format!("{x:.decimals$}")
+    } else {
+        format!("{x:.3e}")
+    }
 }
 
 /// What `kiln fit` reports beside every method, unasked: the interface's
@@ -530,12 +672,13 @@ pub fn run(a: &Args) -> CmdResult {
 struct Diag {
     d: kiln_fits::growth::Diagnostics,
     omega_rpm: Option<f64>,
+    data: DataSummary,
 }
 
 impl Diag {
     /// Resamples of the diagnostics' bootstrap (the method's own
     /// `--bootstrap` when given, at most 200).
-    fn of(data: &SliceData, sampling: norm::Sampling, a: &Args) -> Diag {
+    fn of(data: &SliceData, sampling: norm::Sampling, a: &Args, summary: DataSummary) -> Diag {
         let resamples = if a.bootstrap > 0 {
             a.bootstrap.min(200)
         } else {
@@ -544,6 +687,7 @@ impl Diag {
         Diag {
             d: kiln_fits::growth::diagnostics(data, sampling, resamples, BOOTSTRAP_SEED),
             omega_rpm: a.omega_rpm,
+            data: summary,
         }
     }
 
@@ -557,6 +701,7 @@ impl Diag {
 
     /// The JSON fields `growth` and `window_stability` after `fields`.
     fn with(&self, mut fields: Vec<String>) -> Vec<String> {
+        fields.push(self.data.json());
         let g: Vec<String> = self
             .d
             .growth

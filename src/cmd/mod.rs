@@ -31,9 +31,16 @@ pub fn scene_of(scene: &Option<PathBuf>, demo: bool, duration_s: Option<f64>) ->
     };
     if let Some(d) = duration_s {
         let mut f = sc.file.clone();
-        f.time.duration_s = d;
+        for w in f.set_duration(d) {
+            eprintln!("kiln: warning: {w}");
+        }
         sc = Scene::from_file(f).map_err(|e| match e {
-            DemError::InvalidScene { value, allowed, .. } => input(format!(
+            DemError::InvalidScene {
+                key,
+                value,
+                allowed,
+                ..
+            } if key == "time.duration_s" => input(format!(
                 "invalid `--duration-s` = {value}: allowed {allowed}"
             )),
             e => e.into(),

@@ -54,7 +54,7 @@ pub fn predict(a: &PredictArgs) -> CmdResult {
         m.selected = c;
     }
     kiln_pipeline::check_until("--until", a.until).map_err(input)?;
-    std::fs::create_dir_all(&a.out).map_err(failed)?;
+    let _lock = kiln_dem::OutputLock::acquire(&a.out)?;
     let pr = write_prediction(&a.out, &m, a.until).map_err(failed)?;
     let dem = Profiles {
         times_s: vec![],

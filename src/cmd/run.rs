@@ -52,6 +52,8 @@ pub fn run(a: &RunArgs) -> CmdResult {
         resume: a.resume,
         ..Default::default()
     };
+    // one owner from the DEM through the post-processing
+    let _lock = kiln_dem::OutputLock::acquire(&a.out)?;
     let mut bar = progress_bar(a.quiet);
     let s = kiln_dem::run(sc, &a.out, &opts, &mut *bar)?;
     let dir = RunDir::new(&a.out);

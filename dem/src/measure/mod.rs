@@ -58,6 +58,12 @@ impl Stream {
     fn reopen(dir: &Path, name: &str, len: u64) -> Result<Stream> {
         let fin = dir.join(name);
         let part = dir.join(format!("{name}.part"));
+        // killed while the finished run renamed its streams: the final file
+        // holds everything to the end, the checkpoint's bytes first, and
+        // becomes the stream again (issue 21, item 9)
+        if !part.exists() && fin.exists() {
+            std::fs::rename(&fin, &part).map_err(io(&part))?;
+        }
         let mut f = OpenOptions::new()
             .read(true)
             .write(true)

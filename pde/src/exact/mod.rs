@@ -186,8 +186,13 @@ impl StepSolution {
     /// Averages over `slices` equal slices of the cylinder (what a DEM slice
     /// measures), to absolute accuracy `tol`.
     pub fn slice_averages(&self, slices: usize, t: f64, tol: f64) -> Result<Vec<f64>> {
-        if slices == 0 {
-            return Err(PdeError::invalid("slices", 0, "an integer >= 1"));
+        let max = crate::grid::MAX_CELLS;
+        if slices == 0 || slices > max {
+            return Err(PdeError::invalid(
+                "slices",
+                slices,
+                &format!("an integer 1 <= slices <= {max}"),
+            ));
         }
         let w = self.length_m / slices as f64;
         let z0 = -0.5 * self.length_m;

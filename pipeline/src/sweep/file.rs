@@ -142,7 +142,8 @@ pub fn point_scene(base: &Scene, sw: &SweepFile, v: f64) -> Result<Scene> {
         }
     }
     if let Some(d) = sw.duration_s {
-        f.time.duration_s = d;
+        // the sweep's window: outputs after it are dropped, as the sweep asks
+        let _ = f.set_duration(d);
     }
     Scene::from_file(f).map_err(|e| input(format!("sweep value {v} of `{}`: {e}", sw.parameter)))
 }

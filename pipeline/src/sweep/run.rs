@@ -144,6 +144,7 @@ fn prepare_file(
         if !p.exists() {
             let mut f = base.file.clone();
             f.time.duration_s = f.output.profiles_every_s;
+            // only the settled bed is wanted: no output but the profiles
             f.output = kiln_dem::scene::OutputSpec {
                 profiles_every_s: f.output.profiles_every_s,
                 ..Default::default()
