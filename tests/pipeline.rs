@@ -373,6 +373,23 @@ fn a_sweep_runs_in_shards_resumes_and_collects_a_trend() {
         .unwrap();
     assert!(o.status.success());
     assert_eq!(stamps(), before, "a finished sweep reruns nothing");
+    // Regression (issue 21, item 9): a point killed during its fit (its DEM
+    // finished) completes on resubmission, with the same DEM bytes.
+    let p1 = out.join("point_001");
+    let profiles = std::fs::read(p1.join("profiles.csv")).unwrap();
+    for f in ["model.json", "index.html"] {
+        std::fs::remove_file(p1.join(f)).unwrap();
+    }
+    let o = kiln()
+        .arg("sweep")
+        .arg(dir.join("sweep.toml"))
+        .args(["--quiet", "--out"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(p1.join("model.json").exists() && p1.join("index.html").exists());
+    assert_eq!(std::fs::read(p1.join("profiles.csv")).unwrap(), profiles);
     let o = kiln()
         .args(["sweep", "--collect"])
         .arg(&out)

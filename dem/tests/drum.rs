@@ -413,38 +413,46 @@ fn a_run_killed_while_it_renames_its_files_resumes() {
     let sc = drum(15.0, 20.0, 15.0, 1066.0, 0.2, 15.0, 0.25, out);
     let whole = tmp("renames-whole");
     run(sc.clone(), &whole, &RunOptions::default(), &mut quiet()).unwrap();
-    let files = ["profiles.csv", "energy.csv", "tracks.dump"];
-    // the state of a kill after energy.csv was renamed, before the others
-    let part = tmp("renames-part");
-    std::fs::create_dir_all(&part).unwrap();
-    for e in std::fs::read_dir(&whole).unwrap().flatten() {
-        if e.file_type().unwrap().is_file() {
-            std::fs::copy(e.path(), part.join(e.file_name())).unwrap();
-        }
-    }
-    std::fs::remove_file(part.join("run.json")).unwrap();
-    for f in ["profiles.csv", "tracks.dump"] {
-        std::fs::rename(part.join(f), part.join(format!("{f}.part"))).unwrap();
-    }
-    std::fs::write(part.join("checkpoint.ckpt.999999.tmp"), b"half").unwrap();
+    // the streams in the order the recorder renames them (by name)
+    let files = ["energy.csv", "profiles.csv", "tracks.dump"];
     let resume = RunOptions {
         resume: true,
         ..Default::default()
     };
-    let r = run(sc.clone(), &part, &resume, &mut quiet()).unwrap();
-    assert!(r.finished && r.steps > 0);
-    for f in files {
-        let a = std::fs::read(whole.join(f)).unwrap();
-        let b = std::fs::read(part.join(f)).unwrap();
-        assert!(a == b, "{f} differs after resuming");
+    // a kill after each rename: the first k streams final, the others
+    // still .part, no run.json yet
+    let mut part = PathBuf::new();
+    for k in 0..=files.len() {
+        part = tmp(&format!("renames-part-{k}"));
+        std::fs::create_dir_all(&part).unwrap();
+        for e in std::fs::read_dir(&whole).unwrap().flatten() {
+            if e.file_type().unwrap().is_file() {
+                std::fs::copy(e.path(), part.join(e.file_name())).unwrap();
+            }
+        }
+        std::fs::remove_file(part.join("run.json")).unwrap();
+        for f in &files[k..] {
+            std::fs::rename(part.join(f), part.join(format!("{f}.part"))).unwrap();
+        }
+        std::fs::write(part.join("checkpoint.ckpt.999999.tmp"), b"half").unwrap();
+        let r = run(sc.clone(), &part, &resume, &mut quiet()).unwrap();
+        assert!(r.finished && r.steps > 0);
+        for f in files {
+            let a = std::fs::read(whole.join(f)).unwrap();
+            let b = std::fs::read(part.join(f)).unwrap();
+            assert!(
+                a == b,
+                "{f} differs after resuming a kill after {k} renames"
+            );
+        }
+        let left: Vec<String> = std::fs::read_dir(&part)
+            .unwrap()
+            .flatten()
+            .map(|e| e.file_name().to_string_lossy().to_string())
+            .filter(|n| n.ends_with(".tmp") || n.ends_with(".part") || n == ".kiln.lock")
+            .collect();
+        assert!(left.is_empty(), "left behind after {k} renames: {left:?}");
     }
-    let left: Vec<String> = std::fs::read_dir(&part)
-        .unwrap()
-        .flatten()
-        .map(|e| e.file_name().to_string_lossy().to_string())
-        .filter(|n| n.ends_with(".tmp") || n.ends_with(".part") || n == ".kiln.lock")
-        .collect();
-    assert!(left.is_empty(), "left behind: {left:?}");
     // finished: resuming again has nothing to redo and changes nothing
     let again = run(sc, &part, &resume, &mut quiet()).unwrap();
     assert!(again.finished && again.steps == 0, "{again:?}");
