@@ -820,7 +820,7 @@ fn solves_that_would_not_finish_or_would_abort_are_refused() {
     )
     .unwrap();
     let mut big = model.clone();
-    big["slices"] = serde_json::json!(1_000_000_000_000u64);
+    big["slices"] = serde_json::json!(1_000_000u64);
     let mut cells = model.clone();
     cells["candidates"][1]["cells"] = serde_json::json!(1_000_000_000u64);
     let mut stiff = model.clone();

@@ -385,6 +385,9 @@ pub struct Scene {
     pub interface_m: f64,
 }
 
+/// The most axial slices a run measures (and a model.json predicts on).
+pub const MAX_SLICES: usize = 10_000;
+
 /// The most cells the neighbour grid may have (8 bytes each in its index,
 /// 400 MB at the cap).
 pub const MAX_GRID_CELLS: f64 = 5e7;
@@ -778,8 +781,8 @@ impl Scene {
             "output.slices",
             o.slices as f64,
             1.0,
-            10_000.0,
-            "1 to 10000",
+            MAX_SLICES as f64,
+            &format!("1 to {MAX_SLICES}"),
         )?;
         positive("output.profiles_every_s", o.profiles_every_s)?;
         if let Some(e) = o.energy_every_s {

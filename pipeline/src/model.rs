@@ -533,9 +533,12 @@ impl ReducedModel {
             )));
         }
         let max = kiln_pde::grid::MAX_CELLS;
-        if !(m.length_cm.is_finite() && m.length_cm > 0.0) || m.slices == 0 || m.slices > max {
+        // slices as a run measures them (a million took minutes to predict)
+        let max_slices = kiln_dem::scene::MAX_SLICES;
+        if !(m.length_cm.is_finite() && m.length_cm > 0.0) || m.slices == 0 || m.slices > max_slices
+        {
             return Err(crate::input(format!(
-                "{}: invalid `length_cm` = {} or `slices` = {}: allowed a length > 0 and 1 <= slices <= {max}",
+                "{}: invalid `length_cm` = {} or `slices` = {}: allowed a length > 0 and 1 <= slices <= {max_slices}",
                 name,
                 m.length_cm,
                 m.slices
