@@ -21,6 +21,7 @@ pub mod csv;
 pub mod demo;
 pub mod error;
 pub mod figures;
+pub mod fit;
 pub mod micro;
 pub mod model;
 pub mod paper;
