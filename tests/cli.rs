@@ -706,6 +706,30 @@ fn predict_t95_does_not_depend_on_until() {
     };
     let t = t95("2000");
     assert!(t > 500.0 && t < 2000.0, "{t}");
+    // the spread from D's error: for the constant model t95 - t0 scales as
+    // 1/D exactly, so each end is the central time scaled by its factor
+    let j: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(dir.join("2000").join("predict.json")).unwrap(),
+    )
+    .unwrap();
+    let m = &j["model"];
+    let (d, se, t0) = (
+        m["d_cm2_s"]["value"].as_f64().unwrap(),
+        m["d_cm2_s"]["bootstrap_stderr"].as_f64().unwrap(),
+        m["t0_s"]["value"].as_f64().unwrap(),
+    );
+    let spread = &j["t_mixing_index_0_95_spread_s"];
+    let (lo, hi) = (spread[0].as_f64().unwrap(), spread[1].as_f64().unwrap());
+    let f = 1.96 * se / d;
+    assert!(lo < t && t < hi, "{lo} {t} {hi}");
+    assert!(
+        ((lo - t0) * (1.0 + f) / (t - t0) - 1.0).abs() < 1e-6,
+        "{lo} {t} {f}"
+    );
+    assert!(
+        ((hi - t0) * (1.0 - f) / (t - t0) - 1.0).abs() < 1e-6,
+        "{hi} {t} {f}"
+    );
     for until in ["1e4", "1e6", "1e9", "1e18"] {
         let u = t95(until);
         assert!(

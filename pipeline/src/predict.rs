@@ -45,6 +45,84 @@ pub struct Prediction {
     pub mixing: Vec<f64>,
     /// Time at which the mixing index reaches 0.95, if before `until`.
     pub t95_s: Option<f64>,
+    /// The prediction with D at the ends of its 95 % interval, where the
+    /// model states D's error.
+    pub spread: Option<Spread>,
+}
+
+/// How far a prediction moves when D moves within its error: every
+/// diffusivity of the predicting model scaled by `1 -+ 1.96 s` (s the
+/// relative standard error of the constant D, the bootstrap's where it ran),
+/// t0 and the drift held. A sensitivity of the prediction to D, not a full
+/// interval over every parameter.
+#[derive(Debug, Clone)]
+pub struct Spread {
+    /// The factors on D: (low, high).
+    pub factors: (f64, f64),
+    /// Mixing index per time with D low ...
+    pub mixing_low_d: Vec<f64>,
+    /// ... and with D high.
+    pub mixing_high_d: Vec<f64>,
+    /// t95 with D high (the earliest) and with D low (None: after `until`).
+    pub t95_s: (Option<f64>, Option<f64>),
+    /// The basis, in words.
+    pub basis: String,
+}
+
+/// `m` with every diffusivity scaled by `f`.
+fn scaled(m: &ReducedModel, f: f64) -> ReducedModel {
+    let mut s = m.clone();
+    s.d_cm2_s.value *= f;
+    if let Some(c) = s.candidates.iter_mut().find(|c| c.name == m.selected) {
+        for p in c
+            .parameters
+            .iter_mut()
+            .filter(|p| p.name.ends_with("_cm2_s"))
+        {
+            p.value *= f;
+        }
+    }
+    s
+}
+
+/// The [`Spread`] of a prediction at `times_s` up to `until_s`; None where
+/// the model gives D no finite error.
+pub fn spread(m: &ReducedModel, times_s: &[f64], until_s: f64) -> Result<Option<Spread>> {
+    let d = m.d_cm2_s;
+    let (se, kind) = match d.bootstrap_stderr {
+        Some(b) if b.is_finite() && b > 0.0 => (b, "bootstrap"),
+        _ => (d.stderr, "Jacobian"),
+    };
+    let rel = se / d.value;
+    if !(rel.is_finite() && rel > 0.0) {
+        return Ok(None);
+    }
+    // D stays positive: at most a tenth of itself at the low end
+    let factors = ((1.0 - 1.96 * rel).max(0.1), 1.0 + 1.96 * rel);
+    let mut mix = vec![];
+    let mut t95 = vec![];
+    for f in [factors.0, factors.1] {
+        let s = scaled(m, f);
+        let mx: Vec<f64> = s
+            .predict_many(times_s)?
+            .iter()
+            .map(|c| mixing_index(c))
+            .collect();
+        t95.push(first_crossing(&s, 0.95, times_s, &mx, until_s)?);
+        mix.push(mx);
+    }
+    Ok(Some(Spread {
+        factors,
+        mixing_high_d: mix.pop().unwrap_or_default(),
+        mixing_low_d: mix.pop().unwrap_or_default(),
+        t95_s: (t95[1], t95[0]),
+        basis: format!(
+            "D scaled by {:.3} and {:.3} (1 -+ 1.96 {kind} standard errors of the constant D, {:.1} %), t0 and the drift held",
+            factors.0,
+            factors.1,
+            100.0 * rel
+        ),
+    }))
 }
 
 /// The longest prediction: 1e18 s (3e10 years). Far beyond it the
@@ -83,12 +161,14 @@ pub fn predict(m: &ReducedModel, until_s: f64, points: usize) -> Result<Predicti
     let c = m.predict_many(&times_s)?;
     let mixing: Vec<f64> = c.iter().map(|c| mixing_index(c)).collect();
     let t95_s = first_crossing(m, 0.95, &times_s, &mixing, until_s)?;
+    let spread = spread(m, &times_s, until_s)?;
     Ok(Prediction {
         times_s,
         z_cm,
         c,
         mixing,
         t95_s,
+        spread,
     })
 }
 
@@ -153,6 +233,26 @@ pub fn first_crossing(
     }
     let w = ((level - a.1) / (b.1 - a.1)).clamp(0.0, 1.0);
     Ok(Some(a.0 + w * (b.0 - a.0)))
+}
+
+/// The time to a mixing index of 0.95 in words, with its spread: "954 s
+/// (658 to 1730 s with D in its 95 % interval)", "beyond 600 s".
+pub fn t95_words(pr: &Prediction, until_s: f64) -> String {
+    let beyond = format!("beyond {until_s} s");
+    let spread = pr.spread.as_ref().map(|s| s.t95_s);
+    match (pr.t95_s, spread) {
+        (Some(t), Some((Some(a), Some(b)))) => {
+            format!("{t:.0} s ({a:.0} to {b:.0} s with D in its 95 % interval)")
+        }
+        (Some(t), Some((Some(a), None))) => {
+            format!("{t:.0} s ({a:.0} s to {beyond} with D in its 95 % interval)")
+        }
+        (Some(t), _) => format!("{t:.0} s"),
+        (None, Some((Some(a), _))) => {
+            format!("{beyond} (from {a:.0} s with D at the top of its 95 % interval)")
+        }
+        (None, _) => beyond,
+    }
 }
 
 /// The prediction as tidy CSV (`t_s,z_cm,c`).

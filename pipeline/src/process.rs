@@ -234,8 +234,9 @@ pub fn process(dir: &RunDir, opts: &ProcessOptions) -> Result<Processed> {
     put(
         "mixing.svg",
         format!(
-            "Mixing index predicted by the reduced model to {until} s, with the DEM's; it reaches 0.95 {}.",
-            pr.t95_s.map(|t| format!("at t = {t:.0} s")).unwrap_or_else(|| format!("after {until} s"))
+            "Mixing index predicted by the reduced model to {until} s, with the DEM's; time to 0.95: {}{}.",
+            crate::predict::t95_words(&pr, until),
+            if pr.spread.is_some() { "; dashed: D at the ends of its 95 % interval" } else { "" }
         ),
         figures::run::mixing_svg(&pr, &p),
     )?;
@@ -290,9 +291,7 @@ pub fn process(dir: &RunDir, opts: &ProcessOptions) -> Result<Processed> {
         candidates_line,
         format!(
             "time to a mixing index of 0.95: {}",
-            pr.t95_s
-                .map(|t| format!("{t:.0} s"))
-                .unwrap_or_else(|| format!("beyond {until} s"))
+            crate::predict::t95_words(&pr, until)
         ),
     ];
     for r in &sv {
@@ -462,6 +461,8 @@ pub fn write_prediction(dir: &Path, m: &ReducedModel, until: f64) -> Result<Pred
         "model": m,
         "until_s": until,
         "t_mixing_index_0_95_s": pr.t95_s,
+        "t_mixing_index_0_95_spread_s": pr.spread.as_ref().map(|s| [s.t95_s.0, s.t95_s.1]),
+        "spread_basis": pr.spread.as_ref().map(|s| s.basis.clone()),
         "times": interfaces,
     });
     kiln_pde::file::write_atomic(

@@ -73,9 +73,7 @@ pub fn predict(a: &PredictArgs) -> CmdResult {
             format!("model {}: {}", a.model.display(), m.describe()),
             format!(
                 "time to a mixing index of 0.95: {}",
-                pr.t95_s
-                    .map(|t| format!("{t:.0} s"))
-                    .unwrap_or_else(|| format!("beyond {} s", a.until))
+                kiln_pipeline::predict::t95_words(&pr, a.until)
             ),
         ],
         &[
@@ -91,10 +89,10 @@ pub fn predict(a: &PredictArgs) -> CmdResult {
     )
     .map_err(failed)?;
     println!(
-        "kiln predict: {} to {} s; mixing index 0.95 {}; wrote prediction.csv, predict.json, mixing.svg, prediction_conc_t.svg, index.html in {}",
+        "kiln predict: {} to {} s; mixing index 0.95: {}; wrote prediction.csv, predict.json, mixing.svg, prediction_conc_t.svg, index.html in {}",
         m.describe(),
         a.until,
-        pr.t95_s.map(|t| format!("at {t:.0} s")).unwrap_or_else(|| "not reached".into()),
+        kiln_pipeline::predict::t95_words(&pr, a.until),
         a.out.display()
     );
     Ok(())

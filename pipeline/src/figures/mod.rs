@@ -75,11 +75,13 @@ where
             .filter(|p| p.0.is_finite() && p.1.is_finite())
             .collect();
         let err = |e| fail!("{e:?}");
+        // a legend lists only what is drawn (kiln predict's "DEM" had no point)
+        let labelled = !s.label.is_empty() && !pts.is_empty();
         if s.markers {
             let a = chart
                 .draw_series(pts.iter().map(|&p| Circle::new(p, 3, c.filled())))
                 .map_err(err)?;
-            if !s.label.is_empty() {
+            if labelled {
                 a.label(s.label.clone())
                     .legend(move |(x, y)| Circle::new((x + 10, y), 3, c.filled()));
             }
@@ -93,7 +95,17 @@ where
                     .draw_series(LineSeries::new(pts.clone(), c.stroke_width(2)))
                     .map_err(err)?
             };
-            if !s.label.is_empty() {
+            if labelled && s.dashed {
+                // the swatch dashed as the line is
+                a.label(s.label.clone()).legend(move |(x, y)| {
+                    plotters::element::DashedPathElement::new(
+                        vec![(x, y), (x + 20, y)],
+                        6,
+                        4,
+                        c.stroke_width(2),
+                    )
+                });
+            } else if labelled {
                 a.label(s.label.clone()).legend(move |(x, y)| {
                     PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(2))
                 });

@@ -365,9 +365,32 @@ pub fn mixing_svg(pr: &Prediction, dem: &Profiles) -> Result<String> {
             dashed: false,
         },
     ];
+    if let Some(sp) = &pr.spread {
+        for (k, m) in [&sp.mixing_low_d, &sp.mixing_high_d]
+            .into_iter()
+            .enumerate()
+        {
+            series.push(Series {
+                label: if k == 0 {
+                    "reduced model, D at the ends of its 95 % interval".into()
+                } else {
+                    String::new()
+                },
+                points: pr.times_s.iter().copied().zip(m.iter().copied()).collect(),
+                colour: 1,
+                markers: false,
+                dashed: true,
+            });
+        }
+    }
     if let Some(t) = pr.t95_s {
+        let interval = match pr.spread.as_ref().map(|s| s.t95_s) {
+            Some((Some(a), Some(b))) => format!(" ({a:.0} to {b:.0} s)"),
+            Some((Some(a), None)) => format!(" ({a:.0} s to beyond the end)"),
+            _ => String::new(),
+        };
         series.push(Series {
-            label: format!("mixing index 0.95 at t = {t:.0} s"),
+            label: format!("mixing index 0.95 at t = {t:.0} s{interval}"),
             points: vec![(t, 0.0), (t, 0.95), (0.0, 0.95)],
             colour: 6,
             markers: false,
