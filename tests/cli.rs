@@ -226,6 +226,20 @@ fn demo_quick_writes_parsable_figures() {
     }
     let md = std::fs::read_to_string(dir.join("demo.md")).unwrap();
     assert!(md.contains("0.0557"), "{md}");
+    // issue 22: the index links its sub-pages, and every link resolves
+    let index = std::fs::read_to_string(dir.join("index.html")).unwrap();
+    let hrefs: Vec<&str> = index
+        .split("href=\"")
+        .skip(1)
+        .map(|h| h.split('"').next().unwrap())
+        .collect();
+    assert!(hrefs.contains(&"demo.md"), "{hrefs:?}");
+    for h in hrefs {
+        assert!(
+            dir.join(h).exists(),
+            "index.html links {h}, which is not there"
+        );
+    }
 }
 
 #[test]

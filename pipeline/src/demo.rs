@@ -320,17 +320,29 @@ pub fn run(out: &Path, quick: bool, dem: bool, obs: &mut dyn Observer) -> Result
         figs.push((format!("run/{f}"), format!("DEM demo: {c}")));
     }
     figs.extend(sweep_figs);
-    crate::report::index_html(
+    // the sub-pages that this demo (or an earlier kiln figures of the
+    // paper's run) wrote, linked (issue 22: they were named, not linked)
+    let links: Vec<(String, String)> = [
+        ("demo.md", "The paper's constant-D problem: exact solutions, kiln-pde's convergence, the paper's digitized figures"),
+        ("paper_run/index.html", "The paper's own scene (12,505 particles, 50 s) through the pipeline, beside the paper"),
+        ("run/index.html", "The embedded DEM demo scene through the pipeline: DEM, reduced model, prediction"),
+        ("sweep_rho/index.html", "A sweep of a small drum over the density ratio: D, q, Delta D_m and the drift"),
+        ("sweep_mu/index.html", "A sweep over mu: D beside the paper's Fig. dep_mu"),
+        ("sweep_omega/index.html", "A sweep over Omega: D beside the paper's Fig. diff_omega"),
+    ]
+    .into_iter()
+    .filter(|(f, _)| out.join(f).exists())
+    .map(|(f, t)| (f.to_string(), t.to_string()))
+    .collect();
+    crate::report::index_html_linked(
         out,
         "kiln demo",
         &[
-            "The paper's constant-D problem: exact solutions, kiln-pde, the paper's digitized figures (demo.md).".into(),
-            "The embedded DEM demo scene through the pipeline: DEM, reduced model, prediction (run/index.html).".into(),
-            "Sweeps of a small drum through kiln sweep and --collect: over the density ratio, the trends of D, q, Delta D_m and the drift (sweep_rho/index.html); over mu (sweep_mu/index.html) and over Omega (sweep_omega/index.html), D beside the paper's.".into(),
+            "kiln's demonstration: the paper's problem solved exactly and by kiln-pde, its figures redrawn from their digitized data, and DEM runs through the pipeline (the sweeps are a small drum, a demonstration of the machinery, not the paper's scale).".into(),
         ],
+        &links,
         &figs,
-    )
-    ?;
+    )?;
     obs.note(&format!(
         "kiln demo: wrote {} in {:.1} s",
         out.display(),

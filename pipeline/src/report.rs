@@ -13,6 +13,18 @@ pub fn index_html(
     summary: &[String],
     figures: &[(String, String)],
 ) -> Result<()> {
+    index_html_linked(dir, title, summary, &[], figures)
+}
+
+/// [`index_html`] with a list of linked pages (`href` relative to `dir`,
+/// text) after the summary: the sub-pages of a report.
+pub fn index_html_linked(
+    dir: &Path,
+    title: &str,
+    summary: &[String],
+    links: &[(String, String)],
+    figures: &[(String, String)],
+) -> Result<()> {
     let esc = |s: &str| {
         s.replace('&', "&amp;")
             .replace('<', "&lt;")
@@ -32,6 +44,13 @@ pub fn index_html(
         let _ = writeln!(h, "<li>{}</li>", esc(s));
     }
     h.push_str("</ul>\n");
+    if !links.is_empty() {
+        h.push_str("<h2>Pages</h2>\n<ul>\n");
+        for (href, text) in links {
+            let _ = writeln!(h, "<li><a href=\"{}\">{}</a></li>", esc(href), esc(text));
+        }
+        h.push_str("</ul>\n");
+    }
     for (file, caption) in figures {
         let _ = writeln!(
             h,
