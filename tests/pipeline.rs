@@ -182,6 +182,14 @@ fn a_tiny_scene_goes_through_dem_fit_prediction_and_figures() {
         );
         assert!(out.join(name).exists(), "{name} missing");
     }
+    // issue 22: the page opens with the one D to report, its interval and window
+    let first = html.split("<li>").nth(1).unwrap_or_default();
+    assert!(
+        first.starts_with("D to report:")
+            && first.contains("95 % interval")
+            && first.contains("fitted on"),
+        "{first}"
+    );
     renders_in_chromium(&out.join("index.html"), html.matches("<img ").count());
     let run: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("run.json")).unwrap()).unwrap();

@@ -464,6 +464,36 @@ impl ReducedModel {
         }
     }
 
+    /// The one D a report opens with: the constant D with its 95 %
+    /// interval (the bootstrap's where it ran), its method and window, and
+    /// the norm method's beside it (issue 22: a run page gave three or four
+    /// D, none marked as the one to report, without a window).
+    pub fn headline(&self) -> String {
+        let d = self.d_cm2_s;
+        let (se, kind) = match d.bootstrap_stderr {
+            Some(b) if b.is_finite() && b > 0.0 => (b, "block bootstrap over time"),
+            _ => (d.stderr, "Jacobian"),
+        };
+        let norm = self
+            .d_norm_cm2_s
+            .map(|n| {
+                format!(
+                    "; the paper's norm method on the same data: {:.4} +- {:.4}",
+                    n.value, n.stderr
+                )
+            })
+            .unwrap_or_default();
+        format!(
+            "D to report: {:.4} cm^2/s, 95 % interval {:.4} to {:.4} ({kind}), the constant D of {}, fitted on {} to {} s (a constant D depends on its window where mixing slows: see kiln fit's diagnostics){norm}",
+            d.value,
+            (d.value - 1.96 * se).max(0.0),
+            d.value + 1.96 * se,
+            self.method,
+            self.data_t_s.0,
+            self.data_t_s.1
+        )
+    }
+
     /// Two lines for a report: the constant model with its errors, and the
     /// candidates with their AIC, held-out error and the one that predicts.
     pub fn summary(&self) -> [String; 2] {

@@ -277,6 +277,7 @@ pub fn process(dir: &RunDir, opts: &ProcessOptions) -> Result<Processed> {
     figs.push(("prediction_conc_t.svg".into(), pred_caption));
     let [model_line, candidates_line] = m.summary();
     let mut summary = vec![
+        m.headline(),
         format!(
             "{} particles, {} s of rotation, {:.0} s of wall time{} ({:.2e} particle-steps/s{})",
             run.particles,
@@ -433,6 +434,7 @@ pub fn fit_profiles(p: &Profiles, length_cm: f64, out: &Path) -> Result<FittedPr
         m.slices,
         m.length_cm
     )];
+    summary.insert(0, m.headline());
     summary.extend(m.summary());
     crate::report::index_html(out, "kiln fit", &summary, &figs)?;
     Ok(FittedProfiles {
