@@ -36,12 +36,7 @@ fn paper_trends(report: &mut String) {
             "| Fig. diff_omega, D = b Omega (Hogg) | b = {:.3e} +- {:.1e} cm^2/s per rpm | {:.3e} (drawn line) |",
             o.values[0], o.stderr[0], paper::FIG_DEP_OMEGA_SLOPE
         );
-        let low: (Vec<f64>, Vec<f64>) = x
-            .iter()
-            .zip(&y)
-            .filter(|p| *p.0 <= 15.5)
-            .map(|(a, b)| (*a, *b))
-            .unzip();
+        let low = paper::fig_dep_omega_linear_range();
         if let Ok(l) = trends::through_origin(&low.0, &low.1) {
             let _ = writeln!(
                 report,
@@ -442,12 +437,7 @@ mod tests {
             l.values
         );
         let (x, y) = xy(paper::FIG_DEP_OMEGA);
-        let low: (Vec<f64>, Vec<f64>) = x
-            .iter()
-            .zip(&y)
-            .filter(|p| *p.0 <= 15.5)
-            .map(|(a, b)| (*a, *b))
-            .unzip();
+        let low = paper::fig_dep_omega_linear_range();
         let o = trends::through_origin(&low.0, &low.1).unwrap();
         assert!(
             (o.values[0] / paper::FIG_DEP_OMEGA_SLOPE - 1.0).abs() < 0.05,

@@ -6,6 +6,15 @@ pub const FIG_SIGMA: &str = include_str!("../../data/paper/fig_sigma_norm_decay.
 /// Fig. profile: (z in cm, C) at t = 10 s.
 pub const FIG_PROFILE_T10: &str = include_str!("../../data/paper/fig_profile_t10.csv");
 
+/// The paper's Fig. diff_omega points in the range where D grows linearly
+/// with Omega (Hogg's D = b Omega, up to 15 rpm): Omega in rpm, D in cm^2/s.
+pub fn fig_dep_omega_linear_range() -> (Vec<f64>, Vec<f64>) {
+    columns(FIG_DEP_OMEGA, 0, 1)
+        .into_iter()
+        .filter(|p| p.0 <= 15.5)
+        .unzip()
+}
+
 /// Parses the columns `x` and `y` (by index) of an embedded CSV whose first
 /// line is a comment and second a header.
 pub fn columns(csv: &str, x: usize, y: usize) -> Vec<(f64, f64)> {

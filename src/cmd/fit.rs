@@ -140,7 +140,6 @@ pub fn run(a: &Args) -> CmdResult {
         t_cut_s: a.t_cut_s,
         omega_rpm: a.omega_rpm,
     };
-    req.check()?;
     let p = Profiles::read(&a.profiles)?;
     let report = kiln_pipeline::fit::fit(&p, &req)?;
     if let Some(out) = &a.out {

@@ -88,12 +88,7 @@ pub fn paper_figures(out: &Path) -> Result<Vec<(String, String)>> {
         true,
         |u| paper::FIG_DEP_OMEGA_SLOPE * u,
     ));
-    let low: (Vec<f64>, Vec<f64>) = x
-        .iter()
-        .zip(&y)
-        .filter(|p| *p.0 <= 15.5)
-        .map(|(a, b)| (*a, *b))
-        .unzip();
+    let low = paper::fig_dep_omega_linear_range();
     if let Ok(o) = trends::through_origin(&low.0, &low.1) {
         let b = o.values[0];
         s.push(curve(
