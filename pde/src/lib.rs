@@ -14,10 +14,11 @@
 //! - [`model`]: D(C) ([`Diffusion`], or any [`DiffusionModel`]), the drift
 //!   ([`Drift`]), the initial state ([`Initial`]).
 //! - [`flux`]: conservative, monotone face fluxes.
-//! - [`step`]: backward Euler, Crank-Nicolson with a Rannacher start, TR-BDF2,
-//!   SDIRK4; Newton with an O(N) Thomas solve; adaptive, fixed or graded steps.
-//! - [`bdf`]: the variable-order BDF (orders 1 to 5) of ode15s.
-//! - [`rosenbrock`]: the Rosenbrock method RODASP (Rodas4P).
+//! - [`step`]: the time integrators, one file per family: backward Euler,
+//!   Crank-Nicolson with a Rannacher start, TR-BDF2, SDIRK4, ESDIRK4
+//!   ([`step::dirk`]), RODASP ([`step::rosenbrock`]), the variable-order BDF
+//!   and NDF of ode15s ([`step::bdf`]); Newton with an O(N) Thomas solve;
+//!   adaptive, fixed or graded steps.
 //! - [`thomas`]: the twisted tridiagonal solve.
 //! - [`exact`]: the Fourier series (Eq. Axial:eq_profile), the method of
 //!   images, the erf solution, slice averages, and the norm of Eq. (sigma)
@@ -26,7 +27,6 @@
 //! - [`convergence`]: error-against-run-time ladders.
 #![warn(missing_docs)]
 
-pub mod bdf;
 pub mod convergence;
 pub mod error;
 pub mod exact;
@@ -34,7 +34,6 @@ pub mod file;
 pub mod flux;
 pub mod grid;
 pub mod model;
-pub mod rosenbrock;
 pub mod step;
 pub mod thomas;
 

@@ -19,10 +19,11 @@
 //!
 //! Every stage keeps the amount `sum C`: the columns of `J` sum to zero (the
 //! fluxes telescope), so `sum k_i = gamma h sum_j (c_ij / h) sum k_j = 0`
-//! by induction; [`conserve`](crate::step) removes the rounding.
+//! by induction; the amount restoration of every stage removes the rounding.
 #![allow(clippy::needless_range_loop)] // index loops over several arrays read clearer in numerical kernels
 
-use crate::step::{conserve, wrms, Attempt, Solver};
+use super::kernels::{conserve, wrms};
+use super::system::{Attempt, System};
 use crate::thomas::Tridiagonal;
 
 /// The coefficients of a RODAS-type method (see the module's equations).
@@ -191,98 +192,100 @@ fn stage_sums<const I: usize, const CHAIN: bool>(
     }
 }
 
-impl Solver {
-    /// One Rosenbrock step of size `h` from `u` into `u1` (with `f1 = f(u1)`
-    /// when the step can be accepted), by the method `tab`.
-    pub(crate) fn try_rosenbrock(&mut self, tab: &Tableau, h: f64, adaptive: bool) -> Attempt {
-        let steps = self.stats.steps;
-        let linear = self.op.is_linear();
-        let w = self.ros.as_mut().expect("Rosenbrock workspace");
-        // the Jacobian at u: the pending one of the last step if it was
-        // accepted, the one already held after a rejection, else evaluated
-        if w.at != steps {
-            if w.next_at == steps {
-                std::mem::swap(&mut w.jl, &mut w.nl);
-                std::mem::swap(&mut w.jd, &mut w.nd);
-                std::mem::swap(&mut w.ju, &mut w.nu);
-                w.shift = f64::NAN;
-            } else if !(linear && w.at != usize::MAX) {
-                // (f at u is known: f0; this evaluation's own f is scratch)
-                self.op
-                    .eval_jac(&self.u, &mut self.fg, &mut w.jl, &mut w.jd, &mut w.ju);
-                w.shift = f64::NAN;
-            }
-            w.at = steps;
+/// One Rosenbrock step of size `h` from `u` into `u1` (with `f1 = f(u1)`
+/// when the step can be accepted), by the method `tab`.
+pub(crate) fn step(
+    sys: &mut System,
+    w: &mut Work,
+    tab: &Tableau,
+    h: f64,
+    adaptive: bool,
+) -> Attempt {
+    let steps = sys.stats.steps;
+    let linear = sys.op.is_linear();
+    // the Jacobian at u: the pending one of the last step if it was
+    // accepted, the one already held after a rejection, else evaluated
+    if w.at != steps {
+        if w.next_at == steps {
+            std::mem::swap(&mut w.jl, &mut w.nl);
+            std::mem::swap(&mut w.jd, &mut w.nd);
+            std::mem::swap(&mut w.ju, &mut w.nu);
+            w.shift = f64::NAN;
+        } else if !(linear && w.at != usize::MAX) {
+            // (f at u is known: f0; this evaluation's own f is scratch)
+            sys.op
+                .eval_jac(&sys.u, &mut sys.fg, &mut w.jl, &mut w.jd, &mut w.ju);
+            w.shift = f64::NAN;
         }
-        let s = tab.gamma * h;
-        if w.shift != s {
-            if !w.tri.factor_shifted(s, &w.jl, &w.jd, &w.ju) {
-                w.shift = f64::NAN;
-                return Attempt::NewtonFailed;
-            }
-            w.shift = s;
-            self.stats.factorizations += 1;
-        }
-        let inv_h = 1.0 / h;
-        let n = self.u.len();
-        for i in 0..6 {
-            let (done, rest) = w.k.split_at_mut(i);
-            let ki = &mut rest[0][..n];
-            if i == 0 {
-                for (k, &f) in ki.iter_mut().zip(&self.f0) {
-                    *k = s * f;
-                }
-            } else {
-                // U_i into ug and sum_j (c_ij / h) k_j into k_i, in one pass
-                let (a, c) = (&tab.a[i][..i], &tab.c[i][..i]);
-                let (u, ug) = (&self.u[..], &mut self.ug[..]);
-                match i {
-                    1 => stage_sums::<1, false>(u, done, a, c, inv_h, ug, ki),
-                    2 => stage_sums::<2, false>(u, done, a, c, inv_h, ug, ki),
-                    3 => stage_sums::<3, false>(u, done, a, c, inv_h, ug, ki),
-                    4 => stage_sums::<4, false>(u, done, a, c, inv_h, ug, ki),
-                    // U_6 = U_5 + k_5, with U_5 still in ug
-                    _ => stage_sums::<5, true>(u, done, a, c, inv_h, ug, ki),
-                }
-                self.op.eval(&self.ug, &mut self.fg);
-                for (k, &f) in ki.iter_mut().zip(&self.fg) {
-                    *k = s * (f + *k);
-                }
-            }
-            w.tri.solve_in_place(ki);
-            self.stats.newton_iterations += 1;
-        }
-        // u_{n+1} = U_6 + k_6, U_6 still in ug
-        for ((x, &g), &k) in self.u1.iter_mut().zip(&self.ug).zip(&w.k[5]) {
-            *x = g + k;
-        }
-        if !self.u1.iter().all(|v| v.is_finite()) {
+        w.at = steps;
+    }
+    let s = tab.gamma * h;
+    if w.shift != s {
+        if !w.tri.factor_shifted(s, &w.jl, &w.jd, &w.ju) {
+            w.shift = f64::NAN;
             return Attempt::NewtonFailed;
         }
-        conserve(self.total, &mut self.u1, &w.k[5]);
-        let err = if adaptive {
-            // the embedded solution is U_6: the error is k_6
-            let e = wrms(&w.k[5], &self.u, &self.u1, self.opts.rtol, self.opts.atol);
-            if e > 1.0 {
-                // rejected: neither f(u1) nor J(u1) is needed
-                return Attempt::Solved(e);
-            }
-            e
-        } else {
-            0.0
-        };
-        let w = self.ros.as_mut().expect("Rosenbrock workspace");
-        if linear {
-            self.op.eval(&self.u1, &mut self.f1);
-        } else {
-            // f and J at u1 together: the next step starts there if this one
-            // is accepted
-            self.op
-                .eval_jac(&self.u1, &mut self.f1, &mut w.nl, &mut w.nd, &mut w.nu);
-            w.next_at = steps + 1;
-        }
-        Attempt::Solved(err)
+        w.shift = s;
+        sys.stats.factorizations += 1;
     }
+    let inv_h = 1.0 / h;
+    let n = sys.u.len();
+    for i in 0..6 {
+        let (done, rest) = w.k.split_at_mut(i);
+        let ki = &mut rest[0][..n];
+        if i == 0 {
+            for (k, &f) in ki.iter_mut().zip(&sys.f0) {
+                *k = s * f;
+            }
+        } else {
+            // U_i into ug and sum_j (c_ij / h) k_j into k_i, in one pass
+            let (a, c) = (&tab.a[i][..i], &tab.c[i][..i]);
+            let (u, ug) = (&sys.u[..], &mut sys.ug[..]);
+            match i {
+                1 => stage_sums::<1, false>(u, done, a, c, inv_h, ug, ki),
+                2 => stage_sums::<2, false>(u, done, a, c, inv_h, ug, ki),
+                3 => stage_sums::<3, false>(u, done, a, c, inv_h, ug, ki),
+                4 => stage_sums::<4, false>(u, done, a, c, inv_h, ug, ki),
+                // U_6 = U_5 + k_5, with U_5 still in ug
+                _ => stage_sums::<5, true>(u, done, a, c, inv_h, ug, ki),
+            }
+            sys.op.eval(&sys.ug, &mut sys.fg);
+            for (k, &f) in ki.iter_mut().zip(&sys.fg) {
+                *k = s * (f + *k);
+            }
+        }
+        w.tri.solve_in_place(ki);
+        sys.stats.newton_iterations += 1;
+    }
+    // u_{n+1} = U_6 + k_6, U_6 still in ug
+    for ((x, &g), &k) in sys.u1.iter_mut().zip(&sys.ug).zip(&w.k[5]) {
+        *x = g + k;
+    }
+    if !sys.u1.iter().all(|v| v.is_finite()) {
+        return Attempt::NewtonFailed;
+    }
+    conserve(sys.total, &mut sys.u1, &w.k[5]);
+    let err = if adaptive {
+        // the embedded solution is U_6: the error is k_6
+        let e = wrms(&w.k[5], &sys.u, &sys.u1, sys.opts.rtol, sys.opts.atol);
+        if e > 1.0 {
+            // rejected: neither f(u1) nor J(u1) is needed
+            return Attempt::Solved(e);
+        }
+        e
+    } else {
+        0.0
+    };
+    if linear {
+        sys.op.eval(&sys.u1, &mut sys.f1);
+    } else {
+        // f and J at u1 together: the next step starts there if this one
+        // is accepted
+        sys.op
+            .eval_jac(&sys.u1, &mut sys.f1, &mut w.nl, &mut w.nd, &mut w.nu);
+        w.next_at = steps + 1;
+    }
+    Attempt::Solved(err)
 }
 
 #[cfg(test)]
