@@ -5,6 +5,13 @@
 //! is one kiln-pde solve). Standard errors and correlations from
 //! `s^2 (J^T J)^{-1}`, AIC and BIC for model choice, and warnings for
 //! parameters the data do not separate.
+//!
+//! SI in and out: D in m^2/s, the drift in m/s, widths in m, times in s
+//! ([`FvParameter`] names each parameter with its unit, and gives the factor
+//! to the cm units of kiln's files). Inside, Levenberg-Marquardt works on the
+//! logarithms of the diffusivities in cm^2/s and on the drift in cm/s, which
+//! keeps its coordinates of order one; the warnings quote values in those
+//! file units, as the user reads them.
 #![allow(clippy::needless_range_loop)] // small dense matrices read clearer with indices
 
 use kiln_pde::grid::slice_average;
@@ -69,6 +76,13 @@ const NODE_NAMES: [&str; 5] = [
     "d_node3_cm2_s",
     "d_node4_cm2_s",
 ];
+const NODE_NAMES_SI: [&str; 5] = [
+    "d_node0_m2_s",
+    "d_node1_m2_s",
+    "d_node2_m2_s",
+    "d_node3_m2_s",
+    "d_node4_m2_s",
+];
 
 /// The drift term.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -105,6 +119,98 @@ impl DriftForm {
     }
 }
 
+/// A parameter of a finite-volume fit.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum FvParameter {
+    /// The constant D (m^2/s).
+    D,
+    /// D0 of the linear, exponential and power forms (m^2/s).
+    D0,
+    /// D1 of the linear and power forms (m^2/s).
+    D1,
+    /// D at node `k` of the piecewise-linear table (m^2/s).
+    Node(usize),
+    /// `beta` of the exponential form.
+    Beta,
+    /// The exponent `n` of the power form.
+    Exponent,
+    /// The drift amplitude `u` (exchange) or `v` (advective), m/s.
+    Drift,
+    /// The time offset t0 (s).
+    T0,
+}
+
+impl FvParameter {
+    /// The name with its SI unit (`d_m2_s`, `d0_m2_s`, `u_m_s`, `t0_s`, ...).
+    pub fn name(self) -> &'static str {
+        match self {
+            FvParameter::D => "d_m2_s",
+            FvParameter::D0 => "d0_m2_s",
+            FvParameter::D1 => "d1_m2_s",
+            FvParameter::Node(k) => NODE_NAMES_SI[k.min(4)],
+            FvParameter::Beta => "beta",
+            FvParameter::Exponent => "n",
+            FvParameter::Drift => "u_m_s",
+            FvParameter::T0 => "t0_s",
+        }
+    }
+
+    /// The name in the units of kiln's files and command line (`d_cm2_s`,
+    /// `d0_cm2_s`, `u_cm_s`, `t0_s`, ...).
+    pub fn name_cm(self) -> &'static str {
+        match self {
+            FvParameter::D => "d_cm2_s",
+            FvParameter::D0 => "d0_cm2_s",
+            FvParameter::D1 => "d1_cm2_s",
+            FvParameter::Node(k) => NODE_NAMES[k.min(4)],
+            FvParameter::Beta => "beta",
+            FvParameter::Exponent => "n",
+            FvParameter::Drift => "u_cm_s",
+            FvParameter::T0 => "t0_s",
+        }
+    }
+
+    /// The factor from SI to the file units: 1e4 for a diffusivity, 1e2 for
+    /// the drift, 1 otherwise.
+    pub fn cm_per_si(self) -> f64 {
+        match self {
+            FvParameter::D | FvParameter::D0 | FvParameter::D1 | FvParameter::Node(_) => 1e4,
+            FvParameter::Drift => 1e2,
+            FvParameter::Beta | FvParameter::Exponent | FvParameter::T0 => 1.0,
+        }
+    }
+
+    /// The factor from the file units to SI (`1 / cm_per_si`, written as
+    /// the model builds its SI values).
+    pub fn si_per_cm(self) -> f64 {
+        match self {
+            FvParameter::D | FvParameter::D0 | FvParameter::D1 | FvParameter::Node(_) => 1e-4,
+            FvParameter::Drift => 1e-2,
+            FvParameter::Beta | FvParameter::Exponent | FvParameter::T0 => 1.0,
+        }
+    }
+}
+
+/// The first guess of D for an FV fit, the one policy of every caller: the
+/// norm method's D (`norm_d_m2_s`, good on diffusive data) kept to the
+/// plausible range [`D_START_RANGE_M2_S`], or [`D_START_DEFAULT_M2_S`]
+/// where the norm method failed or gave no positive D (data that are not
+/// diffusive).
+pub fn d_start_m2_s(norm_d_m2_s: Option<f64>) -> f64 {
+    let (lo, hi) = D_START_RANGE_M2_S;
+    norm_d_m2_s
+        .filter(|d| d.is_finite() && *d > 0.0)
+        .unwrap_or(D_START_DEFAULT_M2_S)
+        .clamp(lo, hi)
+}
+
+/// The range a first guess of D is kept to, m^2/s (0.003 to 0.3 cm^2/s).
+pub const D_START_RANGE_M2_S: (f64, f64) = (3e-7, 3e-5);
+
+/// The first guess of D without a usable norm-method D, m^2/s (0.02 cm^2/s,
+/// the paper's order of magnitude).
+pub const D_START_DEFAULT_M2_S: f64 = 2e-6;
+
 /// What to fit.
 #[derive(Debug, Clone, Copy)]
 pub struct FvSpec {
@@ -119,18 +225,18 @@ pub struct FvSpec {
     /// How the data sample C (slice averages, or values at slice centres).
     pub sampling: Sampling,
     /// The drift's shape: uniform (None), or a Gaussian bump of this width
-    /// (cm) at the initial interface, its amplitude fitted.
-    pub drift_width_cm: Option<f64>,
+    /// (m) at the initial interface, its amplitude fitted.
+    pub drift_width_m: Option<f64>,
 }
 
 /// The fitted model.
 #[derive(Debug, Clone)]
 pub struct FvFit {
-    /// Parameter names with units (`d_cm2_s`, `d0_cm2_s`, `d1_cm2_s`, `u_cm_s`, `t0_s`).
-    pub names: Vec<&'static str>,
-    /// Values in those units.
+    /// The parameters, in the order of `values`.
+    pub parameters: Vec<FvParameter>,
+    /// Values in SI (m^2/s, m/s, s).
     pub values: Vec<f64>,
-    /// Standard errors in those units.
+    /// Standard errors in SI.
     pub stderr: Vec<f64>,
     /// Correlation matrix.
     pub correlation: Vec<Vec<f64>>,
@@ -156,6 +262,71 @@ pub struct FvFit {
     pub residuals: Vec<Vec<f64>>,
 }
 
+impl FvFit {
+    /// D at C = 1/2 with its standard error, m^2/s: the single D, or for
+    /// the forms with several parameters D(1/2) by the delta method
+    /// (`D0 + D1 2^-n`, `D0 exp(beta/2)`, the table interpolated between the
+    /// nodes around C = 1/2, `(D0 + D1)/2`).
+    pub fn d_half(&self) -> (f64, f64) {
+        let f = self;
+        if f.parameters[0] == FvParameter::D {
+            (f.values[0], f.stderr[0])
+        } else if f.parameters[0] == FvParameter::Node(0) {
+            // D at C = 1/2 of the table: interpolate between the nodes around it
+            let k = f
+                .parameters
+                .iter()
+                .filter(|q| matches!(q, FvParameter::Node(_)))
+                .count();
+            let x = 0.5 * (k - 1) as f64;
+            let (j, w) = (
+                (x.floor() as usize).min(k - 2),
+                x - x.floor().min((k - 2) as f64),
+            );
+            let v = (1.0 - w) * f.values[j] + w * f.values[j + 1];
+            let c = f.correlation[j][j + 1] * f.stderr[j] * f.stderr[j + 1];
+            let var = (1.0 - w).powi(2) * f.stderr[j].powi(2)
+                + w * w * f.stderr[j + 1].powi(2)
+                + 2.0 * w * (1.0 - w) * c;
+            (v, var.max(0.0).sqrt())
+        } else if f.parameters.get(2) == Some(&FvParameter::Exponent) {
+            // D(1/2) = d0 + d1 2^-n: delta method
+            let (d1, n) = (f.values[1], f.values[2]);
+            let h = 0.5f64.powf(n);
+            let g = [1.0, h, d1 * h * 0.5f64.ln()];
+            let mut var = 0.0;
+            for a in 0..3 {
+                for b in 0..3 {
+                    var += g[a] * g[b] * f.correlation[a][b] * f.stderr[a] * f.stderr[b];
+                }
+            }
+            (f.values[0] + d1 * h, var.max(0.0).sqrt())
+        } else if f.parameters[1] == FvParameter::Beta {
+            // D(1/2) = d0 exp(beta/2): delta method
+            let (d0, b) = (f.values[0], f.values[1]);
+            let v = d0 * (0.5 * b).exp();
+            let (g0, g1) = (v / d0, 0.5 * v);
+            let c01 = f.correlation[0][1] * f.stderr[0] * f.stderr[1];
+            (
+                v,
+                (g0 * g0 * f.stderr[0].powi(2)
+                    + g1 * g1 * f.stderr[1].powi(2)
+                    + 2.0 * g0 * g1 * c01)
+                    .max(0.0)
+                    .sqrt(),
+            )
+        } else {
+            let c01 = f.correlation[0][1] * f.stderr[0] * f.stderr[1];
+            (
+                0.5 * (f.values[0] + f.values[1]),
+                0.5 * (f.stderr[0].powi(2) + f.stderr[1].powi(2) + 2.0 * c01)
+                    .max(0.0)
+                    .sqrt(),
+            )
+        }
+    }
+}
+
 struct Problem<'a> {
     data: &'a SliceData,
     spec: FvSpec,
@@ -165,11 +336,11 @@ struct Problem<'a> {
 
 impl Problem<'_> {
     fn profile(&self) -> DriftProfile {
-        match self.spec.drift_width_cm {
+        match self.spec.drift_width_m {
             None => DriftProfile::Uniform,
             Some(w) => DriftProfile::Gaussian {
                 centre_m: 0.0,
-                width_m: w * 1e-2,
+                width_m: w,
             },
         }
     }
@@ -290,9 +461,9 @@ impl Problem<'_> {
     }
 }
 
-/// The parameters of a spec: names with units, whether each is fitted as
-/// a logarithm, and first guesses from `d_start_cm2_s`.
-type Layout = (Vec<&'static str>, Vec<bool>, Vec<f64>);
+/// The parameters of a spec, whether each is fitted as a logarithm, and
+/// first guesses (internal coordinates) from `d_start_cm2_s`.
+type Layout = (Vec<FvParameter>, Vec<bool>, Vec<f64>);
 
 fn layout(spec: &FvSpec, d_start_cm2_s: f64) -> Result<Layout> {
     let mut names = vec![];
@@ -300,12 +471,12 @@ fn layout(spec: &FvSpec, d_start_cm2_s: f64) -> Result<Layout> {
     let mut p = vec![];
     match spec.diffusion {
         DiffusionForm::Constant => {
-            names.push("d_cm2_s");
+            names.push(FvParameter::D);
             log.push(true);
             p.push(d_start_cm2_s.ln());
         }
         DiffusionForm::Linear => {
-            names.extend(["d0_cm2_s", "d1_cm2_s"]);
+            names.extend([FvParameter::D0, FvParameter::D1]);
             log.extend([true, true]);
             p.extend([d_start_cm2_s.ln(), d_start_cm2_s.ln()]);
         }
@@ -315,37 +486,43 @@ fn layout(spec: &FvSpec, d_start_cm2_s: f64) -> Result<Layout> {
                     "table with {k} nodes: allowed 2 to 5"
                 )));
             }
-            names.extend(&NODE_NAMES[..k]);
+            names.extend((0..k).map(FvParameter::Node));
             log.extend(std::iter::repeat_n(true, k));
             p.extend(std::iter::repeat_n(d_start_cm2_s.ln(), k));
         }
         DiffusionForm::Exponential => {
-            names.extend(["d0_cm2_s", "beta"]);
+            names.extend([FvParameter::D0, FvParameter::Beta]);
             log.extend([true, false]);
             p.extend([d_start_cm2_s.ln(), 0.0]);
         }
         DiffusionForm::Power => {
-            names.extend(["d0_cm2_s", "d1_cm2_s", "n"]);
+            names.extend([FvParameter::D0, FvParameter::D1, FvParameter::Exponent]);
             log.extend([true, true, true]);
             p.extend([(0.5 * d_start_cm2_s).ln(), (0.5 * d_start_cm2_s).ln(), 0.0]);
         }
     }
     if spec.drift != DriftForm::None {
-        names.push("u_cm_s");
+        names.push(FvParameter::Drift);
         log.push(false);
         p.push(0.0);
     }
     if spec.fit_t0 {
-        names.push("t0_s");
+        names.push(FvParameter::T0);
         log.push(false);
         p.push(0.0);
     }
     Ok((names, log, p))
 }
 
+/// The parameters `spec` fits, in the order of [`FvFit::values`] and of
+/// the values [`predict`] takes.
+pub fn parameters(spec: &FvSpec) -> Result<Vec<FvParameter>> {
+    Ok(layout(spec, 1.0)?.0)
+}
+
 /// Predicted slice values (averages or centre values as `spec.sampling`
-/// says) of the model `spec` with parameters `values` (in the units and
-/// order of [`FvFit::names`]) at the data times `times_s` (the model runs
+/// says) of the model `spec` with parameters `values` (SI, in the order of
+/// [`FvFit::parameters`]) at the data times `times_s` (the model runs
 /// from the step at t0 when t0 is fitted): kiln-pde's TR-BDF2 with adaptive
 /// steps on `spec.cells` cells, the same solve the fit used.
 pub fn predict(
@@ -361,7 +538,7 @@ pub fn predict(
             "{} parameter values for {} parameters ({}), {slices} slices, {} times: allowed one value per parameter, slices >= 1, times >= 1",
             values.len(),
             names.len(),
-            names.join(", "),
+            names.iter().map(|p| p.name()).collect::<Vec<_>>().join(", "),
             times_s.len()
         )));
     }
@@ -383,7 +560,15 @@ pub fn predict(
     let p: Vec<f64> = values
         .iter()
         .zip(&log)
-        .map(|(v, l)| if *l { v.ln() } else { *v })
+        .zip(&names)
+        .map(|((v, l), q)| {
+            let v = v * q.cm_per_si();
+            if *l {
+                v.ln()
+            } else {
+                v
+            }
+        })
         .collect();
     let prob = Problem {
         data: &data,
@@ -395,13 +580,13 @@ pub fn predict(
     Ok(out.chunks(slices).map(|r| r.to_vec()).collect())
 }
 
-/// Fits the model; `d_start_cm2_s` starts D (the norm method's is good).
-pub fn fit(data: &SliceData, spec: FvSpec, d_start_cm2_s: f64) -> Result<FvFit> {
+/// Fits the model; `d_start_m2_s` starts D (see [`d_start_m2_s`]).
+pub fn fit(data: &SliceData, spec: FvSpec, d_start_m2_s: f64) -> Result<FvFit> {
     let t_last = data.times_s.iter().copied().fold(0.0, f64::max);
     fit_from(
         data,
         spec,
-        d_start_cm2_s,
+        d_start_m2_s * 1e4,
         &[0.0, 0.25 * t_last, 0.5 * t_last],
     )
 }
@@ -411,10 +596,10 @@ pub fn fit(data: &SliceData, spec: FvSpec, d_start_cm2_s: f64) -> Result<FvFit> 
 pub fn fit_near(
     data: &SliceData,
     spec: FvSpec,
-    d_start_cm2_s: f64,
+    d_start_m2_s: f64,
     t0_start_s: f64,
 ) -> Result<FvFit> {
-    fit_from(data, spec, d_start_cm2_s, &[t0_start_s])
+    fit_from(data, spec, d_start_m2_s * 1e4, &[t0_start_s])
 }
 
 fn fit_from(
@@ -546,15 +731,16 @@ fn fit_from(
             undetermined = true;
             warnings.push(format!(
                 "{} went to {:.3e}, the edge of its range: the data do not determine it",
-                names[i], values[i]
+                names[i].name_cm(),
+                values[i]
             ));
         } else if !stderr[i].is_finite() || stderr[i] == 0.0 || (log[i] && rel > 1.0) {
             undetermined = true;
-            warnings.push(format!("{} is not identifiable from these data (standard error {:.3e} for a value of {:.3e})", names[i], stderr[i], values[i]));
+            warnings.push(format!("{} is not identifiable from these data (standard error {:.3e} for a value of {:.3e})", names[i].name_cm(), stderr[i], values[i]));
         }
         for j in i + 1..k {
             if correlation[i][j].abs() > 0.95 {
-                warnings.push(format!("{} and {} are strongly correlated (rho = {:.3}): the data barely separate them", names[i], names[j], correlation[i][j]));
+                warnings.push(format!("{} and {} are strongly correlated (rho = {:.3}): the data barely separate them", names[i].name_cm(), names[j].name_cm(), correlation[i][j]));
             }
         }
     }
@@ -570,8 +756,11 @@ fn fit_from(
     }
     let nf = n as f64;
     let ll = nf * (rss / nf).max(1e-300).ln();
+    // reported in SI, as the model ran them
+    let values = (0..k).map(|i| values[i] * names[i].si_per_cm()).collect();
+    let stderr = (0..k).map(|i| stderr[i] * names[i].si_per_cm()).collect();
     Ok(FvFit {
-        names,
+        parameters: names,
         values,
         stderr,
         correlation,
@@ -629,16 +818,17 @@ mod tests {
             fit_t0: true,
             cells: 140,
             sampling: Sampling::SliceAverages,
-            drift_width_cm: None,
+            drift_width_m: None,
         };
-        let f = fit(&data, spec, 0.02).unwrap();
+        let f = fit(&data, spec, 2e-6).unwrap();
         let want = [0.015, 0.04, 0.03, 0.7];
         for (i, w) in want.iter().enumerate() {
+            // compared in cm^2/s and cm/s
+            let v = f.values[i] * f.parameters[i].cm_per_si();
             assert!(
-                (f.values[i] - w).abs() < 2e-3 * w.abs().max(0.1),
-                "{}: {} vs {w}",
-                f.names[i],
-                f.values[i]
+                (v - w).abs() < 2e-3 * w.abs().max(0.1),
+                "{}: {v} vs {w}",
+                f.parameters[i].name_cm(),
             );
         }
         // a constant-D model fits worse: AIC and BIC say so
@@ -650,9 +840,9 @@ mod tests {
                 fit_t0: true,
                 cells: 140,
                 sampling: Sampling::SliceAverages,
-                drift_width_cm: None,
+                drift_width_m: None,
             },
-            0.02,
+            2e-6,
         )
         .unwrap();
         assert!(g.aic > f.aic && g.bic > f.bic);
@@ -686,15 +876,15 @@ mod tests {
             fit_t0: false,
             cells: 140,
             sampling: Sampling::SliceAverages,
-            drift_width_cm: None,
+            drift_width_m: None,
         };
-        let f = fit(&data, spec, 0.02).unwrap();
+        let f = fit(&data, spec, 2e-6).unwrap();
         for (i, w) in [0.01, 0.04, 2.0].iter().enumerate() {
+            let v = f.values[i] * f.parameters[i].cm_per_si();
             assert!(
-                (f.values[i] - w).abs() < 1e-2 * w,
-                "{}: {} vs {w}",
-                f.names[i],
-                f.values[i]
+                (v - w).abs() < 1e-2 * w,
+                "{}: {v} vs {w}",
+                f.parameters[i].name_cm(),
             );
         }
     }
@@ -758,11 +948,11 @@ mod tests {
             fit_t0: true,
             cells: 140,
             sampling: Sampling::SliceAverages,
-            drift_width_cm: None,
+            drift_width_m: None,
         };
-        let f = fit(&data, spec, 3.0).unwrap();
+        let f = fit(&data, spec, 3e-4).unwrap();
         assert!(
-            (f.values[0] / 0.5 - 1.0).abs() < 1e-3 && (f.values[1] - 1.0).abs() < 1e-3,
+            (f.values[0] / 5e-5 - 1.0).abs() < 1e-3 && (f.values[1] - 1.0).abs() < 1e-3,
             "{:?}",
             f.values
         );
@@ -784,10 +974,10 @@ mod tests {
             fit_t0: false,
             cells: 140,
             sampling: Sampling::SliceAverages,
-            drift_width_cm: None,
+            drift_width_m: None,
         };
-        let f = fit(&synthetic(&lin, &times), spec, 0.02).unwrap();
-        for (v, w) in f.values.iter().zip([0.015, 0.0275, 0.04]) {
+        let f = fit(&synthetic(&lin, &times), spec, 2e-6).unwrap();
+        for (v, w) in f.values.iter().zip([1.5e-6, 2.75e-6, 4e-6]) {
             assert!((v - w).abs() < 1e-3 * w / 0.01, "{:?}", f.values);
         }
         let gauss = Model {
@@ -806,14 +996,46 @@ mod tests {
             fit_t0: false,
             cells: 140,
             sampling: Sampling::SliceAverages,
-            drift_width_cm: Some(1.0),
+            drift_width_m: Some(0.01),
         };
-        let g = fit(&synthetic(&gauss, &times), spec, 0.02).unwrap();
+        let g = fit(&synthetic(&gauss, &times), spec, 2e-6).unwrap();
         assert!(
-            (g.values[0] - 0.022).abs() < 1e-4 && (g.values[1] - 0.05).abs() < 1e-3,
+            (g.values[0] - 2.2e-6).abs() < 1e-8 && (g.values[1] - 5e-4).abs() < 1e-5,
             "{:?}",
             g.values
         );
+    }
+
+    #[test]
+    fn the_start_of_d_is_the_norm_methods_kept_to_its_range() {
+        assert_eq!(d_start_m2_s(Some(2.5e-6)), 2.5e-6);
+        assert_eq!(d_start_m2_s(Some(1e-9)), D_START_RANGE_M2_S.0);
+        assert_eq!(d_start_m2_s(Some(1.0)), D_START_RANGE_M2_S.1);
+        for bad in [None, Some(-1e-6), Some(0.0), Some(f64::NAN)] {
+            assert_eq!(d_start_m2_s(bad), D_START_DEFAULT_M2_S);
+        }
+    }
+
+    #[test]
+    fn parameter_names_and_factors_agree() {
+        for p in [
+            FvParameter::D,
+            FvParameter::D0,
+            FvParameter::D1,
+            FvParameter::Node(3),
+            FvParameter::Beta,
+            FvParameter::Exponent,
+            FvParameter::Drift,
+            FvParameter::T0,
+        ] {
+            assert!((p.cm_per_si() * p.si_per_cm() - 1.0).abs() < 1e-15);
+            let (si, cm) = (p.name(), p.name_cm());
+            match p.cm_per_si() {
+                1e4 => assert!(si.ends_with("_m2_s") && cm.ends_with("_cm2_s"), "{si} {cm}"),
+                1e2 => assert!(si.ends_with("_m_s") && cm.ends_with("_cm_s"), "{si} {cm}"),
+                _ => assert_eq!(si, cm),
+            }
+        }
     }
 
     #[test]
@@ -853,11 +1075,11 @@ mod tests {
             fit_t0: false,
             cells: 140,
             sampling: Sampling::SliceAverages,
-            drift_width_cm: None,
+            drift_width_m: None,
         };
-        let f = fit(&data, spec, 0.02).unwrap();
+        let f = fit(&data, spec, 2e-6).unwrap();
         assert!(
-            (f.values[0] - 0.012).abs() < 1e-4 && (f.values[1] - 1.1).abs() < 1e-2,
+            (f.values[0] - 1.2e-6).abs() < 1e-8 && (f.values[1] - 1.1).abs() < 1e-2,
             "{:?}",
             f.values
         );

@@ -70,9 +70,9 @@ fn correlated_parameters_are_reported() {
         fit_t0: true,
         cells: 140,
         sampling: Sampling::SliceAverages,
-        drift_width_cm: None,
+        drift_width_m: None,
     };
-    let f = fv::fit(&d, spec, 0.02).unwrap();
+    let f = fv::fit(&d, spec, 2e-6).unwrap();
     assert!(f.correlation[0][1].abs() > 0.8, "{:?}", f.correlation);
     assert!(
         !f.warnings.is_empty(),
@@ -101,12 +101,12 @@ fn a_late_start_in_dem_data_is_found_from_any_first_guess() {
         fit_t0: true,
         cells: 140,
         sampling: Sampling::SliceAverages,
-        drift_width_cm: None,
+        drift_width_m: None,
     };
-    for start in [0.003, 0.03, 0.3, 500.0] {
+    for start in [3e-7, 3e-6, 3e-5, 5e-2] {
         let f = fv::fit(&data, spec, start).unwrap();
         assert!(
-            (f.values[0] - 0.0514).abs() < 2e-3 && (f.values[1] - 0.40).abs() < 0.02,
+            (f.values[0] - 5.14e-6).abs() < 2e-7 && (f.values[1] - 0.40).abs() < 0.02,
             "start {start}: {:?}",
             f.values
         );
@@ -161,11 +161,11 @@ fn a_drift_dominated_field_names_d() {
         fit_t0: false,
         cells: 280,
         sampling: Sampling::SliceAverages,
-        drift_width_cm: Some(1.0),
+        drift_width_m: Some(0.01),
     };
-    let f = fv::fit(&data, spec, 0.02).unwrap();
+    let f = fv::fit(&data, spec, 2e-6).unwrap();
     let u = f.values[1];
-    assert!((u / 0.05 - 1.0).abs() < 0.1, "u = {u}");
+    assert!((u / 5e-4 - 1.0).abs() < 0.1, "u = {u} m/s");
     assert!(
         f.warnings.iter().any(|w| w.starts_with("d_cm2_s")),
         "D = {} +- {}: {:?}",

@@ -552,26 +552,34 @@ fn bootstrap(
 fn fit_fv(data: &SliceData, req: &FitRequest, lines: &mut Vec<String>) -> Result<Fitted> {
     let slices = data.c[0].len();
     let cells = req.cells.unwrap_or((40 * slices).max(200));
-    let d0 = norm::fit(data, &NormOptions::default())
-        .map(|f| f.d_m2_s * 1e4)
-        .ok()
-        .filter(|d| d.is_finite() && *d > 0.0)
-        .unwrap_or(0.02)
-        .clamp(3e-3, 0.3);
+    let d0 = fv::d_start_m2_s(
+        norm::fit(data, &NormOptions::default())
+            .ok()
+            .map(|f| f.d_m2_s),
+    );
     let spec = fv::FvSpec {
         diffusion: req.diffusion,
         drift: req.drift,
         fit_t0: req.t0,
         cells,
         sampling: req.sampling,
-        drift_width_cm: req.drift_width_cm,
+        drift_width_m: req.drift_width_cm.map(|w| w * 1e-2),
     };
     let f = fv::fit(data, spec, d0)?;
     // d_cm2_s: the single D, or D at C = 1/2 for the forms with several parameters
-    let (d, d_se) = fv_d_half(&f);
+    let (d_si, d_se_si) = f.d_half();
+    let (d, d_se) = (d_si * 1e4, d_se_si * 1e4);
+    // the rest in the file's units
+    let names_cm: Vec<&str> = f.parameters.iter().map(|q| q.name_cm()).collect();
+    let values_cm: Vec<f64> = (0..f.values.len())
+        .map(|i| f.values[i] * f.parameters[i].cm_per_si())
+        .collect();
+    let stderr_cm: Vec<f64> = (0..f.values.len())
+        .map(|i| f.stderr[i] * f.parameters[i].cm_per_si())
+        .collect();
     let mut names: Vec<String> = vec!["d_cm2_s".into()];
     names.extend(
-        f.names
+        names_cm
             .iter()
             .filter(|n| **n != "d_cm2_s")
             .map(|n| n.to_string()),
@@ -583,28 +591,28 @@ fn fit_fv(data: &SliceData, req: &FitRequest, lines: &mut Vec<String>) -> Result
     };
     let bnames: Vec<&str> = names.iter().map(String::as_str).collect();
     let boot = bootstrap(req, data, &bnames, &f.residuals, |s| {
-        let g = fv::fit_near(s, spec, d, t0_start)?;
-        let mut v = vec![fv_d_half(&g).0];
+        let g = fv::fit_near(s, spec, d_si, t0_start)?;
+        let mut v = vec![g.d_half().0 * 1e4];
         v.extend(
-            g.names
+            g.parameters
                 .iter()
                 .zip(&g.values)
-                .filter(|(n, _)| **n != "d_cm2_s")
-                .map(|(_, x)| *x),
+                .filter(|(q, _)| **q != fv::FvParameter::D)
+                .map(|(q, x)| x * q.cm_per_si()),
         );
         Ok(v)
     })?;
     let mut parameters = BTreeMap::new();
-    for (i, name) in f.names.iter().enumerate() {
+    for (i, name) in names_cm.iter().enumerate() {
         if *name != "d_cm2_s" {
-            parameters.insert(name.to_string(), f.values[i]);
-            parameters.insert(format!("{name}_stderr"), f.stderr[i]);
+            parameters.insert(name.to_string(), values_cm[i]);
+            parameters.insert(format!("{name}_stderr"), stderr_cm[i]);
         }
     }
-    for i in 0..f.names.len() {
-        for j in i + 1..f.names.len() {
+    for i in 0..names_cm.len() {
+        for j in i + 1..names_cm.len() {
             parameters.insert(
-                format!("corr_{}_{}", f.names[i], f.names[j]),
+                format!("corr_{}_{}", names_cm[i], names_cm[j]),
                 f.correlation[i][j],
             );
         }
@@ -613,11 +621,11 @@ fn fit_fv(data: &SliceData, req: &FitRequest, lines: &mut Vec<String>) -> Result
         "finite-volume fit (kiln-pde, {cells} cells; {} points, {} LM iterations):",
         f.points, f.iterations
     ));
-    for (i, name) in f.names.iter().enumerate() {
+    for (i, name) in names_cm.iter().enumerate() {
         lines.push(format!(
             "  {name:<10} = {} +- {}",
-            sig(f.values[i]),
-            sig(f.stderr[i])
+            sig(values_cm[i]),
+            sig(stderr_cm[i])
         ));
     }
     lines.push(format!(
@@ -875,60 +883,6 @@ fn diagnostics_text(
         Some(s) => format!("  {}", s.describe()),
         None => "  window dependence of D: too few profiles to measure it".into(),
     });
-}
-
-/// D at C = 1/2 of an FV fit with its standard error: the single D, or for
-/// the forms with several parameters D(1/2) by the delta method.
-pub fn fv_d_half(f: &fv::FvFit) -> (f64, f64) {
-    if f.names[0] == "d_cm2_s" {
-        (f.values[0], f.stderr[0])
-    } else if f.names[0] == "d_node0_cm2_s" {
-        // D at C = 1/2 of the table: interpolate between the nodes around it
-        let k = f.names.iter().filter(|n| n.starts_with("d_node")).count();
-        let x = 0.5 * (k - 1) as f64;
-        let (j, w) = (
-            (x.floor() as usize).min(k - 2),
-            x - x.floor().min((k - 2) as f64),
-        );
-        let v = (1.0 - w) * f.values[j] + w * f.values[j + 1];
-        let c = f.correlation[j][j + 1] * f.stderr[j] * f.stderr[j + 1];
-        let var = (1.0 - w).powi(2) * f.stderr[j].powi(2)
-            + w * w * f.stderr[j + 1].powi(2)
-            + 2.0 * w * (1.0 - w) * c;
-        (v, var.max(0.0).sqrt())
-    } else if f.names.get(2) == Some(&"n") {
-        // D(1/2) = d0 + d1 2^-n: delta method
-        let (d1, n) = (f.values[1], f.values[2]);
-        let h = 0.5f64.powf(n);
-        let g = [1.0, h, d1 * h * 0.5f64.ln()];
-        let mut var = 0.0;
-        for a in 0..3 {
-            for b in 0..3 {
-                var += g[a] * g[b] * f.correlation[a][b] * f.stderr[a] * f.stderr[b];
-            }
-        }
-        (f.values[0] + d1 * h, var.max(0.0).sqrt())
-    } else if f.names[1] == "beta" {
-        // D(1/2) = d0 exp(beta/2): delta method
-        let (d0, b) = (f.values[0], f.values[1]);
-        let v = d0 * (0.5 * b).exp();
-        let (g0, g1) = (v / d0, 0.5 * v);
-        let c01 = f.correlation[0][1] * f.stderr[0] * f.stderr[1];
-        (
-            v,
-            (g0 * g0 * f.stderr[0].powi(2) + g1 * g1 * f.stderr[1].powi(2) + 2.0 * g0 * g1 * c01)
-                .max(0.0)
-                .sqrt(),
-        )
-    } else {
-        let c01 = f.correlation[0][1] * f.stderr[0] * f.stderr[1];
-        (
-            0.5 * (f.values[0] + f.values[1]),
-            0.5 * (f.stderr[0].powi(2) + f.stderr[1].powi(2) + 2.0 * c01)
-                .max(0.0)
-                .sqrt(),
-        )
-    }
 }
 
 #[cfg(test)]

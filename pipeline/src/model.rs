@@ -118,8 +118,34 @@ impl Candidate {
             fit_t0: true,
             cells: self.cells,
             sampling: Sampling::SliceAverages,
-            drift_width_cm: self.drift_width_cm,
+            drift_width_m: self.drift_width_cm.map(|w| w * 1e-2),
         })
+    }
+
+    /// The parameter values in SI, in the order kiln-fits takes them
+    /// (the file holds them in cm units).
+    fn values_si(&self) -> Result<Vec<f64>> {
+        let spec = self.spec()?;
+        let order = fv::parameters(&spec).map_err(fit_err)?;
+        if order.len() != self.parameters.len() {
+            return Err(fail!(
+                "candidate {}: {} parameters, allowed {} ({})",
+                self.name,
+                self.parameters.len(),
+                order.len(),
+                order
+                    .iter()
+                    .map(|q| q.name_cm())
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            ));
+        }
+        Ok(self
+            .parameters
+            .iter()
+            .zip(&order)
+            .map(|(p, q)| p.value * q.si_per_cm())
+            .collect())
     }
 
     /// A parameter by name.
@@ -284,18 +310,12 @@ impl ReducedModel {
         let data = SliceData::from_profiles(&sub, Some(length_cm)).map_err(fit_err)?;
         let slices = p.z_cm.len();
         let nf = norm::fit(&data, &NormOptions::default()).ok();
-        let d_norm = nf.as_ref().and_then(|f| {
-            norm::calibrated(&data, f, Sampling::SliceAverages)
-                .ok()
-                .map(|(d, se)| Estimate::new(d * 1e4, se * 1e4))
-        });
-        // the norm method's D as the first guess, kept to a plausible range
-        // (the norm method fails on data that are not diffusive)
-        let start = d_norm
-            .map(|e| e.value)
-            .filter(|d| d.is_finite() && *d > 0.0)
-            .unwrap_or(0.03)
-            .clamp(3e-3, 0.3);
+        let calibrated = nf
+            .as_ref()
+            .and_then(|f| norm::calibrated(&data, f, Sampling::SliceAverages).ok());
+        let d_norm = calibrated.map(|(d, se)| Estimate::new(d * 1e4, se * 1e4));
+        // the norm method's D as the first guess (kiln-fits' one policy)
+        let start = fv::d_start_m2_s(calibrated.map(|(d, _)| d));
         let spec = fv::FvSpec {
             diffusion: fv::DiffusionForm::Constant,
             drift: fv::DriftForm::None,
@@ -305,17 +325,18 @@ impl ReducedModel {
             // error) from 140 to 400 cells, and the fit costs a third
             cells: (20 * slices).max(100),
             sampling: Sampling::SliceAverages,
-            drift_width_cm: None,
+            drift_width_m: None,
         };
         let f = fv::fit(&data, spec, start).map_err(fit_err)?;
-        let get = |name: &str| {
-            f.names
+        // in the file's units
+        let get = |q: fv::FvParameter| {
+            f.parameters
                 .iter()
-                .position(|n| *n == name)
-                .map(|i| Estimate::new(f.values[i], f.stderr[i]))
-                .ok_or_else(|| fail!("the fit has no parameter {name}"))
+                .position(|p| *p == q)
+                .map(|i| Estimate::new(f.values[i] * q.cm_per_si(), f.stderr[i] * q.cm_per_si()))
+                .ok_or_else(|| fail!("the fit has no parameter {}", q.name_cm()))
         };
-        let (mut d_est, mut t0_est) = (get("d_cm2_s")?, get("t0_s")?);
+        let (mut d_est, mut t0_est) = (get(fv::FvParameter::D)?, get(fv::FvParameter::T0)?);
         if bootstrap > 0 {
             let block = block_length(&f.residuals);
             if let Ok(b) = block_bootstrap_params(
@@ -324,7 +345,10 @@ impl ReducedModel {
                 block,
                 bootstrap,
                 kiln_fits::uncertainty::BOOTSTRAP_SEED,
-                |s| fv::fit_near(s, spec, f.values[0], f.values[1]).map(|g| g.values),
+                |s| {
+                    fv::fit_near(s, spec, f.values[0], f.values[1])
+                        .map(|g| vec![g.values[0] * 1e4, g.values[1]])
+                },
             ) {
                 d_est.bootstrap_stderr = Some(b.stderr[0]).filter(|v| v.is_finite());
                 t0_est.bootstrap_stderr = Some(b.stderr[1]).filter(|v| v.is_finite());
@@ -341,7 +365,7 @@ impl ReducedModel {
             let cspec = fv::FvSpec {
                 diffusion,
                 drift,
-                drift_width_cm: (drift != fv::DriftForm::None).then_some(width_cm),
+                drift_width_m: (drift != fv::DriftForm::None).then_some(width_cm * 1e-2),
                 ..spec
             };
             let g = if name == CandidateName::Constant {
@@ -356,16 +380,16 @@ impl ReducedModel {
                 name,
                 diffusion: diffusion.name(),
                 drift: drift.name().into(),
-                drift_width_cm: cspec.drift_width_cm,
+                drift_width_cm: (drift != fv::DriftForm::None).then_some(width_cm),
                 cells: cspec.cells,
                 parameters: g
-                    .names
+                    .parameters
                     .iter()
                     .zip(g.values.iter().zip(&g.stderr))
-                    .map(|(n, (v, e))| Parameter {
-                        name: n.to_string(),
-                        value: *v,
-                        stderr: *e,
+                    .map(|(q, (v, e))| Parameter {
+                        name: q.name_cm().to_string(),
+                        value: v * q.cm_per_si(),
+                        stderr: e * q.cm_per_si(),
                     })
                     .collect(),
                 aic: g.aic,
@@ -594,7 +618,9 @@ impl ReducedModel {
             // the initial state builds the solver, which checks the
             // parameters and the stiffness (a d1 of 1e30 cm^2/s is the
             // file's problem, not a failed solve)
-            let values: Vec<f64> = c.parameters.iter().map(|p| p.value).collect();
+            let values = c
+                .values_si()
+                .map_err(|e| crate::input(format!("{}: {e}", name)))?;
             fv::predict(spec, &values, m.length_cm * 1e-2, m.slices, &[0.0])
                 .map_err(|e| crate::input(format!("{}: candidate {}: {e}", name, c.name)))?;
         }
@@ -623,7 +649,7 @@ impl ReducedModel {
             let mut order: Vec<usize> = (0..times_s.len()).collect();
             order.sort_by(|&a, &b| times_s[a].total_cmp(&times_s[b]));
             let sorted: Vec<f64> = order.iter().map(|&k| times_s[k].max(0.0)).collect();
-            let values: Vec<f64> = c.parameters.iter().map(|p| p.value).collect();
+            let values = c.values_si()?;
             let out = fv::predict(
                 c.spec()?,
                 &values,
@@ -674,14 +700,14 @@ fn heldout(
     };
     let data = SliceData::from_profiles(&sub, Some(length_cm)).ok()?;
     let later: Vec<f64> = late.iter().map(|&k| p.times_s[k]).collect();
-    let width_cm = 2.0 * length_cm / p.z_cm.len() as f64;
+    let width_m = 2.0 * length_cm / p.z_cm.len() as f64 * 1e-2;
     let mut any = false;
     for c in candidates.iter_mut() {
         let (diffusion, drift) = c.name.forms();
         let cspec = fv::FvSpec {
             diffusion,
             drift,
-            drift_width_cm: (drift != fv::DriftForm::None).then_some(width_cm),
+            drift_width_m: (drift != fv::DriftForm::None).then_some(width_m),
             ..spec
         };
         let Ok(g) = fv::fit_near(&data, cspec, start[0], start[1]) else {
