@@ -13,7 +13,25 @@
 //!
 //!   gamma_n = 2 sqrt(Y~ m) (-ln e) / sqrt(pi^2 + ln^2 e).
 
-use crate::scene::{ContactSpec, Species};
+use crate::scene::contact::ContactSpec;
+
+/// One species in SI units, with its particle count fixed (from a
+/// [`SpeciesSpec`](crate::scene::SpeciesSpec) of the scene file).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Species {
+    /// Name.
+    pub name: String,
+    /// Radius, m.
+    pub radius_m: f64,
+    /// Density, kg/m^3.
+    pub density_kg_m3: f64,
+    /// Mass of one particle, kg.
+    pub mass_kg: f64,
+    /// Friction coefficient with its own kind.
+    pub mu: f64,
+    /// Number of particles.
+    pub count: usize,
+}
 
 /// Contact parameters of one pair (particle-particle or particle-wall).
 #[derive(Debug, Clone, Copy, PartialEq)]
