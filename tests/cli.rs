@@ -1172,3 +1172,30 @@ fn a_run_killed_during_its_fit_resumes_without_redoing_the_dem() {
         .collect();
     assert!(left.is_empty(), "left behind: {left:?}");
 }
+
+#[test]
+fn bench_probes_are_flags_and_refused_without_probe() {
+    // issue 20: the probes were examples steered by environment variables
+    let out = kiln()
+        .args([
+            "bench", "pde", "--probe", "--case", "a100", "--scheme", "tr-bdf2",
+        ])
+        .args(["--tol", "1e-5", "--steps-upto", "--reps", "0", "--json"])
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{out:?}");
+    let j: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert!(j["checksum_t50"].as_f64().unwrap().is_finite(), "{j}");
+    assert_eq!(j["steps_upto"].as_array().unwrap().len(), 3, "{j}");
+    for args in [
+        &["bench", "pde", "--case", "a100"][..],
+        &["bench", "pde", "--reps", "3"],
+        &["bench", "dem", "--only", "rebuild"],
+        &["bench", "dem", "--z-max-m", "0.01"],
+    ] {
+        let out = kiln().args(args).output().unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
+        assert!(err.contains("--probe"), "{args:?}: {err}");
+    }
+}

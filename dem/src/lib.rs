@@ -40,7 +40,6 @@ pub mod sim;
 mod simd;
 pub mod species;
 pub mod state;
-mod team;
 pub mod walls;
 
 pub use error::{DemError, Result};

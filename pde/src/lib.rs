@@ -25,8 +25,10 @@
 //!   and Eq. (short_t).
 //! - [`file`](mod@file): the TOML model file and tidy profile CSV.
 //! - [`convergence`]: error-against-run-time ladders.
+//! - [`bench`](mod@bench): what `kiln bench pde` measures, and its probe.
 #![warn(missing_docs)]
 
+pub mod bench;
 pub mod convergence;
 pub mod error;
 pub mod exact;

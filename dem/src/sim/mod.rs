@@ -1,6 +1,8 @@
 //! The simulation: particles, neighbour list, walls and the documented
 //! [`Simulation::step`] that calls the stages in order, each with a timer.
 
+mod team;
+
 use std::time::{Duration, Instant};
 
 use crate::error::{DemError, Result};
@@ -226,9 +228,9 @@ impl Simulation {
         let threads = rayon::current_num_threads();
         if par && threads > 1 && NeighborList::blocks(self.p.len()) > 1 {
             if self.options.track_energy {
-                crate::team::advance::<true>(self, n, threads, vmax);
+                team::advance::<true>(self, n, threads, vmax);
             } else {
-                crate::team::advance::<false>(self, n, threads, vmax);
+                team::advance::<false>(self, n, threads, vmax);
             }
             return;
         }

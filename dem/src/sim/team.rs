@@ -6,8 +6,7 @@
 //!
 //! With a parallel region per stage the short stages lost much of the
 //! second core: the integration pass took about as long on two threads as
-//! on one (`kiln bench dem --threads 2` against `--threads 1` at commit
-//! 9142523: about 20 us and 22 us a step).
+//! on one (`kiln bench dem --threads 2` against `--threads 1` shows it).
 //!
 //! Each step, with thread 0 doing the serial parts:
 //!
@@ -34,9 +33,9 @@ use std::sync::atomic::{AtomicBool, AtomicU64, AtomicUsize, Ordering};
 use std::sync::{Condvar, Mutex};
 use std::time::{Duration, Instant};
 
+use super::Simulation;
 use crate::forces::{self, BlockScratch, ForceInput, ThenIntegrate};
 use crate::neighbor::{NeighborList, BLOCK};
-use crate::sim::Simulation;
 use crate::state::RowView;
 
 /// A barrier for the threads of a team. A waiting thread spins first, so
