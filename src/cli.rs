@@ -160,32 +160,3 @@ pub fn run(cli: Cli) -> CmdResult {
         },
     }
 }
-
-/// The candidates of model.json (`kiln predict --candidate`).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
-pub enum Candidate {
-    /// Constant D.
-    #[value(name = "constant")]
-    Constant,
-    /// D(C) = d0 + d1 C.
-    #[value(name = "linear")]
-    Linear,
-    /// Constant D with an exchange drift u C (1 - C).
-    #[value(name = "constant+exchange")]
-    ConstantExchange,
-    /// Constant D with an advective drift v C.
-    #[value(name = "constant+advective")]
-    ConstantAdvective,
-}
-
-impl From<Candidate> for kiln_pipeline::model::CandidateName {
-    fn from(c: Candidate) -> Self {
-        use kiln_pipeline::model::CandidateName as N;
-        match c {
-            Candidate::Constant => N::Constant,
-            Candidate::Linear => N::Linear,
-            Candidate::ConstantExchange => N::ConstantExchange,
-            Candidate::ConstantAdvective => N::ConstantAdvective,
-        }
-    }
-}

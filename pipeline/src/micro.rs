@@ -50,9 +50,7 @@ pub fn from_tracks(dir: &RunDir, run: &RunRecord) -> Result<Option<(String, Micr
     } else {
         vec![("all", Species::All)]
     };
-    let z_cm: Vec<f64> = (0..slices)
-        .map(|k| (k as f64 + 0.5) * length_cm / slices as f64 - 0.5 * length_cm)
-        .collect();
+    let z_cm = kiln_pde::grid::slice_centres(length_cm, slices);
     let (csv, per) = table(&snaps, &lay, 0, dt, &kinds, &z_cm, 100.0).map_err(|e| fail!("{e}"))?;
     let names = kinds.iter().map(|k| k.0.to_string()).collect();
     Ok(Some((csv, MicroTables { names, z_cm, per })))

@@ -154,10 +154,7 @@ pub fn predict(m: &ReducedModel, until_s: f64, points: usize) -> Result<Predicti
     let times_s: Vec<f64> = (0..n)
         .map(|k| until_s * k as f64 / (n - 1) as f64)
         .collect();
-    let h = m.length_cm / m.slices as f64;
-    let z_cm = (0..m.slices)
-        .map(|k| (k as f64 + 0.5) * h - 0.5 * m.length_cm)
-        .collect();
+    let z_cm = kiln_pde::grid::slice_centres(m.length_cm, m.slices);
     let c = m.predict_many(&times_s)?;
     let mixing: Vec<f64> = c.iter().map(|c| mixing_index(c)).collect();
     let t95_s = first_crossing(m, 0.95, &times_s, &mixing, until_s)?;

@@ -81,9 +81,9 @@ pub fn run(a: &Args) -> CmdResult {
     };
     let c = dump::profiles(&snaps, &lay)?;
     let cm = a.unit_m * 100.0;
-    let w = a.length / a.slices as f64;
-    let z_cm: Vec<f64> = (0..a.slices)
-        .map(|k| ((k as f64 + 0.5) * w - 0.5 * a.length) * cm)
+    let z_cm: Vec<f64> = kiln_pde::grid::slice_centres(a.length, a.slices)
+        .into_iter()
+        .map(|z| z * cm)
         .collect();
     let t0 = snaps[0].timestep;
     let times_s: Vec<f64> = snaps

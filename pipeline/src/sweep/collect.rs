@@ -5,9 +5,7 @@
 use std::path::Path;
 
 use super::file::{read_sweep, Parameter};
-use super::render::{across_runs_figures, trend_svg};
 use crate::error::Result;
-use crate::figures::{chart_svg, range, write_svg, Axes, Series};
 use crate::input;
 use crate::model::CandidateName;
 use crate::run_dir::file;
@@ -129,24 +127,22 @@ fn central_angle(path: &Path) -> f64 {
     }
 }
 
-/// What [`collect`] gathered.
-#[derive(Debug, Clone)]
-pub struct Collected {
+/// What [`gather`] gathered: the data of a sweep's figures.
+pub struct Gathered {
     /// The sweep's parameter.
     pub parameter: Parameter,
     /// The points whose D is determined, in the sweep file's order.
     pub rows: Vec<TrendRow>,
-    /// The trend figure's file (`dep_PARAMETER.svg`).
-    pub trend_figure: String,
-    /// The figures written (file, caption).
-    pub figures: Vec<(String, String)>,
+    /// Each point's value and its D_m(z), v(z) where it has trajectories.
+    pub micro: Vec<(f64, Option<MicroProfile>)>,
     /// The trends and the ensemble's scatter, in words (as index.html shows them).
     pub summary: Vec<String>,
 }
 
-/// `kiln sweep --collect DIR`: gathers the points, fits the trends, draws
-/// the figures and index.html.
-pub fn collect(dir: &Path) -> Result<Collected> {
+/// Gathers a sweep's points from `dir` and fits the trends through them:
+/// writes trends.csv (every point) and trends.json (the fits), and returns
+/// the data the figures draw ([`super::render::draw`]).
+pub fn gather(dir: &Path) -> Result<Gathered> {
     let sw = read_sweep(&dir.join("sweep.toml"))?;
     let mut rows = vec![];
     let mut micro = vec![];
@@ -242,9 +238,6 @@ pub fn collect(dir: &Path) -> Result<Collected> {
             dir.display()
         ));
     }
-    let svg = trend_svg(sw.parameter, &rows)?;
-    let name = format!("dep_{}.svg", sw.parameter);
-    write_svg(&dir.join(&name), &svg)?;
     let x: Vec<f64> = rows.iter().map(|r| r.value).collect();
     let y: Vec<f64> = rows.iter().map(|r| r.d_cm2_s).collect();
     let mut summary = vec![format!(
@@ -347,59 +340,10 @@ pub fn collect(dir: &Path) -> Result<Collected> {
             .as_bytes(),
     )
     .map_err(|e| fail!("{e}"))?;
-    let mut figs = vec![(name.clone(), format!("D of the reduced model against {} (points with standard errors), with the paper's digitized data where it has them.", sw.parameter))];
-    let q_of: fn(&TrendRow) -> f64 = |r| r.q_final;
-    let angle_of: fn(&TrendRow) -> f64 = |r| r.angle_central_deg;
-    for (what, get, paper, file, caption) in [
-        (
-            "q at the end of the run",
-            q_of,
-            if sw.parameter == Parameter::DensityRatio { crate::paper::FIG_DEP_RHO_Q } else { "" },
-            format!("dep_{}_q.svg", sw.parameter),
-            format!("Radial segregation q at the end of each run against {} (for the density ratio beside the paper's q_inf, Fig. dep_rho(b)).", sw.parameter),
-        ),
-        (
-            "dynamic angle of repose, central slices (degrees)",
-            angle_of,
-            "",
-            format!("dep_{}_angle.svg", sw.parameter),
-            format!("Dynamic angle of repose over the central slices against {} (Figs. conc_z, conc_c).", sw.parameter),
-        ),
-    ] {
-        let pts: Vec<(f64, f64)> = rows.iter().map(|r| (r.value, get(r))).filter(|p| p.1.is_finite()).collect();
-        if pts.is_empty() {
-            continue;
-        }
-        let paper_pts = crate::paper::columns(paper, 0, 1);
-        let mut series = vec![Series { label: "kiln".into(), points: pts.clone(), colour: 0, markers: true, dashed: false }];
-        if !paper_pts.is_empty() {
-            series.push(Series { label: "the paper (digitized)".into(), points: paper_pts.clone(), colour: 1, markers: true, dashed: false });
-        }
-        let axes = Axes {
-            title: format!("{what} against {}", sw.parameter),
-            x_label: sw.parameter.to_string(),
-            y_label: what.into(),
-            x: range(pts.iter().chain(&paper_pts).map(|p| p.0), false),
-            y: range(pts.iter().chain(&paper_pts).map(|p| p.1), false),
-            log_x: false,
-            log_y: false,
-            legend: plotters::prelude::SeriesLabelPosition::UpperLeft,
-        };
-        write_svg(&dir.join(&file), &chart_svg(&axes, &series, None)?)?;
-        figs.push((file, caption));
-    }
-    figs.extend(across_runs_figures(dir, sw.parameter, &rows, &micro)?);
-    crate::report::index_html(
-        dir,
-        &format!("kiln sweep over {}", sw.parameter),
-        &summary,
-        &figs,
-    )?;
-    Ok(Collected {
+    Ok(Gathered {
         parameter: sw.parameter,
         rows,
-        trend_figure: name,
-        figures: figs,
+        micro,
         summary,
     })
 }

@@ -36,6 +36,41 @@ pub mod interpolate;
 pub mod render;
 pub mod run;
 
-pub use collect::{collect, Collected, TrendRow};
+pub use collect::{gather, Gathered, TrendRow};
 pub use file::{Parameter, Shard, SweepFile};
 pub use run::{run, PointDone, SweepRun};
+
+/// What [`collect`] gathered and drew.
+#[derive(Debug, Clone)]
+pub struct Collected {
+    /// The sweep's parameter.
+    pub parameter: Parameter,
+    /// The points whose D is determined, in the sweep file's order.
+    pub rows: Vec<TrendRow>,
+    /// The trend figure's file (`dep_PARAMETER.svg`).
+    pub trend_figure: String,
+    /// The figures written (file, caption).
+    pub figures: Vec<(String, String)>,
+    /// The trends and the ensemble's scatter, in words (as index.html shows them).
+    pub summary: Vec<String>,
+}
+
+/// `kiln sweep --collect DIR`: gathers the points and fits the trends
+/// ([`gather`]), draws the figures ([`render::draw`]) and index.html.
+pub fn collect(dir: &std::path::Path) -> crate::error::Result<Collected> {
+    let g = gather(dir)?;
+    let figures = render::draw(dir, &g)?;
+    crate::report::index_html(
+        dir,
+        &format!("kiln sweep over {}", g.parameter),
+        &g.summary,
+        &figures,
+    )?;
+    Ok(Collected {
+        parameter: g.parameter,
+        rows: g.rows,
+        trend_figure: figures[0].0.clone(),
+        figures,
+        summary: g.summary,
+    })
+}

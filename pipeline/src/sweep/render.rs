@@ -4,7 +4,7 @@
 
 use std::path::Path;
 
-use super::collect::{MicroProfile, TrendRow};
+use super::collect::{Gathered, MicroProfile, TrendRow};
 use super::file::Parameter;
 use crate::error::{Context, Result};
 use crate::figures::{axes_around, chart_svg, curve, range, write_svg, Axes, Series};
@@ -455,6 +455,58 @@ pub fn dep_rho_figure(dir: &Path, rows: &[TrendRow], file: &str) -> Result<(Stri
     ];
     write_svg(&dir.join(file), &panels_svg(&panels)?)?;
     Ok((file.into(), "Fig. dep_rho: (a) D of the reduced model against rho/rho_l with the paper's data, the fit D0 + a |x - 1|^b, and the inset near rho/rho_l = 1 with the paper's inset and its fit (dashed); (b) the radial segregation q at the end of each run beside the paper's q_inf.".into()))
+}
+
+/// Draws a gathered sweep's figures into `dir`: D against the parameter
+/// (`dep_PARAMETER.svg`, returned first), q and the angle of repose
+/// against it, and the figures across runs; returns (file, caption) of each.
+pub fn draw(dir: &Path, g: &Gathered) -> Result<Vec<(String, String)>> {
+    let svg = trend_svg(g.parameter, &g.rows)?;
+    let name = format!("dep_{}.svg", g.parameter);
+    write_svg(&dir.join(&name), &svg)?;
+    let mut figs = vec![(name.clone(), format!("D of the reduced model against {} (points with standard errors), with the paper's digitized data where it has them.", g.parameter))];
+    let q_of: fn(&TrendRow) -> f64 = |r| r.q_final;
+    let angle_of: fn(&TrendRow) -> f64 = |r| r.angle_central_deg;
+    for (what, get, paper, file, caption) in [
+        (
+            "q at the end of the run",
+            q_of,
+            if g.parameter == Parameter::DensityRatio { crate::paper::FIG_DEP_RHO_Q } else { "" },
+            format!("dep_{}_q.svg", g.parameter),
+            format!("Radial segregation q at the end of each run against {} (for the density ratio beside the paper's q_inf, Fig. dep_rho(b)).", g.parameter),
+        ),
+        (
+            "dynamic angle of repose, central slices (degrees)",
+            angle_of,
+            "",
+            format!("dep_{}_angle.svg", g.parameter),
+            format!("Dynamic angle of repose over the central slices against {} (Figs. conc_z, conc_c).", g.parameter),
+        ),
+    ] {
+        let pts: Vec<(f64, f64)> = g.rows.iter().map(|r| (r.value, get(r))).filter(|p| p.1.is_finite()).collect();
+        if pts.is_empty() {
+            continue;
+        }
+        let paper_pts = crate::paper::columns(paper, 0, 1);
+        let mut series = vec![Series { label: "kiln".into(), points: pts.clone(), colour: 0, markers: true, dashed: false }];
+        if !paper_pts.is_empty() {
+            series.push(Series { label: "the paper (digitized)".into(), points: paper_pts.clone(), colour: 1, markers: true, dashed: false });
+        }
+        let axes = Axes {
+            title: format!("{what} against {}", g.parameter),
+            x_label: g.parameter.to_string(),
+            y_label: what.into(),
+            x: range(pts.iter().chain(&paper_pts).map(|p| p.0), false),
+            y: range(pts.iter().chain(&paper_pts).map(|p| p.1), false),
+            log_x: false,
+            log_y: false,
+            legend: plotters::prelude::SeriesLabelPosition::UpperLeft,
+        };
+        write_svg(&dir.join(&file), &chart_svg(&axes, &series, None)?)?;
+        figs.push((file, caption));
+    }
+    figs.extend(across_runs_figures(dir, g.parameter, &g.rows, &g.micro)?);
+    Ok(figs)
 }
 
 #[cfg(test)]
