@@ -27,3 +27,49 @@ pub mod uncertainty;
 
 pub use error::{FitError, Result};
 pub use kiln_pde as pde;
+
+/// The shape every fit of one D shares: D and its standard error in m^2/s
+/// (for an FV fit with D(C), D at C = 1/2, [`fv::FvFit::d_half`]), so that
+/// a caller can hold any of them.
+pub trait ConstantD {
+    /// D, m^2/s.
+    fn d_m2_s(&self) -> f64;
+    /// Its standard error (the Jacobian's), m^2/s.
+    fn d_stderr_m2_s(&self) -> f64;
+}
+
+impl ConstantD for norm::NormFit {
+    fn d_m2_s(&self) -> f64 {
+        self.d_m2_s
+    }
+    fn d_stderr_m2_s(&self) -> f64 {
+        self.d_stderr_m2_s
+    }
+}
+
+impl ConstantD for series::SeriesFit {
+    fn d_m2_s(&self) -> f64 {
+        self.d_m2_s
+    }
+    fn d_stderr_m2_s(&self) -> f64 {
+        self.d_stderr_m2_s
+    }
+}
+
+impl ConstantD for erf::ErfFit {
+    fn d_m2_s(&self) -> f64 {
+        self.d_m2_s
+    }
+    fn d_stderr_m2_s(&self) -> f64 {
+        self.d_stderr_m2_s
+    }
+}
+
+impl ConstantD for fv::FvFit {
+    fn d_m2_s(&self) -> f64 {
+        self.d_half().0
+    }
+    fn d_stderr_m2_s(&self) -> f64 {
+        self.d_half().1
+    }
+}

@@ -174,3 +174,42 @@ fn a_drift_dominated_field_names_d() {
         f.warnings
     );
 }
+
+#[test]
+fn every_fit_of_one_d_shares_one_shape() {
+    // issue 20: the methods' results are held through one trait, in SI
+    use kiln_fits::ConstantD;
+    let times: Vec<f64> = (0..=20).map(|k| k as f64).collect();
+    let d = data(0.03, &times, 0.005, 7);
+    let s = Sampling::SliceAverages;
+    let spec = fv::FvSpec {
+        diffusion: fv::DiffusionForm::Linear,
+        drift: fv::DriftForm::None,
+        fit_t0: false,
+        cells: 140,
+        sampling: s,
+        drift_width_m: None,
+    };
+    let fits: Vec<(&str, Box<dyn ConstantD>)> = vec![
+        (
+            "norm",
+            Box::new(norm::fit(&d, &NormOptions::default()).unwrap()),
+        ),
+        ("series", Box::new(series::fit(&d, s, 2e-6).unwrap())),
+        ("erf", Box::new(erf::fit(&d, s, 2e-6, None, 1e-3).unwrap())),
+        ("fv linear", Box::new(fv::fit(&d, spec, 2e-6).unwrap())),
+    ];
+    for (what, f) in &fits {
+        // the norm method is biased on 14 slices (docs/fits.md): 15 %
+        let tol = if *what == "norm" { 0.15 } else { 0.03 };
+        assert!(
+            (f.d_m2_s() / 3e-6 - 1.0).abs() < tol,
+            "{what}: {} m^2/s",
+            f.d_m2_s()
+        );
+        assert!(
+            f.d_stderr_m2_s() > 0.0 && f.d_stderr_m2_s() < 0.1 * f.d_m2_s(),
+            "{what}"
+        );
+    }
+}

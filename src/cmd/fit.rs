@@ -39,12 +39,12 @@ pub struct Args {
     /// Profiles per bootstrap block (default: from the lag-1 autocorrelation in time of the fit's residuals).
     #[arg(long)]
     pub block: Option<usize>,
-    /// fv method: the form of D(C), constant | linear | exponential | power | table2..table5 (nodes).
-    #[arg(long, default_value = "constant", value_parser = parse_diffusion)]
-    pub diffusion: fv::DiffusionForm,
-    /// fv method: the drift, none | exchange | advective.
-    #[arg(long, default_value = "none", value_parser = parse_drift)]
-    pub drift: fv::DriftForm,
+    /// fv method: the form of D(C).
+    #[arg(long, value_enum, default_value_t = DiffusionArg::Constant)]
+    pub diffusion: DiffusionArg,
+    /// fv method: the drift.
+    #[arg(long, value_enum, default_value_t = DriftArg::None)]
+    pub drift: DriftArg,
     /// fv method: a Gaussian drift profile of this width (cm) at the interface (default: uniform).
     #[arg(long)]
     pub drift_width_cm: Option<f64>,
@@ -92,12 +92,62 @@ pub enum SamplingArg {
     PointValues,
 }
 
-fn parse_diffusion(s: &str) -> Result<fv::DiffusionForm, String> {
-    fv::DiffusionForm::parse(s).ok_or_else(|| format!("allowed {}", fv::DiffusionForm::NAMES))
+/// The forms of D(C) of `kiln fit --method fv`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum DiffusionArg {
+    /// One D.
+    Constant,
+    /// D0 + (D1 - D0) C.
+    Linear,
+    /// D0 exp(beta C).
+    Exponential,
+    /// D0 + D1 C^n.
+    Power,
+    /// Piecewise linear through 2 equally spaced nodes in C.
+    Table2,
+    /// Through 3 nodes.
+    Table3,
+    /// Through 4 nodes.
+    Table4,
+    /// Through 5 nodes.
+    Table5,
 }
 
-fn parse_drift(s: &str) -> Result<fv::DriftForm, String> {
-    fv::DriftForm::parse(s).ok_or_else(|| format!("allowed {}", fv::DriftForm::NAMES))
+impl From<DiffusionArg> for fv::DiffusionForm {
+    fn from(d: DiffusionArg) -> Self {
+        use fv::DiffusionForm as F;
+        match d {
+            DiffusionArg::Constant => F::Constant,
+            DiffusionArg::Linear => F::Linear,
+            DiffusionArg::Exponential => F::Exponential,
+            DiffusionArg::Power => F::Power,
+            DiffusionArg::Table2 => F::Table(2),
+            DiffusionArg::Table3 => F::Table(3),
+            DiffusionArg::Table4 => F::Table(4),
+            DiffusionArg::Table5 => F::Table(5),
+        }
+    }
+}
+
+/// The drift terms of `kiln fit --method fv`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum DriftArg {
+    /// No drift.
+    None,
+    /// u C (1 - C), an exchange between the species.
+    Exchange,
+    /// v C, advection of the small species.
+    Advective,
+}
+
+impl From<DriftArg> for fv::DriftForm {
+    fn from(d: DriftArg) -> Self {
+        match d {
+            DriftArg::None => fv::DriftForm::None,
+            DriftArg::Exchange => fv::DriftForm::Exchange,
+            DriftArg::Advective => fv::DriftForm::Advective,
+        }
+    }
 }
 
 impl From<Method> for FitMethod {
@@ -132,8 +182,8 @@ pub fn run(a: &Args) -> CmdResult {
         },
         bootstrap: a.bootstrap,
         block: a.block,
-        diffusion: a.diffusion,
-        drift: a.drift,
+        diffusion: a.diffusion.into(),
+        drift: a.drift.into(),
         drift_width_cm: a.drift_width_cm,
         t0: a.t0,
         cells: a.cells,
