@@ -431,7 +431,7 @@ impl Problem<'_> {
         out.clear();
         let mut err = None;
         let sampling = self.spec.sampling;
-        let l = self.data.length_m;
+        let centres = kiln_pde::grid::slice_centres(self.data.length_m, slices);
         s.run(&times, &mut |_, c| match sampling {
             Sampling::SliceAverages => match slice_average(&g, c, slices) {
                 Ok(v) => out.extend(v),
@@ -440,8 +440,7 @@ impl Problem<'_> {
             Sampling::PointValues => {
                 // linear interpolation between cell centres at each slice centre
                 let h = g.h();
-                for j in 0..slices {
-                    let z = -0.5 * l + (j as f64 + 0.5) * l / slices as f64;
+                for &z in &centres {
                     let x = ((z - g.z_min()) / h - 0.5).clamp(0.0, (g.cells - 1) as f64);
                     let i = (x.floor() as usize).min(g.cells.saturating_sub(2));
                     let f = x - i as f64;

@@ -115,7 +115,7 @@ pub enum Sampling {
 /// a long series. Returns `(D, its standard error)` in m^2/s.
 pub fn calibrated(data: &SliceData, f: &NormFit, sampling: Sampling) -> Result<(f64, f64)> {
     let slices = data.c[0].len();
-    let w = data.length_m / slices as f64;
+    let centres = kiln_pde::grid::slice_centres(data.length_m, slices);
     let opts = NormOptions {
         window_s: Some(f.window_s),
         ..Default::default()
@@ -132,11 +132,7 @@ pub fn calibrated(data: &SliceData, f: &NormFit, sampling: Sampling) -> Result<(
             Sampling::PointValues => data
                 .times_s
                 .iter()
-                .map(|&t| {
-                    (0..slices)
-                        .map(|k| ex.point(-0.5 * data.length_m + (k as f64 + 0.5) * w, t, 1e-12))
-                        .collect()
-                })
+                .map(|&t| centres.iter().map(|&z| ex.point(z, t, 1e-12)).collect())
                 .collect(),
         };
         let synth = SliceData {

@@ -170,7 +170,8 @@ impl DataSummary {
                 });
         DataSummary {
             slices: n,
-            spacing_cm: (p.z_cm[n - 1] - p.z_cm[0]) / (n - 1) as f64,
+            // the slices tile L (SliceData checked the centres)
+            spacing_cm: data.length_m * 1e2 / n as f64,
             length_cm: data.length_m * 1e2,
             length_inferred,
             times: p.times_s.len(),

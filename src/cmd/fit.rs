@@ -198,8 +198,8 @@ pub fn run(a: &Args) -> CmdResult {
         eprintln!(
             "kiln fit: the reduced model ({}) in {}; predict with: kiln predict {} --until 600 --out DIR",
             f.model.describe(),
-            out.join("model.json").display(),
-            out.join("model.json").display()
+            out.join(kiln_pipeline::run_dir::file::MODEL).display(),
+            out.join(kiln_pipeline::run_dir::file::MODEL).display()
         );
     }
     if a.json {

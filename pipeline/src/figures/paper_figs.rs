@@ -126,7 +126,7 @@ pub fn paper_figures(out: &Path) -> Result<Vec<(String, String)>> {
     figs.push(("fig_diff_omega.svg".into(), "The paper's Fig. diff_omega (digitized): D against the rotation rate, with its Hogg line, kiln-fits' line through the origin below 15 rpm and the quadratic over the whole range.".into()));
 
     // Fig. dep_rho with its inset and q_inf (the paper's data only)
-    figs.push(crate::sweep::render::dep_rho_figure(out, &[], "fig_dep_rho.svg").map(|(f, _)| {
+    figs.push(crate::sweep::render::dep_rho_figure(out, &[], None, "fig_dep_rho.svg").map(|(f, _)| {
         (f, "The paper's Fig. dep_rho (digitized): (a) D against rho/rho_l with the inset near 1 and the paper's non-linear fit (dashed), (b) q_inf.".to_string())
     })?);
 

@@ -8,7 +8,8 @@ use super::file::{read_sweep, Parameter};
 use crate::error::Result;
 use crate::input;
 use crate::model::CandidateName;
-use crate::run_dir::file;
+use crate::run_dir::{file, RunDir, RunRecord};
+use kiln_fits::trends::Curve;
 use serde::Serialize;
 
 /// One row of trends.csv.
@@ -137,6 +138,61 @@ pub struct Gathered {
     pub micro: Vec<(f64, Option<MicroProfile>)>,
     /// The trends and the ensemble's scatter, in words (as index.html shows them).
     pub summary: Vec<String>,
+    /// The trend fits, fitted once here: the figures draw these.
+    pub fits: TrendFits,
+}
+
+/// The trend fits through a sweep's points, each where its figure draws it
+/// (the summary and trends.json quote them where there are enough points).
+#[derive(Debug, Clone, Default)]
+pub struct TrendFits {
+    /// D = a + b x, for every parameter but the seed.
+    pub line: Option<Curve>,
+    /// D = b Omega (Hogg), for the drum speed.
+    pub through_origin: Option<Curve>,
+    /// D = a + b x + c x^2, for every parameter but the seed.
+    pub quadratic: Option<Curve>,
+    /// D = D0 + a |x - 1|^b (Fig. dep_rho's inset), for the density ratio.
+    pub abs_power: Option<Curve>,
+    /// Delta D_m = a + b x (Fig. delta_d), through the points that have it.
+    pub delta_dm_line: Option<Curve>,
+    /// |u| = K |rho/rho_l - 1|, for the density ratio.
+    pub drift_through_origin: Option<Curve>,
+}
+
+impl TrendFits {
+    /// Fits every trend `parameter` has through `rows`.
+    pub fn of(parameter: Parameter, rows: &[TrendRow]) -> TrendFits {
+        use kiln_fits::trends;
+        let x: Vec<f64> = rows.iter().map(|r| r.value).collect();
+        let y: Vec<f64> = rows.iter().map(|r| r.d_cm2_s).collect();
+        let trend = parameter != Parameter::Seed;
+        let omega = parameter == Parameter::OmegaRpm;
+        let rho = parameter == Parameter::DensityRatio;
+        let (xd, yd): (Vec<f64>, Vec<f64>) = rows
+            .iter()
+            .map(|r| (r.value, r.delta_dm_cm2_s))
+            .filter(|p| p.1.is_finite())
+            .unzip();
+        let drift: Vec<&TrendRow> = rows
+            .iter()
+            .filter(|r| r.u_exchange_cm_s.is_finite())
+            .collect();
+        let xu: Vec<f64> = drift.iter().map(|r| (r.value - 1.0).abs()).collect();
+        let u: Vec<f64> = drift.iter().map(|r| r.u_exchange_cm_s.abs()).collect();
+        TrendFits {
+            line: trend.then(|| trends::line(&x, &y).ok()).flatten(),
+            through_origin: omega.then(|| trends::through_origin(&x, &y).ok()).flatten(),
+            quadratic: trend.then(|| trends::quadratic(&x, &y).ok()).flatten(),
+            abs_power: rho.then(|| trends::abs_power(&x, &y).ok()).flatten(),
+            delta_dm_line: (!xd.is_empty())
+                .then(|| trends::line(&xd, &yd).ok())
+                .flatten(),
+            drift_through_origin: (rho && !drift.is_empty())
+                .then(|| trends::through_origin(&xu, &u).ok())
+                .flatten(),
+        }
+    }
 }
 
 /// Gathers a sweep's points from `dir` and fits the trends through them:
@@ -156,17 +212,21 @@ pub fn gather(dir: &Path) -> Result<Gathered> {
                 continue;
             }
         };
-        let run: serde_json::Value = std::fs::read_to_string(pd.join(file::RUN_JSON))
-            .ok()
-            .and_then(|t| serde_json::from_str(&t).ok())
-            .unwrap_or_default();
-        let sc = &run["scene"];
-        let name = |i: usize| sc["species"][i]["name"].as_str().unwrap_or("").to_string();
-        let h_d_cm = match (
-            sc["drum"]["radius_mm"].as_f64(),
-            sc["fill"]["fill_fraction"].as_f64(),
-        ) {
-            (Some(r), Some(f)) => bed_depth(r * 0.1, f),
+        // run.json is optional here (points fitted from a user's profiles
+        // have none): without it the species have no names and h_d is NaN
+        let scene = RunRecord::read(&RunDir::new(&pd)).ok().map(|r| r.scene);
+        let name = |i: usize| {
+            scene
+                .as_ref()
+                .and_then(|s| s.species.get(i))
+                .map(|s| s.name.clone())
+                .unwrap_or_default()
+        };
+        let h_d_cm = match scene
+            .as_ref()
+            .map(|s| (s.drum.radius_mm, s.fill.fill_fraction))
+        {
+            Some((r, Some(f))) => bed_depth(r * 0.1, f),
             _ => f64::NAN,
         };
         let mp = read_micro(&pd.join(file::MICRO), &name(0), &name(1));
@@ -238,8 +298,7 @@ pub fn gather(dir: &Path) -> Result<Gathered> {
             dir.display()
         ));
     }
-    let x: Vec<f64> = rows.iter().map(|r| r.value).collect();
-    let y: Vec<f64> = rows.iter().map(|r| r.d_cm2_s).collect();
+    let tf = TrendFits::of(sw.parameter, &rows);
     let mut summary = vec![format!(
         "{} points of {} collected; missing: {:?}",
         rows.len() + unusable.len(),
@@ -282,7 +341,7 @@ pub fn gather(dir: &Path) -> Result<Gathered> {
         }
     }
     if trend && rows.len() >= 2 {
-        if let Ok(l) = kiln_fits::trends::line(&x, &y) {
+        if let Some(l) = &tf.line {
             summary.push(format!(
                 "D = {:.4} + {:.4} x (stderr {:.4}, {:.4})",
                 l.values[0], l.values[1], l.stderr[0], l.stderr[1]
@@ -290,7 +349,7 @@ pub fn gather(dir: &Path) -> Result<Gathered> {
             fits.insert("line".into(), serde_json::json!({"names": l.names, "values": l.values, "stderr": l.stderr, "aic": l.aic}));
         }
         if sw.parameter == Parameter::OmegaRpm {
-            if let Ok(l) = kiln_fits::trends::through_origin(&x, &y) {
+            if let Some(l) = &tf.through_origin {
                 summary.push(format!(
                     "Hogg's line through the origin: D = {:.3e} Omega (paper: {:.3e})",
                     l.values[0],
@@ -301,9 +360,9 @@ pub fn gather(dir: &Path) -> Result<Gathered> {
         }
     }
     if trend && rows.len() >= 3 {
-        if let Ok(q) = kiln_fits::trends::quadratic(&x, &y) {
+        if let Some(q) = &tf.quadratic {
             if sw.parameter == Parameter::OmegaRpm {
-                if let Ok(h) = kiln_fits::trends::through_origin(&x, &y) {
+                if let Some(h) = &tf.through_origin {
                     let best = if h.aic <= q.aic {
                         "Hogg's line through the origin"
                     } else {
@@ -318,7 +377,7 @@ pub fn gather(dir: &Path) -> Result<Gathered> {
             fits.insert("quadratic".into(), serde_json::json!({"names": q.names, "values": q.values, "stderr": q.stderr, "aic": q.aic}));
         }
         if sw.parameter == Parameter::DensityRatio {
-            if let Ok(c) = kiln_fits::trends::abs_power(&x, &y) {
+            if let Some(c) = &tf.abs_power {
                 summary.push(format!(
                     "D = {} (the paper's inset form D0 + a |rho/rho_l - 1|^b)",
                     c.names
@@ -332,7 +391,7 @@ pub fn gather(dir: &Path) -> Result<Gathered> {
             }
         }
     }
-    across_runs(sw.parameter, &rows, &mut summary, &mut fits);
+    across_runs(sw.parameter, &rows, &tf, &mut summary, &mut fits);
     kiln_pde::file::write_atomic(
         &dir.join("trends.json"),
         serde_json::to_string_pretty(&serde_json::json!({"parameter": sw.parameter, "rows": rows, "fits": fits, "missing_points": missing}))
@@ -345,6 +404,7 @@ pub fn gather(dir: &Path) -> Result<Gathered> {
         rows,
         micro,
         summary,
+        fits: tf,
     })
 }
 
@@ -360,6 +420,7 @@ fn curve_json(c: &kiln_fits::trends::Curve) -> serde_json::Value {
 pub(crate) fn across_runs(
     parameter: Parameter,
     rows: &[TrendRow],
+    tf: &TrendFits,
     summary: &mut Vec<String>,
     fits: &mut serde_json::Map<String, serde_json::Value>,
 ) {
@@ -392,8 +453,7 @@ pub(crate) fn across_runs(
         .filter(|p| p.1.is_finite())
         .collect();
     if dd.len() >= 3 && parameter != Parameter::Seed {
-        let (x, y): (Vec<f64>, Vec<f64>) = dd.iter().copied().unzip();
-        if let Ok(l) = kiln_fits::trends::line(&x, &y) {
+        if let Some(l) = &tf.delta_dm_line {
             summary.push(format!(
                 "Delta D_m = {:.4} + {:.4} x cm^2/s (Fig. delta_d; the paper's line for the density ratio: {:.4} + {:.4} x)",
                 l.values[0],
@@ -401,7 +461,7 @@ pub(crate) fn across_runs(
                 crate::paper::FIG_DELTA_DM_LINE.0,
                 crate::paper::FIG_DELTA_DM_LINE.1
             ));
-            fits.insert("delta_dm_line".into(), curve_json(&l));
+            fits.insert("delta_dm_line".into(), curve_json(l));
         }
     }
     if parameter != Parameter::DensityRatio {
@@ -416,12 +476,12 @@ pub(crate) fn across_runs(
     }
     let x: Vec<f64> = pts.iter().map(|r| (r.value - 1.0).abs()).collect();
     let u: Vec<f64> = pts.iter().map(|r| r.u_exchange_cm_s.abs()).collect();
-    if let Ok(l) = kiln_fits::trends::through_origin(&x, &u) {
+    if let Some(l) = &tf.drift_through_origin {
         summary.push(format!(
             "drift: |u| = {:.4} (+- {:.4}) |rho/rho_l - 1| cm/s (exchange drift at the interface; the hydrostatic picture of Eq. pressure at one depth)",
             l.values[0], l.stderr[0]
         ));
-        fits.insert("drift_through_origin".into(), curve_json(&l));
+        fits.insert("drift_through_origin".into(), curve_json(l));
     }
     if pts.len() >= 3 {
         if let Ok(l) = kiln_fits::trends::line(&x, &u) {
@@ -506,7 +566,8 @@ pub(crate) mod tests {
             })
             .collect();
         let (mut summary, mut fits) = (vec![], serde_json::Map::new());
-        across_runs(Parameter::DensityRatio, &rows, &mut summary, &mut fits);
+        let tf = TrendFits::of(Parameter::DensityRatio, &rows);
+        across_runs(Parameter::DensityRatio, &rows, &tf, &mut summary, &mut fits);
         let v = |k: &str, i: usize| fits[k]["values"][i].as_f64().unwrap();
         assert!((v("drift_line", 0) - 0.01).abs() < 1e-9);
         assert!((v("drift_line", 1) - 0.05).abs() < 1e-9);
@@ -521,7 +582,8 @@ pub(crate) mod tests {
             .map(|(k, &d)| row(k as f64, d, f64::NAN, f64::NAN))
             .collect();
         let (mut summary, mut fits) = (vec![], serde_json::Map::new());
-        across_runs(Parameter::Seed, &seeds, &mut summary, &mut fits);
+        let tf = TrendFits::of(Parameter::Seed, &seeds);
+        across_runs(Parameter::Seed, &seeds, &tf, &mut summary, &mut fits);
         let e = &fits["ensemble"];
         let sd = e["d_sd_cm2_s"].as_f64().unwrap();
         assert!((sd - 0.005163977794943222).abs() < 1e-12, "{sd}");

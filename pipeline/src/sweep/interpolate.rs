@@ -3,34 +3,46 @@
 
 use std::path::Path;
 
-use super::file::SweepFile;
+use serde::Deserialize;
+
+use super::file::{Parameter, SweepFile};
 use crate::error::Result;
 use crate::input;
 use crate::model::{CandidateName, ReducedModel};
 use crate::run_dir::file;
 
+/// What `kiln predict --at` reads of trends.json: the parameter and the
+/// points' values (the rest is for readers).
+#[derive(Deserialize)]
+struct Trends {
+    parameter: Parameter,
+    rows: Vec<TrendValue>,
+}
+
+#[derive(Deserialize)]
+struct TrendValue {
+    value: f64,
+}
+
 /// The reduced model between the points of a collected sweep: D and t0
 /// linear between the two fitted points around `x` (an error outside them).
 pub fn interpolate(dir: &Path, x: f64) -> Result<ReducedModel> {
-    let sw: serde_json::Value = serde_json::from_str(
-        &std::fs::read_to_string(dir.join("trends.json")).map_err(|_| {
-            input(format!(
-                "{}: no trends.json (run kiln sweep --collect first)",
-                dir.display()
-            ))
-        })?,
-    )
-    .map_err(|e| input(format!("{}: {e}", dir.join("trends.json").display())))?;
-    let param = sw["parameter"].as_str().unwrap_or("value").to_string();
-    let mut pts: Vec<(f64, usize)> = sw["rows"]
-        .as_array()
-        .map(|r| {
-            r.iter()
-                .enumerate()
-                .filter_map(|(k, r)| r["value"].as_f64().map(|v| (v, k)))
-                .collect()
-        })
-        .unwrap_or_default();
+    let path = dir.join("trends.json");
+    let text = std::fs::read_to_string(&path).map_err(|_| {
+        input(format!(
+            "{}: no trends.json (run kiln sweep --collect first)",
+            dir.display()
+        ))
+    })?;
+    let sw: Trends = serde_json::from_str(&text)
+        .map_err(|e| input(format!("{}: not a kiln trends.json: {e}", path.display())))?;
+    let param = sw.parameter;
+    let mut pts: Vec<(f64, usize)> = sw
+        .rows
+        .iter()
+        .enumerate()
+        .map(|(k, r)| (r.value, k))
+        .collect();
     pts.sort_by(|a, b| a.0.total_cmp(&b.0));
     let (lo, hi) = match (pts.first(), pts.last()) {
         (Some(a), Some(b)) => (a.0, b.0),
@@ -46,13 +58,11 @@ pub fn interpolate(dir: &Path, x: f64) -> Result<ReducedModel> {
             "invalid `--at` = {x}: allowed {param} between the fitted points, {lo} to {hi}"
         )));
     }
-    let models: Vec<ReducedModel> = sw["rows"]
-        .as_array()
-        .unwrap()
+    let models: Vec<ReducedModel> = sw
+        .rows
         .iter()
         .map(|r| {
-            let v = r["value"].as_f64().unwrap_or(f64::NAN);
-            let k = sw_values_index(dir, v)?;
+            let k = sw_values_index(dir, r.value)?;
             ReducedModel::read(&dir.join(format!("point_{k:03}")).join(file::MODEL))
         })
         .collect::<Result<_, _>>()?;

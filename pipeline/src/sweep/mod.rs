@@ -40,7 +40,7 @@ pub use collect::{gather, Gathered, TrendRow};
 pub use file::{Parameter, Shard, SweepFile};
 pub use run::{run, PointDone, SweepRun};
 
-/// What [`collect`] gathered and drew.
+/// What [`collect()`] gathered and drew.
 #[derive(Debug, Clone)]
 pub struct Collected {
     /// The sweep's parameter.

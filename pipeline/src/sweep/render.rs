@@ -4,14 +4,14 @@
 
 use std::path::Path;
 
-use super::collect::{Gathered, MicroProfile, TrendRow};
+use super::collect::{Gathered, MicroProfile, TrendFits, TrendRow};
 use super::file::Parameter;
 use crate::error::{Context, Result};
 use crate::figures::{axes_around, chart_svg, curve, range, write_svg, Axes, Series};
 
 /// The trend figure: D with its standard errors against the parameter, the
 /// fitted trends and the paper's digitized points.
-pub(crate) fn trend_svg(parameter: Parameter, rows: &[TrendRow]) -> Result<String> {
+pub(crate) fn trend_svg(parameter: Parameter, rows: &[TrendRow], tf: &TrendFits) -> Result<String> {
     let mut series = vec![Series {
         label: "kiln (reduced model fitted to the DEM)".into(),
         points: rows.iter().map(|r| (r.value, r.d_cm2_s)).collect(),
@@ -32,20 +32,19 @@ pub(crate) fn trend_svg(parameter: Parameter, rows: &[TrendRow]) -> Result<Strin
         });
     }
     // The fitted trends, drawn over the swept range.
-    let x: Vec<f64> = rows.iter().map(|r| r.value).collect();
-    let y: Vec<f64> = rows.iter().map(|r| r.d_cm2_s).collect();
-    let (x0, x1) = x.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |a, &v| {
-        (a.0.min(v), a.1.max(v))
-    });
+    let (x0, x1) = rows
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |a, r| {
+            (a.0.min(r.value), a.1.max(r.value))
+        });
     let mut fits: Vec<Series> = vec![];
-    if parameter == Parameter::Seed {
-        // an ensemble: no trend
-    } else if let Ok(l) = kiln_fits::trends::line(&x, &y) {
+    // (an ensemble over seeds has no trend: its fits are None)
+    if let Some(l) = &tf.line {
         let v = l.values.clone();
         fits.push(curve("line fit", (x0, x1), 0, false, |u| v[0] + v[1] * u));
     }
     if parameter == Parameter::OmegaRpm {
-        if let Ok(h) = kiln_fits::trends::through_origin(&x, &y) {
+        if let Some(h) = &tf.through_origin {
             let b = h.values[0];
             fits.push(curve(
                 "Hogg: D proportional to Omega",
@@ -55,7 +54,7 @@ pub(crate) fn trend_svg(parameter: Parameter, rows: &[TrendRow]) -> Result<Strin
                 |u| b * u,
             ));
         }
-        if let Ok(q) = kiln_fits::trends::quadratic(&x, &y) {
+        if let Some(q) = &tf.quadratic {
             let v = q.values.clone();
             fits.push(curve("quadratic fit", (x0, x1), 0, false, |u| {
                 v[0] + v[1] * u + v[2] * u * u
@@ -63,7 +62,7 @@ pub(crate) fn trend_svg(parameter: Parameter, rows: &[TrendRow]) -> Result<Strin
         }
     }
     if parameter == Parameter::DensityRatio {
-        if let Ok(c) = kiln_fits::trends::abs_power(&x, &y) {
+        if let Some(c) = &tf.abs_power {
             let v = c.values.clone();
             fits.push(curve("D0 + a |x - 1|^b", (x0, x1), 0, false, |u| {
                 v[0] + v[1] * (u - 1.0).abs().powf(v[2])
@@ -126,6 +125,7 @@ pub(crate) fn across_runs_figures(
     parameter: Parameter,
     rows: &[TrendRow],
     micro: &[(f64, Option<MicroProfile>)],
+    tf: &TrendFits,
 ) -> Result<Vec<(String, String)>> {
     use plotters::prelude::SeriesLabelPosition as Pos;
     let mut figs = vec![];
@@ -202,12 +202,11 @@ pub(crate) fn across_runs_figures(
             markers: true,
             dashed: false,
         }];
-        let (x, y): (Vec<f64>, Vec<f64>) = dd.iter().copied().unzip();
         let (x0, x1) = (
-            x.iter().copied().fold(f64::INFINITY, f64::min),
-            x.iter().copied().fold(f64::NEG_INFINITY, f64::max),
+            dd.iter().map(|p| p.0).fold(f64::INFINITY, f64::min),
+            dd.iter().map(|p| p.0).fold(f64::NEG_INFINITY, f64::max),
         );
-        if let Ok(l) = kiln_fits::trends::line(&x, &y) {
+        if let Some(l) = &tf.delta_dm_line {
             series.push(Series {
                 label: "line fit".into(),
                 points: vec![
@@ -286,9 +285,7 @@ pub(crate) fn across_runs_figures(
             });
         }
         if rho {
-            let x: Vec<f64> = drift.iter().map(|r| (r.value - 1.0).abs()).collect();
-            let u: Vec<f64> = drift.iter().map(|r| r.u_exchange_cm_s.abs()).collect();
-            if let Ok(l) = kiln_fits::trends::through_origin(&x, &u) {
+            if let Some(l) = &tf.drift_through_origin {
                 let (lo, hi) = range(drift.iter().map(|r| r.value), false);
                 let k = l.values[0];
                 series.push(curve(
@@ -311,7 +308,12 @@ pub(crate) fn across_runs_figures(
         figs.push(("drift.svg".into(), format!("The drift amplitude at the interface against {parameter}: the exchange drift of the FV candidate with its standard error and the peak of the microscopic drift{}.", if rho { "; dashed, the hydrostatic picture |u| = K |rho/rho_l - 1| (Eq. pressure at one depth)" } else { "" })));
     }
     if rho {
-        figs.push(dep_rho_figure(dir, rows, "dep_rho.svg")?);
+        figs.push(dep_rho_figure(
+            dir,
+            rows,
+            tf.abs_power.as_ref(),
+            "dep_rho.svg",
+        )?);
     }
     Ok(figs)
 }
@@ -319,13 +321,17 @@ pub(crate) fn across_runs_figures(
 /// Fig. dep_rho as in the paper: (a) D against rho/rho_l with the inset
 /// near 1 and its fit D0 + a |x - 1|^b, (b) q at the end of each run beside
 /// the paper's q_inf.
-pub fn dep_rho_figure(dir: &Path, rows: &[TrendRow], file: &str) -> Result<(String, String)> {
+///
+/// `fit` is kiln's D0 + a |x - 1|^b through `rows` ([`TrendFits::abs_power`]).
+pub fn dep_rho_figure(
+    dir: &Path,
+    rows: &[TrendRow],
+    fit: Option<&kiln_fits::trends::Curve>,
+    file: &str,
+) -> Result<(String, String)> {
     use crate::figures::{panels_svg, Panel};
     use plotters::prelude::SeriesLabelPosition as Pos;
     let kiln_d: Vec<(f64, f64)> = rows.iter().map(|r| (r.value, r.d_cm2_s)).collect();
-    let x: Vec<f64> = rows.iter().map(|r| r.value).collect();
-    let y: Vec<f64> = rows.iter().map(|r| r.d_cm2_s).collect();
-    let fit = kiln_fits::trends::abs_power(&x, &y).ok();
     let d_series = |lo: f64, hi: f64, paper: &str, paper_fit: Option<&str>| {
         let inside = |p: &(f64, f64)| p.0 >= lo && p.0 <= hi;
         let mut s = vec![
@@ -368,7 +374,7 @@ pub fn dep_rho_figure(dir: &Path, rows: &[TrendRow], file: &str) -> Result<(Stri
         s
     };
     let (lo, hi) = range(
-        x.iter().copied().chain(
+        rows.iter().map(|r| r.value).chain(
             crate::paper::columns(crate::paper::FIG_DEP_RHO, 0, 1)
                 .iter()
                 .map(|p| p.0),
@@ -461,7 +467,7 @@ pub fn dep_rho_figure(dir: &Path, rows: &[TrendRow], file: &str) -> Result<(Stri
 /// (`dep_PARAMETER.svg`, returned first), q and the angle of repose
 /// against it, and the figures across runs; returns (file, caption) of each.
 pub fn draw(dir: &Path, g: &Gathered) -> Result<Vec<(String, String)>> {
-    let svg = trend_svg(g.parameter, &g.rows)?;
+    let svg = trend_svg(g.parameter, &g.rows, &g.fits)?;
     let name = format!("dep_{}.svg", g.parameter);
     write_svg(&dir.join(&name), &svg)?;
     let mut figs = vec![(name.clone(), format!("D of the reduced model against {} (points with standard errors), with the paper's digitized data where it has them.", g.parameter))];
@@ -505,7 +511,13 @@ pub fn draw(dir: &Path, g: &Gathered) -> Result<Vec<(String, String)>> {
         write_svg(&dir.join(&file), &chart_svg(&axes, &series, None)?)?;
         figs.push((file, caption));
     }
-    figs.extend(across_runs_figures(dir, g.parameter, &g.rows, &g.micro)?);
+    figs.extend(across_runs_figures(
+        dir,
+        g.parameter,
+        &g.rows,
+        &g.micro,
+        &g.fits,
+    )?);
     Ok(figs)
 }
 
@@ -537,7 +549,8 @@ mod tests {
                 )
             })
             .collect();
-        let figs = across_runs_figures(&dir, Parameter::DensityRatio, &rows, &micro).unwrap();
+        let tf = TrendFits::of(Parameter::DensityRatio, &rows);
+        let figs = across_runs_figures(&dir, Parameter::DensityRatio, &rows, &micro, &tf).unwrap();
         let names: Vec<&str> = figs.iter().map(|f| f.0.as_str()).collect();
         assert_eq!(
             names,
