@@ -332,9 +332,24 @@ struct Problem<'a> {
     spec: FvSpec,
     /// whether the internal coordinate is a logarithm
     log: Vec<bool>,
+    /// the slice centres, m, where the data are point values (empty otherwise)
+    centres: Vec<f64>,
 }
 
-impl Problem<'_> {
+impl<'a> Problem<'a> {
+    fn new(data: &'a SliceData, spec: FvSpec, log: Vec<bool>) -> Self {
+        let centres = match spec.sampling {
+            Sampling::PointValues => kiln_pde::grid::slice_centres(data.length_m, data.c[0].len()),
+            Sampling::SliceAverages => vec![],
+        };
+        Problem {
+            data,
+            spec,
+            log,
+            centres,
+        }
+    }
+
     fn profile(&self) -> DriftProfile {
         match self.spec.drift_width_m {
             None => DriftProfile::Uniform,
@@ -431,7 +446,7 @@ impl Problem<'_> {
         out.clear();
         let mut err = None;
         let sampling = self.spec.sampling;
-        let centres = kiln_pde::grid::slice_centres(self.data.length_m, slices);
+        let centres = &self.centres;
         s.run(&times, &mut |_, c| match sampling {
             Sampling::SliceAverages => match slice_average(&g, c, slices) {
                 Ok(v) => out.extend(v),
@@ -440,7 +455,7 @@ impl Problem<'_> {
             Sampling::PointValues => {
                 // linear interpolation between cell centres at each slice centre
                 let h = g.h();
-                for &z in &centres {
+                for &z in centres {
                     let x = ((z - g.z_min()) / h - 0.5).clamp(0.0, (g.cells - 1) as f64);
                     let i = (x.floor() as usize).min(g.cells.saturating_sub(2));
                     let f = x - i as f64;
@@ -569,11 +584,7 @@ pub fn predict(
             }
         })
         .collect();
-    let prob = Problem {
-        data: &data,
-        spec,
-        log,
-    };
+    let prob = Problem::new(&data, spec, log);
     let mut out = Vec::with_capacity(slices * times_s.len());
     prob.predict(&p, &mut out)?;
     Ok(out.chunks(slices).map(|r| r.to_vec()).collect())
@@ -615,11 +626,7 @@ fn fit_from(
         )));
     }
     let (names, log, p) = layout(&spec, d_start_cm2_s)?;
-    let prob = Problem {
-        data,
-        spec,
-        log: log.clone(),
-    };
+    let prob = Problem::new(data, spec, log.clone());
     let y: Vec<f64> = data.c.iter().flatten().copied().collect();
     let n = y.len();
     let k = p.len();

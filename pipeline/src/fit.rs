@@ -419,12 +419,19 @@ pub struct FitReport {
     pub window_stability: Option<StabilityRecord>,
     #[serde(skip)]
     lines: Vec<String>,
+    #[serde(skip)]
+    fitted: Profiles,
 }
 
 impl FitReport {
     /// The text report, a line each.
     pub fn text(&self) -> &[String] {
         &self.lines
+    }
+
+    /// The profiles the method fitted: those in the window, see [`windowed`].
+    pub fn fitted_profiles(&self) -> &Profiles {
+        &self.fitted
     }
 }
 
@@ -521,6 +528,7 @@ pub fn fit(p: &Profiles, req: &FitRequest) -> Result<FitReport> {
             depends_on_window: s.depends_on_window,
         }),
         lines,
+        fitted: p,
     })
 }
 

@@ -193,8 +193,11 @@ pub fn run(a: &Args) -> CmdResult {
     let p = Profiles::read(&a.profiles)?;
     let report = kiln_pipeline::fit::fit(&p, &req)?;
     if let Some(out) = &a.out {
-        let fitted = kiln_pipeline::fit::windowed(&p, &req)?;
-        let f = kiln_pipeline::process::fit_profiles(&fitted, report.data.length_cm, out)?;
+        let f = kiln_pipeline::process::fit_profiles(
+            report.fitted_profiles(),
+            report.data.length_cm,
+            out,
+        )?;
         eprintln!(
             "kiln fit: the reduced model ({}) in {}; predict with: kiln predict {} --until 600 --out DIR",
             f.model.describe(),

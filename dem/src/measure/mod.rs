@@ -313,7 +313,7 @@ impl Recorder {
         let l = sc.length_m;
         // Times rounded to the nanosecond: k dt is 0.5000000000000001 s.
         let t = round_ns(k as f64 * sc.dt_s);
-        let zc = |j: usize, n: usize| ((j as f64 + 0.5) * l / n as f64 - 0.5 * l) * 100.0;
+        let zc = |j: usize, n: usize| slices::centre_m(j, l, n) * 100.0;
         let mut buf = String::new();
         if k % self.profile_every == 0 {
             let n = sc.file.output.slices;
@@ -476,7 +476,7 @@ impl Recorder {
             let s = &self.state;
             let mut out = String::from("z_cm,angle_deg,std_deg,c,samples\n");
             for j in 0..n {
-                let z = ((j as f64 + 0.5) * l / n as f64 - 0.5 * l) * 100.0;
+                let z = slices::centre_m(j, l, n) * 100.0;
                 let cnt = s.angle_n.get(j).copied().unwrap_or(0);
                 let (m, sd, c) = if cnt > 0 {
                     let m = s.angle_sum[j] / cnt as f64;

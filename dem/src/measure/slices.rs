@@ -11,6 +11,12 @@ fn slice_of(z: f64, length_m: f64, slices: usize) -> usize {
     ((z / length_m * slices as f64).floor().max(0.0) as usize).min(slices - 1)
 }
 
+/// Centre of slice `j` of `slices` equal slices on `[-L/2, L/2]`, m:
+/// `z_j = (j + 1/2) L / n - L / 2`.
+pub fn centre_m(j: usize, length_m: f64, slices: usize) -> f64 {
+    (j as f64 + 0.5) * length_m / slices as f64 - 0.5 * length_m
+}
+
 /// C_k: the volume fraction of the tracer species (species 0) among the
 /// particles whose centres lie in axial slice k of `slices` equal slices of
 /// [0, L]; NaN for an empty slice.

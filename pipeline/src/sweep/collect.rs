@@ -10,42 +10,58 @@ use crate::input;
 use crate::model::CandidateName;
 use crate::run_dir::{file, RunDir, RunRecord};
 use kiln_fits::trends::Curve;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
-/// One row of trends.csv.
-#[derive(Debug, Clone, Serialize)]
+use super::trends_file::{
+    null_as_nan, CurveRecord, EnsembleRecord, FitsRecord, TrendsFile, TwoPointSlope, TRENDS_JSON,
+};
+
+/// One row of trends.csv and of trends.json's `rows` (a NaN is `null` there).
+#[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct TrendRow {
     /// The parameter's value.
     pub value: f64,
     /// D of the reduced model.
+    #[serde(deserialize_with = "null_as_nan")]
     pub d_cm2_s: f64,
     /// Its standard error.
+    #[serde(deserialize_with = "null_as_nan")]
     pub d_stderr_cm2_s: f64,
     /// t0.
+    #[serde(deserialize_with = "null_as_nan")]
     pub t0_s: f64,
     /// D by the paper's norm method.
+    #[serde(deserialize_with = "null_as_nan")]
     pub d_norm_cm2_s: f64,
     /// Radial segregation q at the end of the run (segregation.csv), NaN if not measured.
+    #[serde(deserialize_with = "null_as_nan")]
     pub q_final: f64,
     /// Dynamic angle of repose over the central slices (all but the three at
     /// each end, as the paper's 16 of 22), NaN if not measured.
+    #[serde(deserialize_with = "null_as_nan")]
     pub angle_central_deg: f64,
     /// D's standard error from the block bootstrap over time (NaN if none ran).
+    #[serde(deserialize_with = "null_as_nan")]
     pub d_bootstrap_stderr_cm2_s: f64,
     /// The candidate the point's prediction uses.
     pub selected: CandidateName,
     /// Amplitude of the exchange drift `u C (1 - C)` at the interface (the
     /// `constant+exchange` candidate), NaN if it was not fitted.
+    #[serde(deserialize_with = "null_as_nan")]
     pub u_exchange_cm_s: f64,
     /// Its standard error.
+    #[serde(deserialize_with = "null_as_nan")]
     pub u_exchange_stderr_cm_s: f64,
     /// The largest |v| of the microscopic drift over the slices of origin
     /// (all particles, Eq. drift, Fig. micro_3), NaN without trajectories.
+    #[serde(deserialize_with = "null_as_nan")]
     pub v_micro_peak_cm_s: f64,
     /// Delta D_m = max D_m(large) - max D_m(small) (Fig. delta_d), NaN without trajectories.
+    #[serde(deserialize_with = "null_as_nan")]
     pub delta_dm_cm2_s: f64,
     /// Depth of the bed at the drum's centre line from the fill fraction, cm
     /// (h_d of Eq. pressure), NaN when the scene gives particle counts.
+    #[serde(deserialize_with = "null_as_nan")]
     pub h_d_cm: f64,
 }
 
@@ -312,7 +328,7 @@ pub fn gather(dir: &Path) -> Result<Gathered> {
             unusable.iter().map(|r| r.value).collect::<Vec<_>>()
         ));
     }
-    let mut fits = serde_json::Map::new();
+    let mut fits = FitsRecord::default();
     // a seed is not a physical parameter: an ensemble has no trend to fit
     let trend = sw.parameter != Parameter::Seed;
     if trend && rows.len() == 2 {
@@ -337,7 +353,11 @@ pub fn gather(dir: &Path) -> Result<Gathered> {
                     String::new()
                 }
             ));
-            fits.insert("two_point_slope".into(), serde_json::json!({"slope": slope, "stderr": se, "bootstrap_stderr": boot.is_finite().then_some(boot)}));
+            fits.two_point_slope = Some(TwoPointSlope {
+                slope,
+                stderr: se,
+                bootstrap_stderr: boot.is_finite().then_some(boot),
+            });
         }
     }
     if trend && rows.len() >= 2 {
@@ -346,7 +366,7 @@ pub fn gather(dir: &Path) -> Result<Gathered> {
                 "D = {:.4} + {:.4} x (stderr {:.4}, {:.4})",
                 l.values[0], l.values[1], l.stderr[0], l.stderr[1]
             ));
-            fits.insert("line".into(), serde_json::json!({"names": l.names, "values": l.values, "stderr": l.stderr, "aic": l.aic}));
+            fits.line = Some(CurveRecord::from(l));
         }
         if sw.parameter == Parameter::OmegaRpm {
             if let Some(l) = &tf.through_origin {
@@ -355,7 +375,7 @@ pub fn gather(dir: &Path) -> Result<Gathered> {
                     l.values[0],
                     crate::paper::FIG_DEP_OMEGA_SLOPE
                 ));
-                fits.insert("through_origin".into(), serde_json::json!({"names": l.names, "values": l.values, "stderr": l.stderr, "aic": l.aic}));
+                fits.through_origin = Some(CurveRecord::from(l));
             }
         }
     }
@@ -374,7 +394,7 @@ pub fn gather(dir: &Path) -> Result<Gathered> {
                     ));
                 }
             }
-            fits.insert("quadratic".into(), serde_json::json!({"names": q.names, "values": q.values, "stderr": q.stderr, "aic": q.aic}));
+            fits.quadratic = Some(CurveRecord::from(q));
         }
         if sw.parameter == Parameter::DensityRatio {
             if let Some(c) = &tf.abs_power {
@@ -387,18 +407,21 @@ pub fn gather(dir: &Path) -> Result<Gathered> {
                         .collect::<Vec<_>>()
                         .join(", ")
                 ));
-                fits.insert("abs_power".into(), serde_json::json!({"names": c.names, "values": c.values, "stderr": c.stderr, "aic": c.aic}));
+                fits.abs_power = Some(CurveRecord::from(c));
             }
         }
     }
     across_runs(sw.parameter, &rows, &tf, &mut summary, &mut fits);
-    kiln_pde::file::write_atomic(
-        &dir.join("trends.json"),
-        serde_json::to_string_pretty(&serde_json::json!({"parameter": sw.parameter, "rows": rows, "fits": fits, "missing_points": missing}))
-            .expect("json")
-            .as_bytes(),
-    )
-    .map_err(|e| fail!("{e}"))?;
+    let record = TrendsFile {
+        parameter: sw.parameter,
+        rows,
+        fits,
+        missing_points: missing,
+    };
+    let text = serde_json::to_string_pretty(&record).map_err(|e| fail!("{TRENDS_JSON}: {e}"))?;
+    kiln_pde::file::write_atomic(&dir.join(TRENDS_JSON), text.as_bytes())
+        .map_err(|e| fail!("{e}"))?;
+    let rows = record.rows;
     Ok(Gathered {
         parameter: sw.parameter,
         rows,
@@ -406,11 +429,6 @@ pub fn gather(dir: &Path) -> Result<Gathered> {
         summary,
         fits: tf,
     })
-}
-
-/// A fitted curve as JSON.
-fn curve_json(c: &kiln_fits::trends::Curve) -> serde_json::Value {
-    serde_json::json!({"names": c.names, "values": c.values, "stderr": c.stderr, "aic": c.aic})
 }
 
 /// The trends that need more than D: the scatter of an ensemble over seeds,
@@ -422,7 +440,7 @@ pub(crate) fn across_runs(
     rows: &[TrendRow],
     tf: &TrendFits,
     summary: &mut Vec<String>,
-    fits: &mut serde_json::Map<String, serde_json::Value>,
+    fits: &mut FitsRecord,
 ) {
     let n = rows.len() as f64;
     if parameter == Parameter::Seed && rows.len() >= 2 {
@@ -442,10 +460,14 @@ pub(crate) fn across_runs(
             sd / jac,
             if boot.is_empty() { String::new() } else { format!(" and {:.1} times its block-bootstrap standard error ({boot_mean:.4})", sd / boot_mean) }
         ));
-        fits.insert(
-            "ensemble".into(),
-            serde_json::json!({"seeds": rows.len(), "d_mean_cm2_s": mean, "d_sd_cm2_s": sd, "d_mean_stderr_cm2_s": sd / n.sqrt(), "jacobian_stderr_mean_cm2_s": jac, "bootstrap_stderr_mean_cm2_s": if boot.is_empty() { None } else { Some(boot_mean) }}),
-        );
+        fits.ensemble = Some(EnsembleRecord {
+            seeds: rows.len(),
+            d_mean_cm2_s: mean,
+            d_sd_cm2_s: sd,
+            d_mean_stderr_cm2_s: sd / n.sqrt(),
+            jacobian_stderr_mean_cm2_s: jac,
+            bootstrap_stderr_mean_cm2_s: (!boot.is_empty()).then_some(boot_mean),
+        });
     }
     let dd: Vec<(f64, f64)> = rows
         .iter()
@@ -461,7 +483,7 @@ pub(crate) fn across_runs(
                 crate::paper::FIG_DELTA_DM_LINE.0,
                 crate::paper::FIG_DELTA_DM_LINE.1
             ));
-            fits.insert("delta_dm_line".into(), curve_json(l));
+            fits.delta_dm_line = Some(CurveRecord::from(l));
         }
     }
     if parameter != Parameter::DensityRatio {
@@ -481,7 +503,7 @@ pub(crate) fn across_runs(
             "drift: |u| = {:.4} (+- {:.4}) |rho/rho_l - 1| cm/s (exchange drift at the interface; the hydrostatic picture of Eq. pressure at one depth)",
             l.values[0], l.stderr[0]
         ));
-        fits.insert("drift_through_origin".into(), curve_json(l));
+        fits.drift_through_origin = Some(CurveRecord::from(l));
     }
     if pts.len() >= 3 {
         if let Ok(l) = kiln_fits::trends::line(&x, &u) {
@@ -489,7 +511,7 @@ pub(crate) fn across_runs(
                 "drift with an offset: |u| = {:.4} (+- {:.4}) + {:.4} (+- {:.4}) |rho/rho_l - 1| cm/s (the offset: a drift at equal densities, from the sizes alone)",
                 l.values[0], l.stderr[0], l.values[1], l.stderr[1]
             ));
-            fits.insert("drift_line".into(), curve_json(&l));
+            fits.drift_line = Some(CurveRecord::from(&l));
         }
     }
     let h: Vec<f64> = pts.iter().map(|r| r.h_d_cm * 1e-2).collect();
@@ -511,7 +533,7 @@ pub(crate) fn across_runs(
                 c.values[1] * 100.0,
                 c.stderr[1] * 100.0
             ));
-            fits.insert("drift_hydrostatic".into(), curve_json(&c));
+            fits.drift_hydrostatic = Some(CurveRecord::from(&c));
         }
     }
 }
@@ -565,15 +587,15 @@ pub(crate) mod tests {
                 )
             })
             .collect();
-        let (mut summary, mut fits) = (vec![], serde_json::Map::new());
+        let (mut summary, mut fits) = (vec![], FitsRecord::default());
         let tf = TrendFits::of(Parameter::DensityRatio, &rows);
         across_runs(Parameter::DensityRatio, &rows, &tf, &mut summary, &mut fits);
-        let v = |k: &str, i: usize| fits[k]["values"][i].as_f64().unwrap();
-        assert!((v("drift_line", 0) - 0.01).abs() < 1e-9);
-        assert!((v("drift_line", 1) - 0.05).abs() < 1e-9);
-        assert!((v("delta_dm_line", 1) - 0.04).abs() < 1e-9);
+        let drift = fits.drift_line.as_ref().unwrap();
+        assert!((drift.values[0] - 0.01).abs() < 1e-9);
+        assert!((drift.values[1] - 0.05).abs() < 1e-9);
+        assert!((fits.delta_dm_line.as_ref().unwrap().values[1] - 0.04).abs() < 1e-9);
         // one fill depth: the hydrostatic length c is said to be undetermined
-        assert!(!fits.contains_key("drift_hydrostatic"));
+        assert!(fits.drift_hydrostatic.is_none());
         assert!(summary.iter().any(|s| s.contains("several fill fractions")));
         // an ensemble over seeds: the scatter against one run's errors
         let seeds: Vec<TrendRow> = [0.030, 0.034, 0.038, 0.042]
@@ -581,13 +603,13 @@ pub(crate) mod tests {
             .enumerate()
             .map(|(k, &d)| row(k as f64, d, f64::NAN, f64::NAN))
             .collect();
-        let (mut summary, mut fits) = (vec![], serde_json::Map::new());
+        let (mut summary, mut fits) = (vec![], FitsRecord::default());
         let tf = TrendFits::of(Parameter::Seed, &seeds);
         across_runs(Parameter::Seed, &seeds, &tf, &mut summary, &mut fits);
-        let e = &fits["ensemble"];
-        let sd = e["d_sd_cm2_s"].as_f64().unwrap();
+        let e = fits.ensemble.as_ref().unwrap();
+        let sd = e.d_sd_cm2_s;
         assert!((sd - 0.005163977794943222).abs() < 1e-12, "{sd}");
-        assert!((e["d_mean_cm2_s"].as_f64().unwrap() - 0.036).abs() < 1e-12);
+        assert!((e.d_mean_cm2_s - 0.036).abs() < 1e-12);
         assert!(summary[0].contains("times one run's Jacobian"));
     }
 }

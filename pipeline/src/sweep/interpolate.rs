@@ -3,39 +3,17 @@
 
 use std::path::Path;
 
-use serde::Deserialize;
-
-use super::file::{Parameter, SweepFile};
+use super::file::SweepFile;
+use super::trends_file::TrendsFile;
 use crate::error::Result;
 use crate::input;
 use crate::model::{CandidateName, ReducedModel};
 use crate::run_dir::file;
 
-/// What `kiln predict --at` reads of trends.json: the parameter and the
-/// points' values (the rest is for readers).
-#[derive(Deserialize)]
-struct Trends {
-    parameter: Parameter,
-    rows: Vec<TrendValue>,
-}
-
-#[derive(Deserialize)]
-struct TrendValue {
-    value: f64,
-}
-
 /// The reduced model between the points of a collected sweep: D and t0
 /// linear between the two fitted points around `x` (an error outside them).
 pub fn interpolate(dir: &Path, x: f64) -> Result<ReducedModel> {
-    let path = dir.join("trends.json");
-    let text = std::fs::read_to_string(&path).map_err(|_| {
-        input(format!(
-            "{}: no trends.json (run kiln sweep --collect first)",
-            dir.display()
-        ))
-    })?;
-    let sw: Trends = serde_json::from_str(&text)
-        .map_err(|e| input(format!("{}: not a kiln trends.json: {e}", path.display())))?;
+    let sw = TrendsFile::read(dir)?;
     let param = sw.parameter;
     let mut pts: Vec<(f64, usize)> = sw
         .rows

@@ -28,13 +28,15 @@
 //! One file a job: [`mod@file`] (the sweep file and each point's scene),
 //! [`mod@run`] (the points, in parallel and in shards), [`mod@collect`] (the
 //! points' fitted values and the trends, as data), [`render`] (their
-//! figures) and [`interpolate`] (a model between fitted points).
+//! figures), [`trends_file`] (trends.json, typed) and [`interpolate`] (a
+//! model between fitted points).
 
 pub mod collect;
 pub mod file;
 pub mod interpolate;
 pub mod render;
 pub mod run;
+pub mod trends_file;
 
 pub use collect::{gather, Gathered, TrendRow};
 pub use file::{Parameter, Shard, SweepFile};
