@@ -5,6 +5,9 @@
 use std::path::PathBuf;
 use std::process::Command;
 
+#[path = "common/svg_check.rs"]
+mod svg_check;
+
 fn kiln() -> Command {
     Command::new(env!("CARGO_BIN_EXE_kiln"))
 }
@@ -224,6 +227,8 @@ fn demo_quick_writes_parsable_figures() {
             "{f} should show the paper's points"
         );
     }
+    // issue 22: no legend over data, no legend entry without data, no identifier
+    svg_check::assert_figures_read_well(&dir);
     let md = std::fs::read_to_string(dir.join("demo.md")).unwrap();
     assert!(md.contains("0.0557"), "{md}");
     // issue 22: the index links its sub-pages, and every link resolves

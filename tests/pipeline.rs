@@ -6,6 +6,9 @@
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
+#[path = "common/svg_check.rs"]
+mod svg_check;
+
 fn kiln() -> Command {
     Command::new(env!("CARGO_BIN_EXE_kiln"))
 }
@@ -182,15 +185,23 @@ fn a_tiny_scene_goes_through_dem_fit_prediction_and_figures() {
         );
         assert!(out.join(name).exists(), "{name} missing");
     }
-    // issue 22: the page opens with the one D to report, its interval and window
-    let first = html.split("<li>").nth(1).unwrap_or_default();
+    // issue 22: the page opens with a table whose first row is the one D
+    // to report, its interval and window
+    let table = html
+        .split("<table class=\"estimates\">")
+        .nth(1)
+        .unwrap_or_default();
+    let first = table.split("<tr>").nth(2).unwrap_or_default();
     assert!(
-        first.starts_with("D to report:")
+        html.find("<table").unwrap_or(usize::MAX) < html.find("<ul>").unwrap_or(0)
+            && first.starts_with("<td>D to report</td>")
             && first.contains("95 % interval")
             && first.contains("fitted on"),
         "{first}"
     );
     renders_in_chromium(&out.join("index.html"), html.matches("<img ").count());
+    // issue 22: no legend over data, no legend entry without data, no identifier
+    svg_check::assert_figures_read_well(&out);
     let run: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("run.json")).unwrap()).unwrap();
     assert!(run["pipeline"]["command"]
@@ -404,6 +415,7 @@ fn a_sweep_runs_in_shards_resumes_and_collects_a_trend() {
         .output()
         .unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    svg_check::assert_figures_read_well(&out);
     let trends = std::fs::read_to_string(out.join("trends.csv")).unwrap();
     assert_eq!(trends.lines().count(), 3, "{trends}");
     for line in trends.lines().skip(1) {
@@ -474,4 +486,40 @@ fn a_sweep_runs_in_shards_resumes_and_collects_a_trend() {
         .unwrap();
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains("parameter"));
+}
+
+/// Every folder of SVGs under `root`, itself included.
+fn svg_folders(root: &Path) -> Vec<PathBuf> {
+    let mut out = vec![];
+    let mut todo = vec![root.to_path_buf()];
+    while let Some(d) = todo.pop() {
+        let mut has_svg = false;
+        for e in std::fs::read_dir(&d).unwrap() {
+            let p = e.unwrap().path();
+            if p.is_dir() {
+                todo.push(p);
+            } else if p.extension().is_some_and(|x| x == "svg") {
+                has_svg = true;
+            }
+        }
+        if has_svg {
+            out.push(d);
+        }
+    }
+    out
+}
+
+#[test]
+fn the_committed_figures_read_well() {
+    // issue 22: what a reader opens is what `kiln demo` and `kiln figures`
+    // wrote into the repository; the same checks as on fresh outputs
+    let repo = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let folders: Vec<PathBuf> = ["figures", "results"]
+        .iter()
+        .flat_map(|d| svg_folders(&repo.join(d)))
+        .collect();
+    assert!(folders.len() >= 8, "{folders:?}");
+    for f in folders {
+        svg_check::assert_figures_read_well(&f);
+    }
 }

@@ -329,9 +329,25 @@ pub fn run(out: &Path, quick: bool, dem: bool, obs: &mut dyn Observer) -> Result
     .filter(|(f, _)| out.join(f).exists())
     .map(|(f, t)| (f.to_string(), t.to_string()))
     .collect();
+    // the estimates of the runs this page links: the paper's scene first
+    let mut estimates = vec![];
+    for (dir, scene, papers) in [
+        ("paper_run", "the paper's scene", true),
+        ("run", "the demo scene", false),
+    ] {
+        if let Ok(m) =
+            crate::model::ReducedModel::read(&out.join(dir).join(crate::run_dir::file::MODEL))
+        {
+            for mut r in m.estimates(papers) {
+                r[0] = format!("{scene} ({dir}/): {}", r[0]);
+                estimates.push(r);
+            }
+        }
+    }
     crate::report::index_html_linked(
         out,
         "kiln demo",
+        &estimates,
         &[
             "kiln's demonstration: the paper's problem solved exactly and by kiln-pde, its figures redrawn from their digitized data, and DEM runs through the pipeline (the sweeps are a small drum, a demonstration of the machinery, not the paper's scale).".into(),
         ],

@@ -133,31 +133,65 @@ pub fn from_csv(path: &Path) -> Result<MicroTables> {
 
 /// Figs. micro_1 (D_m) and micro_3 (v) per slice of origin, and Delta D_m
 /// (Fig. delta_d) when the tables have `small` and `large`.
-pub fn figures(t: &MicroTables, length_cm: f64) -> Result<([String; 2], f64)> {
+pub fn figures(
+    t: &MicroTables,
+    length_cm: f64,
+    papers_rho: Option<f64>,
+) -> Result<([String; 2], f64)> {
     use kiln_fits::micro;
     let (mut dm_series, mut v_series) = (vec![], vec![]);
     for (n, (name, m)) in t.names.iter().zip(&t.per).enumerate() {
-        let pts = |f: &dyn Fn(&micro::SliceMicro) -> f64| -> Vec<(f64, f64)> {
+        // (value, its standard error) per slice with particles
+        let pts = |f: &dyn Fn(&micro::SliceMicro) -> (f64, f64)| -> (Vec<(f64, f64)>, Vec<f64>) {
             m.iter()
                 .zip(&t.z_cm)
-                .filter(|(s, _)| s.particles > 1 && f(s).is_finite())
-                .map(|(s, &z)| (z, f(s)))
-                .collect()
+                .filter(|(s, _)| s.particles > 1 && f(s).0.is_finite())
+                .map(|(s, &z)| ((z, f(s).0), f(s).1))
+                .unzip()
         };
+        let (dm, dm_err) = pts(&|s| (s.dm * 1e4, s.dm_stderr * 1e4));
+        let (v, v_err) = pts(&|s| (s.v * 1e2, s.v_stderr * 1e2));
         dm_series.push(crate::figures::Series {
             label: format!("{name} particles"),
-            points: pts(&|s| s.dm * 1e4),
+            points: dm,
             colour: n,
             markers: true,
             dashed: false,
+            y_err: dm_err.iter().map(|&e| (e, e)).collect(),
         });
         v_series.push(crate::figures::Series {
             label: format!("{name} particles"),
-            points: pts(&|s| s.v * 1e2),
+            points: v,
             colour: n,
             markers: true,
             dashed: false,
+            y_err: v_err.iter().map(|&e| (e, e)).collect(),
         });
+    }
+    // on the paper's drum, its all-particle curves at the two density
+    // ratios nearest this run's (the paper has none at 0.82)
+    if let Some(rho) = papers_rho {
+        for (k, name) in crate::paper::micro_series_around(rho)
+            .into_iter()
+            .enumerate()
+        {
+            for (series, csv, fig) in [
+                (&mut dm_series, crate::paper::FIG_MICRO_DM_A, "micro_1(a)"),
+                (&mut v_series, crate::paper::FIG_MICRO_DRIFT_A, "micro_3(a)"),
+            ] {
+                series.push(crate::figures::Series {
+                    label: format!(
+                        "the paper, Fig. {fig}, rho/rho_l = {} (this run: {rho:.2})",
+                        name.trim_end_matches(".0")
+                    ),
+                    points: crate::paper::series_of(csv, name),
+                    colour: 4 + k,
+                    markers: false,
+                    dashed: true,
+                    y_err: vec![],
+                });
+            }
+        }
     }
     let of = |name: &str| t.names.iter().position(|n| n == name).map(|k| &t.per[k]);
     let ddm = match (of("large"), of("small")) {
@@ -170,7 +204,7 @@ pub fn figures(t: &MicroTables, length_cm: f64) -> Result<([String; 2], f64)> {
         x_label: "z of the slice of origin (cm), interface at 0".into(),
         y_label: y.into(),
         x: (-h, h),
-        y: crate::figures::range(s.iter().flat_map(|s| s.points.iter().map(|p| p.1)), false),
+        y: crate::figures::range(s.iter().flat_map(crate::figures::Series::y_extent), false),
         log_x: false,
         log_y: false,
         legend: plotters::prelude::SeriesLabelPosition::UpperRight,

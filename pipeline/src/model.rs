@@ -190,6 +190,16 @@ impl CandidateName {
         }
     }
 
+    /// The candidate in words, for figures and pages.
+    pub fn words(self) -> &'static str {
+        match self {
+            CandidateName::Constant => "constant D",
+            CandidateName::Linear => "linear D(C) = D0 + D1 C",
+            CandidateName::ConstantExchange => "constant D with an exchange drift u C (1 - C)",
+            CandidateName::ConstantAdvective => "constant D with an advective drift v",
+        }
+    }
+
     /// The candidate of a name, None for another name.
     pub fn parse(s: &str) -> Option<CandidateName> {
         CandidateName::ALL.into_iter().find(|c| c.name() == s)
@@ -211,6 +221,39 @@ impl std::fmt::Display for CandidateName {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.write_str(self.name())
     }
+}
+
+/// The norm method's line `||A(t)||^2 / ||A(0)||^2 = a + b sqrt(t)`
+/// (Eq. short_t on the squared norm), fitted on `window_s`.
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct NormLine {
+    /// a.
+    pub intercept: f64,
+    /// b, 1/sqrt(s).
+    pub slope_per_sqrt_s: f64,
+    /// The times fitted, s.
+    pub window_s: (f64, f64),
+}
+
+/// A parameter's key in model.json as a symbol and a unit: `d0_cm2_s` is
+/// (`D0`, `cm^2/s`), `u_cm_s` (`u`, `cm/s`), `t0_s` (`t0`, `s`).
+pub fn typeset_parameter(key: &str) -> (String, &'static str) {
+    for (suffix, unit) in [
+        ("_cm2_s", "cm^2/s"),
+        ("_cm_s", "cm/s"),
+        ("_s", "s"),
+        ("_cm", "cm"),
+    ] {
+        if let Some(stem) = key.strip_suffix(suffix) {
+            let symbol = match stem.strip_prefix('d') {
+                Some(rest) if unit == "cm^2/s" => format!("D{rest}"),
+                _ => stem.to_string(),
+            };
+            return (symbol, unit);
+        }
+    }
+    (key.to_string(), "")
 }
 
 fn constant_name() -> CandidateName {
@@ -235,6 +278,9 @@ pub struct ReducedModel {
     pub t0_s: Estimate,
     /// The paper's norm method on the same data (for comparison).
     pub d_norm_cm2_s: Option<Estimate>,
+    /// The norm method's fitted line and its window (Fig. sigma draws it).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub norm_line: Option<NormLine>,
     /// Method of the model's D.
     pub method: String,
     /// Data fitted: first and last time.
@@ -314,6 +360,14 @@ impl ReducedModel {
             .as_ref()
             .and_then(|f| norm::calibrated(&data, f, Sampling::SliceAverages).ok());
         let d_norm = calibrated.map(|(d, se)| Estimate::new(d * 1e4, se * 1e4));
+        let norm_line = nf
+            .as_ref()
+            .filter(|_| calibrated.is_some())
+            .map(|f| NormLine {
+                intercept: f.line.intercept,
+                slope_per_sqrt_s: f.line.slope,
+                window_s: f.window_s,
+            });
         // the norm method's D as the first guess (kiln-fits' one policy)
         let start = fv::d_start_m2_s(calibrated.map(|(d, _)| d));
         let spec = fv::FvSpec {
@@ -448,6 +502,7 @@ impl ReducedModel {
             d_cm2_s: d_est,
             t0_s: t0_est,
             d_norm_cm2_s: d_norm,
+            norm_line,
             method: "fv (kiln-pde finite volumes, Levenberg-Marquardt, t0 fitted)".into(),
             data_t_s: (
                 *sub.times_s.first().unwrap_or(&0.0),
@@ -470,6 +525,36 @@ impl ReducedModel {
         self.candidates.iter().find(|c| c.name == self.selected)
     }
 
+    /// The selected candidate's parameters, typeset for figures' legends
+    /// (`D = 0.0318 cm^2/s, u = -0.0366 cm/s, t0 = -0.07 s`); its form in
+    /// words is [`CandidateName::words`].
+    pub fn parameters_typeset(&self) -> String {
+        match self.selected_candidate() {
+            None => format!(
+                "D = {:.4} cm^2/s, t0 = {:.2} s",
+                self.d_cm2_s.value, self.t0_s.value
+            ),
+            Some(c) => c
+                .parameters
+                .iter()
+                .map(|p| {
+                    let (symbol, unit) = typeset_parameter(&p.name);
+                    let digits = if unit == "s" { 2 } else { 4 };
+                    let space = if unit.is_empty() { "" } else { " " };
+                    format!("{symbol} = {:.digits$}{space}{unit}", p.value)
+                })
+                .collect::<Vec<_>>()
+                .join(", "),
+        }
+    }
+
+    /// The selected candidate in words with its parameters, typeset
+    /// (`constant D with an exchange drift u C (1 - C): D = 0.0318 cm^2/s,
+    /// ...`), for captions.
+    pub fn describe_typeset(&self) -> String {
+        format!("{}: {}", self.selected.words(), self.parameters_typeset())
+    }
+
     /// A one-line description of the model the prediction uses.
     pub fn describe(&self) -> String {
         match self.selected_candidate() {
@@ -488,34 +573,61 @@ impl ReducedModel {
         }
     }
 
-    /// The one D a report opens with: the constant D with its 95 %
-    /// interval (the bootstrap's where it ran), its method and window, and
-    /// the norm method's beside it (issue 22: a run page gave three or four
-    /// D, none marked as the one to report, without a window).
-    pub fn headline(&self) -> String {
+    /// The table a report opens with: (estimate, value, how and on what
+    /// window), the one D to report first, then what the paper states (on
+    /// the paper's own run, `papers_run`), then the other estimates.
+    pub fn estimates(&self, papers_run: bool) -> Vec<[String; 3]> {
         let d = self.d_cm2_s;
         let (se, kind) = match d.bootstrap_stderr {
             Some(b) if b.is_finite() && b > 0.0 => (b, "block bootstrap over time"),
             _ => (d.stderr, "Jacobian"),
         };
-        let norm = self
-            .d_norm_cm2_s
-            .map(|n| {
-                format!(
-                    "; the paper's norm method on the same data: {:.4} +- {:.4}",
-                    n.value, n.stderr
-                )
-            })
-            .unwrap_or_default();
-        format!(
-            "D to report: {:.4} cm^2/s, 95 % interval {:.4} to {:.4} ({kind}), the constant D of {}, fitted on {} to {} s (a constant D depends on its window where mixing slows: see kiln fit's diagnostics){norm}",
-            d.value,
-            (d.value - 1.96 * se).max(0.0),
-            d.value + 1.96 * se,
-            self.method,
-            self.data_t_s.0,
-            self.data_t_s.1
-        )
+        let mut rows = vec![[
+            "D to report".to_string(),
+            format!(
+                "{:.4} cm^2/s, 95 % interval {:.4} to {:.4} ({kind})",
+                d.value,
+                (d.value - 1.96 * se).max(0.0),
+                d.value + 1.96 * se
+            ),
+            format!(
+                "constant D, {}, fitted on {} to {} s (a constant D depends on its window where mixing slows: see kiln fit's diagnostics)",
+                self.method, self.data_t_s.0, self.data_t_s.1
+            ),
+        ]];
+        if papers_run {
+            rows.push([
+                "the paper states".into(),
+                format!("{} +- 0.002 cm^2/s", crate::paper::PAPER_D_CM2_S),
+                "the norm method on its Fig. sigma, one run".into(),
+            ]);
+        }
+        if let Some(n) = self.d_norm_cm2_s {
+            rows.push([
+                "the paper's norm method".into(),
+                format!("{:.4} +- {:.4} cm^2/s", n.value, n.stderr),
+                match &self.norm_line {
+                    Some(l) => format!(
+                        "Eq. short_t on ||A||^2, bias-calibrated, fitted on {} to {} s",
+                        l.window_s.0, l.window_s.1
+                    ),
+                    None => "Eq. short_t on ||A||^2, bias-calibrated".into(),
+                },
+            ]);
+        }
+        rows.push([
+            "the prediction's model".into(),
+            self.parameters_typeset(),
+            format!(
+                "{}, chosen by {}",
+                self.selected.words(),
+                self.selection
+                    .as_ref()
+                    .map(|s| s.criterion.as_str())
+                    .unwrap_or("AIC")
+            ),
+        ]);
+        rows
     }
 
     /// Two lines for a report: the constant model with its errors, and the
@@ -554,7 +666,7 @@ impl ReducedModel {
                     .collect::<Vec<_>>()
                     .join("; "),
                 self.selected,
-                self.describe(),
+                self.parameters_typeset(),
                 match &self.selection {
                     Some(Selection {
                         criterion,

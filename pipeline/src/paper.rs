@@ -73,3 +73,35 @@ pub fn series_of(csv: &str, series: &str) -> Vec<(f64, f64)> {
         })
         .collect()
 }
+
+/// Whether `scene` is the paper's drum and mixture (R = 3.5 cm, L = 7 cm,
+/// 2 mm and 3 mm spheres), and its density ratio rho/rho_l if so: the
+/// paper's micro figures compare runs of this drum at several ratios.
+pub fn papers_drum(scene: &kiln_dem::scene::SceneFile) -> Option<f64> {
+    let close = |a: f64, b: f64| (a - b).abs() <= 1e-6 * b.abs().max(1.0);
+    let d = &scene.drum;
+    let sp = &scene.species;
+    (close(d.radius_mm, 35.0)
+        && close(d.length_mm, 70.0)
+        && sp.len() == 2
+        && close(sp[0].diameter_mm, 2.0)
+        && close(sp[1].diameter_mm, 3.0))
+    .then(|| sp[0].density_kg_m3 / sp[1].density_kg_m3)
+}
+
+/// Whether `scene` is the run of the paper's Figs. conc_t, profile and
+/// sigma: its drum at 15 rpm, rho/rho_l = 0.82, mu = 0.2 for both species.
+pub fn papers_run(scene: &kiln_dem::scene::SceneFile) -> bool {
+    papers_drum(scene).is_some_and(|rho| (rho - 0.82).abs() < 0.005)
+        && (scene.drum.omega_rpm - 15.0).abs() < 1e-9
+        && scene.species.iter().all(|s| (s.mu - 0.2).abs() < 1e-9)
+}
+
+/// The two of the paper's Fig. micro_1(a)/micro_3(a) density ratios (0.5,
+/// 1, 2, 4) nearest `rho`, as the series names of their CSVs.
+pub fn micro_series_around(rho: f64) -> Vec<&'static str> {
+    let all = [(0.5, "0.5"), (1.0, "1.0"), (2.0, "2.0"), (4.0, "4.0")];
+    let mut by: Vec<(f64, &str)> = all.iter().map(|&(r, n)| ((r - rho).abs(), n)).collect();
+    by.sort_by(|a, b| a.0.total_cmp(&b.0));
+    by.into_iter().take(2).map(|p| p.1).collect()
+}

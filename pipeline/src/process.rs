@@ -123,7 +123,8 @@ pub fn process(dir: &RunDir, opts: &ProcessOptions) -> Result<Processed> {
         figs.push((name.to_string(), caption));
         Ok(())
     };
-    for (name, caption, svg) in data_figures(&p, &m, length_cm) {
+    let papers_run = crate::paper::papers_run(&run.scene);
+    for (name, caption, svg) in data_figures(&p, &m, length_cm, papers_run) {
         put(name, caption, svg)?;
     }
     if dir.angles_mean().exists() {
@@ -215,7 +216,7 @@ pub fn process(dir: &RunDir, opts: &ProcessOptions) -> Result<Processed> {
         None
     };
     if let Some(t) = tables {
-        let ([dm, v], ddm) = micro::figures(&t, length_cm)?;
+        let ([dm, v], ddm) = micro::figures(&t, length_cm, crate::paper::papers_drum(&run.scene))?;
         put(
             "micro_dm.svg",
             format!(
@@ -277,7 +278,6 @@ pub fn process(dir: &RunDir, opts: &ProcessOptions) -> Result<Processed> {
     figs.push(("prediction_conc_t.svg".into(), pred_caption));
     let [model_line, candidates_line] = m.summary();
     let mut summary = vec![
-        m.headline(),
         format!(
             "{} particles, {} s of rotation, {:.0} s of wall time{} ({:.2e} particle-steps/s{})",
             run.particles,
@@ -301,7 +301,13 @@ pub fn process(dir: &RunDir, opts: &ProcessOptions) -> Result<Processed> {
             r.t1_s, r.t2_s, r.rms_error, r.max_error, r.dem_wall_saved_s
         ));
     }
-    crate::report::index_html(dir.path(), "kiln run", &summary, &figs)?;
+    crate::report::index_html_with_estimates(
+        dir.path(),
+        "kiln run",
+        &m.estimates(papers_run),
+        &summary,
+        &figs,
+    )?;
     stages.done(Stage::Index);
     Ok(Processed {
         figures: figs,
@@ -330,12 +336,15 @@ fn fit_full(p: &Profiles, length_cm: f64) -> Result<ReducedModel> {
 /// The figures of the profiles and the model fitted to them: C(z, t)
 /// (Fig. conc_t), the profiles with the model (Fig. profile), the norm of
 /// Eq. (sigma) (Fig. sigma) and, where it can be measured, the interface's
-/// growth, as (file, caption, SVG).
+/// growth, as (file, caption, SVG); on the paper's own run (`papers_run`)
+/// beside the paper's data.
 fn data_figures(
     p: &Profiles,
     m: &ReducedModel,
     length_cm: f64,
+    papers_run: bool,
 ) -> Vec<(&'static str, String, Result<String>)> {
+    let paper = |s: &'static str| if papers_run { s } else { "" };
     let mut figs = vec![
         (
             "conc_t.svg",
@@ -345,20 +354,23 @@ fn data_figures(
         (
             "profile.svg",
             format!(
-                "DEM slice concentrations and the fitted reduced model ({}) at four times; shaded, the area between the last DEM profile and 1/2 on the small particles' side, whose square integral is ||A||^2 (Fig. profile).",
-                m.describe()
+                "DEM slice concentrations and the fitted reduced model ({}) at four times{}; shaded, the area between the last DEM profile and 1/2 on the small particles' side, whose square integral is ||A||^2 (Fig. profile).",
+                m.describe_typeset(),
+                paper(" and at 10 s beside the paper's profile at 10 s")
             ),
-            figures::run::profiles_svg(p, m),
+            figures::run::profiles_svg(p, m, papers_run),
         ),
         (
             "sigma.svg",
             format!(
-                "||A||^2 of the DEM against sqrt(t), and of the model (Fig. sigma). The paper's norm method gives D = {}.",
+                "||A(t)|| / ||A(0)|| of the DEM against sqrt(t) in the paper's normalisation (Fig. sigma), the reduced model's ({}), and the norm method's line (Eq. short_t on the squared norm, bias-calibrated) over its window: D = {}{}.",
+                m.describe_typeset(),
                 m.d_norm_cm2_s
                     .map(|e| format!("{:.4} +- {:.4} cm^2/s", e.value, e.stderr))
-                    .unwrap_or_else(|| "nothing (no linear window)".into())
+                    .unwrap_or_else(|| "none (no linear window)".into()),
+                paper("; black, the paper's points and its linear fit, from which its text states D = 0.022 +- 0.002 cm^2/s")
             ),
-            figures::run::sigma_svg(p, m),
+            figures::run::sigma_svg(p, m, papers_run),
         ),
     ];
     figs.extend(growth_figure(p, m, length_cm));
@@ -417,7 +429,7 @@ pub fn fit_profiles(p: &Profiles, length_cm: f64, out: &Path) -> Result<FittedPr
     let m = fit_full(p, length_cm)?;
     m.write(&out.join(crate::run_dir::file::MODEL))?;
     let mut figs = vec![];
-    for (name, caption, svg) in data_figures(p, &m, length_cm) {
+    for (name, caption, svg) in data_figures(p, &m, length_cm, false) {
         write_svg(&out.join(name), &svg?)?;
         figs.push((
             name.to_string(),
@@ -434,9 +446,14 @@ pub fn fit_profiles(p: &Profiles, length_cm: f64, out: &Path) -> Result<FittedPr
         m.slices,
         m.length_cm
     )];
-    summary.insert(0, m.headline());
     summary.extend(m.summary());
-    crate::report::index_html(out, "kiln fit", &summary, &figs)?;
+    crate::report::index_html_with_estimates(
+        out,
+        "kiln fit",
+        &m.estimates(false),
+        &summary,
+        &figs,
+    )?;
     Ok(FittedProfiles {
         model: m,
         figures: figs,

@@ -13,26 +13,14 @@ use kiln_fits::trends;
 
 /// The paper's points (markers) and their error bars (columns 2 and 3, where the CSV has them).
 fn points_with_bars(csv: &str, label: &str, colour: usize) -> Vec<Series> {
-    let pts = paper::columns(csv, 0, 1);
-    let lo = paper::columns(csv, 0, 2);
-    let hi = paper::columns(csv, 0, 3);
-    let mut s = vec![Series {
+    vec![Series {
         label: label.into(),
-        points: pts,
+        points: paper::columns(csv, 0, 1),
         colour,
         markers: true,
-        dashed: false,
-    }];
-    for (a, b) in lo.iter().zip(&hi) {
-        s.push(Series {
-            label: String::new(),
-            points: vec![*a, (a.0, b.1)],
-            colour,
-            markers: false,
-            dashed: false,
-        });
+        ..Series::default()
     }
-    s
+    .with_interval(paper::columns(csv, 2, 3))]
 }
 
 /// Writes the paper's trend figures into `out`; returns (file, caption).
@@ -47,27 +35,27 @@ pub fn paper_figures(out: &Path) -> Result<Vec<(String, String)>> {
     if let Ok(l) = trends::line(&x, &y) {
         let v = l.values.clone();
         s.push(curve(
-            &format!("kiln-fits line: D = {:.4} + {:.4} mu", v[0], v[1]),
+            &format!(
+                "kiln-fits line: D = {:.4} {} mu (cm^2/s)",
+                v[0],
+                crate::figures::signed_term(v[1])
+            ),
             span,
             2,
             false,
             |u| v[0] + v[1] * u,
         ));
     }
-    write_svg(
-        &out.join("fig_dep_mu.svg"),
-        &chart_svg(
-            &axes(
-                "D against mu (Fig. dep_mu)",
-                "mu of the small particles",
-                "D (cm^2/s)",
-                &s,
-                Pos::UpperLeft,
-            ),
-            &s,
-            None,
-        )?,
-    )?;
+    let mut a = axes(
+        "D against mu (Fig. dep_mu)",
+        "mu of the small particles",
+        "D (cm^2/s)",
+        &s,
+        Pos::UpperLeft,
+    );
+    // from zero, as the paper's
+    a.y.0 = a.y.0.min(0.0);
+    write_svg(&out.join("fig_dep_mu.svg"), &chart_svg(&a, &s, None)?)?;
     figs.push(("fig_dep_mu.svg".into(), "The paper's Fig. dep_mu (digitized, with its error bars): D against the small particles' friction, with kiln-fits' line through it.".into()));
 
     // Fig. diff_omega
@@ -144,7 +132,11 @@ pub fn paper_figures(out: &Path) -> Result<Vec<(String, String)>> {
     if let Ok(l) = trends::line(&x, &y) {
         let v = l.values.clone();
         s.push(curve(
-            &format!("kiln-fits line: {:.4} + {:.4} rho/rho_l", v[0], v[1]),
+            &format!(
+                "kiln-fits line: {:.4} {} rho/rho_l (cm^2/s)",
+                v[0],
+                crate::figures::signed_term(v[1])
+            ),
             (0.0, 4.49),
             2,
             false,
@@ -179,8 +171,8 @@ pub fn paper_figures(out: &Path) -> Result<Vec<(String, String)>> {
                 let pts = paper::series_of(csv, name);
                 let label = if *name == "unary" { "unary".to_string() } else { format!("rho/rho_l = {name}") };
                 [
-                    Series { label, points: pts.clone(), colour: k, markers: true, dashed: false },
-                    Series { label: String::new(), points: pts, colour: k, markers: false, dashed: false },
+                    Series { label, points: pts.clone(), colour: k, markers: true, dashed: false , y_err: vec![] },
+                    Series { label: String::new(), points: pts, colour: k, markers: false, dashed: false , y_err: vec![] },
                 ]
             })
             .collect();

@@ -20,6 +20,7 @@ pub fn svg(
             colour: 6,
             markers: false,
             dashed: false,
+            y_err: vec![],
         },
         Series {
             label: "steady state C = 1/2".into(),
@@ -27,6 +28,7 @@ pub fn svg(
             colour: 6,
             markers: false,
             dashed: true,
+            y_err: vec![],
         },
     ];
     for (k, (label, z, c)) in profiles.iter().enumerate() {
@@ -36,6 +38,7 @@ pub fn svg(
             colour: k,
             markers: false,
             dashed: false,
+            y_err: vec![],
         });
     }
     if !paper.is_empty() {
@@ -45,6 +48,7 @@ pub fn svg(
             colour: 6,
             markers: true,
             dashed: false,
+            y_err: vec![],
         });
     }
     let mut shade = vec![];

@@ -1,6 +1,7 @@
 //! The figures of a kiln run: from the DEM's files and the reduced model.
 
 use crate::error::Result;
+use kiln_pde::exact::norm;
 use kiln_pde::file::Profiles;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
@@ -91,14 +92,23 @@ pub fn conc_t_svg(p: &Profiles, length_cm: f64) -> Result<String> {
     Ok(svg)
 }
 
-/// Fig. sigma for the run: ||A||^2 of the DEM against sqrt(t), with the model's.
-pub fn sigma_svg(p: &Profiles, m: &ReducedModel) -> Result<String> {
-    let dz = m.length_cm / m.slices as f64;
+/// Fig. sigma for the run, in the paper's normalisation: `||A(t)|| /
+/// ||A(0)||` of the DEM against sqrt(t); the norm method's fitted line
+/// (Eq. short_t on the squared norm, `ratio^2 = a + b sqrt(t)`) over its
+/// window with its D; the reduced model's; and on the paper's own run
+/// (`papers_run`) the paper's points and its dotted linear fit.
+pub fn sigma_svg(p: &Profiles, m: &ReducedModel, papers_run: bool) -> Result<String> {
+    let l_m = m.length_cm * 1e-2;
+    let a0 = match p.times_s.iter().position(|&t| t == 0.0) {
+        Some(k) => norm::norm_sq_of_profile(l_m, &p.c[k]),
+        None => norm::norm_sq_initial(l_m),
+    };
+    let ratio = |c: &[f64]| (norm::norm_sq_of_profile(l_m, c) / a0).sqrt();
     let dem: Vec<(f64, f64)> = p
         .times_s
         .iter()
         .zip(&p.c)
-        .map(|(&t, c)| (t.sqrt(), norm2(c, dz)))
+        .map(|(&t, c)| (t.sqrt(), ratio(c)))
         .collect();
     let t_max = *p.times_s.last().unwrap_or(&1.0);
     let ts: Vec<f64> = (0..=100).map(|k| t_max * k as f64 / 100.0).collect();
@@ -107,44 +117,91 @@ pub fn sigma_svg(p: &Profiles, m: &ReducedModel) -> Result<String> {
         .map(|cs| {
             ts.iter()
                 .zip(cs)
-                .map(|(t, c)| (t.sqrt(), norm2(&c, dz)))
+                .map(|(t, c)| (t.sqrt(), ratio(&c)))
                 .collect()
         })
         .unwrap_or_default();
-    let series = vec![
-        Series {
-            label: "DEM (slices)".into(),
-            points: dem.clone(),
-            colour: 0,
-            markers: true,
-            dashed: false,
-        },
-        Series {
-            label: format!("model: {}", m.describe()),
-            points: model.clone(),
-            colour: 1,
+    let mut series = vec![Series {
+        label: "DEM (slices)".into(),
+        points: dem.clone(),
+        colour: 0,
+        markers: true,
+        ..Series::default()
+    }];
+    if let (Some(l), Some(d)) = (&m.norm_line, m.d_norm_cm2_s) {
+        let (s0, s1) = (l.window_s.0.sqrt(), l.window_s.1.sqrt());
+        series.push(Series {
+            label: format!(
+                "norm method on t = {:.1} to {:.1} s: D = {:.4} +- {:.4} cm^2/s",
+                l.window_s.0, l.window_s.1, d.value, d.stderr
+            ),
+            points: (0..=60)
+                .map(|i| s0 + (s1 - s0) * i as f64 / 60.0)
+                .map(|x| (x, (l.intercept + l.slope_per_sqrt_s * x).max(0.0).sqrt()))
+                .collect(),
+            colour: 2,
             markers: false,
-            dashed: false,
-        },
-    ];
+            ..Series::default()
+        });
+    }
+    series.push(Series {
+        label: format!("reduced model: {}", m.parameters_typeset()),
+        points: model,
+        colour: 1,
+        markers: false,
+        ..Series::default()
+    });
+    if papers_run {
+        series.push(Series {
+            label: "the paper, Fig. sigma (digitized)".into(),
+            points: crate::paper::columns(crate::paper::FIG_SIGMA, 0, 2),
+            colour: 6,
+            markers: true,
+            ..Series::default()
+        });
+        series.push(Series {
+            label: format!(
+                "the paper's linear fit (its text: D = {} +- 0.002 cm^2/s)",
+                crate::paper::PAPER_D_CM2_S
+            ),
+            points: vec![(0.377, 0.996), (7.497, 0.230)],
+            colour: 6,
+            markers: false,
+            dashed: true,
+            ..Series::default()
+        });
+    }
+    let x_max = if papers_run {
+        t_max.sqrt().max(7.6)
+    } else {
+        t_max.sqrt()
+    };
     let axes = Axes {
-        title: "||A||^2 against sqrt(t) (Fig. sigma)".into(),
+        title: "||A(t)|| / ||A(0)|| against sqrt(t) (Fig. sigma)".into(),
         x_label: "sqrt(t) (s^1/2)".into(),
-        y_label: "||A||^2 (cm)".into(),
-        x: (0.0, t_max.sqrt() * 1.02),
-        y: range(dem.iter().chain(&model).map(|p| p.1), false),
+        y_label: "||A(t)|| / ||A(0)||".into(),
+        x: (0.0, x_max * 1.02),
+        y: (0.0, 1.05),
         log_x: false,
         log_y: false,
-        legend: SeriesLabelPosition::UpperRight,
+        legend: SeriesLabelPosition::LowerLeft,
     };
     chart_svg(&axes, &series, None)
 }
 
 /// DEM profiles (markers) and the model's (lines) at a few times (Fig. profile).
-pub fn profiles_svg(p: &Profiles, m: &ReducedModel) -> Result<String> {
+/// On the paper's own run (`papers_run`) the DEM profile nearest t = 10 s
+/// is among them, beside the paper's Fig. profile at 10 s.
+pub fn profiles_svg(p: &Profiles, m: &ReducedModel, papers_run: bool) -> Result<String> {
     let nt = p.times_s.len();
+    let near_10 = (0..nt).min_by(|&a, &b| {
+        (p.times_s[a] - 10.0)
+            .abs()
+            .total_cmp(&(p.times_s[b] - 10.0).abs())
+    });
     let picks: Vec<usize> = [0, nt / 3, 2 * nt / 3, nt - 1]
         .into_iter()
+        .chain(near_10.filter(|_| papers_run))
         .filter(|&k| k < nt)
         .collect::<std::collections::BTreeSet<_>>()
         .into_iter()
@@ -153,24 +210,35 @@ pub fn profiles_svg(p: &Profiles, m: &ReducedModel) -> Result<String> {
     for (n, &k) in picks.iter().enumerate() {
         let t = p.times_s[k];
         series.push(Series {
-            label: format!("DEM t = {t} s"),
+            label: format!("t = {t} s"),
             points: p.z_cm.iter().copied().zip(p.c[k].iter().copied()).collect(),
             colour: n,
             markers: true,
             dashed: false,
+            y_err: vec![],
         });
         let c = m.predict(t)?;
         series.push(Series {
-            label: format!("model t = {t} s"),
+            label: String::new(),
             points: p.z_cm.iter().copied().zip(c).collect(),
             colour: n,
             markers: false,
             dashed: false,
+            y_err: vec![],
+        });
+    }
+    if papers_run {
+        series.push(Series {
+            label: "the paper, Fig. profile, t = 10 s (digitized)".into(),
+            points: crate::paper::columns(crate::paper::FIG_PROFILE_T10, 0, 1),
+            colour: 6,
+            markers: true,
+            ..Series::default()
         });
     }
     let h = 0.5 * m.length_cm;
     let axes = Axes {
-        title: "Profiles: DEM and the fitted model, ||A|| of the last shaded (Fig. profile)".into(),
+        title: "DEM profiles (markers), the fitted model (lines) (Fig. profile)".into(),
         x_label: "z (cm), interface at 0".into(),
         y_label: "C, volume fraction of small particles".into(),
         x: (-h, h),
@@ -206,6 +274,7 @@ pub fn angles_svg(rows: &[(f64, f64, f64, f64)], length_cm: f64) -> Result<Strin
             colour: 0,
             markers: true,
             dashed: false,
+            y_err: vec![],
         },
         Series {
             label: "mean - std".into(),
@@ -213,6 +282,7 @@ pub fn angles_svg(rows: &[(f64, f64, f64, f64)], length_cm: f64) -> Result<Strin
             colour: 5,
             markers: false,
             dashed: true,
+            y_err: vec![],
         },
         Series {
             label: "mean + std".into(),
@@ -220,6 +290,7 @@ pub fn angles_svg(rows: &[(f64, f64, f64, f64)], length_cm: f64) -> Result<Strin
             colour: 5,
             markers: false,
             dashed: true,
+            y_err: vec![],
         },
     ];
     let h = 0.5 * length_cm;
@@ -315,6 +386,7 @@ pub fn energy_svg(rows: &[(f64, f64, f64)]) -> Result<String> {
             colour: 0,
             markers: false,
             dashed: false,
+            y_err: vec![],
         },
         Series {
             label: "rotational".into(),
@@ -322,6 +394,7 @@ pub fn energy_svg(rows: &[(f64, f64, f64)]) -> Result<String> {
             colour: 1,
             markers: false,
             dashed: false,
+            y_err: vec![],
         },
     ];
     let axes = Axes {
@@ -351,6 +424,7 @@ pub fn mixing_svg(pr: &Prediction, dem: &Profiles) -> Result<String> {
             colour: 1,
             markers: false,
             dashed: false,
+            y_err: vec![],
         },
         Series {
             label: "DEM".into(),
@@ -363,6 +437,7 @@ pub fn mixing_svg(pr: &Prediction, dem: &Profiles) -> Result<String> {
             colour: 0,
             markers: true,
             dashed: false,
+            y_err: vec![],
         },
     ];
     if let Some(sp) = &pr.spread {
@@ -380,6 +455,7 @@ pub fn mixing_svg(pr: &Prediction, dem: &Profiles) -> Result<String> {
                 colour: 1,
                 markers: false,
                 dashed: true,
+                y_err: vec![],
             });
         }
     }
@@ -395,6 +471,7 @@ pub fn mixing_svg(pr: &Prediction, dem: &Profiles) -> Result<String> {
             colour: 6,
             markers: false,
             dashed: true,
+            y_err: vec![],
         });
     }
     let axes = Axes {
@@ -422,6 +499,7 @@ pub fn savings_svg(rows: &[SavingRow]) -> Result<String> {
             colour: 0,
             markers: true,
             dashed: false,
+            y_err: vec![],
         },
         Series {
             label: "largest error".into(),
@@ -432,6 +510,7 @@ pub fn savings_svg(rows: &[SavingRow]) -> Result<String> {
             colour: 1,
             markers: true,
             dashed: false,
+            y_err: vec![],
         },
     ];
     let axes = Axes {
@@ -466,6 +545,7 @@ pub fn growth_svg(g: &[kiln_fits::growth::WindowGrowth], d_model_cm2_s: f64) -> 
                 colour: 0,
                 markers: false,
                 dashed: false,
+                y_err: vec![],
             });
             s.push(Series {
                 label: String::new(),
@@ -473,6 +553,7 @@ pub fn growth_svg(g: &[kiln_fits::growth::WindowGrowth], d_model_cm2_s: f64) -> 
                 colour: 0,
                 markers: false,
                 dashed: false,
+                y_err: vec![],
             });
         }
         s
@@ -486,6 +567,7 @@ pub fn growth_svg(g: &[kiln_fits::growth::WindowGrowth], d_model_cm2_s: f64) -> 
             colour: 0,
             markers: true,
             dashed: false,
+            y_err: vec![],
         },
         Series {
             label: "normal diffusion, alpha = 1".into(),
@@ -493,6 +575,7 @@ pub fn growth_svg(g: &[kiln_fits::growth::WindowGrowth], d_model_cm2_s: f64) -> 
             colour: 1,
             markers: false,
             dashed: true,
+            y_err: vec![],
         },
     ];
     a.extend(bars(&|w| (w.alpha, w.alpha_stderr)));
@@ -503,6 +586,7 @@ pub fn growth_svg(g: &[kiln_fits::growth::WindowGrowth], d_model_cm2_s: f64) -> 
             colour: 0,
             markers: true,
             dashed: false,
+            y_err: vec![],
         },
         Series {
             label: "the reduced model's constant D".into(),
@@ -510,6 +594,7 @@ pub fn growth_svg(g: &[kiln_fits::growth::WindowGrowth], d_model_cm2_s: f64) -> 
             colour: 1,
             markers: false,
             dashed: true,
+            y_err: vec![],
         },
     ];
     d.extend(bars(&|w| {

@@ -24,13 +24,15 @@ pub fn svg(length_m: f64, ds_m2_s: &[f64], t_max_s: f64, paper: &[(f64, f64)]) -
             colour: 2 * k,
             markers: false,
             dashed: false,
+            y_err: vec![],
         });
         series.push(Series {
-            label: format!("exact ||A||/||A0||, D = {dcm:.3} cm^2/s (dashed)"),
+            label: format!("exact ||A||/||A0||, D = {dcm:.3} cm^2/s"),
             points: pts.iter().map(|&(x, y)| (x, y.sqrt())).collect(),
             colour: 2 * k,
             markers: false,
             dashed: true,
+            y_err: vec![],
         });
         let short: Vec<(f64, f64)> = (0..=50)
             .map(|i| {
@@ -40,11 +42,12 @@ pub fn svg(length_m: f64, ds_m2_s: &[f64], t_max_s: f64, paper: &[(f64, f64)]) -
             .filter(|p| p.1 > 0.0)
             .collect();
         series.push(Series {
-            label: format!("Eq. (short_t) for ||A||^2, D = {dcm:.3} cm^2/s (dashed)"),
+            label: format!("Eq. (short_t) for ||A||^2, D = {dcm:.3} cm^2/s"),
             points: short,
             colour: 2 * k + 1,
             markers: false,
             dashed: true,
+            y_err: vec![],
         });
     }
     if !paper.is_empty() {
@@ -54,6 +57,7 @@ pub fn svg(length_m: f64, ds_m2_s: &[f64], t_max_s: f64, paper: &[(f64, f64)]) -
             colour: 6,
             markers: true,
             dashed: false,
+            y_err: vec![],
         });
     }
     chart_svg(

@@ -27,6 +27,7 @@ fn markers_and_line(label: String, points: Vec<(f64, f64)>, colour: usize) -> [S
             colour,
             markers: true,
             dashed: false,
+            y_err: vec![],
         },
         Series {
             label: String::new(),
@@ -34,6 +35,7 @@ fn markers_and_line(label: String, points: Vec<(f64, f64)>, colour: usize) -> [S
             colour,
             markers: false,
             dashed: false,
+            y_err: vec![],
         },
     ]
 }
@@ -156,6 +158,7 @@ pub fn terms_svg(rows: &[TermsRow]) -> Result<String> {
                 colour: k,
                 markers: false,
                 dashed,
+                y_err: vec![],
             });
         }
     }

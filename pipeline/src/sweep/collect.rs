@@ -316,15 +316,26 @@ pub fn gather(dir: &Path) -> Result<Gathered> {
     }
     let tf = TrendFits::of(sw.parameter, &rows);
     let mut summary = vec![format!(
-        "{} points of {} collected; missing: {:?}",
+        "{} points of {} collected{}",
         rows.len() + unusable.len(),
         sw.values.len(),
-        missing
+        if missing.is_empty() {
+            String::new()
+        } else {
+            format!(
+                "; without a model.json yet: {}",
+                missing
+                    .iter()
+                    .map(|k| format!("point_{k:03}"))
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            )
+        }
     )];
     if !unusable.is_empty() {
         summary.push(format!(
             "left out of the trends, their D not determined by their data: {} = {:?}",
-            sw.parameter,
+            sw.parameter.symbol(),
             unusable.iter().map(|r| r.value).collect::<Vec<_>>()
         ));
     }
@@ -343,9 +354,9 @@ pub fn gather(dir: &Path) -> Result<Gathered> {
             // correlation in time that the Jacobian's do not
             let boot = a.d_bootstrap_stderr_cm2_s.hypot(b.d_bootstrap_stderr_cm2_s) / dx.abs();
             summary.push(format!(
-                "two points: dD/d{} = {slope:.4} cm^2/s per unit of {}, +- {se:.4} from the points' Jacobian standard errors ({:.1} of them from zero){}",
-                sw.parameter,
-                sw.parameter,
+                "two points: dD/d{} = {slope:.4} cm^2/s {}, +- {se:.4} from the points' Jacobian standard errors ({:.1} of them from zero){}",
+                sw.parameter.symbol(),
+                sw.parameter.per_unit(),
                 slope.abs() / se,
                 if boot.is_finite() {
                     format!(", +- {boot:.4} from their block-bootstrap errors ({:.1} of them from zero)", slope.abs() / boot)
@@ -363,8 +374,12 @@ pub fn gather(dir: &Path) -> Result<Gathered> {
     if trend && rows.len() >= 2 {
         if let Some(l) = &tf.line {
             summary.push(format!(
-                "D = {:.4} + {:.4} x (stderr {:.4}, {:.4})",
-                l.values[0], l.values[1], l.stderr[0], l.stderr[1]
+                "D = {:.4} {} {} cm^2/s (standard errors {:.4}, {:.4})",
+                l.values[0],
+                crate::figures::signed_term(l.values[1]),
+                sw.parameter.symbol(),
+                l.stderr[0],
+                l.stderr[1]
             ));
             fits.line = Some(CurveRecord::from(l));
         }
@@ -398,14 +413,10 @@ pub fn gather(dir: &Path) -> Result<Gathered> {
         }
         if sw.parameter == Parameter::DensityRatio {
             if let Some(c) = &tf.abs_power {
+                let v = &c.values;
                 summary.push(format!(
-                    "D = {} (the paper's inset form D0 + a |rho/rho_l - 1|^b)",
-                    c.names
-                        .iter()
-                        .zip(&c.values)
-                        .map(|(n, v)| format!("{n} {v:.4}"))
-                        .collect::<Vec<_>>()
-                        .join(", ")
+                    "D = D0 + a |rho/rho_l - 1|^b (the paper's inset form) with D0 = {:.4} cm^2/s, a = {:.4} cm^2/s, b = {:.2}",
+                    v[0], v[1], v[2]
                 ));
                 fits.abs_power = Some(CurveRecord::from(c));
             }
@@ -477,11 +488,12 @@ pub(crate) fn across_runs(
     if dd.len() >= 3 && parameter != Parameter::Seed {
         if let Some(l) = &tf.delta_dm_line {
             summary.push(format!(
-                "Delta D_m = {:.4} + {:.4} x cm^2/s (Fig. delta_d; the paper's line for the density ratio: {:.4} + {:.4} x)",
+                "Delta D_m = {:.4} {} {} cm^2/s (Fig. delta_d; the paper's line for the density ratio: {:.4} {} rho/rho_l)",
                 l.values[0],
-                l.values[1],
+                crate::figures::signed_term(l.values[1]),
+                parameter.symbol(),
                 crate::paper::FIG_DELTA_DM_LINE.0,
-                crate::paper::FIG_DELTA_DM_LINE.1
+                crate::figures::signed_term(crate::paper::FIG_DELTA_DM_LINE.1)
             ));
             fits.delta_dm_line = Some(CurveRecord::from(l));
         }
@@ -508,8 +520,11 @@ pub(crate) fn across_runs(
     if pts.len() >= 3 {
         if let Ok(l) = kiln_fits::trends::line(&x, &u) {
             summary.push(format!(
-                "drift with an offset: |u| = {:.4} (+- {:.4}) + {:.4} (+- {:.4}) |rho/rho_l - 1| cm/s (the offset: a drift at equal densities, from the sizes alone)",
-                l.values[0], l.stderr[0], l.values[1], l.stderr[1]
+                "drift with an offset: |u| = {:.4} (+- {:.4}) {} (+- {:.4}) |rho/rho_l - 1| cm/s (the offset: a drift at equal densities, from the sizes alone)",
+                l.values[0],
+                l.stderr[0],
+                crate::figures::signed_term(l.values[1]),
+                l.stderr[1]
             ));
             fits.drift_line = Some(CurveRecord::from(&l));
         }

@@ -74,6 +74,47 @@ impl Parameter {
         }
     }
 
+    /// The parameter as figures and pages name it, typeset with its unit.
+    pub fn label(self) -> &'static str {
+        match self {
+            Parameter::Mu => "mu of the small particles",
+            Parameter::OmegaRpm => "Omega (rpm)",
+            Parameter::DensityRatio => "rho/rho_l",
+            Parameter::FillFraction => "fill fraction",
+            Parameter::Seed => "seed",
+        }
+    }
+
+    /// The parameter's symbol in a formula (`D = a + b Omega`).
+    pub fn symbol(self) -> &'static str {
+        match self {
+            Parameter::Mu => "mu",
+            Parameter::OmegaRpm => "Omega",
+            Parameter::DensityRatio => "rho/rho_l",
+            Parameter::FillFraction => "fill fraction",
+            Parameter::Seed => "seed",
+        }
+    }
+
+    /// "per rpm", or "per unit of mu" where the parameter has no unit.
+    pub fn per_unit(self) -> String {
+        match self {
+            Parameter::OmegaRpm => "per rpm".into(),
+            p => format!("per unit of {}", p.symbol()),
+        }
+    }
+
+    /// One value of the parameter as a legend names it (`Omega = 30 rpm`).
+    pub fn value_label(self, v: f64) -> String {
+        match self {
+            Parameter::Mu => format!("mu = {v}"),
+            Parameter::OmegaRpm => format!("Omega = {v} rpm"),
+            Parameter::DensityRatio => format!("rho/rho_l = {v}"),
+            Parameter::FillFraction => format!("fill fraction = {v}"),
+            Parameter::Seed => format!("seed {v}"),
+        }
+    }
+
     /// Whether the points share one settled bed (the fill's particles do
     /// not change with the parameter).
     pub fn shares_settled_bed(self) -> bool {

@@ -17,20 +17,9 @@ pub(crate) fn trend_svg(parameter: Parameter, rows: &[TrendRow], tf: &TrendFits)
         points: rows.iter().map(|r| (r.value, r.d_cm2_s)).collect(),
         colour: 0,
         markers: true,
-        dashed: false,
-    }];
-    for r in rows {
-        series.push(Series {
-            label: String::new(),
-            points: vec![
-                (r.value, r.d_cm2_s - r.d_stderr_cm2_s),
-                (r.value, r.d_cm2_s + r.d_stderr_cm2_s),
-            ],
-            colour: 0,
-            markers: false,
-            dashed: false,
-        });
+        ..Series::default()
     }
+    .with_errors(rows.iter().map(|r| r.d_stderr_cm2_s))];
     // The fitted trends, drawn over the swept range.
     let (x0, x1) = rows
         .iter()
@@ -64,7 +53,7 @@ pub(crate) fn trend_svg(parameter: Parameter, rows: &[TrendRow], tf: &TrendFits)
     if parameter == Parameter::DensityRatio {
         if let Some(c) = &tf.abs_power {
             let v = c.values.clone();
-            fits.push(curve("D0 + a |x - 1|^b", (x0, x1), 0, false, |u| {
+            fits.push(curve("D0 + a |rho/rho_l - 1|^b", (x0, x1), 0, false, |u| {
                 v[0] + v[1] * (u - 1.0).abs().powf(v[2])
             }));
         }
@@ -73,45 +62,45 @@ pub(crate) fn trend_svg(parameter: Parameter, rows: &[TrendRow], tf: &TrendFits)
         f.colour = 2 + k;
         series.push(f);
     }
-    let (paper, x_label, fig) = match parameter {
-        Parameter::Mu => (
-            crate::paper::FIG_DEP_MU,
-            "mu of the small particles",
-            "Fig. dep_mu",
-        ),
-        Parameter::OmegaRpm => (
-            crate::paper::FIG_DEP_OMEGA,
-            "Omega (rpm)",
-            "Fig. diff_omega",
-        ),
-        Parameter::DensityRatio => (crate::paper::FIG_DEP_RHO, "rho / rho_l", "Fig. dep_rho"),
-        Parameter::FillFraction | Parameter::Seed => {
-            ("", "fill fraction", "no figure in the paper")
-        }
+    let (paper, fig) = match parameter {
+        Parameter::Mu => (crate::paper::FIG_DEP_MU, "Fig. dep_mu"),
+        Parameter::OmegaRpm => (crate::paper::FIG_DEP_OMEGA, "Fig. diff_omega"),
+        Parameter::DensityRatio => (crate::paper::FIG_DEP_RHO, "Fig. dep_rho"),
+        Parameter::FillFraction | Parameter::Seed => ("", "no figure in the paper"),
     };
+    let x_label = parameter.label();
     let pts = crate::paper::columns(paper, 0, 1);
     if !pts.is_empty() {
-        series.push(Series {
-            label: format!("the paper ({fig}, digitized)"),
-            points: pts.clone(),
-            colour: 1,
-            markers: true,
-            dashed: false,
-        });
+        series.push(
+            Series {
+                label: format!("the paper ({fig}, digitized)"),
+                points: pts.clone(),
+                colour: 1,
+                markers: true,
+                ..Series::default()
+            }
+            .with_interval(crate::paper::columns(paper, 2, 3)),
+        );
     }
     let xs = rows.iter().map(|r| r.value).chain(pts.iter().map(|p| p.0));
-    let ys = rows
-        .iter()
-        .flat_map(|r| [r.d_cm2_s - r.d_stderr_cm2_s, r.d_cm2_s + r.d_stderr_cm2_s])
-        .chain(pts.iter().map(|p| p.1));
+    let ys: Vec<f64> = series.iter().flat_map(Series::y_extent).collect();
+    // a log axis where D spans more than a decade (kiln's 0.03 beside the
+    // paper's 1.3 at rho/rho_l = 0.1); otherwise from zero, as the paper's
+    let log_y = crate::figures::spans_decades(&ys);
+    let y = if log_y {
+        range(ys.iter().copied(), true)
+    } else {
+        let r = range(ys.iter().copied(), false);
+        (r.0.min(0.0), r.1)
+    };
     let axes = Axes {
-        title: format!("D against {parameter} ({fig})"),
+        title: format!("D against {} ({fig})", parameter.label()),
         x_label: x_label.into(),
         y_label: "D (cm^2/s)".into(),
         x: range(xs, false),
-        y: range(ys, false),
+        y,
         log_x: false,
-        log_y: false,
+        log_y,
         legend: plotters::prelude::SeriesLabelPosition::UpperLeft,
     };
     chart_svg(&axes, &series, None).context("trend figure")
@@ -142,7 +131,7 @@ pub(crate) fn across_runs_figures(
                 "D_m (cm^2/s)",
                 crate::paper::FIG_MICRO_DM_A,
                 (|m: &MicroProfile| m.dm_cm2_s.clone()) as fn(&MicroProfile) -> Vec<f64>,
-                format!("Microscopic D_m of all particles per slice of origin for each {parameter} (lines){}.", if rho { ", with the paper's Fig. micro_1(a) (markers)" } else { "" }),
+                format!("Microscopic D_m of all particles per slice of origin for each {} (lines){}.", parameter.label(), if rho { ", with the paper's Fig. micro_1(a) (markers)" } else { "" }),
             ),
             (
                 "micro_3.svg",
@@ -150,18 +139,19 @@ pub(crate) fn across_runs_figures(
                 "v (cm/s)",
                 crate::paper::FIG_MICRO_DRIFT_A,
                 (|m: &MicroProfile| m.v_cm_s.clone()) as fn(&MicroProfile) -> Vec<f64>,
-                format!("Microscopic drift velocity v of all particles per slice of origin for each {parameter} (lines){}.", if rho { ", with the paper's Fig. micro_3(a) (markers)" } else { "" }),
+                format!("Microscopic drift velocity v of all particles per slice of origin for each {} (lines){}.", parameter.label(), if rho { ", with the paper's Fig. micro_3(a) (markers)" } else { "" }),
             ),
         ] {
             let mut series: Vec<Series> = have
                 .iter()
                 .enumerate()
                 .map(|(k, (v, m))| Series {
-                    label: format!("kiln, {parameter} = {v}"),
+                    label: format!("kiln, {}", parameter.value_label(*v)),
                     points: m.z_cm.iter().copied().zip(get(m)).collect(),
                     colour: k,
                     markers: false,
                     dashed: false,
+                    y_err: vec![],
                 })
                 .collect();
             if rho {
@@ -180,6 +170,7 @@ pub(crate) fn across_runs_figures(
                             colour,
                             markers: true,
                             dashed: false,
+                            y_err: vec![],
                         });
                     }
                 }
@@ -201,6 +192,7 @@ pub(crate) fn across_runs_figures(
             colour: 0,
             markers: true,
             dashed: false,
+            y_err: vec![],
         }];
         let (x0, x1) = (
             dd.iter().map(|p| p.0).fold(f64::INFINITY, f64::min),
@@ -216,6 +208,7 @@ pub(crate) fn across_runs_figures(
                 colour: 2,
                 markers: false,
                 dashed: false,
+                y_err: vec![],
             });
         }
         if rho {
@@ -226,6 +219,7 @@ pub(crate) fn across_runs_figures(
                 colour: 1,
                 markers: true,
                 dashed: false,
+                y_err: vec![],
             });
             series.push(Series {
                 label: "the paper's line".into(),
@@ -233,17 +227,18 @@ pub(crate) fn across_runs_figures(
                 colour: 1,
                 markers: false,
                 dashed: true,
+                y_err: vec![],
             });
         }
         let axes = axes_around(
-            format!("Delta D_m against {parameter} (Fig. delta_d)"),
-            parameter.name(),
+            format!("Delta D_m against {} (Fig. delta_d)", parameter.label()),
+            parameter.label(),
             "max D_m(large) - max D_m(small) (cm^2/s)",
             &series,
             Pos::UpperLeft,
         );
         write_svg(&dir.join("delta_d.svg"), &chart_svg(&axes, &series, None)?)?;
-        figs.push(("delta_d.svg".into(), format!("Delta D_m = max D_m(large) - max D_m(small) against {parameter}, with a line fit{} (Fig. delta_d).", if rho { " and the paper's data and line" } else { "" })));
+        figs.push(("delta_d.svg".into(), format!("Delta D_m = max D_m(large) - max D_m(small) against {}, with a line fit{} (Fig. delta_d).", parameter.label(), if rho { " and the paper's data and line" } else { "" })));
     }
     let drift: Vec<&TrendRow> = rows
         .iter()
@@ -260,6 +255,10 @@ pub(crate) fn across_runs_figures(
                 colour: 0,
                 markers: true,
                 dashed: false,
+                y_err: drift
+                    .iter()
+                    .map(|r| (r.u_exchange_stderr_cm_s, r.u_exchange_stderr_cm_s))
+                    .collect(),
             },
             Series {
                 label: "largest |v| of the microscopic drift (Eq. drift)".into(),
@@ -270,20 +269,9 @@ pub(crate) fn across_runs_figures(
                 colour: 1,
                 markers: true,
                 dashed: false,
+                y_err: vec![],
             },
         ];
-        for r in &drift {
-            series.push(Series {
-                label: String::new(),
-                points: vec![
-                    (r.value, r.u_exchange_cm_s.abs() - r.u_exchange_stderr_cm_s),
-                    (r.value, r.u_exchange_cm_s.abs() + r.u_exchange_stderr_cm_s),
-                ],
-                colour: 0,
-                markers: false,
-                dashed: false,
-            });
-        }
         if rho {
             if let Some(l) = &tf.drift_through_origin {
                 let (lo, hi) = range(drift.iter().map(|r| r.value), false);
@@ -298,14 +286,14 @@ pub(crate) fn across_runs_figures(
             }
         }
         let axes = axes_around(
-            format!("Drift amplitude against {parameter}"),
-            parameter.name(),
+            format!("Drift amplitude against {}", parameter.label()),
+            parameter.label(),
             "drift (cm/s)",
             &series,
             Pos::UpperLeft,
         );
         write_svg(&dir.join("drift.svg"), &chart_svg(&axes, &series, None)?)?;
-        figs.push(("drift.svg".into(), format!("The drift amplitude at the interface against {parameter}: the exchange drift of the FV candidate with its standard error and the peak of the microscopic drift{}.", if rho { "; dashed, the hydrostatic picture |u| = K |rho/rho_l - 1| (Eq. pressure at one depth)" } else { "" })));
+        figs.push(("drift.svg".into(), format!("The drift amplitude at the interface against {}: the exchange drift of the FV candidate with its standard error and the peak of the microscopic drift{}.", parameter.label(), if rho { "; dashed, the hydrostatic picture |u| = K |rho/rho_l - 1| (Eq. pressure at one depth)" } else { "" })));
     }
     if rho {
         figs.push(dep_rho_figure(
@@ -331,44 +319,54 @@ pub fn dep_rho_figure(
 ) -> Result<(String, String)> {
     use crate::figures::{panels_svg, Panel};
     use plotters::prelude::SeriesLabelPosition as Pos;
-    let kiln_d: Vec<(f64, f64)> = rows.iter().map(|r| (r.value, r.d_cm2_s)).collect();
     let d_series = |lo: f64, hi: f64, paper: &str, paper_fit: Option<&str>| {
-        let inside = |p: &(f64, f64)| p.0 >= lo && p.0 <= hi;
+        let inside = |x: f64| x >= lo && x <= hi;
+        let kiln: Vec<&TrendRow> = rows.iter().filter(|r| inside(r.value)).collect();
+        type Pairs = Vec<(f64, f64)>;
+        let (pts, lo_hi): (Pairs, Pairs) = crate::paper::columns(paper, 0, 1)
+            .into_iter()
+            .zip(crate::paper::columns(paper, 2, 3))
+            .filter(|(p, _)| inside(p.0))
+            .unzip();
         let mut s = vec![
             Series {
                 label: "kiln".into(),
-                points: kiln_d.iter().copied().filter(inside).collect(),
+                points: kiln.iter().map(|r| (r.value, r.d_cm2_s)).collect(),
                 colour: 0,
                 markers: true,
-                dashed: false,
-            },
+                ..Series::default()
+            }
+            .with_errors(kiln.iter().map(|r| r.d_stderr_cm2_s)),
             Series {
                 label: "the paper (digitized)".into(),
-                points: crate::paper::columns(paper, 0, 1)
-                    .into_iter()
-                    .filter(inside)
-                    .collect(),
+                points: pts,
                 colour: 1,
                 markers: true,
-                dashed: false,
-            },
+                ..Series::default()
+            }
+            .with_interval(lo_hi),
         ];
         if let Some(c) = &fit {
             let v = c.values.clone();
-            s.push(curve("kiln: D0 + a |x - 1|^b", (lo, hi), 2, false, |u| {
-                v[0] + v[1] * (u - 1.0).abs().powf(v[2])
-            }));
+            s.push(curve(
+                "kiln: D0 + a |rho/rho_l - 1|^b",
+                (lo, hi),
+                2,
+                false,
+                |u| v[0] + v[1] * (u - 1.0).abs().powf(v[2]),
+            ));
         }
         if let Some(pf) = paper_fit {
             s.push(Series {
                 label: "the paper's fit".into(),
                 points: crate::paper::columns(pf, 0, 1)
                     .into_iter()
-                    .filter(inside)
+                    .filter(|p| inside(p.0))
                     .collect(),
                 colour: 1,
                 markers: false,
                 dashed: true,
+                y_err: vec![],
             });
         }
         s
@@ -388,7 +386,11 @@ pub fn dep_rho_figure(
         crate::paper::FIG_DEP_RHO_INSET,
         Some(crate::paper::FIG_DEP_RHO_INSET_FIT),
     );
-    let ys = |s: &[Series]| range(s.iter().flat_map(|s| s.points.iter().map(|p| p.1)), false);
+    let ys = |s: &[Series]| {
+        let r = range(s.iter().flat_map(Series::y_extent), false);
+        // from zero, as the paper's figure
+        (r.0.min(0.0), r.1)
+    };
     let q: Vec<(f64, f64)> = rows
         .iter()
         .map(|r| (r.value, r.q_final))
@@ -402,20 +404,22 @@ pub fn dep_rho_figure(
             colour: 0,
             markers: true,
             dashed: false,
+            y_err: vec![],
         },
         Series {
             label: "the paper: q_inf (digitized)".into(),
             points: q_paper.clone(),
             colour: 1,
             markers: true,
-            dashed: false,
-        },
+            ..Series::default()
+        }
+        .with_interval(crate::paper::columns(crate::paper::FIG_DEP_RHO_Q, 2, 3)),
     ];
     let panels = [
         Panel {
             axes: Axes {
                 title: "(a) D against rho/rho_l".into(),
-                x_label: "rho / rho_l".into(),
+                x_label: "rho/rho_l".into(),
                 y_label: "D (cm^2/s)".into(),
                 x: (lo, hi),
                 y: ys(&main),
@@ -427,8 +431,8 @@ pub fn dep_rho_figure(
             inset: Some((
                 Axes {
                     title: "near rho/rho_l = 1".into(),
-                    x_label: "rho / rho_l".into(),
-                    y_label: "D".into(),
+                    x_label: "rho/rho_l".into(),
+                    y_label: "D (cm^2/s)".into(),
                     x: (0.4, 1.6),
                     y: ys(&inset),
                     log_x: false,
@@ -447,10 +451,10 @@ pub fn dep_rho_figure(
         Panel {
             axes: Axes {
                 title: "(b) radial segregation q".into(),
-                x_label: "rho / rho_l".into(),
+                x_label: "rho/rho_l".into(),
                 y_label: "q".into(),
                 x: range(q.iter().chain(&q_paper).map(|p| p.0), false),
-                y: range(q.iter().chain(&q_paper).map(|p| p.1), false),
+                y: range(q_series.iter().flat_map(Series::y_extent), false),
                 log_x: false,
                 log_y: false,
                 legend: Pos::UpperLeft,
@@ -460,7 +464,14 @@ pub fn dep_rho_figure(
         },
     ];
     write_svg(&dir.join(file), &panels_svg(&panels)?)?;
-    Ok((file.into(), "Fig. dep_rho: (a) D of the reduced model against rho/rho_l with the paper's data, the fit D0 + a |x - 1|^b, and the inset near rho/rho_l = 1 with the paper's inset and its fit (dashed); (b) the radial segregation q at the end of each run beside the paper's q_inf.".into()))
+    Ok((file.into(), "Fig. dep_rho: (a) D of the reduced model against rho/rho_l with the paper's data, the fit D0 + a |rho/rho_l - 1|^b, and the inset near rho/rho_l = 1 with the paper's inset and its fit (dashed); (b) the radial segregation q at the end of each run beside the paper's q_inf.".into()))
+}
+
+/// `r` widened about its middle to span at least `span`.
+fn at_least(r: (f64, f64), span: f64) -> (f64, f64) {
+    let mid = 0.5 * (r.0 + r.1);
+    let half = 0.5 * (r.1 - r.0).max(span);
+    (mid - half, mid + half)
 }
 
 /// Draws a gathered sweep's figures into `dir`: D against the parameter
@@ -470,23 +481,27 @@ pub fn draw(dir: &Path, g: &Gathered) -> Result<Vec<(String, String)>> {
     let svg = trend_svg(g.parameter, &g.rows, &g.fits)?;
     let name = format!("dep_{}.svg", g.parameter);
     write_svg(&dir.join(&name), &svg)?;
-    let mut figs = vec![(name.clone(), format!("D of the reduced model against {} (points with standard errors), with the paper's digitized data where it has them.", g.parameter))];
+    let mut figs = vec![(name.clone(), format!("D of the reduced model against {} (points with standard errors), with the paper's digitized data where it has them.", g.parameter.label()))];
     let q_of: fn(&TrendRow) -> f64 = |r| r.q_final;
     let angle_of: fn(&TrendRow) -> f64 = |r| r.angle_central_deg;
-    for (what, get, paper, file, caption) in [
+    // (what, value, the paper's, file, caption, the least span of the y
+    // axis: a few points' noise must not fill the axis and look like a trend)
+    for (what, get, paper, file, caption, least_span) in [
         (
             "q at the end of the run",
             q_of,
             if g.parameter == Parameter::DensityRatio { crate::paper::FIG_DEP_RHO_Q } else { "" },
             format!("dep_{}_q.svg", g.parameter),
-            format!("Radial segregation q at the end of each run against {} (for the density ratio beside the paper's q_inf, Fig. dep_rho(b)).", g.parameter),
+            format!("Radial segregation q at the end of each run against {} (for the density ratio beside the paper's q_inf, Fig. dep_rho(b)).", g.parameter.label()),
+            0.2,
         ),
         (
             "dynamic angle of repose, central slices (degrees)",
             angle_of,
             "",
             format!("dep_{}_angle.svg", g.parameter),
-            format!("Dynamic angle of repose over the central slices against {} (Figs. conc_z, conc_c).", g.parameter),
+            format!("Dynamic angle of repose over the central slices against {} (Figs. conc_z, conc_c).", g.parameter.label()),
+            10.0,
         ),
     ] {
         let pts: Vec<(f64, f64)> = g.rows.iter().map(|r| (r.value, get(r))).filter(|p| p.1.is_finite()).collect();
@@ -494,16 +509,16 @@ pub fn draw(dir: &Path, g: &Gathered) -> Result<Vec<(String, String)>> {
             continue;
         }
         let paper_pts = crate::paper::columns(paper, 0, 1);
-        let mut series = vec![Series { label: "kiln".into(), points: pts.clone(), colour: 0, markers: true, dashed: false }];
+        let mut series = vec![Series { label: "kiln".into(), points: pts.clone(), colour: 0, markers: true, dashed: false , y_err: vec![] }];
         if !paper_pts.is_empty() {
-            series.push(Series { label: "the paper (digitized)".into(), points: paper_pts.clone(), colour: 1, markers: true, dashed: false });
+            series.push(Series { label: "the paper (digitized)".into(), points: paper_pts.clone(), colour: 1, markers: true, dashed: false , y_err: vec![] });
         }
         let axes = Axes {
-            title: format!("{what} against {}", g.parameter),
-            x_label: g.parameter.to_string(),
+            title: format!("{what} against {}", g.parameter.label()),
+            x_label: g.parameter.label().into(),
             y_label: what.into(),
             x: range(pts.iter().chain(&paper_pts).map(|p| p.0), false),
-            y: range(pts.iter().chain(&paper_pts).map(|p| p.1), false),
+            y: at_least(range(pts.iter().chain(&paper_pts).map(|p| p.1), false), least_span),
             log_x: false,
             log_y: false,
             legend: plotters::prelude::SeriesLabelPosition::UpperLeft,
