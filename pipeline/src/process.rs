@@ -235,9 +235,10 @@ pub fn process(dir: &RunDir, opts: &ProcessOptions) -> Result<Processed> {
     put(
         "mixing.svg",
         format!(
-            "Mixing index predicted by the reduced model to {until} s, with the DEM's; time to 0.95: {}{}.",
+            "Mixing index predicted by the reduced model to {until} s, with the DEM's; time to 0.95: {}{}.{}",
             crate::predict::t95_words(&pr, until),
-            if pr.spread.is_some() { "; dashed: D at the ends of its 95 % interval" } else { "" }
+            if pr.spread.is_some() { "; dashed: D at the ends of its 95 % interval" } else { "" },
+            mixing_against_dem(&p, &m)
         ),
         figures::run::mixing_svg(&pr, &p),
     )?;
@@ -409,6 +410,35 @@ fn growth_figure(
         ),
         figures::run::growth_svg(&d.growth, m.d_cm2_s.value),
     ))
+}
+
+/// The DEM's mixing index against the model's over the DEM's last half, in
+/// words: whether the model mixes as the DEM does where both exist (on the
+/// paper's scene the DEM's index levels off while a diffusive model's
+/// climbs).
+fn mixing_against_dem(p: &Profiles, m: &ReducedModel) -> String {
+    use crate::predict::mixing_index;
+    let n = p.times_s.len();
+    if n < 3 {
+        return String::new();
+    }
+    let (a, b) = (n / 2, n - 1);
+    let (ta, tb) = (p.times_s[a], p.times_s[b]);
+    let model = |t: f64| m.predict(t).map(|c| mixing_index(&c)).ok();
+    let (Some(ma), Some(mb)) = (model(ta), model(tb)) else {
+        return String::new();
+    };
+    let (da, db) = (mixing_index(&p.c[a]), mixing_index(&p.c[b]));
+    format!(
+        " From {ta} to {tb} s (the DEM's last half) the DEM's index goes from {da:.3} to {db:.3} (+{:.3}), the model's from {ma:.3} to {mb:.3} (+{:.3}){}.",
+        db - da,
+        mb - ma,
+        if (mb - ma) > 2.0 * (db - da).max(0.005) {
+            ": the model mixes faster than the DEM, whose mixing slows, so beyond the DEM's time expect less mixing than predicted"
+        } else {
+            ""
+        }
+    )
 }
 
 /// What [`fit_profiles`] made.
