@@ -145,28 +145,36 @@ pub fn figures(
         let pts = |f: &dyn Fn(&micro::SliceMicro) -> (f64, f64)| -> (Vec<(f64, f64)>, Vec<f64>) {
             m.iter()
                 .zip(&t.z_cm)
-                .filter(|(s, _)| s.particles > 1 && f(s).0.is_finite())
-                .map(|(s, &z)| ((z, f(s).0), f(s).1))
+                .filter(|(s, _)| s.particles > 1)
+                .map(|(s, &z)| (z, f(s)))
+                .filter(|(_, (v, _))| v.is_finite())
+                .map(|(z, (v, e))| ((z, v), e))
                 .unzip()
         };
         let (dm, dm_err) = pts(&|s| (s.dm * 1e4, s.dm_stderr * 1e4));
         let (v, v_err) = pts(&|s| (s.v * 1e2, s.v_stderr * 1e2));
-        dm_series.push(crate::figures::Series {
-            label: format!("{name} particles"),
-            points: dm,
-            colour: n,
-            markers: true,
-            dashed: false,
-            y_err: dm_err.iter().map(|&e| (e, e)).collect(),
-        });
-        v_series.push(crate::figures::Series {
-            label: format!("{name} particles"),
-            points: v,
-            colour: n,
-            markers: true,
-            dashed: false,
-            y_err: v_err.iter().map(|&e| (e, e)).collect(),
-        });
+        dm_series.push(
+            crate::figures::Series {
+                label: format!("{name} particles"),
+                points: dm,
+                colour: n,
+                markers: true,
+                dashed: false,
+                y_err: vec![],
+            }
+            .with_errors(dm_err),
+        );
+        v_series.push(
+            crate::figures::Series {
+                label: format!("{name} particles"),
+                points: v,
+                colour: n,
+                markers: true,
+                dashed: false,
+                y_err: vec![],
+            }
+            .with_errors(v_err),
+        );
     }
     // on the paper's drum, its all-particle curves at the two density
     // ratios nearest this run's (the paper has none at 0.82)

@@ -598,7 +598,11 @@ impl ReducedModel {
         if papers_run {
             rows.push([
                 "the paper states".into(),
-                format!("{} +- 0.002 cm^2/s", crate::paper::PAPER_D_CM2_S),
+                format!(
+                    "{} +- {} cm^2/s",
+                    crate::paper::PAPER_D_CM2_S,
+                    crate::paper::PAPER_D_STDERR_CM2_S
+                ),
                 "the norm method on its Fig. sigma, one run".into(),
             ]);
         }

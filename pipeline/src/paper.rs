@@ -32,11 +32,18 @@ pub fn columns(csv: &str, x: usize, y: usize) -> Vec<(f64, f64)> {
 }
 
 /// The slope of the paper's own dotted fit in Fig. sigma, per sqrt(s)
-/// (from the line it draws, (0.377, 0.996) to (7.497, 0.230)).
-pub const FIG_SIGMA_SLOPE: f64 = (0.996 - 0.230) / (7.497 - 0.377);
+/// (from the line it draws, [`FIG_SIGMA_LINE`]).
+pub const FIG_SIGMA_SLOPE: f64 =
+    (FIG_SIGMA_LINE[0].1 - FIG_SIGMA_LINE[1].1) / (FIG_SIGMA_LINE[1].0 - FIG_SIGMA_LINE[0].0);
+
+/// The ends of the paper's dotted linear fit in Fig. sigma, (sqrt(t) in
+/// s^1/2, normalised norm).
+pub const FIG_SIGMA_LINE: [(f64, f64); 2] = [(0.377, 0.996), (7.497, 0.230)];
 
 /// D stated in the paper's text, cm^2/s.
 pub const PAPER_D_CM2_S: f64 = 0.022;
+/// Its stated error, cm^2/s.
+pub const PAPER_D_STDERR_CM2_S: f64 = 0.002;
 
 /// Fig. dep_mu: (mu of the small particles, D in cm^2/s, lower, upper).
 pub const FIG_DEP_MU: &str = include_str!("../../data/paper/fig_dep_mu.csv");

@@ -11,14 +11,6 @@ use crate::model::ReducedModel;
 use crate::predict::{mixing_index, Prediction};
 use crate::savings::SavingRow;
 
-/// ||A||^2 of slice concentrations: the integral over the left half of (C - 1/2)^2 dz.
-pub fn norm2(c: &[f64], dz_cm: f64) -> f64 {
-    c[..c.len() / 2]
-        .iter()
-        .map(|c| (c - 0.5) * (c - 0.5) * dz_cm)
-        .sum()
-}
-
 fn colour_of(c: f64) -> RGBColor {
     // Light yellow (C = 0, large particles) to dark blue (C = 1, small ones).
     let c = c.clamp(0.0, 1.0);
@@ -161,10 +153,11 @@ pub fn sigma_svg(p: &Profiles, m: &ReducedModel, papers_run: bool) -> Result<Str
         });
         series.push(Series {
             label: format!(
-                "the paper's linear fit (its text: D = {} +- 0.002 cm^2/s)",
-                crate::paper::PAPER_D_CM2_S
+                "the paper's linear fit (its text: D = {} +- {} cm^2/s)",
+                crate::paper::PAPER_D_CM2_S,
+                crate::paper::PAPER_D_STDERR_CM2_S
             ),
-            points: vec![(0.377, 0.996), (7.497, 0.230)],
+            points: crate::paper::FIG_SIGMA_LINE.to_vec(),
             colour: 6,
             markers: false,
             dashed: true,
