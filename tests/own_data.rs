@@ -86,7 +86,7 @@ fn a_foreign_csv_goes_through_fit_out_and_predict() {
     let d = m["d_cm2_s"]["value"].as_f64().unwrap();
     // the erf profiles on a 7 cm drum: the end caps are barely felt by 20 s
     assert!((d / 0.03 - 1.0).abs() < 0.05, "{d}");
-    assert_eq!(m["candidates"].as_array().unwrap().len(), 4);
+    assert_eq!(m["candidates"].as_array().unwrap().len(), 5);
     let pred = dir.join("pred");
     let o = kiln()
         .arg("predict")
@@ -98,6 +98,44 @@ fn a_foreign_csv_goes_through_fit_out_and_predict() {
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let p = std::fs::read_to_string(pred.join("prediction.csv")).unwrap();
     assert!(p.starts_with("t_s,z_cm,c\n") && p.lines().count() > 14 * 61);
+    // at exactly the data's times: the slice averages there, close to the
+    // data the model was fitted to
+    let at = dir.join("pred_at");
+    let o = kiln()
+        .arg("predict")
+        .arg(fit.join("model.json"))
+        .args(["--times-s", "5,10,20", "--out"])
+        .arg(&at)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let data = kiln_pde::file::Profiles::read(&csv).unwrap();
+    let pred = kiln_pde::file::Profiles::read(&at.join("prediction.csv")).unwrap();
+    assert_eq!(pred.times_s, [5.0, 10.0, 20.0]);
+    assert_eq!(pred.z_cm.len(), 14);
+    for (t, row) in pred.times_s.iter().zip(&pred.c) {
+        let k = data.times_s.iter().position(|x| x == t).unwrap();
+        let rms = (row
+            .iter()
+            .zip(&data.c[k])
+            .map(|(a, b)| (a - b) * (a - b))
+            .sum::<f64>()
+            / 14.0)
+            .sqrt();
+        assert!(rms < 0.005, "t = {t} s: RMS {rms}");
+    }
+    // every 2.5 s to 10 s: 0, 2.5, 5, 7.5, 10
+    let every = dir.join("pred_every");
+    let o = kiln()
+        .arg("predict")
+        .arg(fit.join("model.json"))
+        .args(["--every-s", "2.5", "--until", "10", "--out"])
+        .arg(&every)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let pred = kiln_pde::file::Profiles::read(&every.join("prediction.csv")).unwrap();
+    assert_eq!(pred.times_s, [0.0, 2.5, 5.0, 7.5, 10.0]);
     // and with another candidate
     let o = kiln()
         .arg("predict")
@@ -145,6 +183,30 @@ fn the_new_options_refuse_bad_values_with_exit_2() {
         .unwrap();
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains("constant+exchange"));
+    // the prediction's times: named, exit 2, nothing written
+    for (args, needle) in [
+        (vec!["--times-s", "5,3"], "--times-s"),
+        (vec!["--times-s", "5,nan"], "--times-s"),
+        (vec!["--times-s", "-1,3"], "--times-s"),
+        (vec!["--times-s", "0"], "--times-s"),
+        (vec!["--every-s", "0"], "--every-s"),
+        (vec!["--every-s", "1e-9", "--until", "10"], "--every-s"),
+        (vec!["--times-s", "5", "--until", "7"], "--until"),
+    ] {
+        let out = dir.join("times");
+        let o = kiln()
+            .arg("predict")
+            .arg(&csv)
+            .args(&args)
+            .arg("--out")
+            .arg(&out)
+            .output()
+            .unwrap();
+        assert_eq!(o.status.code(), Some(2), "{args:?}");
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(err.contains(needle), "{args:?}: {err}");
+        assert!(!out.exists(), "{args:?} left {}", out.display());
+    }
     // a sweep's --prepare takes no shard
     let o = kiln()
         .args([

@@ -93,11 +93,16 @@ pub enum DriftForm {
     Exchange,
     /// `J = v C`, uniform v.
     Advective,
+    /// `J = u_inf (1 - exp(-t/tau)) C (1 - C)`: the exchange drift whose
+    /// amplitude builds up over the relaxation time tau, Eq.
+    /// (building_exchange) of kiln-pde (the segregating counter-flux of a
+    /// forming radial core).
+    BuildingExchange,
 }
 
 impl DriftForm {
     /// The allowed names, for error messages.
-    pub const NAMES: &'static str = "none | exchange | advective";
+    pub const NAMES: &'static str = "none | exchange | advective | building-exchange";
 
     /// The form named `none`, `exchange` or `advective`.
     pub fn parse(name: &str) -> Option<DriftForm> {
@@ -105,6 +110,7 @@ impl DriftForm {
             "none" => Some(DriftForm::None),
             "exchange" => Some(DriftForm::Exchange),
             "advective" => Some(DriftForm::Advective),
+            "building-exchange" => Some(DriftForm::BuildingExchange),
             _ => None,
         }
     }
@@ -115,6 +121,7 @@ impl DriftForm {
             DriftForm::None => "none",
             DriftForm::Exchange => "exchange",
             DriftForm::Advective => "advective",
+            DriftForm::BuildingExchange => "building-exchange",
         }
     }
 }
@@ -136,6 +143,10 @@ pub enum FvParameter {
     Exponent,
     /// The drift amplitude `u` (exchange) or `v` (advective), m/s.
     Drift,
+    /// The long-time amplitude `u_inf` of the building exchange drift, m/s.
+    DriftInf,
+    /// Its relaxation time tau (s).
+    Tau,
     /// The time offset t0 (s).
     T0,
 }
@@ -151,6 +162,8 @@ impl FvParameter {
             FvParameter::Beta => "beta",
             FvParameter::Exponent => "n",
             FvParameter::Drift => "u_m_s",
+            FvParameter::DriftInf => "u_inf_m_s",
+            FvParameter::Tau => "tau_s",
             FvParameter::T0 => "t0_s",
         }
     }
@@ -166,6 +179,8 @@ impl FvParameter {
             FvParameter::Beta => "beta",
             FvParameter::Exponent => "n",
             FvParameter::Drift => "u_cm_s",
+            FvParameter::DriftInf => "u_inf_cm_s",
+            FvParameter::Tau => "tau_s",
             FvParameter::T0 => "t0_s",
         }
     }
@@ -175,8 +190,8 @@ impl FvParameter {
     pub fn cm_per_si(self) -> f64 {
         match self {
             FvParameter::D | FvParameter::D0 | FvParameter::D1 | FvParameter::Node(_) => 1e4,
-            FvParameter::Drift => 1e2,
-            FvParameter::Beta | FvParameter::Exponent | FvParameter::T0 => 1.0,
+            FvParameter::Drift | FvParameter::DriftInf => 1e2,
+            FvParameter::Beta | FvParameter::Exponent | FvParameter::T0 | FvParameter::Tau => 1.0,
         }
     }
 
@@ -185,8 +200,8 @@ impl FvParameter {
     pub fn si_per_cm(self) -> f64 {
         match self {
             FvParameter::D | FvParameter::D0 | FvParameter::D1 | FvParameter::Node(_) => 1e-4,
-            FvParameter::Drift => 1e-2,
-            FvParameter::Beta | FvParameter::Exponent | FvParameter::T0 => 1.0,
+            FvParameter::Drift | FvParameter::DriftInf => 1e-2,
+            FvParameter::Beta | FvParameter::Exponent | FvParameter::T0 | FvParameter::Tau => 1.0,
         }
     }
 }
@@ -203,6 +218,10 @@ pub fn d_start_m2_s(norm_d_m2_s: Option<f64>) -> f64 {
         .unwrap_or(D_START_DEFAULT_M2_S)
         .clamp(lo, hi)
 }
+
+/// The longest relaxation time of a building exchange drift a fit
+/// explores, in spans of the data (beyond it the data see a ramp).
+pub const TAU_MAX_SPANS: f64 = 10.0;
 
 /// The range a first guess of D is kept to, m^2/s (0.003 to 0.3 cm^2/s).
 pub const D_START_RANGE_M2_S: (f64, f64) = (3e-7, 3e-5);
@@ -414,6 +433,14 @@ impl<'a> Problem<'a> {
                     profile: self.profile(),
                 }
             }
+            DriftForm::BuildingExchange => {
+                i += 2;
+                Drift::BuildingExchange {
+                    u_inf_m_s: v(i - 2) * 1e-2,
+                    tau_s: v(i - 1),
+                    profile: self.profile(),
+                }
+            }
         };
         let t0 = if self.spec.fit_t0 { v(i) } else { 0.0 };
         let m = Model {
@@ -479,7 +506,7 @@ impl<'a> Problem<'a> {
 /// first guesses (internal coordinates) from `d_start_cm2_s`.
 type Layout = (Vec<FvParameter>, Vec<bool>, Vec<f64>);
 
-fn layout(spec: &FvSpec, d_start_cm2_s: f64) -> Result<Layout> {
+fn layout(spec: &FvSpec, d_start_cm2_s: f64, tau_start_s: f64) -> Result<Layout> {
     let mut names = vec![];
     let mut log = vec![];
     let mut p = vec![];
@@ -515,10 +542,18 @@ fn layout(spec: &FvSpec, d_start_cm2_s: f64) -> Result<Layout> {
             p.extend([(0.5 * d_start_cm2_s).ln(), (0.5 * d_start_cm2_s).ln(), 0.0]);
         }
     }
-    if spec.drift != DriftForm::None {
-        names.push(FvParameter::Drift);
-        log.push(false);
-        p.push(0.0);
+    match spec.drift {
+        DriftForm::None => {}
+        DriftForm::Exchange | DriftForm::Advective => {
+            names.push(FvParameter::Drift);
+            log.push(false);
+            p.push(0.0);
+        }
+        DriftForm::BuildingExchange => {
+            names.extend([FvParameter::DriftInf, FvParameter::Tau]);
+            log.extend([false, true]);
+            p.extend([0.0, tau_start_s.ln()]);
+        }
     }
     if spec.fit_t0 {
         names.push(FvParameter::T0);
@@ -531,7 +566,7 @@ fn layout(spec: &FvSpec, d_start_cm2_s: f64) -> Result<Layout> {
 /// The parameters `spec` fits, in the order of [`FvFit::values`] and of
 /// the values [`predict`] takes.
 pub fn parameters(spec: &FvSpec) -> Result<Vec<FvParameter>> {
-    Ok(layout(spec, 1.0)?.0)
+    Ok(layout(spec, 1.0, 1.0)?.0)
 }
 
 /// Predicted slice values (averages or centre values as `spec.sampling`
@@ -546,7 +581,7 @@ pub fn predict(
     slices: usize,
     times_s: &[f64],
 ) -> Result<Vec<Vec<f64>>> {
-    let (names, log, _) = layout(&spec, 1.0)?;
+    let (names, log, _) = layout(&spec, 1.0, 1.0)?;
     if values.len() != names.len() || slices == 0 || times_s.is_empty() {
         return Err(FitError::Data(format!(
             "{} parameter values for {} parameters ({}), {slices} slices, {} times: allowed one value per parameter, slices >= 1, times >= 1",
@@ -625,7 +660,38 @@ fn fit_from(
             data.c[0].len()
         )));
     }
-    let (names, log, p) = layout(&spec, d_start_cm2_s)?;
+    let t_last = data.times_s.iter().copied().fold(0.0, f64::max);
+    // tau starts at half the data's span: a counter-flux that builds up
+    // over the data
+    let (names, log, mut p) = layout(&spec, d_start_cm2_s, (0.5 * t_last).max(1e-3))?;
+    let tau_index = names.iter().position(|q| *q == FvParameter::Tau);
+    // The building drift starts from the steady exchange drift's fit: at
+    // u_inf = 0 the sum of squares does not depend on tau, and from there
+    // Levenberg-Marquardt can wander off to either end of tau. The steady
+    // u is the counter-flux's mean over the data, so u_inf starts at twice
+    // it and tau at half the span.
+    let mut t0_starts = t0_starts.to_vec();
+    if let Some(j) = tau_index {
+        let steady = fit_from(
+            data,
+            FvSpec {
+                drift: DriftForm::Exchange,
+                ..spec
+            },
+            d_start_cm2_s,
+            &t0_starts,
+        )?;
+        for (i, q) in steady.parameters.iter().enumerate() {
+            let v = steady.values[i] * q.cm_per_si();
+            match q {
+                FvParameter::Drift => p[j - 1] = 2.0 * v,
+                FvParameter::T0 => t0_starts = vec![v],
+                _ if log[i] => p[i] = v.ln(),
+                _ => p[i] = v,
+            }
+        }
+    }
+    let t0_starts = &t0_starts[..];
     let prob = Problem::new(data, spec, log.clone());
     let y: Vec<f64> = data.c.iter().flatten().copied().collect();
     let n = y.len();
@@ -638,7 +704,6 @@ fn fit_from(
     // (`fit`: 0, a quarter and a half of the data's span), trial steps with
     // t0 in the last tenth of the span are refused, and the best minimum is
     // kept.
-    let t_last = data.times_s.iter().copied().fold(0.0, f64::max);
     let starts: Vec<f64> = if spec.fit_t0 && !t0_starts.is_empty() {
         t0_starts.to_vec()
     } else {
@@ -655,6 +720,14 @@ fn fit_from(
                 }
                 if q.iter().zip(&log).any(|(v, l)| *l && v.abs() > 40.0) {
                     return Err(FitError::Data("a diffusivity out of range".into()));
+                }
+                // past ten spans the counter-flux is a ramp over the data
+                // (its curvature t^2 / 2 tau is lost in the noise), and a
+                // longer tau would only walk LM along a flat valley; the
+                // margin leaves room for the Jacobian's forward step
+                if tau_index.is_some_and(|j| q[j] > (TAU_MAX_SPANS * t_last.max(1e-3)).ln() + 1e-2)
+                {
+                    return Err(FitError::Data("tau out of range".into()));
                 }
                 prob.predict(q, out)
             },
@@ -727,7 +800,23 @@ fn fit_from(
         .collect();
     let mut warnings = vec![];
     let mut undetermined = not_converged.is_some();
+    // a tau longer than the data: the counter-flux still ramps up at the
+    // end of the data, at the rate u_inf/tau the data determine, while
+    // u_inf and tau apart are not: the model runs as fitted, but its
+    // saturation is an extrapolation
+    let ramp = tau_index.filter(|&j| values[j] > t_last);
+    if let Some(j) = ramp {
+        let u = values[j - 1];
+        warnings.push(format!(
+            "tau_s = {:.3e} s is longer than the data ({t_last} s): the counter-flux still grows nearly linearly at their end, at u_inf/tau = {:.3e} cm/s^2, and its saturation (u_inf_cm_s = {u:.3e}) is not determined by these data; predictions well past the data extrapolate it",
+            values[j],
+            u / values[j]
+        ));
+    }
     for i in 0..k {
+        if ramp.is_some_and(|j| i == j || i == j - 1) {
+            continue;
+        }
         let rel = if log[i] {
             stderr[i] / values[i]
         } else {
@@ -784,6 +873,82 @@ fn fit_from(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Synthetic data from kiln-pde's building exchange drift (D = 0.03
+    /// cm^2/s, u_inf = -0.06 cm/s, tau = 12 s, t0 = 0.5 s, 14 slices, 0 to
+    /// 40 s, with noise of 0.005): the fit recovers every parameter within
+    /// three standard errors, and a tau longer than the data is reported as
+    /// a ramp whose saturation the data do not determine.
+    #[test]
+    fn recovers_a_building_exchange_drift() {
+        let truth = Model {
+            diffusion: Diffusion::Constant { d: 3e-6 },
+            drift: Drift::BuildingExchange {
+                u_inf_m_s: -6e-4,
+                tau_s: 12.0,
+                profile: DriftProfile::Uniform,
+            },
+            ..Model::paper(0.07, 1e-6)
+        };
+        let data_to = |t_end: f64| {
+            let times: Vec<f64> = (0..=40).map(|k| k as f64 * t_end / 40.0).collect();
+            let shifted: Vec<f64> = times.iter().map(|&t| (t - 0.5f64).max(0.0)).collect();
+            let sol = kiln_pde::solve(&truth, 140, &shifted, SolverOptions::default()).unwrap();
+            let mut rng = 0x2545_f491_4f6c_dd1du64;
+            let mut noise = || {
+                // uniform on [-1, 1] times sqrt(3) sigma: sigma = 0.005
+                rng ^= rng << 13;
+                rng ^= rng >> 7;
+                rng ^= rng << 17;
+                ((rng >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0) * 0.005 * 3f64.sqrt()
+            };
+            let c: Vec<Vec<f64>> = sol
+                .profiles
+                .iter()
+                .map(|p| {
+                    slice_average(&sol.grid, p, 14)
+                        .unwrap()
+                        .into_iter()
+                        .map(|v| v + noise())
+                        .collect()
+                })
+                .collect();
+            SliceData {
+                length_m: 0.07,
+                times_s: times,
+                c,
+            }
+        };
+        let spec = FvSpec {
+            diffusion: DiffusionForm::Constant,
+            drift: DriftForm::BuildingExchange,
+            fit_t0: true,
+            cells: 140,
+            sampling: Sampling::SliceAverages,
+            drift_width_m: None,
+        };
+        let f = fit(&data_to(40.0), spec, 2e-6).unwrap();
+        let names: Vec<_> = f.parameters.iter().map(|q| q.name_cm()).collect();
+        assert_eq!(names, ["d_cm2_s", "u_inf_cm_s", "tau_s", "t0_s"]);
+        for (i, w) in [0.03, -0.06, 12.0, 0.5].iter().enumerate() {
+            let (v, e) = (
+                f.values[i] * f.parameters[i].cm_per_si(),
+                f.stderr[i] * f.parameters[i].cm_per_si(),
+            );
+            assert!((v - w).abs() < 3.0 * e, "{}: {v} +- {e} vs {w}", names[i]);
+            assert!(e < 0.2 * w.abs(), "{}: {v} +- {e}", names[i]);
+        }
+        assert!(!f.undetermined, "{:?}", f.warnings);
+        // on the first 6 s the counter-flux has not saturated
+        let g = fit(&data_to(6.0), spec, 2e-6).unwrap();
+        if g.values[2] > 6.0 {
+            assert!(
+                g.warnings.iter().any(|w| w.contains("not determined")),
+                "{:?}",
+                g.warnings
+            );
+        }
+    }
 
     #[test]
     fn recovers_a_linear_d_with_exchange_drift_and_offset() {

@@ -20,8 +20,9 @@
 //! d_cm2_s = 0.022           # linear: d0_cm2_s, d1_cm2_s; power: d0_cm2_s, d1_cm2_s, exponent
 //!                           # exponential: d0_cm2_s, beta; table: c = [..], d_cm2_s = [..]
 //! [drift]
-//! kind = "none"             # none | advective | exchange
-//! u_cm_s = 0.0
+//! kind = "none"             # none | advective | exchange | building-exchange
+//! u_cm_s = 0.0              # building-exchange: the amplitude reached at long times
+//! # tau_s = 20.0            # building-exchange: u(t) = u_cm_s (1 - exp(-t / tau_s))
 //! profile = "uniform"       # uniform | gaussian (centre_cm, width_cm) | table (z_cm, value)
 //! scheme = "upwind"         # upwind | scharfetter-gummel
 //! [initial]
@@ -89,6 +90,7 @@ struct RawDrift {
     z_cm: Option<Vec<f64>>,
     value: Option<Vec<f64>>,
     scheme: Option<String>,
+    tau_s: Option<f64>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -309,14 +311,26 @@ fn parse_drift(d: &RawDrift) -> Result<(Drift, DriftScheme)> {
         "none" => Drift::None,
         "advective" => Drift::Advective { v_m_s: u, profile },
         "exchange" => Drift::Exchange { u_m_s: u, profile },
+        "building-exchange" => Drift::BuildingExchange {
+            u_inf_m_s: u,
+            tau_s: need(d.tau_s, "drift.tau_s", "building-exchange")?,
+            profile,
+        },
         o => {
             return Err(PdeError::invalid(
                 "drift.kind",
                 o,
-                "none | advective | exchange",
+                "none | advective | exchange | building-exchange",
             ))
         }
     };
+    if d.tau_s.is_some() && d.kind != "building-exchange" {
+        return Err(PdeError::invalid(
+            "drift.tau_s",
+            d.tau_s.unwrap_or(0.0),
+            "absent unless kind = \"building-exchange\"",
+        ));
+    }
     Ok((drift, scheme))
 }
 

@@ -63,8 +63,11 @@ mod drift_form {
 pub struct Operator {
     grid: Grid,
     model: Model,
-    /// Drift velocity at each face (N + 1 values; the end caps carry none).
+    /// Drift velocity at each face (N + 1 values; the end caps carry none):
+    /// `v_full` times the growth factor set by [`Operator::set_growth`].
     v_face: Vec<f64>,
+    /// The drift velocity at each face at its full amplitude.
+    v_full: Vec<f64>,
     /// D(C_i) and dD/dC(C_i), per cell.
     d_cell: Vec<f64>,
     dp_cell: Vec<f64>,
@@ -105,6 +108,7 @@ impl Operator {
         Operator {
             grid,
             model: model.clone(),
+            v_full: v_face.clone(),
             v_face,
             d_cell: vec![0.0; n],
             dp_cell: vec![0.0; n],
@@ -119,6 +123,20 @@ impl Operator {
     /// The grid.
     pub fn grid(&self) -> &Grid {
         &self.grid
+    }
+
+    /// The model.
+    pub fn model(&self) -> &Model {
+        &self.model
+    }
+
+    /// Scales the drift to `g` times its full amplitude (the factor
+    /// `1 - exp(-t/tau)` of [`Drift::BuildingExchange`], frozen over an
+    /// interval); 1 restores it.
+    pub fn set_growth(&mut self, g: f64) {
+        for (v, &w) in self.v_face.iter_mut().zip(&self.v_full) {
+            *v = g * w;
+        }
     }
 
     /// True when `f` is linear in C (its Jacobian is then constant).
@@ -201,7 +219,7 @@ impl Operator {
                 drift_form::SCHARFETTER_GUMMEL
             }
             (Drift::Advective { .. }, _) => drift_form::UPWIND,
-            (Drift::Exchange { .. }, _) => drift_form::EXCHANGE,
+            (Drift::Exchange { .. } | Drift::BuildingExchange { .. }, _) => drift_form::EXCHANGE,
         }
     }
 
@@ -310,7 +328,7 @@ impl Operator {
                         + v[j].min(0.0) * cr;
                 }
             }
-            (Drift::Exchange { .. }, _) => {
+            (Drift::Exchange { .. } | Drift::BuildingExchange { .. }, _) => {
                 for j in 1..n {
                     let (cl, cr) = (c[j - 1], c[j]);
                     flux[j] = -dface(d[j - 1], d[j]) * (cr - cl) * inv_h

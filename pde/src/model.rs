@@ -418,6 +418,43 @@ pub enum Drift {
         /// Spatial shape.
         profile: DriftProfile,
     },
+    /// The segregating counter-flux that builds up while a radial core
+    /// forms, Eq. (building_exchange):
+    ///
+    /// ```text
+    /// J = u_inf (1 - exp(-t/tau)) s(z) C (1 - C),
+    /// ```
+    ///
+    /// the exchange form whose amplitude relaxes from 0 to `u_inf_m_s` over
+    /// `tau_s` (t the model time from the step). Its steady state with a
+    /// constant D is the logistic interface `C = 1 / (1 + exp(-u_inf z / D))`
+    /// of width `D / |u_inf|` (uniform s): mixing arrests. Keeps `0 <= C <= 1`.
+    /// The solver freezes the amplitude at its mean over short intervals
+    /// ([`crate::step::SolverOptions::growth_step`]).
+    BuildingExchange {
+        /// The amplitude reached at long times, m/s.
+        u_inf_m_s: f64,
+        /// The relaxation time, s (> 0).
+        tau_s: f64,
+        /// Spatial shape.
+        profile: DriftProfile,
+    },
+}
+
+/// `g(t) = 1 - exp(-t/tau)`, the fraction of its final amplitude a
+/// [`Drift::BuildingExchange`] has reached at model time `t`.
+pub fn growth(t_s: f64, tau_s: f64) -> f64 {
+    -libm::expm1(-t_s.max(0.0) / tau_s)
+}
+
+/// The mean of [`growth`] over `[a, b]`: `1 - tau (e^{-a/tau} - e^{-b/tau}) / (b - a)`.
+pub fn mean_growth(a_s: f64, b_s: f64, tau_s: f64) -> f64 {
+    if b_s <= a_s {
+        return growth(a_s, tau_s);
+    }
+    let ea = (-a_s / tau_s).exp();
+    // e^{-a/tau} - e^{-b/tau} = -e^{-a/tau} expm1(-(b - a)/tau), exact for b - a << tau
+    1.0 + tau_s * ea * libm::expm1(-(b_s - a_s) / tau_s) / (b_s - a_s)
 }
 
 impl Drift {
@@ -427,6 +464,18 @@ impl Drift {
             Drift::None => 0.0,
             Drift::Advective { v_m_s, profile } => v_m_s * profile.shape(z),
             Drift::Exchange { u_m_s, profile } => u_m_s * profile.shape(z),
+            Drift::BuildingExchange {
+                u_inf_m_s, profile, ..
+            } => u_inf_m_s * profile.shape(z),
+        }
+    }
+
+    /// The relaxation time of a drift whose amplitude grows in time
+    /// ([`Drift::BuildingExchange`]); None for the steady forms.
+    pub fn relaxation_time_s(&self) -> Option<f64> {
+        match self {
+            Drift::BuildingExchange { tau_s, .. } => Some(*tau_s),
+            _ => None,
         }
     }
 
@@ -435,6 +484,29 @@ impl Drift {
             Drift::None => Ok(()),
             Drift::Advective { v_m_s: v, profile } | Drift::Exchange { u_m_s: v, profile } => {
                 u.check("u", Dim::Velocity, *v, -f64::MAX, f64::MAX, "finite")?;
+                profile.validate(u)
+            }
+            Drift::BuildingExchange {
+                u_inf_m_s,
+                tau_s,
+                profile,
+            } => {
+                u.check(
+                    "u_inf",
+                    Dim::Velocity,
+                    *u_inf_m_s,
+                    -f64::MAX,
+                    f64::MAX,
+                    "finite",
+                )?;
+                u.check(
+                    "tau_s",
+                    Dim::One,
+                    *tau_s,
+                    f64::MIN_POSITIVE,
+                    f64::MAX,
+                    "finite and > 0",
+                )?;
                 profile.validate(u)
             }
         }
@@ -632,7 +704,11 @@ impl Model {
     /// True when the semi-discrete system is linear (constant D and a drift
     /// that is linear in C): Newton then needs one iteration.
     pub fn is_linear(&self) -> bool {
-        self.diffusion.is_constant() && !matches!(self.drift, Drift::Exchange { .. })
+        self.diffusion.is_constant()
+            && !matches!(
+                self.drift,
+                Drift::Exchange { .. } | Drift::BuildingExchange { .. }
+            )
     }
 
     /// Whether the exact solution stays in `[0, 1]` (all forms but the

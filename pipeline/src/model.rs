@@ -169,15 +169,20 @@ pub enum CandidateName {
     /// Constant D with an advective drift `v C` at the interface.
     #[serde(rename = "constant+advective")]
     ConstantAdvective,
+    /// Constant D with a counter-flux `u_inf (1 - exp(-t/tau)) C (1 - C)`
+    /// that builds up while a radial core forms (Eq. building_exchange).
+    #[serde(rename = "constant+building-exchange")]
+    ConstantBuildingExchange,
 }
 
 impl CandidateName {
     /// Every candidate, in the order they are fitted.
-    pub const ALL: [CandidateName; 4] = [
+    pub const ALL: [CandidateName; 5] = [
         CandidateName::Constant,
         CandidateName::Linear,
         CandidateName::ConstantExchange,
         CandidateName::ConstantAdvective,
+        CandidateName::ConstantBuildingExchange,
     ];
 
     /// The name in model.json and on the command line.
@@ -187,6 +192,7 @@ impl CandidateName {
             CandidateName::Linear => "linear",
             CandidateName::ConstantExchange => "constant+exchange",
             CandidateName::ConstantAdvective => "constant+advective",
+            CandidateName::ConstantBuildingExchange => "constant+building-exchange",
         }
     }
 
@@ -197,6 +203,9 @@ impl CandidateName {
             CandidateName::Linear => "linear D(C) = D0 + D1 C",
             CandidateName::ConstantExchange => "constant D with an exchange drift u C (1 - C)",
             CandidateName::ConstantAdvective => "constant D with an advective drift v",
+            CandidateName::ConstantBuildingExchange => {
+                "constant D with a counter-flux u_inf (1 - exp(-t/tau)) C (1 - C) that builds up"
+            }
         }
     }
 
@@ -213,6 +222,21 @@ impl CandidateName {
             CandidateName::Linear => (D::Linear, V::None),
             CandidateName::ConstantExchange => (D::Constant, V::Exchange),
             CandidateName::ConstantAdvective => (D::Constant, V::Advective),
+            CandidateName::ConstantBuildingExchange => (D::Constant, V::BuildingExchange),
+        }
+    }
+
+    /// The width of the Gaussian drift profile at the interface, for a
+    /// candidate of `slices` slices on a drum of length `length_cm`: two
+    /// slices for the steady drifts (they act at the interface only); none
+    /// (uniform) for the building counter-flux, whose `C (1 - C)` keeps it
+    /// to the mixed region wherever the interface has spread.
+    pub fn drift_width_cm(self, length_cm: f64, slices: usize) -> Option<f64> {
+        match self.forms().1 {
+            fv::DriftForm::Exchange | fv::DriftForm::Advective => {
+                Some(2.0 * length_cm / slices as f64)
+            }
+            fv::DriftForm::None | fv::DriftForm::BuildingExchange => None,
         }
     }
 }
@@ -409,7 +433,6 @@ impl ReducedModel {
             }
         }
         // the candidates beside the constant one
-        let width_cm = 2.0 * length_cm / slices as f64;
         let mut candidates = vec![];
         for (name, (diffusion, drift)) in CandidateName::ALL
             .into_iter()
@@ -419,7 +442,7 @@ impl ReducedModel {
             let cspec = fv::FvSpec {
                 diffusion,
                 drift,
-                drift_width_m: (drift != fv::DriftForm::None).then_some(width_cm * 1e-2),
+                drift_width_m: name.drift_width_cm(length_cm, slices).map(|w| w * 1e-2),
                 ..spec
             };
             let g = if name == CandidateName::Constant {
@@ -434,7 +457,7 @@ impl ReducedModel {
                 name,
                 diffusion: diffusion.name(),
                 drift: drift.name().into(),
-                drift_width_cm: (drift != fv::DriftForm::None).then_some(width_cm),
+                drift_width_cm: name.drift_width_cm(length_cm, slices),
                 cells: cspec.cells,
                 parameters: g
                     .parameters
@@ -743,6 +766,25 @@ impl ReducedModel {
         Ok(m)
     }
 
+    /// Where a prediction to `until_s` extrapolates what the data did not
+    /// determine, the warning to state beside it: the building
+    /// counter-flux's saturation when its tau is longer than the data
+    /// fitted (its u_inf and tau apart then rest on the fit's bound
+    /// `TAU_MAX_SPANS`, not on the data).
+    pub fn extrapolation_warning(&self, until_s: f64) -> Option<String> {
+        let c = self.selected_candidate()?;
+        let tau = c.get("tau_s")?.value;
+        let u = c.get("u_inf_cm_s")?.value;
+        let end = self.data_t_s.1;
+        (tau > end && until_s > end).then(|| {
+            format!(
+                "the counter-flux of {} still ramps up at the end of the data (tau_s = {tau:.1} s, longer than the {end} s fitted, at u_inf/tau = {:.2e} cm/s^2), so its saturation is not determined: past {end} s this prediction extrapolates the ramp towards u_inf_cm_s = {u:.3}; judge it on data it was not fitted to",
+                c.name,
+                u / tau
+            )
+        })
+    }
+
     /// Writes model.json atomically.
     pub fn write(&self, path: &Path) -> Result<()> {
         let s = serde_json::to_string_pretty(self).expect("json");
@@ -816,14 +858,16 @@ fn heldout(
     };
     let data = SliceData::from_profiles(&sub, Some(length_cm)).ok()?;
     let later: Vec<f64> = late.iter().map(|&k| p.times_s[k]).collect();
-    let width_m = 2.0 * length_cm / p.z_cm.len() as f64 * 1e-2;
     let mut any = false;
     for c in candidates.iter_mut() {
         let (diffusion, drift) = c.name.forms();
         let cspec = fv::FvSpec {
             diffusion,
             drift,
-            drift_width_m: (drift != fv::DriftForm::None).then_some(width_m),
+            drift_width_m: c
+                .name
+                .drift_width_cm(length_cm, p.z_cm.len())
+                .map(|w| w * 1e-2),
             ..spec
         };
         let Ok(g) = fv::fit_near(&data, cspec, start[0], start[1]) else {

@@ -154,6 +154,61 @@ pub fn predict(m: &ReducedModel, until_s: f64, points: usize) -> Result<Predicti
     let times_s: Vec<f64> = (0..n)
         .map(|k| until_s * k as f64 / (n - 1) as f64)
         .collect();
+    predict_at(m, times_s, until_s)
+}
+
+/// The most output times a prediction writes (`--times-s`, `--every-s`).
+pub const MAX_OUTPUT_TIMES: usize = 100_000;
+
+/// The output times `0, dt, 2 dt, ...` up to `until_s` (`--every-s DT
+/// --until T`; `until_s` itself is the last when it is not a multiple).
+pub fn every(dt_s: f64, until_s: f64) -> std::result::Result<Vec<f64>, String> {
+    check_until("--until", until_s)?;
+    let n = until_s / dt_s;
+    if !(dt_s.is_finite() && dt_s > 0.0 && n <= MAX_OUTPUT_TIMES as f64) {
+        return Err(format!(
+            "invalid `--every-s` = {dt_s:?}: allowed a step > 0 s giving at most {MAX_OUTPUT_TIMES} times up to --until = {until_s} s (at least {:e} s)",
+            until_s / MAX_OUTPUT_TIMES as f64
+        ));
+    }
+    let mut t: Vec<f64> = (0..=n.floor() as usize).map(|k| k as f64 * dt_s).collect();
+    if t.last().is_some_and(|&l| until_s - l > 1e-9 * until_s) {
+        t.push(until_s);
+    }
+    Ok(t)
+}
+
+/// Checks a list of output times given as `name` (`--times-s`): finite,
+/// non-negative, at most [`MAX_UNTIL_S`], strictly increasing, at most
+/// [`MAX_OUTPUT_TIMES`] of them, the last positive.
+pub fn check_times(name: &str, times_s: &[f64]) -> std::result::Result<(), String> {
+    if times_s.is_empty() || times_s.len() > MAX_OUTPUT_TIMES {
+        return Err(format!(
+            "invalid `{name}`: {} times: allowed 1 to {MAX_OUTPUT_TIMES}",
+            times_s.len()
+        ));
+    }
+    for (k, &t) in times_s.iter().enumerate() {
+        if !(t.is_finite() && (0.0..=MAX_UNTIL_S).contains(&t)) {
+            return Err(format!(
+                "invalid `{name}` value {k} = {t:?}: allowed a time >= 0 s and at most {MAX_UNTIL_S:e} s"
+            ));
+        }
+        if k > 0 && t <= times_s[k - 1] {
+            return Err(format!(
+                "invalid `{name}` value {k} = {t} s: allowed strictly increasing times (value {} is {} s)",
+                k - 1,
+                times_s[k - 1]
+            ));
+        }
+    }
+    check_until(name, times_s[times_s.len() - 1])
+}
+
+/// Predicts at exactly `times_s` (increasing, checked by [`check_times`]),
+/// and finds when the mixing index first reaches 0.95 up to `until_s`.
+pub fn predict_at(m: &ReducedModel, times_s: Vec<f64>, until_s: f64) -> Result<Prediction> {
+    check_until("--until", until_s).map_err(crate::input)?;
     let z_cm = kiln_pde::grid::slice_centres(m.length_cm, m.slices);
     let c = m.predict_many(&times_s)?;
     let mixing: Vec<f64> = c.iter().map(|c| mixing_index(c)).collect();
@@ -232,10 +287,23 @@ pub fn first_crossing(
     Ok(Some(a.0 + w * (b.0 - a.0)))
 }
 
+/// The mixing index at which the prediction has levelled off, if it has:
+/// it moved by less than 0.005 over the second half of its times and is
+/// below 0.95 (a counter-flux that balances diffusion: mixing arrests).
+pub fn arrest(pr: &Prediction) -> Option<f64> {
+    let (&t_end, &m_end) = (pr.times_s.last()?, pr.mixing.last()?);
+    let k = pr.times_s.iter().position(|&t| t >= 0.5 * t_end)?;
+    (t_end > 0.0 && m_end < 0.95 && (m_end - pr.mixing[k]).abs() < 0.005).then_some(m_end)
+}
+
 /// The time to a mixing index of 0.95 in words, with its spread: "954 s
-/// (658 to 1730 s with D in its 95 % interval)", "beyond 600 s".
+/// (658 to 1730 s with D in its 95 % interval)", "beyond 600 s", "beyond
+/// 600 s: the model arrests at a mixing index of 0.213".
 pub fn t95_words(pr: &Prediction, until_s: f64) -> String {
-    let beyond = format!("beyond {until_s} s");
+    let beyond = match arrest(pr) {
+        Some(m) => format!("beyond {until_s} s: the model arrests at a mixing index of {m:.3}"),
+        None => format!("beyond {until_s} s"),
+    };
     let spread = pr.spread.as_ref().map(|s| s.t95_s);
     match (pr.t95_s, spread) {
         (Some(t), Some((Some(a), Some(b)))) => {

@@ -235,10 +235,11 @@ pub fn process(dir: &RunDir, opts: &ProcessOptions) -> Result<Processed> {
     put(
         "mixing.svg",
         format!(
-            "Mixing index predicted by the reduced model to {until} s, with the DEM's; time to 0.95: {}{}.{}",
+            "Mixing index predicted by the reduced model to {until} s, with the DEM's; time to 0.95: {}{}.{}{}",
             crate::predict::t95_words(&pr, until),
             if pr.spread.is_some() { "; dashed: D at the ends of its 95 % interval" } else { "" },
-            mixing_against_dem(&p, &m)
+            mixing_against_dem(&p, &m),
+            m.extrapolation_warning(until).map(|w| format!(" Warning: {w}.")).unwrap_or_default()
         ),
         figures::run::mixing_svg(&pr, &p),
     )?;
@@ -492,7 +493,21 @@ pub fn fit_profiles(p: &Profiles, length_cm: f64, out: &Path) -> Result<FittedPr
 
 /// Writes the prediction files: prediction.csv, predict.json, and their figures.
 pub fn write_prediction(dir: &Path, m: &ReducedModel, until: f64) -> Result<Prediction> {
-    let pr = predict(m, until, 61)?;
+    write_prediction_at(dir, m, until, None)
+}
+
+/// [`write_prediction`] at exactly the times `times_s` where given (61
+/// times from 0 to `until` otherwise).
+pub fn write_prediction_at(
+    dir: &Path,
+    m: &ReducedModel,
+    until: f64,
+    times_s: Option<Vec<f64>>,
+) -> Result<Prediction> {
+    let pr = match times_s {
+        None => predict(m, until, 61)?,
+        Some(t) => crate::predict::predict_at(m, t, until)?,
+    };
     prediction_profiles(&pr)
         .write(&dir.join(crate::run_dir::file::PREDICTION))
         .map_err(|e| fail!("{e}"))?;
@@ -512,6 +527,7 @@ pub fn write_prediction(dir: &Path, m: &ReducedModel, until: f64) -> Result<Pred
         "t_mixing_index_0_95_s": pr.t95_s,
         "t_mixing_index_0_95_spread_s": pr.spread.as_ref().map(|s| [s.t95_s.0, s.t95_s.1]),
         "spread_basis": pr.spread.as_ref().map(|s| s.basis.clone()),
+        "warnings": m.extrapolation_warning(until).into_iter().collect::<Vec<_>>(),
         "times": interfaces,
     });
     kiln_pde::file::write_atomic(

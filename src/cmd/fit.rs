@@ -138,6 +138,9 @@ pub enum DriftArg {
     Exchange,
     /// v C, advection of the small species.
     Advective,
+    /// u_inf (1 - exp(-t/tau)) C (1 - C): an exchange that builds up over tau (a forming core).
+    #[value(name = "building-exchange")]
+    BuildingExchange,
 }
 
 impl From<DriftArg> for fv::DriftForm {
@@ -146,6 +149,7 @@ impl From<DriftArg> for fv::DriftForm {
             DriftArg::None => fv::DriftForm::None,
             DriftArg::Exchange => fv::DriftForm::Exchange,
             DriftArg::Advective => fv::DriftForm::Advective,
+            DriftArg::BuildingExchange => fv::DriftForm::BuildingExchange,
         }
     }
 }

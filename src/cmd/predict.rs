@@ -7,7 +7,7 @@ use kiln_pde::file::Profiles;
 use kiln_pipeline::figures::run::mixing_svg;
 use kiln_pipeline::figures::write_svg;
 use kiln_pipeline::model::{CandidateName, ReducedModel};
-use kiln_pipeline::process::write_prediction;
+use kiln_pipeline::process::write_prediction_at;
 use kiln_pipeline::sweep::interpolate::interpolate;
 
 use crate::error::{failed, input, CmdResult};
@@ -24,6 +24,14 @@ pub struct PredictArgs {
     /// Predict up to this time (s).
     #[arg(long, default_value_t = 600.0, allow_negative_numbers = true)]
     pub until: f64,
+    /// Predict at exactly these times (s, increasing), e.g. 25,30,40,50:
+    /// prediction.csv holds the slice averages at them (the DEM's slices),
+    /// to compare with data the model was not fitted to.
+    #[arg(long, value_delimiter = ',', allow_hyphen_values = true, conflicts_with_all = ["until", "every_s"])]
+    pub times_s: Option<Vec<f64>>,
+    /// Predict every DT seconds from 0 to --until.
+    #[arg(long, allow_negative_numbers = true)]
+    pub every_s: Option<f64>,
     /// The candidate of model.json that predicts (default: its `selected`,
     /// the candidate that best predicted held-out data).
     #[arg(long, value_enum)]
@@ -35,6 +43,19 @@ pub struct PredictArgs {
 
 /// `kiln predict`.
 pub fn predict(a: &PredictArgs) -> CmdResult {
+    // the flags first: a bad one is named before any file is read
+    kiln_pipeline::check_until("--until", a.until).map_err(input)?;
+    let (times, until) = match (&a.times_s, a.every_s) {
+        (Some(t), _) => {
+            kiln_pipeline::predict::check_times("--times-s", t).map_err(input)?;
+            (Some(t.clone()), t[t.len() - 1])
+        }
+        (None, Some(dt)) => (
+            Some(kiln_pipeline::predict::every(dt, a.until).map_err(input)?),
+            a.until,
+        ),
+        (None, None) => (None, a.until),
+    };
     let mut m = match a.at {
         None => ReducedModel::read(&a.model)?,
         Some(x) => interpolate(&a.model, x)?,
@@ -53,9 +74,8 @@ pub fn predict(a: &PredictArgs) -> CmdResult {
         }
         m.selected = c;
     }
-    kiln_pipeline::check_until("--until", a.until).map_err(input)?;
     let _lock = kiln_dem::OutputLock::acquire(&a.out)?;
-    let pr = write_prediction(&a.out, &m, a.until).map_err(failed)?;
+    let pr = write_prediction_at(&a.out, &m, until, times).map_err(failed)?;
     let dem = Profiles {
         times_s: vec![],
         z_cm: pr.z_cm.clone(),
@@ -73,9 +93,15 @@ pub fn predict(a: &PredictArgs) -> CmdResult {
             format!("model {}: {}", a.model.display(), m.describe()),
             format!(
                 "time to a mixing index of 0.95: {}",
-                kiln_pipeline::predict::t95_words(&pr, a.until)
+                kiln_pipeline::predict::t95_words(&pr, until)
             ),
-        ],
+        ]
+        .into_iter()
+        .chain(
+            m.extrapolation_warning(until)
+                .map(|w| format!("warning: {w}")),
+        )
+        .collect::<Vec<_>>(),
         &[
             (
                 "mixing.svg".into(),
@@ -88,11 +114,14 @@ pub fn predict(a: &PredictArgs) -> CmdResult {
         ],
     )
     .map_err(failed)?;
+    if let Some(w) = m.extrapolation_warning(until) {
+        eprintln!("kiln predict: warning: {w}");
+    }
     println!(
         "kiln predict: {} to {} s; mixing index 0.95: {}; wrote prediction.csv, predict.json, mixing.svg, prediction_conc_t.svg, index.html in {}",
         m.describe(),
-        a.until,
-        kiln_pipeline::predict::t95_words(&pr, a.until),
+        until,
+        kiln_pipeline::predict::t95_words(&pr, until),
         a.out.display()
     );
     Ok(())
@@ -113,6 +142,9 @@ pub enum Candidate {
     /// Constant D with an advective drift v C.
     #[value(name = "constant+advective")]
     ConstantAdvective,
+    /// Constant D with a counter-flux u_inf (1 - exp(-t/tau)) C (1 - C) that builds up.
+    #[value(name = "constant+building-exchange")]
+    ConstantBuildingExchange,
 }
 
 impl From<Candidate> for kiln_pipeline::model::CandidateName {
@@ -123,6 +155,7 @@ impl From<Candidate> for kiln_pipeline::model::CandidateName {
             Candidate::Linear => N::Linear,
             Candidate::ConstantExchange => N::ConstantExchange,
             Candidate::ConstantAdvective => N::ConstantAdvective,
+            Candidate::ConstantBuildingExchange => N::ConstantBuildingExchange,
         }
     }
 }

@@ -16,13 +16,16 @@
 //! - [`rosenbrock`]: RODASP, linearly implicit, no Newton iteration;
 //! - [`bdf`]: the variable-order BDF and NDF of ode15s, with its own loop;
 //! - the one-step loop, Newton, the shared system and its vector kernels,
-//!   and the limits a solve checks before it starts, one file each.
+//!   and the limits a solve checks before it starts, one file each;
+//! - [`growth`](growth.rs): the loop of a drift whose amplitude grows in time
+//!   (Eq. building_exchange), frozen at its mean over short intervals.
 //!
 //! Each scheme family owns its workspace; the [`Solver`] allocates it once,
 //! so a time loop allocates nothing.
 
 pub mod bdf;
 pub mod dirk;
+mod growth;
 mod kernels;
 mod limits;
 mod newton;
@@ -67,6 +70,7 @@ enum Workspace {
 pub struct Solver {
     sys: System,
     work: Workspace,
+    grow: growth::Work,
 }
 
 impl Solver {
@@ -78,7 +82,11 @@ impl Solver {
         } else {
             Workspace::OneStep(onestep::Work::new(opts.scheme, cells))
         };
-        Ok(Solver { sys, work })
+        Ok(Solver {
+            sys,
+            work,
+            grow: growth::Work::new(cells),
+        })
     }
 
     /// The grid.
@@ -113,9 +121,15 @@ impl Solver {
     /// of storing it.
     pub fn run(&mut self, times_s: &[f64], sink: &mut dyn FnMut(f64, &[f64])) -> Result<()> {
         check_times(times_s)?;
-        match &mut self.work {
-            Workspace::OneStep(w) => onestep::run(&mut self.sys, w, times_s, sink),
-            Workspace::Multistep(w) => bdf::run(&mut self.sys, w, times_s, sink),
+        let Solver { sys, work, grow } = self;
+        let mut scheme = |sys: &mut System, t: &[f64], sink: &mut dyn FnMut(f64, &[f64])| match work
+        {
+            Workspace::OneStep(w) => onestep::run(sys, w, t, sink),
+            Workspace::Multistep(w) => bdf::run(sys, w, t, sink),
+        };
+        match sys.op.model().drift.relaxation_time_s() {
+            Some(tau) => growth::run(sys, grow, tau, times_s, sink, &mut scheme),
+            None => scheme(sys, times_s, sink),
         }
     }
 }

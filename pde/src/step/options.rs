@@ -154,6 +154,13 @@ pub struct SolverOptions {
     pub max_newton: usize,
     /// Accepted plus rejected steps before giving up.
     pub max_steps: usize,
+    /// A drift whose amplitude grows in time ([`crate::Drift::BuildingExchange`])
+    /// is frozen at its mean over intervals in which its growth factor
+    /// `g = 1 - exp(-t/tau)` changes by at most this fraction of its value
+    /// (the first interval ends at the diffusion time of one cell). The
+    /// error of the freezing falls with the square of it (the midpoint
+    /// rule); 0.02 keeps it near 1e-5 in C on the paper's problem.
+    pub growth_step: f64,
 }
 
 impl Default for SolverOptions {
@@ -173,6 +180,7 @@ impl Default for SolverOptions {
             error_filter: true,
             max_newton: 40,
             max_steps: 10_000_000,
+            growth_step: 0.02,
         }
     }
 }
@@ -223,6 +231,13 @@ impl SolverOptions {
                     "absent with scheme = \"{}\" (it controls its own steps)",
                     self.scheme.name()
                 ),
+            ));
+        }
+        if !(self.growth_step.is_finite() && self.growth_step > 0.0 && self.growth_step <= 0.5) {
+            return Err(PdeError::invalid(
+                "growth_step",
+                self.growth_step,
+                "0 < growth_step <= 0.5",
             ));
         }
         if self.max_newton == 0 {
