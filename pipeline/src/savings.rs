@@ -34,11 +34,13 @@ pub fn savings(p: &Profiles, length_cm: f64, dem_wall_per_sim_s: f64) -> Vec<Sav
     for frac in [0.25, 0.5, 0.75] {
         let t1 = t2 * frac;
         let start = std::time::Instant::now();
-        // only what the prediction may use: no bootstrap, no drift candidates
+        // the choice the run's own model makes (every candidate, chosen by
+        // its prediction of held-out data within [0, t1]), without the
+        // bootstrap, which the prediction does not use
         let opts = FitOptions {
             bootstrap: 0,
-            drift_candidates: false,
-            select_by_prediction: false,
+            drift_candidates: true,
+            select_by_prediction: true,
         };
         let Ok(m) = ReducedModel::fit(p, length_cm, Some(t1), opts) else {
             continue;
