@@ -86,7 +86,7 @@ fn a_foreign_csv_goes_through_fit_out_and_predict() {
     let d = m["d_cm2_s"]["value"].as_f64().unwrap();
     // the erf profiles on a 7 cm drum: the end caps are barely felt by 20 s
     assert!((d / 0.03 - 1.0).abs() < 0.05, "{d}");
-    assert_eq!(m["candidates"].as_array().unwrap().len(), 5);
+    assert_eq!(m["candidates"].as_array().unwrap().len(), 6);
     let pred = dir.join("pred");
     let o = kiln()
         .arg("predict")

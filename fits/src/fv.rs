@@ -15,6 +15,7 @@
 #![allow(clippy::needless_range_loop)] // small dense matrices read clearer with indices
 
 use kiln_pde::grid::slice_average;
+use kiln_pde::two_compartment::{CoreModel, CoreSolver};
 use kiln_pde::{Diffusion, Drift, DriftProfile, Initial, Model, Scheme, Solver, SolverOptions};
 
 use crate::data::SliceData;
@@ -98,11 +99,17 @@ pub enum DriftForm {
     /// (building_exchange) of kiln-pde (the segregating counter-flux of a
     /// forming radial core).
     BuildingExchange,
+    /// No drift, but a core beside the flowing layer that traps small
+    /// grains and exchanges with it at the rate k with the preference beta,
+    /// holding the fraction phi of the grains: kiln-pde's Eq.
+    /// (two_compartment). Constant D only.
+    TwoCompartment,
 }
 
 impl DriftForm {
     /// The allowed names, for error messages.
-    pub const NAMES: &'static str = "none | exchange | advective | building-exchange";
+    pub const NAMES: &'static str =
+        "none | exchange | advective | building-exchange | two-compartment";
 
     /// The form named `none`, `exchange` or `advective`.
     pub fn parse(name: &str) -> Option<DriftForm> {
@@ -111,6 +118,7 @@ impl DriftForm {
             "exchange" => Some(DriftForm::Exchange),
             "advective" => Some(DriftForm::Advective),
             "building-exchange" => Some(DriftForm::BuildingExchange),
+            "two-compartment" => Some(DriftForm::TwoCompartment),
             _ => None,
         }
     }
@@ -122,6 +130,7 @@ impl DriftForm {
             DriftForm::Exchange => "exchange",
             DriftForm::Advective => "advective",
             DriftForm::BuildingExchange => "building-exchange",
+            DriftForm::TwoCompartment => "two-compartment",
         }
     }
 }
@@ -147,6 +156,12 @@ pub enum FvParameter {
     DriftInf,
     /// Its relaxation time tau (s).
     Tau,
+    /// The exchange rate k between the core and the flowing layer (1/s).
+    CoreRate,
+    /// The core's preference beta for small grains.
+    CoreBias,
+    /// The core's fraction phi of the grains.
+    CoreFraction,
     /// The time offset t0 (s).
     T0,
 }
@@ -164,6 +179,9 @@ impl FvParameter {
             FvParameter::Drift => "u_m_s",
             FvParameter::DriftInf => "u_inf_m_s",
             FvParameter::Tau => "tau_s",
+            FvParameter::CoreRate => "k_per_s",
+            FvParameter::CoreBias => "beta_core",
+            FvParameter::CoreFraction => "phi_core",
             FvParameter::T0 => "t0_s",
         }
     }
@@ -181,6 +199,9 @@ impl FvParameter {
             FvParameter::Drift => "u_cm_s",
             FvParameter::DriftInf => "u_inf_cm_s",
             FvParameter::Tau => "tau_s",
+            FvParameter::CoreRate => "k_per_s",
+            FvParameter::CoreBias => "beta_core",
+            FvParameter::CoreFraction => "phi_core",
             FvParameter::T0 => "t0_s",
         }
     }
@@ -191,7 +212,13 @@ impl FvParameter {
         match self {
             FvParameter::D | FvParameter::D0 | FvParameter::D1 | FvParameter::Node(_) => 1e4,
             FvParameter::Drift | FvParameter::DriftInf => 1e2,
-            FvParameter::Beta | FvParameter::Exponent | FvParameter::T0 | FvParameter::Tau => 1.0,
+            FvParameter::Beta
+            | FvParameter::Exponent
+            | FvParameter::T0
+            | FvParameter::Tau
+            | FvParameter::CoreRate
+            | FvParameter::CoreBias
+            | FvParameter::CoreFraction => 1.0,
         }
     }
 
@@ -201,7 +228,13 @@ impl FvParameter {
         match self {
             FvParameter::D | FvParameter::D0 | FvParameter::D1 | FvParameter::Node(_) => 1e-4,
             FvParameter::Drift | FvParameter::DriftInf => 1e-2,
-            FvParameter::Beta | FvParameter::Exponent | FvParameter::T0 | FvParameter::Tau => 1.0,
+            FvParameter::Beta
+            | FvParameter::Exponent
+            | FvParameter::T0
+            | FvParameter::Tau
+            | FvParameter::CoreRate
+            | FvParameter::CoreBias
+            | FvParameter::CoreFraction => 1.0,
         }
     }
 }
@@ -441,6 +474,10 @@ impl<'a> Problem<'a> {
                     profile: self.profile(),
                 }
             }
+            DriftForm::TwoCompartment => {
+                i += 3;
+                Drift::None
+            }
         };
         let t0 = if self.spec.fit_t0 { v(i) } else { 0.0 };
         let m = Model {
@@ -453,6 +490,20 @@ impl<'a> Problem<'a> {
     }
 
     /// Predicted slice values, data order (time-major).
+    /// Eq. (two_compartment) of the parameters `p` (the spec's drift is
+    /// [`DriftForm::TwoCompartment`]).
+    fn core_model(&self, p: &[f64], length_m: f64) -> CoreModel {
+        let v = |i: usize| if self.log[i] { p[i].exp() } else { p[i] };
+        CoreModel {
+            length_m,
+            d_m2_s: v(0) * 1e-4,
+            exchange_per_s: v(1),
+            bias: v(2),
+            core_fraction: v(3),
+            interface_m: 0.0,
+        }
+    }
+
     fn predict(&self, p: &[f64], out: &mut Vec<f64>) -> Result<()> {
         let (m, t0) = self.model(p);
         let slices = self.data.c[0].len();
@@ -468,13 +519,23 @@ impl<'a> Problem<'a> {
             atol: 1e-9,
             ..Default::default()
         };
-        let mut s = Solver::new(&m, self.spec.cells, opts)?;
-        let g = s.grid();
+        let mut solver = match self.spec.drift {
+            DriftForm::TwoCompartment => Err(CoreSolver::new(
+                self.core_model(p, m.length_m),
+                self.spec.cells,
+                opts,
+            )?),
+            _ => Ok(Solver::new(&m, self.spec.cells, opts)?),
+        };
+        let g = match &solver {
+            Ok(s) => s.grid(),
+            Err(s) => s.grid(),
+        };
         out.clear();
         let mut err = None;
         let sampling = self.spec.sampling;
         let centres = &self.centres;
-        s.run(&times, &mut |_, c| match sampling {
+        let mut sink = |_: f64, c: &[f64]| match sampling {
             Sampling::SliceAverages => match slice_average(&g, c, slices) {
                 Ok(v) => out.extend(v),
                 Err(e) => err = Some(e),
@@ -494,7 +555,11 @@ impl<'a> Problem<'a> {
                     out.push(v);
                 }
             }
-        })?;
+        };
+        match &mut solver {
+            Ok(s) => s.run(&times, &mut sink)?,
+            Err(s) => s.run(&times, &mut sink)?,
+        }
         if let Some(e) = err {
             return Err(e.into());
         }
@@ -553,6 +618,23 @@ fn layout(spec: &FvSpec, d_start_cm2_s: f64, tau_start_s: f64) -> Result<Layout>
             names.extend([FvParameter::DriftInf, FvParameter::Tau]);
             log.extend([false, true]);
             p.extend([0.0, tau_start_s.ln()]);
+        }
+        DriftForm::TwoCompartment => {
+            if spec.diffusion != DiffusionForm::Constant {
+                return Err(FitError::Data(format!(
+                    "diffusion = {} with drift = two-compartment: allowed constant (the flowing layer's one D)",
+                    spec.diffusion.name()
+                )));
+            }
+            // the core exchanges over the data's span, traps small grains
+            // three times as readily as large ones, and holds a third of the bed
+            names.extend([
+                FvParameter::CoreRate,
+                FvParameter::CoreBias,
+                FvParameter::CoreFraction,
+            ]);
+            log.extend([true, true, true]);
+            p.extend([(1.0 / tau_start_s).ln(), 3f64.ln(), (1.0 / 3.0f64).ln()]);
         }
     }
     if spec.fit_t0 {
@@ -729,6 +811,17 @@ fn fit_from(
                 {
                     return Err(FitError::Data("tau out of range".into()));
                 }
+                // the core holds at most 95 % of the grains (the layer must
+                // flow), prefers one species at most a thousand times over
+                // the other, and exchanges no faster than a thousand times a
+                // second (faster is equilibrium, and only stiffens the solve)
+                if spec.drift == DriftForm::TwoCompartment
+                    && (q[3] > 0.95f64.ln()
+                        || q[2].abs() > 1e3f64.ln()
+                        || q[1] + q[2].max(0.0) > 1e3f64.ln())
+                {
+                    return Err(FitError::Data("a core parameter out of range".into()));
+                }
                 prob.predict(q, out)
             },
             iterations,
@@ -873,6 +966,88 @@ fn fit_from(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Synthetic data from kiln-pde's two-compartment model (D = 0.03
+    /// cm^2/s, k = 0.3 /s, beta = 6, phi = 0.4, t0 = 0.5 s, 14 slices, 0
+    /// to 40 s, noise of 0.003): the fit recovers every parameter within
+    /// three standard errors.
+    #[test]
+    fn recovers_a_two_compartment_model() {
+        let truth = CoreModel {
+            length_m: 0.07,
+            d_m2_s: 3e-6,
+            exchange_per_s: 0.3,
+            bias: 6.0,
+            core_fraction: 0.4,
+            interface_m: 0.0,
+        };
+        let times: Vec<f64> = (0..=40).map(|k| k as f64).collect();
+        let shifted: Vec<f64> = times.iter().map(|&t| (t - 0.5f64).max(0.0)).collect();
+        let sol = CoreSolver::new(truth, 140, SolverOptions::default())
+            .unwrap()
+            .solve(&shifted)
+            .unwrap();
+        let mut rng = 0x9e37_79b9_7f4a_7c15u64;
+        let mut noise = || {
+            rng ^= rng << 13;
+            rng ^= rng >> 7;
+            rng ^= rng << 17;
+            ((rng >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0) * 0.003 * 3f64.sqrt()
+        };
+        let c: Vec<Vec<f64>> = sol
+            .profiles
+            .iter()
+            .map(|p| {
+                slice_average(&sol.grid, p, 14)
+                    .unwrap()
+                    .into_iter()
+                    .map(|v| v + noise())
+                    .collect()
+            })
+            .collect();
+        let data = SliceData {
+            length_m: 0.07,
+            times_s: times,
+            c,
+        };
+        let spec = FvSpec {
+            diffusion: DiffusionForm::Constant,
+            drift: DriftForm::TwoCompartment,
+            fit_t0: true,
+            cells: 140,
+            sampling: Sampling::SliceAverages,
+            drift_width_m: None,
+        };
+        let f = fit(&data, spec, 2e-6).unwrap();
+        let names: Vec<_> = f.parameters.iter().map(|q| q.name_cm()).collect();
+        assert_eq!(
+            names,
+            ["d_cm2_s", "k_per_s", "beta_core", "phi_core", "t0_s"]
+        );
+        for (i, w) in [0.03, 0.3, 6.0, 0.4, 0.5].iter().enumerate() {
+            let (v, e) = (
+                f.values[i] * f.parameters[i].cm_per_si(),
+                f.stderr[i] * f.parameters[i].cm_per_si(),
+            );
+            assert!(
+                (v - w).abs() < 3.0 * e + 1e-3 * w,
+                "{}: {v} +- {e} vs {w}",
+                names[i]
+            );
+        }
+        assert!(!f.undetermined, "{:?}", f.warnings);
+        // a constant D alone fits worse
+        let g = fit(
+            &data,
+            FvSpec {
+                drift: DriftForm::None,
+                ..spec
+            },
+            2e-6,
+        )
+        .unwrap();
+        assert!(g.aic > f.aic + 10.0, "{} vs {}", g.aic, f.aic);
+    }
 
     /// Synthetic data from kiln-pde's building exchange drift (D = 0.03
     /// cm^2/s, u_inf = -0.06 cm/s, tau = 12 s, t0 = 0.5 s, 14 slices, 0 to

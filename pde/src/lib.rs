@@ -20,6 +20,8 @@
 //!   and NDF of ode15s ([`step::bdf`]); Newton with an O(N) Thomas solve;
 //!   adaptive, fixed or graded steps.
 //! - [`thomas`]: the twisted tridiagonal solve.
+//! - [`two_compartment`]: a flowing layer that mixes axially beside a core
+//!   that traps small particles, Eq. (two_compartment), and its solver.
 //! - [`exact`]: the Fourier series (Eq. Axial:eq_profile), the method of
 //!   images, the erf solution, slice averages, and the norm of Eq. (sigma)
 //!   and Eq. (short_t).
@@ -38,6 +40,7 @@ pub mod grid;
 pub mod model;
 pub mod step;
 pub mod thomas;
+pub mod two_compartment;
 
 pub use error::{PdeError, Result};
 pub use grid::Grid;

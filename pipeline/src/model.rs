@@ -173,16 +173,21 @@ pub enum CandidateName {
     /// that builds up while a radial core forms (Eq. building_exchange).
     #[serde(rename = "constant+building-exchange")]
     ConstantBuildingExchange,
+    /// Constant D in a flowing layer beside a core that traps small grains
+    /// (Eq. two_compartment).
+    #[serde(rename = "two-compartment")]
+    TwoCompartment,
 }
 
 impl CandidateName {
     /// Every candidate, in the order they are fitted.
-    pub const ALL: [CandidateName; 5] = [
+    pub const ALL: [CandidateName; 6] = [
         CandidateName::Constant,
         CandidateName::Linear,
         CandidateName::ConstantExchange,
         CandidateName::ConstantAdvective,
         CandidateName::ConstantBuildingExchange,
+        CandidateName::TwoCompartment,
     ];
 
     /// The name in model.json and on the command line.
@@ -193,6 +198,7 @@ impl CandidateName {
             CandidateName::ConstantExchange => "constant+exchange",
             CandidateName::ConstantAdvective => "constant+advective",
             CandidateName::ConstantBuildingExchange => "constant+building-exchange",
+            CandidateName::TwoCompartment => "two-compartment",
         }
     }
 
@@ -205,6 +211,9 @@ impl CandidateName {
             CandidateName::ConstantAdvective => "constant D with an advective drift v",
             CandidateName::ConstantBuildingExchange => {
                 "constant D with a counter-flux u_inf (1 - exp(-t/tau)) C (1 - C) that builds up"
+            }
+            CandidateName::TwoCompartment => {
+                "a flowing layer with constant D beside a core that traps small grains"
             }
         }
     }
@@ -223,6 +232,7 @@ impl CandidateName {
             CandidateName::ConstantExchange => (D::Constant, V::Exchange),
             CandidateName::ConstantAdvective => (D::Constant, V::Advective),
             CandidateName::ConstantBuildingExchange => (D::Constant, V::BuildingExchange),
+            CandidateName::TwoCompartment => (D::Constant, V::TwoCompartment),
         }
     }
 
@@ -236,7 +246,9 @@ impl CandidateName {
             fv::DriftForm::Exchange | fv::DriftForm::Advective => {
                 Some(2.0 * length_cm / slices as f64)
             }
-            fv::DriftForm::None | fv::DriftForm::BuildingExchange => None,
+            fv::DriftForm::None
+            | fv::DriftForm::BuildingExchange
+            | fv::DriftForm::TwoCompartment => None,
         }
     }
 }

@@ -141,6 +141,9 @@ pub enum DriftArg {
     /// u_inf (1 - exp(-t/tau)) C (1 - C): an exchange that builds up over tau (a forming core).
     #[value(name = "building-exchange")]
     BuildingExchange,
+    /// No drift: a core beside the flowing layer traps small grains (rate k, preference beta, fraction phi).
+    #[value(name = "two-compartment")]
+    TwoCompartment,
 }
 
 impl From<DriftArg> for fv::DriftForm {
@@ -150,6 +153,7 @@ impl From<DriftArg> for fv::DriftForm {
             DriftArg::Exchange => fv::DriftForm::Exchange,
             DriftArg::Advective => fv::DriftForm::Advective,
             DriftArg::BuildingExchange => fv::DriftForm::BuildingExchange,
+            DriftArg::TwoCompartment => fv::DriftForm::TwoCompartment,
         }
     }
 }

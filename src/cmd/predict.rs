@@ -145,6 +145,9 @@ pub enum Candidate {
     /// Constant D with a counter-flux u_inf (1 - exp(-t/tau)) C (1 - C) that builds up.
     #[value(name = "constant+building-exchange")]
     ConstantBuildingExchange,
+    /// A flowing layer with constant D beside a core that traps small grains.
+    #[value(name = "two-compartment")]
+    TwoCompartment,
 }
 
 impl From<Candidate> for kiln_pipeline::model::CandidateName {
@@ -156,6 +159,7 @@ impl From<Candidate> for kiln_pipeline::model::CandidateName {
             Candidate::ConstantExchange => N::ConstantExchange,
             Candidate::ConstantAdvective => N::ConstantAdvective,
             Candidate::ConstantBuildingExchange => N::ConstantBuildingExchange,
+            Candidate::TwoCompartment => N::TwoCompartment,
         }
     }
 }
