@@ -967,6 +967,28 @@ fn fit_from(
 mod tests {
     use super::*;
 
+    /// The 14 slice averages of each profile of `sol`, plus uniform noise of
+    /// standard deviation `sigma` (xorshift from `seed`).
+    fn noisy_slices(sol: &kiln_pde::Solution, sigma: f64, seed: u64) -> Vec<Vec<f64>> {
+        let mut rng = seed;
+        let mut noise = || {
+            rng ^= rng << 13;
+            rng ^= rng >> 7;
+            rng ^= rng << 17;
+            ((rng >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0) * sigma * 3f64.sqrt()
+        };
+        sol.profiles
+            .iter()
+            .map(|p| {
+                slice_average(&sol.grid, p, 14)
+                    .unwrap()
+                    .into_iter()
+                    .map(|v| v + noise())
+                    .collect()
+            })
+            .collect()
+    }
+
     /// Synthetic data from kiln-pde's two-compartment model (D = 0.03
     /// cm^2/s, k = 0.3 /s, beta = 6, phi = 0.4, t0 = 0.5 s, 14 slices, 0
     /// to 40 s, noise of 0.003): the fit recovers every parameter within
@@ -987,24 +1009,7 @@ mod tests {
             .unwrap()
             .solve(&shifted)
             .unwrap();
-        let mut rng = 0x9e37_79b9_7f4a_7c15u64;
-        let mut noise = || {
-            rng ^= rng << 13;
-            rng ^= rng >> 7;
-            rng ^= rng << 17;
-            ((rng >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0) * 0.003 * 3f64.sqrt()
-        };
-        let c: Vec<Vec<f64>> = sol
-            .profiles
-            .iter()
-            .map(|p| {
-                slice_average(&sol.grid, p, 14)
-                    .unwrap()
-                    .into_iter()
-                    .map(|v| v + noise())
-                    .collect()
-            })
-            .collect();
+        let c = noisy_slices(&sol, 0.003, 0x9e37_79b9_7f4a_7c15);
         let data = SliceData {
             length_m: 0.07,
             times_s: times,
@@ -1069,25 +1074,7 @@ mod tests {
             let times: Vec<f64> = (0..=40).map(|k| k as f64 * t_end / 40.0).collect();
             let shifted: Vec<f64> = times.iter().map(|&t| (t - 0.5f64).max(0.0)).collect();
             let sol = kiln_pde::solve(&truth, 140, &shifted, SolverOptions::default()).unwrap();
-            let mut rng = 0x2545_f491_4f6c_dd1du64;
-            let mut noise = || {
-                // uniform on [-1, 1] times sqrt(3) sigma: sigma = 0.005
-                rng ^= rng << 13;
-                rng ^= rng >> 7;
-                rng ^= rng << 17;
-                ((rng >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0) * 0.005 * 3f64.sqrt()
-            };
-            let c: Vec<Vec<f64>> = sol
-                .profiles
-                .iter()
-                .map(|p| {
-                    slice_average(&sol.grid, p, 14)
-                        .unwrap()
-                        .into_iter()
-                        .map(|v| v + noise())
-                        .collect()
-                })
-                .collect();
+            let c = noisy_slices(&sol, 0.005, 0x2545_f491_4f6c_dd1d);
             SliceData {
                 length_m: 0.07,
                 times_s: times,
