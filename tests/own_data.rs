@@ -263,3 +263,29 @@ fn a_series_window_fits_only_its_profiles() {
     assert!((d_early / 0.03 - 1.0).abs() < 0.01, "{d_early}");
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// Regression (`kiln fit --window-s 0,10 --out DIR` with the default norm
+/// method fitted the reduced model to every profile): the reduced model of
+/// `--out` is fitted to the window's profiles whatever the method.
+#[test]
+fn out_fits_the_window_with_every_method() {
+    let dir = tmp("out_window");
+    let csv = foreign_csv(&dir);
+    for method in ["norm", "series"] {
+        let out = dir.join(method);
+        let o = kiln()
+            .arg("fit")
+            .arg(&csv)
+            .args(["--method", method, "--window-s", "0,10", "--out"])
+            .arg(&out)
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let m: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(out.join("model.json")).unwrap())
+                .unwrap();
+        assert_eq!(m["data_t_s"][1].as_f64(), Some(10.0), "{method}");
+        assert_eq!(m["data_profiles"].as_u64(), Some(21), "{method}");
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}

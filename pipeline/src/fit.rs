@@ -452,8 +452,17 @@ pub fn sig(x: f64) -> String {
 /// The profiles a method fits: for the methods other than the norm method,
 /// those in the window (the step at t = 0 stays their initial state).
 pub fn windowed(p: &Profiles, req: &FitRequest) -> Result<Profiles> {
+    match (req.window_s, req.method == FitMethod::Norm) {
+        (Some(w), false) => in_window(p, w),
+        _ => Ok(p.clone()),
+    }
+}
+
+/// The profiles of `p` at times in `[t0, t1]` (what `kiln fit --window-s
+/// --out` fits the reduced model to, whatever the method); at least two.
+pub fn in_window(p: &Profiles, (t0, t1): (f64, f64)) -> Result<Profiles> {
     let mut p = p.clone();
-    if let (Some((t0, t1)), false) = (req.window_s, req.method == FitMethod::Norm) {
+    {
         let keep: Vec<usize> = (0..p.times_s.len())
             .filter(|&k| p.times_s[k] >= t0 - 1e-9 && p.times_s[k] <= t1 + 1e-9)
             .collect();

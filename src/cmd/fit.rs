@@ -201,11 +201,17 @@ pub fn run(a: &Args) -> CmdResult {
     let p = Profiles::read(&a.profiles)?;
     let report = kiln_pipeline::fit::fit(&p, &req)?;
     if let Some(out) = &a.out {
-        let f = kiln_pipeline::process::fit_profiles(
-            report.fitted_profiles(),
-            report.data.length_cm,
-            out,
-        )?;
+        // the reduced model is fitted to the window's profiles whatever the
+        // method (the norm method's window is that of its line only)
+        let windowed;
+        let profiles = match req.window_s {
+            Some(w) if req.method == kiln_pipeline::fit::FitMethod::Norm => {
+                windowed = kiln_pipeline::fit::in_window(&p, w)?;
+                &windowed
+            }
+            _ => report.fitted_profiles(),
+        };
+        let f = kiln_pipeline::process::fit_profiles(profiles, report.data.length_cm, out)?;
         eprintln!(
             "kiln fit: the reduced model ({}) in {}; predict with: kiln predict {} --until 600 --out DIR",
             f.model.describe(),
