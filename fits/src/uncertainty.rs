@@ -130,6 +130,38 @@ fn resample_indices(data: &SliceData, block: usize, seed: u64, r: usize) -> Vec<
     pick
 }
 
+/// The fits of the resamples of a moving-block bootstrap over time (see
+/// [`block_bootstrap_params`]), in the order of the resamples: None where a
+/// fit failed or gave a value that is not finite. For what is computed from
+/// each resample's parameters afterwards (a prediction's interval).
+pub fn block_bootstrap_samples(
+    data: &SliceData,
+    block: usize,
+    resamples: usize,
+    seed: u64,
+    fit: impl Fn(&SliceData) -> Result<Vec<f64>> + Sync,
+) -> Vec<Option<Vec<f64>>> {
+    let first = usize::from(data.times_s.first() == Some(&0.0));
+    let m = data.times_s.len().saturating_sub(first);
+    if block == 0 || block > m {
+        return vec![];
+    }
+    (0..resamples)
+        .into_par_iter()
+        .map(|r| {
+            let pick = resample_indices(data, block, seed, r);
+            let sample = SliceData {
+                length_m: data.length_m,
+                times_s: pick.iter().map(|&k| data.times_s[k]).collect(),
+                c: pick.iter().map(|&k| data.c[k].clone()).collect(),
+            };
+            fit(&sample)
+                .ok()
+                .filter(|v| v.iter().all(|x| x.is_finite()))
+        })
+        .collect()
+}
+
 /// Moving-block bootstrap over time of a fit with several parameters:
 /// `resamples` data sets made of blocks of `block` consecutive profiles
 /// drawn with replacement (the profile at t = 0, if any, is always kept),
@@ -148,21 +180,11 @@ pub fn block_bootstrap_params(
     if block == 0 || block > m || resamples < 2 {
         return Err(FitError::Data(format!("bootstrap: invalid block = {block} or resamples = {resamples} for {m} profiles: allowed 1 <= block <= {m}, resamples >= 2")));
     }
-    let est: Vec<Option<Vec<f64>>> = (0..resamples)
-        .into_par_iter()
-        .map(|r| {
-            let pick = resample_indices(data, block, seed, r);
-            let sample = SliceData {
-                length_m: data.length_m,
-                times_s: pick.iter().map(|&k| data.times_s[k]).collect(),
-                c: pick.iter().map(|&k| data.c[k].clone()).collect(),
-            };
-            fit(&sample)
-                .ok()
-                .filter(|v| v.len() == names.len() && v.iter().all(|x| x.is_finite()))
-        })
+    let est: Vec<Vec<f64>> = block_bootstrap_samples(data, block, resamples, seed, fit)
+        .into_iter()
+        .flatten()
+        .filter(|v| v.len() == names.len())
         .collect();
-    let est: Vec<Vec<f64>> = est.into_iter().flatten().collect();
     if est.len() < resamples.div_ceil(2) || est.len() < 2 {
         return Err(FitError::NotIdentifiable {
             parameter: names.first().copied().unwrap_or("d_cm2_s").into(),

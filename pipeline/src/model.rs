@@ -96,6 +96,12 @@ pub struct Candidate {
     /// candidate is not chosen to predict.
     #[serde(default)]
     pub undetermined: bool,
+    /// The selected candidate's parameters refitted to each resample of a
+    /// block bootstrap over time (file units, in the order of
+    /// `parameters`; the resamples whose fit converged): a prediction's
+    /// interval runs the model with each.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub bootstrap_values: Vec<Vec<f64>>,
 }
 
 impl Candidate {
@@ -488,6 +494,7 @@ impl ReducedModel {
                 warnings: g.warnings.clone(),
                 heldout_rms: None,
                 undetermined: g.undetermined,
+                bootstrap_values: vec![],
             });
         }
         let best = candidates
@@ -522,6 +529,32 @@ impl ReducedModel {
                 .map(|c| c.name)
         }
         .unwrap_or(CandidateName::Constant);
+        // the selected candidate refitted to the bootstrap's resamples, for
+        // the interval of its prediction (the constant model's is its D's)
+        if bootstrap > 0 && selected != CandidateName::Constant {
+            if let Some(c) = candidates.iter_mut().find(|c| c.name == selected) {
+                if let (Ok(cspec), Ok(values)) = (c.spec(), c.values_si()) {
+                    let order = fv::parameters(&cspec).map_err(fit_err)?;
+                    let t0 = values.last().copied().unwrap_or(0.0);
+                    let samples = kiln_fits::uncertainty::block_bootstrap_samples(
+                        &data,
+                        block_length(&f.residuals),
+                        bootstrap,
+                        kiln_fits::uncertainty::BOOTSTRAP_SEED,
+                        |s| {
+                            fv::fit_near(s, cspec, values[0], t0).map(|g| {
+                                g.values
+                                    .iter()
+                                    .zip(&order)
+                                    .map(|(v, q)| v * q.cm_per_si())
+                                    .collect()
+                            })
+                        },
+                    );
+                    c.bootstrap_values = samples.into_iter().flatten().collect();
+                }
+            }
+        }
         if selection.is_none() && opts.select_by_prediction {
             selection = Some(Selection {
                 criterion: "AIC".into(),

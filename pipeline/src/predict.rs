@@ -48,6 +48,80 @@ pub struct Prediction {
     /// The prediction with D at the ends of its 95 % interval, where the
     /// model states D's error.
     pub spread: Option<Spread>,
+    /// The 95 % interval from the selected candidate's bootstrap, where
+    /// model.json holds its refits.
+    pub interval: Option<Interval>,
+}
+
+/// The 95 % percentile interval of a prediction over the selected
+/// candidate's bootstrap refits (`Candidate::bootstrap_values`): the model
+/// run with each resample's parameters.
+#[derive(Debug, Clone)]
+pub struct Interval {
+    /// Refits the interval is over.
+    pub resamples: usize,
+    /// The mixing index at the last time: 2.5 and 97.5 percentiles.
+    pub mixing_end: (f64, f64),
+    /// The time to a mixing index of 0.95: its 2.5 and 97.5 percentiles
+    /// (None: beyond `until`).
+    pub t95_s: (Option<f64>, Option<f64>),
+    /// Refits that reach 0.95 before `until`.
+    pub reached: usize,
+}
+
+/// The fewest bootstrap refits an [`Interval`] is drawn from.
+pub const MIN_INTERVAL_REFITS: usize = 8;
+
+/// The [`Interval`] of `m`'s prediction at `times_s` to `until_s`; None
+/// without enough refits of its selected candidate.
+pub fn interval(m: &ReducedModel, times_s: &[f64], until_s: f64) -> Result<Option<Interval>> {
+    let Some(c) = m.selected_candidate() else {
+        return Ok(None);
+    };
+    if c.bootstrap_values.len() < MIN_INTERVAL_REFITS {
+        return Ok(None);
+    }
+    let (mut ends, mut t95) = (vec![], vec![]);
+    for values in &c.bootstrap_values {
+        let mut r = m.clone();
+        let Some(rc) = r.candidates.iter_mut().find(|k| k.name == m.selected) else {
+            return Ok(None);
+        };
+        if values.len() != rc.parameters.len() {
+            continue;
+        }
+        for (p, &v) in rc.parameters.iter_mut().zip(values) {
+            p.value = v;
+        }
+        rc.bootstrap_values.clear();
+        let Ok(rows) = r.predict_many(times_s) else {
+            continue;
+        };
+        let mix: Vec<f64> = rows.iter().map(|c| mixing_index(c)).collect();
+        ends.push(*mix.last().unwrap_or(&f64::NAN));
+        t95.push(first_crossing(&r, 0.95, times_s, &mix, until_s)?.unwrap_or(f64::INFINITY));
+    }
+    if ends.len() < MIN_INTERVAL_REFITS {
+        return Ok(None);
+    }
+    ends.sort_by(f64::total_cmp);
+    t95.sort_by(f64::total_cmp);
+    let q = |v: &[f64], p: f64| {
+        let x = p * (v.len() - 1) as f64;
+        let (i, f) = (x.floor() as usize, x - x.floor());
+        if f == 0.0 || i + 1 >= v.len() {
+            v[i]
+        } else {
+            v[i] + f * (v[i + 1] - v[i])
+        }
+    };
+    let finite = |x: f64| x.is_finite().then_some(x);
+    Ok(Some(Interval {
+        resamples: ends.len(),
+        mixing_end: (q(&ends, 0.025), q(&ends, 0.975)),
+        t95_s: (finite(q(&t95, 0.025)), finite(q(&t95, 0.975))),
+        reached: t95.iter().filter(|t| t.is_finite()).count(),
+    }))
 }
 
 /// How far a prediction moves when D moves within its error: every
@@ -214,6 +288,7 @@ pub fn predict_at(m: &ReducedModel, times_s: Vec<f64>, until_s: f64) -> Result<P
     let mixing: Vec<f64> = c.iter().map(|c| mixing_index(c)).collect();
     let t95_s = first_crossing(m, 0.95, &times_s, &mixing, until_s)?;
     let spread = spread(m, &times_s, until_s)?;
+    let interval = interval(m, &times_s, until_s)?;
     Ok(Prediction {
         times_s,
         z_cm,
@@ -221,6 +296,7 @@ pub fn predict_at(m: &ReducedModel, times_s: Vec<f64>, until_s: f64) -> Result<P
         mixing,
         t95_s,
         spread,
+        interval,
     })
 }
 
@@ -300,10 +376,44 @@ pub fn arrest(pr: &Prediction) -> Option<f64> {
 /// (658 to 1730 s with D in its 95 % interval)", "beyond 600 s", "beyond
 /// 600 s: the model arrests at a mixing index of 0.213".
 pub fn t95_words(pr: &Prediction, until_s: f64) -> String {
-    let beyond = match arrest(pr) {
-        Some(m) => format!("beyond {until_s} s: the model arrests at a mixing index of {m:.3}"),
-        None => format!("beyond {until_s} s"),
+    let beyond = match (arrest(pr), &pr.interval) {
+        (Some(m), Some(i)) => format!(
+            "beyond {until_s} s: the model arrests at a mixing index of {m:.3} ({:.3} to {:.3}, the 95 % interval over {} bootstrap refits)",
+            i.mixing_end.0, i.mixing_end.1, i.resamples
+        ),
+        (Some(m), None) => {
+            format!("beyond {until_s} s: the model arrests at a mixing index of {m:.3}")
+        }
+        (None, Some(i)) => format!(
+            "beyond {until_s} s ({} of {} bootstrap refits reach 0.95 by {until_s} s{}; the mixing index at {until_s} s lies between {:.3} and {:.3}, their 95 % interval)",
+            i.reached,
+            i.resamples,
+            i.t95_s
+                .0
+                .map(|a| format!(", the first 2.5 % by {a:.0} s"))
+                .unwrap_or_default(),
+            i.mixing_end.0,
+            i.mixing_end.1
+        ),
+        (None, None) => format!("beyond {until_s} s"),
     };
+    if let (Some(t), Some(i)) = (pr.t95_s, &pr.interval) {
+        let hi = i
+            .t95_s
+            .1
+            .map(|b| format!("{b:.0} s"))
+            .unwrap_or_else(|| format!("beyond {until_s} s"));
+        return match i.t95_s.0 {
+            Some(a) => format!(
+                "{t:.0} s ({a:.0} s to {hi}, the 95 % interval over {} bootstrap refits)",
+                i.resamples
+            ),
+            None => format!("{t:.0} s"),
+        };
+    }
+    if pr.t95_s.is_none() && pr.interval.is_some() {
+        return beyond;
+    }
     let spread = pr.spread.as_ref().map(|s| s.t95_s);
     match (pr.t95_s, spread) {
         (Some(t), Some((Some(a), Some(b)))) => {
@@ -326,5 +436,61 @@ pub fn prediction_profiles(pr: &Prediction) -> Profiles {
         times_s: pr.times_s.clone(),
         z_cm: pr.z_cm.clone(),
         c: pr.c.clone(),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::CandidateName;
+
+    /// The paper run's model (model.json of figures/paper_run), its
+    /// selected candidate refitted to `refits` perturbed parameter sets.
+    fn paper_model(refits: usize) -> ReducedModel {
+        let path = concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/../figures/paper_run/model.json"
+        );
+        let mut m = ReducedModel::read(std::path::Path::new(path)).unwrap();
+        let selected = m.selected;
+        let c = m
+            .candidates
+            .iter_mut()
+            .find(|c| c.name == selected)
+            .expect("a selected candidate");
+        let base: Vec<f64> = c.parameters.iter().map(|p| p.value).collect();
+        // D from 0.8 to 1.2 times its value, the rest held
+        c.bootstrap_values = (0..refits)
+            .map(|k| {
+                let mut v = base.clone();
+                v[0] *= 0.8 + 0.4 * k as f64 / (refits.max(2) - 1) as f64;
+                v
+            })
+            .collect();
+        m
+    }
+
+    #[test]
+    fn the_interval_brackets_the_prediction() {
+        let m = paper_model(9);
+        assert_ne!(m.selected, CandidateName::Constant);
+        let pr = predict_at(&m, vec![0.0, 25.0, 50.0, 300.0], 300.0).unwrap();
+        let i = pr.interval.clone().expect("an interval from 9 refits");
+        assert_eq!(i.resamples, 9);
+        let end = *pr.mixing.last().unwrap();
+        assert!(
+            i.mixing_end.0 < end && end < i.mixing_end.1,
+            "{i:?} vs {end}"
+        );
+        // a larger D mixes more: the interval is not a point
+        assert!(i.mixing_end.1 - i.mixing_end.0 > 0.01, "{i:?}");
+        assert!(t95_words(&pr, 300.0).contains("9 bootstrap refits"));
+    }
+
+    #[test]
+    fn too_few_refits_give_no_interval() {
+        let m = paper_model(MIN_INTERVAL_REFITS - 1);
+        let pr = predict_at(&m, vec![0.0, 50.0], 50.0).unwrap();
+        assert!(pr.interval.is_none());
     }
 }

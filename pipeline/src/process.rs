@@ -527,6 +527,12 @@ pub fn write_prediction_at(
         "t_mixing_index_0_95_s": pr.t95_s,
         "t_mixing_index_0_95_spread_s": pr.spread.as_ref().map(|s| [s.t95_s.0, s.t95_s.1]),
         "spread_basis": pr.spread.as_ref().map(|s| s.basis.clone()),
+        "bootstrap_interval": pr.interval.as_ref().map(|i| serde_json::json!({
+            "refits": i.resamples,
+            "mixing_index_end": [i.mixing_end.0, i.mixing_end.1],
+            "t_mixing_index_0_95_s": [i.t95_s.0, i.t95_s.1],
+            "refits_reaching_0_95": i.reached,
+        })),
         "warnings": m.extrapolation_warning(until).into_iter().collect::<Vec<_>>(),
         "times": interfaces,
     });
