@@ -667,6 +667,33 @@ kind = "step"
     }
 
     #[test]
+    fn the_building_exchange_drift_parses_and_its_bad_values_are_named() {
+        let text = EXAMPLE.replace(
+            "kind = \"none\"\nu_cm_s = 0.0",
+            "kind = \"building-exchange\"\nu_cm_s = -0.06\ntau_s = 20.0",
+        );
+        let m = ModelFile::parse(&text, Path::new("."), "b").unwrap();
+        assert!(matches!(
+            m.model.drift,
+            Drift::BuildingExchange { u_inf_m_s, tau_s, .. }
+                if (u_inf_m_s + 6e-4).abs() < 1e-15 && tau_s == 20.0
+        ));
+        for (bad, needle) in [
+            (text.replace("tau_s = 20.0\n", ""), "drift.tau_s"),
+            (text.replace("tau_s = 20.0", "tau_s = -1.0"), "tau_s"),
+            (
+                EXAMPLE.replace("u_cm_s = 0.0", "u_cm_s = 0.0\ntau_s = 5.0"),
+                "drift.tau_s",
+            ),
+        ] {
+            let e = ModelFile::parse(&bad, Path::new("."), "b")
+                .unwrap_err()
+                .to_string();
+            assert!(e.contains(needle), "{e}");
+        }
+    }
+
+    #[test]
     fn every_scheme_parses_from_a_model_file() {
         // regression: `sdirk4` and `bdf` were once rejected by the parser
         for name in [
