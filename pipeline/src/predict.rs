@@ -67,6 +67,10 @@ pub struct Interval {
     pub t95_s: (Option<f64>, Option<f64>),
     /// Refits that reach 0.95 before `until`.
     pub reached: usize,
+    /// The mixing index at each of the prediction's times: 2.5 ...
+    pub mixing_lo: Vec<f64>,
+    /// ... and 97.5 percentiles.
+    pub mixing_hi: Vec<f64>,
 }
 
 /// The fewest bootstrap refits an [`Interval`] is drawn from.
@@ -81,7 +85,7 @@ pub fn interval(m: &ReducedModel, times_s: &[f64], until_s: f64) -> Result<Optio
     if c.bootstrap_values.len() < MIN_INTERVAL_REFITS {
         return Ok(None);
     }
-    let (mut ends, mut t95) = (vec![], vec![]);
+    let (mut ends, mut t95, mut curves) = (vec![], vec![], vec![]);
     for values in &c.bootstrap_values {
         let mut r = m.clone();
         let Some(rc) = r.candidates.iter_mut().find(|k| k.name == m.selected) else {
@@ -100,6 +104,7 @@ pub fn interval(m: &ReducedModel, times_s: &[f64], until_s: f64) -> Result<Optio
         let mix: Vec<f64> = rows.iter().map(|c| mixing_index(c)).collect();
         ends.push(*mix.last().unwrap_or(&f64::NAN));
         t95.push(first_crossing(&r, 0.95, times_s, &mix, until_s)?.unwrap_or(f64::INFINITY));
+        curves.push(mix);
     }
     if ends.len() < MIN_INTERVAL_REFITS {
         return Ok(None);
@@ -116,7 +121,16 @@ pub fn interval(m: &ReducedModel, times_s: &[f64], until_s: f64) -> Result<Optio
         }
     };
     let finite = |x: f64| x.is_finite().then_some(x);
+    let (mut mixing_lo, mut mixing_hi) = (vec![], vec![]);
+    for k in 0..times_s.len() {
+        let mut at: Vec<f64> = curves.iter().map(|m| m[k]).collect();
+        at.sort_by(f64::total_cmp);
+        mixing_lo.push(q(&at, 0.025));
+        mixing_hi.push(q(&at, 0.975));
+    }
     Ok(Some(Interval {
+        mixing_lo,
+        mixing_hi,
         resamples: ends.len(),
         mixing_end: (q(&ends, 0.025), q(&ends, 0.975)),
         t95_s: (finite(q(&t95, 0.025)), finite(q(&t95, 0.975))),

@@ -237,7 +237,11 @@ pub fn process(dir: &RunDir, opts: &ProcessOptions) -> Result<Processed> {
         format!(
             "Mixing index predicted by the reduced model to {until} s, with the DEM's; time to 0.95: {}{}.{}{}",
             crate::predict::t95_words(&pr, until),
-            if pr.spread.is_some() { "; dashed: D at the ends of its 95 % interval" } else { "" },
+            match (&pr.interval, &pr.spread) {
+                (Some(_), _) => "; dashed: the 95 % interval over the model refitted to the bootstrap's resamples",
+                (None, Some(_)) => "; dashed: D at the ends of its 95 % interval",
+                (None, None) => "",
+            },
             mixing_against_dem(&p, &m),
             m.extrapolation_warning(until).map(|w| format!(" Warning: {w}.")).unwrap_or_default()
         ),

@@ -433,7 +433,26 @@ pub fn mixing_svg(pr: &Prediction, dem: &Profiles) -> Result<String> {
             y_err: vec![],
         },
     ];
-    if let Some(sp) = &pr.spread {
+    if let Some(iv) = &pr.interval {
+        // the bootstrap's interval supersedes the sensitivity to D alone
+        for (k, m) in [&iv.mixing_lo, &iv.mixing_hi].into_iter().enumerate() {
+            series.push(Series {
+                label: if k == 0 {
+                    format!(
+                        "reduced model, 95 % interval over {} bootstrap refits",
+                        iv.resamples
+                    )
+                } else {
+                    String::new()
+                },
+                points: pr.times_s.iter().copied().zip(m.iter().copied()).collect(),
+                colour: 1,
+                markers: false,
+                dashed: true,
+                y_err: vec![],
+            });
+        }
+    } else if let Some(sp) = &pr.spread {
         for (k, m) in [&sp.mixing_low_d, &sp.mixing_high_d]
             .into_iter()
             .enumerate()
@@ -453,7 +472,12 @@ pub fn mixing_svg(pr: &Prediction, dem: &Profiles) -> Result<String> {
         }
     }
     if let Some(t) = pr.t95_s {
-        let interval = match pr.spread.as_ref().map(|s| s.t95_s) {
+        let bounds = pr
+            .interval
+            .as_ref()
+            .map(|i| i.t95_s)
+            .or(pr.spread.as_ref().map(|s| s.t95_s));
+        let interval = match bounds {
             Some((Some(a), Some(b))) => format!(" ({a:.0} to {b:.0} s)"),
             Some((Some(a), None)) => format!(" ({a:.0} s to beyond the end)"),
             _ => String::new(),
