@@ -433,36 +433,25 @@ pub fn mixing_svg(pr: &Prediction, dem: &Profiles) -> Result<String> {
             y_err: vec![],
         },
     ];
-    if let Some(iv) = &pr.interval {
-        // the bootstrap's interval supersedes the sensitivity to D alone
-        for (k, m) in [&iv.mixing_lo, &iv.mixing_hi].into_iter().enumerate() {
+    // the bootstrap's interval supersedes the sensitivity to D alone
+    let band = match (&pr.interval, &pr.spread) {
+        (Some(iv), _) => Some((
+            format!(
+                "reduced model, 95 % interval over {} bootstrap refits",
+                iv.resamples
+            ),
+            [&iv.mixing_lo, &iv.mixing_hi],
+        )),
+        (None, Some(sp)) => Some((
+            "reduced model, D at the ends of its 95 % interval".to_string(),
+            [&sp.mixing_low_d, &sp.mixing_high_d],
+        )),
+        (None, None) => None,
+    };
+    if let Some((label, curves)) = band {
+        for (k, m) in curves.into_iter().enumerate() {
             series.push(Series {
-                label: if k == 0 {
-                    format!(
-                        "reduced model, 95 % interval over {} bootstrap refits",
-                        iv.resamples
-                    )
-                } else {
-                    String::new()
-                },
-                points: pr.times_s.iter().copied().zip(m.iter().copied()).collect(),
-                colour: 1,
-                markers: false,
-                dashed: true,
-                y_err: vec![],
-            });
-        }
-    } else if let Some(sp) = &pr.spread {
-        for (k, m) in [&sp.mixing_low_d, &sp.mixing_high_d]
-            .into_iter()
-            .enumerate()
-        {
-            series.push(Series {
-                label: if k == 0 {
-                    "reduced model, D at the ends of its 95 % interval".into()
-                } else {
-                    String::new()
-                },
+                label: if k == 0 { label.clone() } else { String::new() },
                 points: pr.times_s.iter().copied().zip(m.iter().copied()).collect(),
                 colour: 1,
                 markers: false,
