@@ -101,15 +101,7 @@ pub fn run(
             });
         }
         let c = Checkpoint::read(&ckpt_path)?;
-        if c.scene_hash != hash {
-            return Err(DemError::Parse {
-                path: ckpt_path.display().to_string(),
-                message: format!(
-                    "the checkpoint belongs to scene {} but this scene hashes to {hash}",
-                    c.scene_hash
-                ),
-            });
-        }
+        check_checkpoint_scene(&scene, &c, dir, &ckpt_path)?;
         let mut sim = Simulation::with_state(scene, c.particles, c.step, sim_opts);
         sim.energy = c.energy;
         let rec = Recorder::resume(&sim, dir, &c.recorder)?;
@@ -197,7 +189,7 @@ pub fn run(
                 sim.check().map_err(|e| unstable(e, &last_ckpt))?;
                 rec.state.wall_s = wall_before + start.elapsed().as_secs_f64();
                 rec.state.segments = segments;
-                let state = rec.checkpoint_state()?;
+                let state = rec.checkpoint_state(sim.scene.duration_s)?;
                 Checkpoint {
                     scene_hash: hash.clone(),
                     step: sim.step,
@@ -278,6 +270,62 @@ fn finished_before(scene: &Scene, dir: &Path) -> Option<RunSummary> {
         finished: true,
         files: r.files,
     })
+}
+
+/// A checkpoint continues `scene` when it was written by the same scene, or
+/// by the same scene with another `time.duration_s` (the run is extended,
+/// as LAMMPS's `read_restart` then `run` does, or cut short), as long as
+/// the checkpoint lies within the new duration. The checkpoint's duration
+/// comes from its recorder state or, for checkpoints that do not carry it,
+/// from the finished run's run.json.
+fn check_checkpoint_scene(scene: &Scene, c: &Checkpoint, dir: &Path, path: &Path) -> Result<()> {
+    let hash = scene.hash();
+    if c.scene_hash == hash {
+        return Ok(());
+    }
+    let recorded = serde_json::from_str::<crate::measure::RecorderState>(&c.recorder)
+        .ok()
+        .and_then(|s| s.duration_s)
+        .or_else(|| {
+            crate::record::RunRecord::read(&crate::record::RunDir::new(dir))
+                .ok()
+                .filter(|r| r.scene_hash == c.scene_hash)
+                .map(|r| r.duration_s)
+        });
+    let same_but_duration = recorded.is_some_and(|d| {
+        let mut f = scene.file.clone();
+        f.set_duration(d);
+        crate::scene::hash_toml(&toml::to_string(&f).expect("a scene serialises")) == c.scene_hash
+    });
+    if !same_but_duration {
+        return Err(DemError::Parse {
+            path: path.display().to_string(),
+            message: format!(
+                "the checkpoint belongs to scene {} but this scene hashes to {hash}{}",
+                c.scene_hash,
+                match recorded {
+                    Some(d) => format!(
+                        " (and to another hash with the checkpoint's duration of {d} s): \
+                         only time.duration_s may change on --resume"
+                    ),
+                    None => String::new(),
+                }
+            ),
+        });
+    }
+    let settle = (scene.file.fill.settle_s / scene.dt_s).round() as u64;
+    let t_s = c.step.saturating_sub(settle) as f64 * scene.dt_s;
+    if t_s > scene.duration_s + 0.5 * scene.dt_s {
+        return Err(crate::error::invalid(
+            "time.duration_s",
+            scene.duration_s,
+            &format!(
+                "at least {t_s} s, the time of {} that this run continues from",
+                path.display()
+            ),
+        ));
+    }
+    Ok(())
 }
 
 fn check_settled(scene: &Scene, c: &Checkpoint, path: &Path) -> Result<()> {

@@ -297,6 +297,21 @@ fn a_panic_in_the_team_time_loop_reaches_the_caller() {
     assert!(r.is_err(), "the bad species is caught");
 }
 
+/// The measurement files of two run folders are the same bytes.
+fn assert_same_outputs(a: &std::path::Path, b: &std::path::Path, after: &str) {
+    for f in [
+        "profiles.csv",
+        "energy.csv",
+        "tracks.dump",
+        "angles.csv",
+        "angles_mean.csv",
+    ] {
+        let x = std::fs::read(a.join(f)).unwrap();
+        let y = std::fs::read(b.join(f)).unwrap();
+        assert!(x == y, "{f} differs after {after}");
+    }
+}
+
 #[test]
 fn a_killed_run_resumes_bit_for_bit() {
     // (the angle window spans the kill: its sums go through the checkpoint)
@@ -338,17 +353,7 @@ fn a_killed_run_resumes_bit_for_bit() {
         &mut quiet(),
     )
     .unwrap();
-    for f in [
-        "profiles.csv",
-        "energy.csv",
-        "tracks.dump",
-        "angles.csv",
-        "angles_mean.csv",
-    ] {
-        let a = std::fs::read(whole.join(f)).unwrap();
-        let b = std::fs::read(part.join(f)).unwrap();
-        assert!(a == b, "{f} differs after resuming");
-    }
+    assert_same_outputs(&whole, &part, "resuming");
     // Regression (issue 4, the paper scene's run resumed three times): the
     // wall time of a resumed run counts the steps of the processes before
     // it, up to the checkpoint it resumed from (the savings of `kiln run`
@@ -367,6 +372,56 @@ fn a_killed_run_resumes_bit_for_bit() {
     assert_eq!(j["wall_s"].as_f64(), Some(resumed.total_wall_s));
     assert_eq!(j["segment_wall_s"].as_f64(), Some(resumed.wall_s));
     assert_eq!(j["segments"].as_u64(), Some(2));
+}
+
+/// A finished run continued to a longer duration (`--resume` with a longer
+/// `--duration-s`, as LAMMPS's `read_restart` then `run`) writes what the
+/// longer run writes from the start, bit for bit: the 20 s realisations of
+/// the paper's scene are carried to 50 s without running 20 s again.
+#[test]
+fn a_finished_run_extends_to_a_longer_duration_bit_for_bit() {
+    let out = "energy_every_s = 0.05\ncheckpoint_every_s = 0.1\ntracks = { every_s = 0.05, from_revolutions = 0.0 }\n\
+               angle = { slices = 4, every_s = 0.01, average_from_s = 0.05, average_s = 0.3 }";
+    let long = drum(15.0, 20.0, 15.0, 1066.0, 0.2, 15.0, 0.45, out);
+    let short = drum(15.0, 20.0, 15.0, 1066.0, 0.2, 15.0, 0.25, out);
+    let whole = tmp("ext-whole");
+    run(long.clone(), &whole, &RunOptions::default(), &mut quiet()).unwrap();
+    let ext = tmp("ext-part");
+    run(short.clone(), &ext, &RunOptions::default(), &mut quiet()).unwrap();
+    let resume = RunOptions {
+        resume: true,
+        ..Default::default()
+    };
+    let extended = run(long, &ext, &resume, &mut quiet()).unwrap();
+    assert!(extended.finished && extended.segments == 2);
+    assert_same_outputs(&whole, &ext, "extending the run");
+    let j: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(ext.join("run.json")).unwrap()).unwrap();
+    assert_eq!(j["duration_s"].as_f64(), Some(0.45));
+
+    // cut below the checkpoint it would continue from: a clear error
+    let e = run(
+        drum(15.0, 20.0, 15.0, 1066.0, 0.2, 15.0, 0.15, out),
+        &ext,
+        &resume,
+        &mut quiet(),
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(
+        e.contains("time.duration_s") && e.contains("0.15") && e.contains("at least 0.4"),
+        "{e}"
+    );
+    // anything else changed: still refused
+    let e = run(
+        drum(15.0, 20.0, 15.0, 1066.0, 0.3, 15.0, 0.45, out),
+        &ext,
+        &resume,
+        &mut quiet(),
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(e.contains("only time.duration_s may change"), "{e}");
 }
 
 #[test]

@@ -24,7 +24,8 @@ pub struct Args {
     /// Worker threads (0: one per core); the result does not depend on it.
     #[arg(long, default_value_t = 0)]
     pub threads: usize,
-    /// Continue a killed run from OUT/checkpoint.ckpt.
+    /// Continue a killed run from OUT/checkpoint.ckpt (with another
+    /// `--duration-s`: extend or shorten it; only the duration may change).
     #[arg(long)]
     pub resume: bool,
     /// Start from a settled bed (OUT/settled.ckpt of an earlier run with the same particles).

@@ -30,7 +30,8 @@ pub struct RunArgs {
     /// Override the scene's time.duration_s.
     #[arg(long, allow_negative_numbers = true)]
     pub duration_s: Option<f64>,
-    /// Continue a killed DEM run from OUT/checkpoint.ckpt.
+    /// Continue a killed DEM run from OUT/checkpoint.ckpt (with another
+    /// `--duration-s`: extend or shorten it; only the duration may change).
     #[arg(long)]
     pub resume: bool,
     /// No progress bar.

@@ -134,6 +134,10 @@ pub struct RecorderState {
     /// Processes that ran the steps up to this checkpoint (1 before any resume).
     #[serde(default)]
     pub segments: u32,
+    /// The run's `time.duration_s` when this checkpoint was written, s: a
+    /// resume with another duration extends (or shortens) the same run.
+    #[serde(default)]
+    pub duration_s: Option<f64>,
 }
 
 /// t rounded to 1e-9 s, so that sample times print as written.
@@ -257,7 +261,8 @@ impl Recorder {
     }
 
     /// The state to checkpoint (flushes every stream first).
-    pub fn checkpoint_state(&mut self) -> Result<String> {
+    pub fn checkpoint_state(&mut self, duration_s: f64) -> Result<String> {
+        self.state.duration_s = Some(duration_s);
         for (name, s) in self.streams.iter_mut() {
             s.flush()?;
             self.state.lengths.insert(name.to_string(), s.len);

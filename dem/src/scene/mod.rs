@@ -37,6 +37,17 @@ pub use time::TimeSpec;
 /// The embedded default scene (a small demo of the paper's setup).
 pub const DEMO_SCENE: &str = include_str!("../../../scenes/demo.toml");
 
+/// A 64-bit FNV-1a hash of a scene's TOML ([`Scene::to_toml`]), as 16 hex
+/// digits: what a checkpoint and run.json record to name their scene.
+pub fn hash_toml(toml: &str) -> String {
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    for b in toml.bytes() {
+        h ^= b as u64;
+        h = h.wrapping_mul(0x0000_0100_0000_01b3);
+    }
+    format!("{h:016x}")
+}
+
 /// The scene as written in the file, with defaults filled in (this is what
 /// run.json records).
 #[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
@@ -206,12 +217,7 @@ impl Scene {
 
     /// A 64-bit FNV-1a hash of [`Scene::to_toml`], as 16 hex digits.
     pub fn hash(&self) -> String {
-        let mut h: u64 = 0xcbf2_9ce4_8422_2325;
-        for b in self.to_toml().bytes() {
-            h ^= b as u64;
-            h = h.wrapping_mul(0x0000_0100_0000_01b3);
-        }
-        format!("{h:016x}")
+        hash_toml(&self.to_toml())
     }
 
     /// Froude number omega^2 R / g (above 1 the bed centrifuges).
