@@ -144,6 +144,9 @@ pub struct CoreSolver {
     jl: Vec<f64>,
     jd: Vec<f64>,
     ju: Vec<f64>,
+    /// `s R_a` and `1 - s R_b` per cell, from the Jacobian pass of Newton.
+    core_sra: Vec<f64>,
+    core_den: Vec<f64>,
     tri: Tridiagonal,
     out: Vec<f64>,
     stats: Stats,
@@ -188,6 +191,8 @@ impl CoreSolver {
             jl: v(n),
             jd: v(n),
             ju: v(n),
+            core_sra: v(n),
+            core_den: v(n),
             tri: Tridiagonal::new(n),
             out: v(n),
             stats: Stats::default(),
@@ -227,14 +232,20 @@ impl CoreSolver {
         for _ in 0..self.opts.max_newton {
             let x = if into_u1 { &self.u1 } else { &self.ug };
             let mut f = std::mem::take(&mut self.res);
-            self.eval(x, &mut f);
-            for i in 0..2 * n {
-                f[i] = self.rhs[i] + s * f[i] - x[i];
-            }
-            // the core row: (1 - s R_b) db - s R_a da = r_b, so db = (r_b + s R_a da) / (1 - s R_b)
+            // one pass: the residual, the Jacobian and the core elimination,
+            // R and its derivatives evaluated once per cell
             for i in 0..n {
-                let (_, ra, rb) = self.model.exchange(x[i], x[n + i]);
-                let q = 1.0 / (1.0 - s * rb);
+                let (a, b) = (x[i], x[n + i]);
+                let left = if i > 0 { x[i - 1] - a } else { 0.0 };
+                let right = if i + 1 < n { x[i + 1] - a } else { 0.0 };
+                let (r, ra, rb) = self.model.exchange(a, b);
+                f[i] = self.rhs[i] + s * (kd * (left + right) - rho * r) - a;
+                f[n + i] = self.rhs[n + i] + s * r - b;
+                // the core row: (1 - s R_b) db - s R_a da = r_b, so db = (r_b + s R_a da) / (1 - s R_b)
+                let den = 1.0 - s * rb;
+                let q = 1.0 / den;
+                self.core_sra[i] = s * ra;
+                self.core_den[i] = den;
                 self.jl[i] = if i > 0 { kd } else { 0.0 };
                 self.ju[i] = if i + 1 < n { kd } else { 0.0 };
                 let ends = (i > 0) as u8 as f64 + (i + 1 < n) as u8 as f64;
@@ -252,8 +263,7 @@ impl CoreSolver {
             let x = if into_u1 { &mut self.u1 } else { &mut self.ug };
             let mut big: f64 = 0.0;
             for i in 0..n {
-                let (_, ra, rb) = self.model.exchange(x[i], x[n + i]);
-                let db = (f[n + i] + s * ra * f[i]) / (1.0 - s * rb);
+                let db = (f[n + i] + self.core_sra[i] * f[i]) / self.core_den[i];
                 x[i] += f[i];
                 x[n + i] += db;
                 big = big.max(f[i].abs()).max(db.abs());
