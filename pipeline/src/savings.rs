@@ -14,7 +14,8 @@ pub struct SavingRow {
     pub t2_s: f64,
     /// The candidate that predicted.
     pub model: CandidateName,
-    /// Fitted D.
+    /// D of the candidate that predicted: its `d_cm2_s`, for the linear
+    /// D(C) = D0 + D1 C its value at C = 1/2.
     pub d_cm2_s: f64,
     /// RMS error of the predicted slice concentrations against the DEM's
     /// for t1 < t <= t2.
@@ -73,7 +74,7 @@ pub fn savings(p: &Profiles, length_cm: f64, dem_wall_per_sim_s: f64) -> Vec<Sav
             t1_s: t1,
             t2_s: t2,
             model: m.selected,
-            d_cm2_s: m.d_cm2_s.value,
+            d_cm2_s: predicting_d_cm2_s(&m),
             rms_error: (sq / n.max(1) as f64).sqrt(),
             max_error: worst,
             dem_wall_saved_s: (t2 - t1) * dem_wall_per_sim_s,
@@ -81,4 +82,45 @@ pub fn savings(p: &Profiles, length_cm: f64, dem_wall_per_sim_s: f64) -> Vec<Sav
         });
     }
     rows
+}
+
+/// D of the candidate `m` predicts with (see [`SavingRow::d_cm2_s`]).
+fn predicting_d_cm2_s(m: &ReducedModel) -> f64 {
+    let Some(c) = m.selected_candidate() else {
+        return m.d_cm2_s.value;
+    };
+    match (c.get("d_cm2_s"), c.get("d0_cm2_s"), c.get("d1_cm2_s")) {
+        (Some(d), _, _) => d.value,
+        (None, Some(d0), Some(d1)) => d0.value + 0.5 * d1.value,
+        _ => f64::NAN,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Regression (review of the held-out choice): savings.csv gave the
+    /// constant model's D on rows where another candidate predicted. The
+    /// paper run's model predicts with the building counter-flux, whose D
+    /// (0.033 cm^2/s) is twice the constant one's (0.015).
+    #[test]
+    fn a_row_gives_the_d_of_the_candidate_that_predicted() {
+        let text = include_str!("../../figures/paper_run/model.json");
+        let m = ReducedModel::from_json(text, "model.json").unwrap();
+        assert_eq!(m.selected, CandidateName::ConstantBuildingExchange);
+        let c = m.selected_candidate().unwrap();
+        let d = predicting_d_cm2_s(&m);
+        assert_eq!(d, c.get("d_cm2_s").unwrap().value);
+        assert!(
+            (d - m.d_cm2_s.value).abs() > 0.01,
+            "{d} against {}",
+            m.d_cm2_s.value
+        );
+        let mut lin = m.clone();
+        lin.selected = CandidateName::Linear;
+        let c = lin.selected_candidate().unwrap();
+        let want = c.get("d0_cm2_s").unwrap().value + 0.5 * c.get("d1_cm2_s").unwrap().value;
+        assert_eq!(predicting_d_cm2_s(&lin), want);
+    }
 }
