@@ -111,15 +111,30 @@ fn fitted_on_five_revolutions_the_chosen_model_predicts_the_next_thirty_seconds(
         &std::fs::read_to_string(dir.join("constant+building-exchange/predict.json")).unwrap(),
     )
     .unwrap();
-    if m["candidates"][4]["parameters"][2]["value"]
-        .as_f64()
+    let building = m["candidates"]
+        .as_array()
         .unwrap()
-        > 20.0
-    {
-        assert!(j["warnings"][0]
-            .as_str()
-            .unwrap()
-            .contains("not determined"));
-    }
+        .iter()
+        .find(|c| c["name"] == "constant+building-exchange")
+        .expect("the candidate is in model.json");
+    let tau_s = building["parameters"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|p| p["name"] == "tau_s")
+        .expect("tau_s is a parameter")["value"]
+        .as_f64()
+        .unwrap();
+    let warned = j["warnings"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .any(|w| w.as_str().unwrap().contains("not determined"));
+    assert_eq!(
+        warned,
+        tau_s > 20.0,
+        "tau = {tau_s} s against 20 s of data: {}",
+        j["warnings"]
+    );
     let _ = std::fs::remove_dir_all(&dir);
 }
