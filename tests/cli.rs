@@ -721,7 +721,10 @@ fn predict_t95_does_not_depend_on_until() {
         let j: serde_json::Value =
             serde_json::from_str(&std::fs::read_to_string(out.join("predict.json")).unwrap())
                 .unwrap();
-        j["t_mixing_index_0_95_s"].as_f64().unwrap()
+        {
+            assert_eq!(j["mixing_level"].as_f64(), Some(0.95));
+            j["t_mixed_s"].as_f64().unwrap()
+        }
     };
     let t = t95("2000");
     assert!(t > 500.0 && t < 2000.0, "{t}");
@@ -737,7 +740,7 @@ fn predict_t95_does_not_depend_on_until() {
         m["d_cm2_s"]["bootstrap_stderr"].as_f64().unwrap(),
         m["t0_s"]["value"].as_f64().unwrap(),
     );
-    let spread = &j["t_mixing_index_0_95_spread_s"];
+    let spread = &j["t_mixed_spread_s"];
     let (lo, hi) = (spread[0].as_f64().unwrap(), spread[1].as_f64().unwrap());
     let f = 1.96 * se / d;
     assert!(lo < t && t < hi, "{lo} {t} {hi}");

@@ -145,6 +145,30 @@ fn a_foreign_csv_goes_through_fit_out_and_predict() {
         .output()
         .unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    // --level: the time to another mixing index, earlier for a lower one
+    let t_mixed = |level: &str| {
+        let out = dir.join(format!("pred_level_{level}"));
+        let o = kiln()
+            .arg("predict")
+            .arg(fit.join("model.json"))
+            .args(["--until", "1e4", "--level", level, "--out"])
+            .arg(&out)
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let stdout = String::from_utf8_lossy(&o.stdout).to_string();
+        assert!(
+            stdout.contains(&format!("mixing index {level}:")),
+            "{stdout}"
+        );
+        let j: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(out.join("predict.json")).unwrap())
+                .unwrap();
+        assert_eq!(j["mixing_level"].as_f64(), level.parse().ok());
+        j["t_mixed_s"].as_f64().unwrap()
+    };
+    let (t50, t95) = (t_mixed("0.5"), t_mixed("0.95"));
+    assert!(t50 < 0.5 * t95, "{t50} s against {t95} s");
     let _ = std::fs::remove_dir_all(&dir);
 }
 
@@ -192,6 +216,11 @@ fn the_new_options_refuse_bad_values_with_exit_2() {
         (vec!["--every-s", "0"], "--every-s"),
         (vec!["--every-s", "1e-9", "--until", "10"], "--every-s"),
         (vec!["--times-s", "5", "--until", "7"], "--until"),
+        (vec!["--level", "1"], "--level"),
+        (vec!["--level", "0"], "--level"),
+        (vec!["--level", "-0.5"], "--level"),
+        (vec!["--level", "95"], "--level"),
+        (vec!["--level", "nan"], "--level"),
     ] {
         let out = dir.join("times");
         let o = kiln()

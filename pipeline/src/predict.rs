@@ -1,6 +1,7 @@
 //! The long-time prediction of a reduced model: slice averages at chosen
 //! times, the mixing index 1 - std(C)/std(C0), the interface's position and
-//! width, and the time the mixing index reaches 0.95.
+//! width, and the time the mixing index reaches a level (0.95 unless
+//! asked: `kiln predict --level`).
 
 use crate::error::Result;
 use crate::model::ReducedModel;
@@ -32,6 +33,21 @@ pub fn interface(z_cm: &[f64], c: &[f64]) -> (Option<f64>, Option<f64>) {
     (cross(0.5), w)
 }
 
+/// The mixing level whose time a prediction reports unless asked.
+pub const DEFAULT_LEVEL: f64 = 0.95;
+
+/// Checks a mixing level given as `name` (`--level`): the message names
+/// the value and the allowed range.
+pub fn check_level(name: &str, level: f64) -> std::result::Result<(), String> {
+    if level.is_finite() && level > 0.0 && level < 1.0 {
+        Ok(())
+    } else {
+        Err(format!(
+            "invalid `{name}` = {level:?}: allowed a mixing index > 0 and < 1 (0 segregated, 1 mixed; the default is {DEFAULT_LEVEL})"
+        ))
+    }
+}
+
 /// The long-time prediction of a model.
 #[derive(Debug, Clone)]
 pub struct Prediction {
@@ -43,8 +59,10 @@ pub struct Prediction {
     pub c: Vec<Vec<f64>>,
     /// Mixing index per time.
     pub mixing: Vec<f64>,
-    /// Time at which the mixing index reaches 0.95, if before `until`.
-    pub t95_s: Option<f64>,
+    /// The mixing level whose time is reported ([`DEFAULT_LEVEL`] unless asked).
+    pub level: f64,
+    /// Time at which the mixing index reaches `level`, if before `until`.
+    pub t_mixed_s: Option<f64>,
     /// The prediction with D at the ends of its 95 % interval, where the
     /// model states D's error.
     pub spread: Option<Spread>,
@@ -62,10 +80,10 @@ pub struct Interval {
     pub resamples: usize,
     /// The mixing index at the last time: 2.5 and 97.5 percentiles.
     pub mixing_end: (f64, f64),
-    /// The time to a mixing index of 0.95: its 2.5 and 97.5 percentiles
+    /// The time to the mixing level: its 2.5 and 97.5 percentiles
     /// (None: beyond `until`).
-    pub t95_s: (Option<f64>, Option<f64>),
-    /// Refits that reach 0.95 before `until`.
+    pub t_mixed_s: (Option<f64>, Option<f64>),
+    /// Refits that reach the level before `until`.
     pub reached: usize,
     /// The mixing index at each of the prediction's times: 2.5 ...
     pub mixing_lo: Vec<f64>,
@@ -76,16 +94,22 @@ pub struct Interval {
 /// The fewest bootstrap refits an [`Interval`] is drawn from.
 pub const MIN_INTERVAL_REFITS: usize = 8;
 
-/// The [`Interval`] of `m`'s prediction at `times_s` to `until_s`; None
-/// without enough refits of its selected candidate.
-pub fn interval(m: &ReducedModel, times_s: &[f64], until_s: f64) -> Result<Option<Interval>> {
+/// The [`Interval`] of `m`'s prediction at `times_s` to `until_s`, with
+/// the time to `level`; None without enough refits of its selected
+/// candidate.
+pub fn interval(
+    m: &ReducedModel,
+    times_s: &[f64],
+    until_s: f64,
+    level: f64,
+) -> Result<Option<Interval>> {
     let Some(c) = m.selected_candidate() else {
         return Ok(None);
     };
     if c.bootstrap_values.len() < MIN_INTERVAL_REFITS {
         return Ok(None);
     }
-    let (mut ends, mut t95, mut curves) = (vec![], vec![], vec![]);
+    let (mut ends, mut t_mix, mut curves) = (vec![], vec![], vec![]);
     for values in &c.bootstrap_values {
         let mut r = m.clone();
         let Some(rc) = r.candidates.iter_mut().find(|k| k.name == m.selected) else {
@@ -103,14 +127,14 @@ pub fn interval(m: &ReducedModel, times_s: &[f64], until_s: f64) -> Result<Optio
         };
         let mix: Vec<f64> = rows.iter().map(|c| mixing_index(c)).collect();
         ends.push(*mix.last().unwrap_or(&f64::NAN));
-        t95.push(first_crossing(&r, 0.95, times_s, &mix, until_s)?.unwrap_or(f64::INFINITY));
+        t_mix.push(first_crossing(&r, level, times_s, &mix, until_s)?.unwrap_or(f64::INFINITY));
         curves.push(mix);
     }
     if ends.len() < MIN_INTERVAL_REFITS {
         return Ok(None);
     }
     ends.sort_by(f64::total_cmp);
-    t95.sort_by(f64::total_cmp);
+    t_mix.sort_by(f64::total_cmp);
     let q = |v: &[f64], p: f64| {
         let x = p * (v.len() - 1) as f64;
         let (i, f) = (x.floor() as usize, x - x.floor());
@@ -133,8 +157,8 @@ pub fn interval(m: &ReducedModel, times_s: &[f64], until_s: f64) -> Result<Optio
         mixing_hi,
         resamples: ends.len(),
         mixing_end: (q(&ends, 0.025), q(&ends, 0.975)),
-        t95_s: (finite(q(&t95, 0.025)), finite(q(&t95, 0.975))),
-        reached: t95.iter().filter(|t| t.is_finite()).count(),
+        t_mixed_s: (finite(q(&t_mix, 0.025)), finite(q(&t_mix, 0.975))),
+        reached: t_mix.iter().filter(|t| t.is_finite()).count(),
     }))
 }
 
@@ -151,8 +175,9 @@ pub struct Spread {
     pub mixing_low_d: Vec<f64>,
     /// ... and with D high.
     pub mixing_high_d: Vec<f64>,
-    /// t95 with D high (the earliest) and with D low (None: after `until`).
-    pub t95_s: (Option<f64>, Option<f64>),
+    /// The time to the mixing level with D high (the earliest) and with D
+    /// low (None: after `until`).
+    pub t_mixed_s: (Option<f64>, Option<f64>),
     /// The basis, in words.
     pub basis: String,
 }
@@ -173,9 +198,14 @@ fn scaled(m: &ReducedModel, f: f64) -> ReducedModel {
     s
 }
 
-/// The [`Spread`] of a prediction at `times_s` up to `until_s`; None where
-/// the model gives D no finite error.
-pub fn spread(m: &ReducedModel, times_s: &[f64], until_s: f64) -> Result<Option<Spread>> {
+/// The [`Spread`] of a prediction at `times_s` up to `until_s`, with the
+/// time to `level`; None where the model gives D no finite error.
+pub fn spread(
+    m: &ReducedModel,
+    times_s: &[f64],
+    until_s: f64,
+    level: f64,
+) -> Result<Option<Spread>> {
     let d = m.d_cm2_s;
     let (se, kind) = match d.bootstrap_stderr {
         Some(b) if b.is_finite() && b > 0.0 => (b, "bootstrap"),
@@ -188,7 +218,7 @@ pub fn spread(m: &ReducedModel, times_s: &[f64], until_s: f64) -> Result<Option<
     // D stays positive: at most a tenth of itself at the low end
     let factors = ((1.0 - 1.96 * rel).max(0.1), 1.0 + 1.96 * rel);
     let mut mix = vec![];
-    let mut t95 = vec![];
+    let mut t_mix = vec![];
     for f in [factors.0, factors.1] {
         let s = scaled(m, f);
         let mx: Vec<f64> = s
@@ -196,14 +226,14 @@ pub fn spread(m: &ReducedModel, times_s: &[f64], until_s: f64) -> Result<Option<
             .iter()
             .map(|c| mixing_index(c))
             .collect();
-        t95.push(first_crossing(&s, 0.95, times_s, &mx, until_s)?);
+        t_mix.push(first_crossing(&s, level, times_s, &mx, until_s)?);
         mix.push(mx);
     }
     Ok(Some(Spread {
         factors,
         mixing_high_d: mix.pop().unwrap_or_default(),
         mixing_low_d: mix.pop().unwrap_or_default(),
-        t95_s: (t95[1], t95[0]),
+        t_mixed_s: (t_mix[1], t_mix[0]),
         basis: format!(
             "D scaled by {:.3} and {:.3} (1 -+ 1.96 {kind} standard errors of the constant D, {:.1} %), t0 and the drift held",
             factors.0,
@@ -234,15 +264,15 @@ pub fn check_until(name: &str, until_s: f64) -> std::result::Result<(), String> 
 }
 
 /// Predicts from 0 to `until_s` at `points` times, and finds when the
-/// mixing index first reaches 0.95 (see [`first_crossing`]: the time does
-/// not depend on `until_s` or `points`).
-pub fn predict(m: &ReducedModel, until_s: f64, points: usize) -> Result<Prediction> {
+/// mixing index first reaches `level` (see [`first_crossing`]: the time
+/// does not depend on `until_s` or `points`).
+pub fn predict(m: &ReducedModel, until_s: f64, points: usize, level: f64) -> Result<Prediction> {
     check_until("--until", until_s).map_err(crate::input)?;
     let n = points.max(2);
     let times_s: Vec<f64> = (0..n)
         .map(|k| until_s * k as f64 / (n - 1) as f64)
         .collect();
-    predict_at(m, times_s, until_s)
+    predict_at(m, times_s, until_s, level)
 }
 
 /// The most output times a prediction writes (`--times-s`, `--every-s`).
@@ -294,21 +324,28 @@ pub fn check_times(name: &str, times_s: &[f64]) -> std::result::Result<(), Strin
 }
 
 /// Predicts at exactly `times_s` (increasing, checked by [`check_times`]),
-/// and finds when the mixing index first reaches 0.95 up to `until_s`.
-pub fn predict_at(m: &ReducedModel, times_s: Vec<f64>, until_s: f64) -> Result<Prediction> {
+/// and finds when the mixing index first reaches `level` up to `until_s`.
+pub fn predict_at(
+    m: &ReducedModel,
+    times_s: Vec<f64>,
+    until_s: f64,
+    level: f64,
+) -> Result<Prediction> {
     check_until("--until", until_s).map_err(crate::input)?;
+    check_level("--level", level).map_err(crate::input)?;
     let z_cm = kiln_pde::grid::slice_centres(m.length_cm, m.slices);
     let c = m.predict_many(&times_s)?;
     let mixing: Vec<f64> = c.iter().map(|c| mixing_index(c)).collect();
-    let t95_s = first_crossing(m, 0.95, &times_s, &mixing, until_s)?;
-    let spread = spread(m, &times_s, until_s)?;
-    let interval = interval(m, &times_s, until_s)?;
+    let t_mixed_s = first_crossing(m, level, &times_s, &mixing, until_s)?;
+    let spread = spread(m, &times_s, until_s, level)?;
+    let interval = interval(m, &times_s, until_s, level)?;
     Ok(Prediction {
         times_s,
         z_cm,
         c,
         mixing,
-        t95_s,
+        level,
+        t_mixed_s,
         spread,
         interval,
     })
@@ -379,17 +416,20 @@ pub fn first_crossing(
 
 /// The mixing index at which the prediction has levelled off, if it has:
 /// it moved by less than 0.005 over the second half of its times and is
-/// below 0.95 (a counter-flux that balances diffusion: mixing arrests).
+/// below the prediction's level (a counter-flux that balances diffusion:
+/// mixing arrests).
 pub fn arrest(pr: &Prediction) -> Option<f64> {
     let (&t_end, &m_end) = (pr.times_s.last()?, pr.mixing.last()?);
     let k = pr.times_s.iter().position(|&t| t >= 0.5 * t_end)?;
-    (t_end > 0.0 && m_end < 0.95 && (m_end - pr.mixing[k]).abs() < 0.005).then_some(m_end)
+    (t_end > 0.0 && m_end < pr.level && (m_end - pr.mixing[k]).abs() < 0.005).then_some(m_end)
 }
 
-/// The time to a mixing index of 0.95 in words, with its spread: "954 s
-/// (658 to 1730 s with D in its 95 % interval)", "beyond 600 s", "beyond
-/// 600 s: the model arrests at a mixing index of 0.213".
-pub fn t95_words(pr: &Prediction, until_s: f64) -> String {
+/// The time to the prediction's mixing level in words, with its interval
+/// or spread: "954 s (658 s to 1730 s, the 95 % interval over 64 bootstrap
+/// refits)", "954 s (658 to 1730 s with D in its 95 % interval)", "beyond
+/// 600 s", "beyond 600 s: the model arrests at a mixing index of 0.213".
+pub fn mixed_words(pr: &Prediction, until_s: f64) -> String {
+    let level = pr.level;
     let beyond = match (arrest(pr), &pr.interval) {
         (Some(m), Some(i)) => format!(
             "beyond {until_s} s: the model arrests at a mixing index of {m:.3} ({:.3} to {:.3}, the 95 % interval over {} bootstrap refits)",
@@ -399,10 +439,10 @@ pub fn t95_words(pr: &Prediction, until_s: f64) -> String {
             format!("beyond {until_s} s: the model arrests at a mixing index of {m:.3}")
         }
         (None, Some(i)) => format!(
-            "beyond {until_s} s ({} of {} bootstrap refits reach 0.95 by {until_s} s{}; the mixing index at {until_s} s lies between {:.3} and {:.3}, their 95 % interval)",
+            "beyond {until_s} s ({} of {} bootstrap refits reach {level} by {until_s} s{}; the mixing index at {until_s} s lies between {:.3} and {:.3}, their 95 % interval)",
             i.reached,
             i.resamples,
-            i.t95_s
+            i.t_mixed_s
                 .0
                 .map(|a| format!(", the first 2.5 % by {a:.0} s"))
                 .unwrap_or_default(),
@@ -411,36 +451,30 @@ pub fn t95_words(pr: &Prediction, until_s: f64) -> String {
         ),
         (None, None) => format!("beyond {until_s} s"),
     };
-    if let (Some(t), Some(i)) = (pr.t95_s, &pr.interval) {
-        let hi = i
-            .t95_s
-            .1
-            .map(|b| format!("{b:.0} s"))
-            .unwrap_or_else(|| format!("beyond {until_s} s"));
-        return match i.t95_s.0 {
-            Some(a) => format!(
-                "{t:.0} s ({a:.0} s to {hi}, the 95 % interval over {} bootstrap refits)",
+    // the bootstrap interval where it ran, else the sensitivity to D
+    let spread = pr.spread.as_ref().map(|s| s.t_mixed_s);
+    match (pr.t_mixed_s, &pr.interval, spread) {
+        (Some(t), Some(i), _) => match i.t_mixed_s {
+            (Some(a), hi) => format!(
+                "{t:.0} s ({a:.0} s to {}, the 95 % interval over {} bootstrap refits)",
+                hi.map(|b| format!("{b:.0} s"))
+                    .unwrap_or_else(|| format!("beyond {until_s} s")),
                 i.resamples
             ),
-            None => format!("{t:.0} s"),
-        };
-    }
-    if pr.t95_s.is_none() && pr.interval.is_some() {
-        return beyond;
-    }
-    let spread = pr.spread.as_ref().map(|s| s.t95_s);
-    match (pr.t95_s, spread) {
-        (Some(t), Some((Some(a), Some(b)))) => {
+            (None, _) => format!("{t:.0} s"),
+        },
+        (None, Some(_), _) => beyond,
+        (Some(t), None, Some((Some(a), Some(b)))) => {
             format!("{t:.0} s ({a:.0} to {b:.0} s with D in its 95 % interval)")
         }
-        (Some(t), Some((Some(a), None))) => {
+        (Some(t), None, Some((Some(a), None))) => {
             format!("{t:.0} s ({a:.0} s to {beyond} with D in its 95 % interval)")
         }
-        (Some(t), _) => format!("{t:.0} s"),
-        (None, Some((Some(a), _))) => {
+        (Some(t), None, _) => format!("{t:.0} s"),
+        (None, None, Some((Some(a), _))) => {
             format!("{beyond} (from {a:.0} s with D at the top of its 95 % interval)")
         }
-        (None, _) => beyond,
+        (None, None, _) => beyond,
     }
 }
 
@@ -488,7 +522,7 @@ mod tests {
     fn the_interval_brackets_the_prediction() {
         let m = paper_model(9);
         assert_ne!(m.selected, CandidateName::Constant);
-        let pr = predict_at(&m, vec![0.0, 25.0, 50.0, 300.0], 300.0).unwrap();
+        let pr = predict_at(&m, vec![0.0, 25.0, 50.0, 300.0], 300.0, DEFAULT_LEVEL).unwrap();
         let i = pr.interval.clone().expect("an interval from 9 refits");
         assert_eq!(i.resamples, 9);
         let end = *pr.mixing.last().unwrap();
@@ -498,13 +532,44 @@ mod tests {
         );
         // a larger D mixes more: the interval is not a point
         assert!(i.mixing_end.1 - i.mixing_end.0 > 0.01, "{i:?}");
-        assert!(t95_words(&pr, 300.0).contains("9 bootstrap refits"));
+        assert!(mixed_words(&pr, 300.0).contains("9 bootstrap refits"));
     }
 
     #[test]
     fn too_few_refits_give_no_interval() {
         let m = paper_model(MIN_INTERVAL_REFITS - 1);
-        let pr = predict_at(&m, vec![0.0, 50.0], 50.0).unwrap();
+        let pr = predict_at(&m, vec![0.0, 50.0], 50.0, DEFAULT_LEVEL).unwrap();
         assert!(pr.interval.is_none());
+    }
+
+    /// `--level`: the time to a lower mixing index comes earlier, its
+    /// interval with it, and the words name the level.
+    #[test]
+    fn a_lower_level_is_reached_earlier() {
+        let m = paper_model(9);
+        let times = vec![0.0, 25.0, 50.0, 300.0, 3000.0];
+        let at = |level: f64| predict_at(&m, times.clone(), 3000.0, level).unwrap();
+        // (this model arrests near 0.18: 0.95 is never reached)
+        let (hi, lo) = (at(0.1), at(0.05));
+        let (t_hi, t_lo) = (hi.t_mixed_s.unwrap(), lo.t_mixed_s.unwrap());
+        assert!(t_lo < t_hi, "{t_lo} against {t_hi}");
+        let i = lo.interval.as_ref().unwrap();
+        let (a, b) = (i.t_mixed_s.0.unwrap(), i.t_mixed_s.1.unwrap());
+        assert!(a <= t_lo && t_lo <= b, "{a} <= {t_lo} <= {b}");
+        assert!(
+            b < hi.interval.as_ref().unwrap().t_mixed_s.1.unwrap(),
+            "{i:?}"
+        );
+        assert!(mixed_words(&lo, 3000.0).starts_with(&format!("{t_lo:.0} s (")));
+        assert!(at(0.95).t_mixed_s.is_none());
+        assert!(mixed_words(&at(0.95), 3000.0).contains("arrests"));
+        // the mixing index itself does not depend on the level
+        assert_eq!(lo.mixing, hi.mixing);
+        for bad in [0.0, 1.0, -0.5, f64::NAN, 95.0] {
+            let e = predict_at(&m, times.clone(), 3000.0, bad)
+                .unwrap_err()
+                .to_string();
+            assert!(e.contains("--level") && e.contains("> 0 and < 1"), "{e}");
+        }
     }
 }

@@ -235,8 +235,9 @@ pub fn process(dir: &RunDir, opts: &ProcessOptions) -> Result<Processed> {
     put(
         "mixing.svg",
         format!(
-            "Mixing index predicted by the reduced model to {until} s, with the DEM's; time to 0.95: {}{}.{}{}",
-            crate::predict::t95_words(&pr, until),
+            "Mixing index predicted by the reduced model to {until} s, with the DEM's; time to {}: {}{}.{}{}",
+            pr.level,
+            crate::predict::mixed_words(&pr, until),
             match (&pr.interval, &pr.spread) {
                 (Some(_), _) => "; dashed: the 95 % interval over the model refitted to the bootstrap's resamples",
                 (None, Some(_)) => "; dashed: D at the ends of its 95 % interval",
@@ -297,8 +298,9 @@ pub fn process(dir: &RunDir, opts: &ProcessOptions) -> Result<Processed> {
         model_line,
         candidates_line,
         format!(
-            "time to a mixing index of 0.95: {}",
-            crate::predict::t95_words(&pr, until)
+            "time to a mixing index of {}: {}",
+            pr.level,
+            crate::predict::mixed_words(&pr, until)
         ),
     ];
     for r in &sv {
@@ -495,22 +497,25 @@ pub fn fit_profiles(p: &Profiles, length_cm: f64, out: &Path) -> Result<FittedPr
     })
 }
 
-/// Writes the prediction files: prediction.csv, predict.json, and their figures.
+/// Writes the prediction files: prediction.csv, predict.json, and their
+/// figures, with the time to a mixing index of 0.95.
 pub fn write_prediction(dir: &Path, m: &ReducedModel, until: f64) -> Result<Prediction> {
-    write_prediction_at(dir, m, until, None)
+    write_prediction_at(dir, m, until, None, crate::predict::DEFAULT_LEVEL)
 }
 
 /// [`write_prediction`] at exactly the times `times_s` where given (61
-/// times from 0 to `until` otherwise).
+/// times from 0 to `until` otherwise), with the time to the mixing index
+/// `level`.
 pub fn write_prediction_at(
     dir: &Path,
     m: &ReducedModel,
     until: f64,
     times_s: Option<Vec<f64>>,
+    level: f64,
 ) -> Result<Prediction> {
     let pr = match times_s {
-        None => predict(m, until, 61)?,
-        Some(t) => crate::predict::predict_at(m, t, until)?,
+        None => predict(m, until, 61, level)?,
+        Some(t) => crate::predict::predict_at(m, t, until, level)?,
     };
     prediction_profiles(&pr)
         .write(&dir.join(crate::run_dir::file::PREDICTION))
@@ -528,14 +533,15 @@ pub fn write_prediction_at(
     let j = serde_json::json!({
         "model": m,
         "until_s": until,
-        "t_mixing_index_0_95_s": pr.t95_s,
-        "t_mixing_index_0_95_spread_s": pr.spread.as_ref().map(|s| [s.t95_s.0, s.t95_s.1]),
+        "mixing_level": pr.level,
+        "t_mixed_s": pr.t_mixed_s,
+        "t_mixed_spread_s": pr.spread.as_ref().map(|s| [s.t_mixed_s.0, s.t_mixed_s.1]),
         "spread_basis": pr.spread.as_ref().map(|s| s.basis.clone()),
         "bootstrap_interval": pr.interval.as_ref().map(|i| serde_json::json!({
             "refits": i.resamples,
             "mixing_index_end": [i.mixing_end.0, i.mixing_end.1],
-            "t_mixing_index_0_95_s": [i.t95_s.0, i.t95_s.1],
-            "refits_reaching_0_95": i.reached,
+            "t_mixed_s": [i.t_mixed_s.0, i.t_mixed_s.1],
+            "refits_reaching_level": i.reached,
         })),
         "warnings": m.extrapolation_warning(until).into_iter().collect::<Vec<_>>(),
         "times": interfaces,

@@ -123,7 +123,7 @@ fn a_run_folder_goes_through_every_stage_and_recovers_d() {
         out.savings
     );
     // the prediction reaches a mixing index of 0.95 at about 0.3 L^2 / D
-    let t95 = out.prediction.t95_s.unwrap();
+    let t95 = out.prediction.t_mixed_s.unwrap();
     assert!(t95 > 0.1 * 49.0 / 0.03 && t95 < 0.6 * 49.0 / 0.03, "{t95}");
     for f in [
         "model.json",

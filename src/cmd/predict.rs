@@ -36,6 +36,10 @@ pub struct PredictArgs {
     /// the candidate that best predicted held-out data).
     #[arg(long, value_enum)]
     pub candidate: Option<Candidate>,
+    /// The mixing index whose time (with its bootstrap interval) is
+    /// reported: 0 segregated, 1 mixed.
+    #[arg(long, default_value_t = kiln_pipeline::predict::DEFAULT_LEVEL, allow_negative_numbers = true)]
+    pub level: f64,
     /// Output folder.
     #[arg(long)]
     pub out: PathBuf,
@@ -45,6 +49,7 @@ pub struct PredictArgs {
 pub fn predict(a: &PredictArgs) -> CmdResult {
     // the flags first: a bad one is named before any file is read
     kiln_pipeline::check_until("--until", a.until).map_err(input)?;
+    kiln_pipeline::predict::check_level("--level", a.level).map_err(input)?;
     let (times, until) = match (&a.times_s, a.every_s) {
         (Some(t), _) => {
             kiln_pipeline::predict::check_times("--times-s", t).map_err(input)?;
@@ -75,7 +80,7 @@ pub fn predict(a: &PredictArgs) -> CmdResult {
         m.selected = c;
     }
     let _lock = kiln_dem::OutputLock::acquire(&a.out)?;
-    let pr = write_prediction_at(&a.out, &m, until, times).map_err(failed)?;
+    let pr = write_prediction_at(&a.out, &m, until, times, a.level).map_err(failed)?;
     let dem = Profiles {
         times_s: vec![],
         z_cm: pr.z_cm.clone(),
@@ -92,8 +97,9 @@ pub fn predict(a: &PredictArgs) -> CmdResult {
         &[
             format!("model {}: {}", a.model.display(), m.describe()),
             format!(
-                "time to a mixing index of 0.95: {}",
-                kiln_pipeline::predict::t95_words(&pr, until)
+                "time to a mixing index of {}: {}",
+                pr.level,
+                kiln_pipeline::predict::mixed_words(&pr, until)
             ),
         ]
         .into_iter()
@@ -118,10 +124,11 @@ pub fn predict(a: &PredictArgs) -> CmdResult {
         eprintln!("kiln predict: warning: {w}");
     }
     println!(
-        "kiln predict: {} to {} s; mixing index 0.95: {}; wrote prediction.csv, predict.json, mixing.svg, prediction_conc_t.svg, index.html in {}",
+        "kiln predict: {} to {} s; mixing index {}: {}; wrote prediction.csv, predict.json, mixing.svg, prediction_conc_t.svg, index.html in {}",
         m.describe(),
         until,
-        kiln_pipeline::predict::t95_words(&pr, until),
+        pr.level,
+        kiln_pipeline::predict::mixed_words(&pr, until),
         a.out.display()
     );
     Ok(())

@@ -460,20 +460,20 @@ pub fn mixing_svg(pr: &Prediction, dem: &Profiles) -> Result<String> {
             });
         }
     }
-    if let Some(t) = pr.t95_s {
+    if let Some(t) = pr.t_mixed_s {
         let bounds = pr
             .interval
             .as_ref()
-            .map(|i| i.t95_s)
-            .or(pr.spread.as_ref().map(|s| s.t95_s));
+            .map(|i| i.t_mixed_s)
+            .or(pr.spread.as_ref().map(|s| s.t_mixed_s));
         let interval = match bounds {
             Some((Some(a), Some(b))) => format!(" ({a:.0} to {b:.0} s)"),
             Some((Some(a), None)) => format!(" ({a:.0} s to beyond the end)"),
             _ => String::new(),
         };
         series.push(Series {
-            label: format!("mixing index 0.95 at t = {t:.0} s{interval}"),
-            points: vec![(t, 0.0), (t, 0.95), (0.0, 0.95)],
+            label: format!("mixing index {} at t = {t:.0} s{interval}", pr.level),
+            points: vec![(t, 0.0), (t, pr.level), (0.0, pr.level)],
             colour: 6,
             markers: false,
             dashed: true,
