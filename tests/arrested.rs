@@ -35,44 +35,30 @@ fn run(args: &[&str], dirs: &[&Path]) {
     );
 }
 
-fn mixing_index(c: &[f64]) -> f64 {
-    let n = c.len() as f64;
-    let m = c.iter().sum::<f64>() / n;
-    let sd = (c.iter().map(|v| (v - m) * (v - m)).sum::<f64>() / n).sqrt();
-    1.0 - sd / 0.5
-}
-
-/// (largest slice RMS over the DEM's times in (20, 50] s, |mixing index
-/// of the model - the DEM's| at 50 s) of the prediction in `pred`.
-fn misses(dem: &Profiles, pred: &Profiles) -> (f64, f64) {
-    let mut worst: f64 = 0.0;
-    let mut dm = f64::NAN;
-    for (t, row) in pred.times_s.iter().zip(&pred.c) {
-        let k = dem
-            .times_s
-            .iter()
-            .position(|x| (x - t).abs() < 1e-9)
-            .unwrap();
-        let rms = (row
-            .iter()
-            .zip(&dem.c[k])
-            .map(|(a, b)| (a - b) * (a - b))
-            .sum::<f64>()
-            / row.len() as f64)
-            .sqrt();
-        worst = worst.max(rms);
-        if (t - 50.0).abs() < 1e-9 {
-            dm = (mixing_index(row) - mixing_index(&dem.c[k])).abs();
-        }
-    }
-    (worst, dm)
+/// (worst slice RMS over the held-out times, |mixing index of the model -
+/// the data's| at the last) of `candidate` of `model`, judged by `kiln
+/// predict --against` on the DEM's profiles `csv`, and its predict.json.
+fn judged(model: &Path, candidate: &str, csv: &Path, out: &Path) -> (f64, f64, serde_json::Value) {
+    run(
+        &["predict", "--candidate", candidate],
+        &[model, Path::new("--against"), csv, Path::new("--out"), out],
+    );
+    let j: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("predict.json")).unwrap()).unwrap();
+    let a = &j["against"];
+    assert_eq!(a["fitted_to_s"].as_f64(), Some(20.0));
+    assert_eq!(a["heldout_times"].as_u64(), Some(60));
+    (
+        a["worst_heldout_rms"].as_f64().unwrap(),
+        a["mixing_miss_last"].as_f64().unwrap(),
+        j,
+    )
 }
 
 #[test]
 fn fitted_on_five_revolutions_the_chosen_model_predicts_the_next_thirty_seconds() {
     let dir = tmp("paper");
     let csv = Path::new(env!("CARGO_MANIFEST_DIR")).join("figures/paper_run/profiles.csv");
-    let dem = Profiles::read(&csv).unwrap();
     let fit = dir.join("fit");
     run(
         &["fit", "--method", "fv", "--t0", "--window-s", "0,20"],
@@ -87,30 +73,16 @@ fn fitted_on_five_revolutions_the_chosen_model_predicts_the_next_thirty_seconds(
         "{}",
         m["candidates"]
     );
-    let later: Vec<String> = (41..=100).map(|k| format!("{}", 0.5 * k as f64)).collect();
-    let times = later.join(",");
-    let mut worst = vec![];
-    for candidate in ["constant+building-exchange", "constant"] {
-        let out = dir.join(candidate);
-        run(
-            &["predict", "--candidate", candidate, "--times-s", &times],
-            &[&fit.join("model.json"), Path::new("--out"), &out],
-        );
-        let pred = Profiles::read(&out.join("prediction.csv")).unwrap();
-        assert_eq!(pred.times_s.len(), 60);
-        worst.push(misses(&dem, &pred));
-    }
-    let (rms, dm) = worst[0];
+    let dem_times = Profiles::read(&csv).unwrap().times_s;
+    assert_eq!(dem_times.last(), Some(&50.0));
+    let model = fit.join("model.json");
+    let (rms, dm, j) = judged(&model, "constant+building-exchange", &csv, &dir.join("b"));
     assert!(rms <= 0.02, "the chosen model misses 20-50 s by RMS {rms}");
     assert!(dm <= 0.015, "and the mixing index at 50 s by {dm}");
     // the test can fail: constant D, fitted on the same 20 s, misses
-    let (rms_c, dm_c) = worst[1];
+    let (rms_c, dm_c, _) = judged(&model, "constant", &csv, &dir.join("c"));
     assert!(rms_c > 0.05 && dm_c > 0.05, "constant D: {rms_c}, {dm_c}");
     // a prediction past the data says that the saturation is extrapolated
-    let j: serde_json::Value = serde_json::from_str(
-        &std::fs::read_to_string(dir.join("constant+building-exchange/predict.json")).unwrap(),
-    )
-    .unwrap();
     let building = m["candidates"]
         .as_array()
         .unwrap()

@@ -2,7 +2,7 @@
 //! and `kiln predict`; the diagnostics `kiln fit` reports unasked; the bad
 //! inputs of the new options.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::Command;
 
 fn kiln() -> Command {
@@ -169,7 +169,44 @@ fn a_foreign_csv_goes_through_fit_out_and_predict() {
     };
     let (t50, t95) = (t_mixed("0.5"), t_mixed("0.95"));
     assert!(t50 < 0.5 * t95, "{t50} s against {t95} s");
+    // --against the data it was fitted to: every time is marked fitted and
+    // the words say that nothing is held out
+    let judged = dir.join("pred_against");
+    let o = kiln()
+        .arg("predict")
+        .arg(fit.join("model.json"))
+        .arg("--against")
+        .arg(&csv)
+        .arg("--out")
+        .arg(&judged)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(String::from_utf8_lossy(&o.stdout).contains("nothing is held out"));
+    let table = std::fs::read_to_string(judged.join("against.csv")).unwrap();
+    assert_eq!(table.lines().count(), 42);
+    assert!(table
+        .lines()
+        .skip(1)
+        .all(|l| l.split(',').nth(1) == Some("true")));
     let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// `kiln predict MODEL ARGS --out OUT` exits with 2, names `needle` and
+/// leaves no OUT behind.
+fn predict_refuses(model: &Path, args: &[String], needle: &str, out: &Path) {
+    let o = kiln()
+        .arg("predict")
+        .arg(model)
+        .args(args)
+        .arg("--out")
+        .arg(out)
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2), "{args:?}");
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains(needle), "{args:?}: {err}");
+    assert!(!out.exists(), "{args:?} left {}", out.display());
 }
 
 #[test]
@@ -222,19 +259,43 @@ fn the_new_options_refuse_bad_values_with_exit_2() {
         (vec!["--level", "95"], "--level"),
         (vec!["--level", "nan"], "--level"),
     ] {
-        let out = dir.join("times");
-        let o = kiln()
-            .arg("predict")
-            .arg(&csv)
-            .args(&args)
-            .arg("--out")
-            .arg(&out)
-            .output()
-            .unwrap();
-        assert_eq!(o.status.code(), Some(2), "{args:?}");
-        let err = String::from_utf8_lossy(&o.stderr);
-        assert!(err.contains(needle), "{args:?}: {err}");
-        assert!(!out.exists(), "{args:?} left {}", out.display());
+        let args: Vec<String> = args.iter().map(|a| a.to_string()).collect();
+        predict_refuses(&csv, &args, needle, &dir.join("times"));
+    }
+    // --against: the data must lie on the model's slices, the file must be
+    // there, and it sets the times itself
+    let model = concat!(env!("CARGO_MANIFEST_DIR"), "/figures/paper_run/model.json");
+    let seven = dir.join("seven.csv");
+    let mut text = String::from("t_s,z_cm,c\n");
+    for k in 0..7 {
+        text.push_str(&format!(
+            "0,{},{}\n5,{},0.5\n",
+            -3.0 + k as f64,
+            (k < 3) as u8,
+            -3.0 + k as f64
+        ));
+    }
+    std::fs::write(&seven, text).unwrap();
+    for (args, needle) in [
+        (
+            vec!["--against".into(), seven.display().to_string()],
+            "7 slices",
+        ),
+        (
+            vec!["--against".into(), "no/such.csv".into()],
+            "no/such.csv",
+        ),
+        (
+            vec![
+                "--against".into(),
+                csv.display().to_string(),
+                "--until".into(),
+                "9".into(),
+            ],
+            "--until",
+        ),
+    ] {
+        predict_refuses(Path::new(model), &args, needle, &dir.join("against"));
     }
     // a sweep's --prepare takes no shard
     let o = kiln()

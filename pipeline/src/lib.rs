@@ -16,6 +16,7 @@ macro_rules! fail {
     ($($t:tt)*) => { $crate::PipelineError::Failed(format!($($t)*)) };
 }
 
+pub mod against;
 pub mod convergence;
 pub mod csv;
 pub mod demo;

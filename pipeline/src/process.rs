@@ -517,7 +517,21 @@ pub fn write_prediction_at(
         None => predict(m, until, 61, level)?,
         Some(t) => crate::predict::predict_at(m, t, until, level)?,
     };
-    prediction_profiles(&pr)
+    write_prediction_files(dir, m, &pr, until, None)?;
+    Ok(pr)
+}
+
+/// Writes prediction.csv, predict.json (with the comparison `against`
+/// data where given) and prediction_conc_t.svg of the prediction `pr` of
+/// `m` to `until`.
+pub fn write_prediction_files(
+    dir: &Path,
+    m: &ReducedModel,
+    pr: &Prediction,
+    until: f64,
+    against: Option<&crate::against::Against>,
+) -> Result<()> {
+    prediction_profiles(pr)
         .write(&dir.join(crate::run_dir::file::PREDICTION))
         .map_err(|e| fail!("{e}"))?;
     let interfaces: Vec<serde_json::Value> = pr
@@ -544,6 +558,14 @@ pub fn write_prediction_at(
             "refits_reaching_level": i.reached,
         })),
         "warnings": m.extrapolation_warning(until).into_iter().collect::<Vec<_>>(),
+        "against": against.map(|a| serde_json::json!({
+            "fitted_to_s": a.fitted_to_s,
+            "heldout_times": a.heldout_times,
+            "worst_heldout_rms": a.worst_heldout_rms.map(|w| w.0),
+            "worst_heldout_rms_t_s": a.worst_heldout_rms.map(|w| w.1),
+            "mixing_miss_last": a.mixing_miss_last,
+            "words": a.words(),
+        })),
         "times": interfaces,
     });
     kiln_pde::file::write_atomic(
@@ -553,12 +575,12 @@ pub fn write_prediction_at(
     .map_err(|e| fail!("{e}"))?;
     write_svg(
         &dir.join("prediction_conc_t.svg"),
-        &figures::run::conc_t_svg(&prediction_profiles(&pr), m.length_cm)?.replace(
+        &figures::run::conc_t_svg(&prediction_profiles(pr), m.length_cm)?.replace(
             "C(z, t) of the DEM (Fig. conc_t)",
             "C(z, t) predicted by the reduced model",
         ),
     )?;
-    Ok(pr)
+    Ok(())
 }
 
 /// ", over N processes (resumed)" for a run.json whose run was resumed.

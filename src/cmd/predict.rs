@@ -4,10 +4,10 @@
 use std::path::PathBuf;
 
 use kiln_pde::file::Profiles;
-use kiln_pipeline::figures::run::mixing_svg;
+use kiln_pipeline::figures::run::mixing_svg_labelled;
 use kiln_pipeline::figures::write_svg;
 use kiln_pipeline::model::{CandidateName, ReducedModel};
-use kiln_pipeline::process::write_prediction_at;
+use kiln_pipeline::process::write_prediction_files;
 use kiln_pipeline::sweep::interpolate::interpolate;
 
 use crate::error::{failed, input, CmdResult};
@@ -32,6 +32,13 @@ pub struct PredictArgs {
     /// Predict every DT seconds from 0 to --until.
     #[arg(long, allow_negative_numbers = true)]
     pub every_s: Option<f64>,
+    /// Judge the prediction on data (a CSV `t_s,z_cm,c` on the model's
+    /// slices, e.g. the DEM's later profiles): predicts at exactly its
+    /// times and writes against.csv (slice RMS and mixing indices per
+    /// time, the times the model was fitted to marked) and the held-out
+    /// result in predict.json and the words.
+    #[arg(long, conflicts_with_all = ["until", "times_s", "every_s"])]
+    pub against: Option<PathBuf>,
     /// The candidate of model.json that predicts (default: its `selected`,
     /// the candidate that best predicted held-out data).
     #[arg(long, value_enum)]
@@ -61,6 +68,19 @@ pub fn predict(a: &PredictArgs) -> CmdResult {
         ),
         (None, None) => (None, a.until),
     };
+    let data = match &a.against {
+        Some(f) => {
+            let d = Profiles::read(f)?;
+            kiln_pipeline::predict::check_times("--against (its times)", &d.times_s)
+                .map_err(input)?;
+            Some(d)
+        }
+        None => None,
+    };
+    let (times, until) = match &data {
+        Some(d) => (Some(d.times_s.clone()), d.times_s[d.times_s.len() - 1]),
+        None => (times, until),
+    };
     let mut m = match a.at {
         None => ReducedModel::read(&a.model)?,
         Some(x) => interpolate(&a.model, x)?,
@@ -79,16 +99,37 @@ pub fn predict(a: &PredictArgs) -> CmdResult {
         }
         m.selected = c;
     }
+    if let (Some(d), Some(f)) = (&data, &a.against) {
+        kiln_pipeline::against::check_slices(&m, d, &f.display().to_string())?;
+    }
     let _lock = kiln_dem::OutputLock::acquire(&a.out)?;
-    let pr = write_prediction_at(&a.out, &m, until, times, a.level).map_err(failed)?;
-    let dem = Profiles {
-        times_s: vec![],
-        z_cm: pr.z_cm.clone(),
-        c: vec![],
+    let pr = match times {
+        None => kiln_pipeline::predict(&m, until, 61, a.level)?,
+        Some(t) => kiln_pipeline::predict::predict_at(&m, t, until, a.level)?,
+    };
+    let judged = match &data {
+        Some(d) => Some(kiln_pipeline::against::against(&pr, d, m.data_t_s.1).map_err(failed)?),
+        None => None,
+    };
+    write_prediction_files(&a.out, &m, &pr, until, judged.as_ref()).map_err(failed)?;
+    if let Some(j) = &judged {
+        kiln_pde::file::write_atomic(&a.out.join("against.csv"), j.to_csv().as_bytes())
+            .map_err(failed)?;
+    }
+    let (dem, label) = match (&data, &a.against) {
+        (Some(d), Some(f)) => (d.clone(), format!("data ({})", f.display())),
+        _ => (
+            Profiles {
+                times_s: vec![],
+                z_cm: pr.z_cm.clone(),
+                c: vec![],
+            },
+            "data".into(),
+        ),
     };
     write_svg(
         &a.out.join("mixing.svg"),
-        &mixing_svg(&pr, &dem).map_err(failed)?,
+        &mixing_svg_labelled(&pr, &dem, &label).map_err(failed)?,
     )
     .map_err(failed)?;
     kiln_pipeline::report::index_html(
@@ -103,6 +144,13 @@ pub fn predict(a: &PredictArgs) -> CmdResult {
             ),
         ]
         .into_iter()
+        .chain(judged.as_ref().map(|j| {
+            format!(
+                "against {}: {} (against.csv)",
+                a.against.as_ref().unwrap().display(),
+                j.words()
+            )
+        }))
         .chain(
             m.extrapolation_warning(until)
                 .map(|w| format!("warning: {w}")),
@@ -122,6 +170,13 @@ pub fn predict(a: &PredictArgs) -> CmdResult {
     .map_err(failed)?;
     if let Some(w) = m.extrapolation_warning(until) {
         eprintln!("kiln predict: warning: {w}");
+    }
+    if let Some(j) = &judged {
+        println!(
+            "kiln predict: against {}: {}; per time in against.csv",
+            a.against.as_ref().unwrap().display(),
+            j.words()
+        );
     }
     println!(
         "kiln predict: {} to {} s; mixing index {}: {}; wrote prediction.csv, predict.json, mixing.svg, prediction_conc_t.svg, index.html in {}",

@@ -405,6 +405,11 @@ pub fn energy_svg(rows: &[(f64, f64, f64)]) -> Result<String> {
 
 /// The mixing index of the prediction against time, with the DEM's.
 pub fn mixing_svg(pr: &Prediction, dem: &Profiles) -> Result<String> {
+    mixing_svg_labelled(pr, dem, "DEM")
+}
+
+/// [`mixing_svg`] with the data named `data_label` (a user's own field).
+pub fn mixing_svg_labelled(pr: &Prediction, dem: &Profiles, data_label: &str) -> Result<String> {
     let mut series = vec![
         Series {
             label: "reduced model".into(),
@@ -420,7 +425,7 @@ pub fn mixing_svg(pr: &Prediction, dem: &Profiles) -> Result<String> {
             y_err: vec![],
         },
         Series {
-            label: "DEM".into(),
+            label: data_label.into(),
             points: dem
                 .times_s
                 .iter()
