@@ -117,7 +117,13 @@ pub fn predict(a: &PredictArgs) -> CmdResult {
             .map_err(failed)?;
     }
     let (dem, label) = match (&data, &a.against) {
-        (Some(d), Some(f)) => (d.clone(), format!("data ({})", f.display())),
+        (Some(d), Some(f)) => (
+            d.clone(),
+            format!(
+                "data ({})",
+                f.file_name().unwrap_or(f.as_os_str()).to_string_lossy()
+            ),
+        ),
         _ => (
             Profiles {
                 times_s: vec![],
@@ -129,7 +135,8 @@ pub fn predict(a: &PredictArgs) -> CmdResult {
     };
     write_svg(
         &a.out.join("mixing.svg"),
-        &mixing_svg_labelled(&pr, &dem, &label).map_err(failed)?,
+        &mixing_svg_labelled(&pr, &dem, &label, judged.as_ref().map(|j| j.fitted_to_s))
+            .map_err(failed)?,
     )
     .map_err(failed)?;
     kiln_pipeline::report::index_html(

@@ -405,11 +405,18 @@ pub fn energy_svg(rows: &[(f64, f64, f64)]) -> Result<String> {
 
 /// The mixing index of the prediction against time, with the DEM's.
 pub fn mixing_svg(pr: &Prediction, dem: &Profiles) -> Result<String> {
-    mixing_svg_labelled(pr, dem, "DEM")
+    mixing_svg_labelled(pr, dem, "DEM", None)
 }
 
-/// [`mixing_svg`] with the data named `data_label` (a user's own field).
-pub fn mixing_svg_labelled(pr: &Prediction, dem: &Profiles, data_label: &str) -> Result<String> {
+/// [`mixing_svg`] with the data named `data_label` (a user's own field)
+/// and, where given, the end of the data the model was fitted to marked:
+/// what lies after it is held out (`kiln predict --against`).
+pub fn mixing_svg_labelled(
+    pr: &Prediction,
+    dem: &Profiles,
+    data_label: &str,
+    fitted_to_s: Option<f64>,
+) -> Result<String> {
     let mut series = vec![
         Series {
             label: "reduced model".into(),
@@ -480,6 +487,23 @@ pub fn mixing_svg_labelled(pr: &Prediction, dem: &Profiles, data_label: &str) ->
             label: format!("mixing index {} at t = {t:.0} s{interval}", pr.level),
             points: vec![(t, 0.0), (t, pr.level), (0.0, pr.level)],
             colour: 6,
+            markers: false,
+            dashed: true,
+            y_err: vec![],
+        });
+    }
+    if let Some(t) = fitted_to_s {
+        // up to a little above the curves, clear of the legend
+        let top = pr
+            .mixing
+            .iter()
+            .copied()
+            .chain(dem.c.iter().map(|c| mixing_index(c)))
+            .fold(0.0, f64::max);
+        series.push(Series {
+            label: format!("end of the data fitted ({t} s): held out after it"),
+            points: vec![(t, 0.0), (t, (top + 0.1).min(1.0))],
+            colour: 2,
             markers: false,
             dashed: true,
             y_err: vec![],
