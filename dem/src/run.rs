@@ -314,7 +314,7 @@ fn check_checkpoint_scene(scene: &Scene, c: &Checkpoint, dir: &Path, path: &Path
         });
     }
     let settle = (scene.file.fill.settle_s / scene.dt_s).round() as u64;
-    let t_s = c.step.saturating_sub(settle) as f64 * scene.dt_s;
+    let t_s = crate::measure::round_ns(c.step.saturating_sub(settle) as f64 * scene.dt_s);
     if t_s > scene.duration_s + 0.5 * scene.dt_s {
         return Err(crate::error::invalid(
             "time.duration_s",
