@@ -1,6 +1,7 @@
 //! Arrested mixing on the paper's scene (the issue on arrested mixing):
-//! fitted on the first 20 s (5 revolutions) of `figures/paper_run/`, the
-//! model kiln chooses by held-out prediction predicts the DEM's 20-50 s,
+//! fitted on the first 20 s (5 revolutions) of `figures/paper_run/` (the
+//! first seed) and of `results/paper_trends/seeds_50s/seed3/`, the model
+//! kiln chooses by held-out prediction predicts the DEM's 20-50 s,
 //! data it was not fitted to, to a slice RMS of 0.02 at every output time
 //! and the mixing index at 50 s to 0.015, where constant D misses by up to
 //! 0.07. Through the command line, as a user runs it.
@@ -55,34 +56,63 @@ fn judged(model: &Path, candidate: &str, csv: &Path, out: &Path) -> (f64, f64, s
     )
 }
 
+/// The issue's check on one realisation run to 50 s: the reduced model
+/// fitted on its first 20 s (`kiln fit --method fv --t0 --window-s 0,20
+/// --out`), its selected candidate and constant D judged on 20.5-50 s.
+struct Heldout {
+    /// model.json of the fit.
+    model: serde_json::Value,
+    /// The selected candidate's (worst slice RMS, mixing-index miss at 50 s).
+    chosen: (f64, f64),
+    /// Constant D's.
+    constant: (f64, f64),
+    /// predict.json of the selected candidate.
+    predict: serde_json::Value,
+}
+
+fn heldout(csv: &Path, dir: &Path) -> Heldout {
+    let dem_times = Profiles::read(csv).unwrap().times_s;
+    assert_eq!(dem_times.last(), Some(&50.0), "{}", csv.display());
+    let fit = dir.join("fit");
+    run(
+        &["fit", "--method", "fv", "--t0", "--window-s", "0,20"],
+        &[csv, Path::new("--out"), &fit],
+    );
+    let model: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(fit.join("model.json")).unwrap()).unwrap();
+    assert_eq!(model["data_t_s"][1].as_f64(), Some(20.0));
+    let selected = model["selected"].as_str().unwrap().to_string();
+    let path = fit.join("model.json");
+    let (rms, dm, predict) = judged(&path, &selected, csv, &dir.join("chosen"));
+    let (rms_c, dm_c, _) = judged(&path, "constant", csv, &dir.join("constant"));
+    Heldout {
+        model,
+        chosen: (rms, dm),
+        constant: (rms_c, dm_c),
+        predict,
+    }
+}
+
 #[test]
 fn fitted_on_five_revolutions_the_chosen_model_predicts_the_next_thirty_seconds() {
     let dir = tmp("paper");
     let csv = Path::new(env!("CARGO_MANIFEST_DIR")).join("figures/paper_run/profiles.csv");
-    let fit = dir.join("fit");
-    run(
-        &["fit", "--method", "fv", "--t0", "--window-s", "0,20"],
-        &[&csv, Path::new("--out"), &fit],
-    );
-    let m: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(fit.join("model.json")).unwrap()).unwrap();
-    assert_eq!(m["data_t_s"][1].as_f64(), Some(20.0));
+    let h = heldout(&csv, &dir);
+    let m = &h.model;
     assert_eq!(
         m["selected"].as_str(),
         Some("constant+building-exchange"),
         "{}",
         m["candidates"]
     );
-    let dem_times = Profiles::read(&csv).unwrap().times_s;
-    assert_eq!(dem_times.last(), Some(&50.0));
-    let model = fit.join("model.json");
-    let (rms, dm, j) = judged(&model, "constant+building-exchange", &csv, &dir.join("b"));
+    let (rms, dm) = h.chosen;
     assert!(rms <= 0.02, "the chosen model misses 20-50 s by RMS {rms}");
     assert!(dm <= 0.015, "and the mixing index at 50 s by {dm}");
     // the test can fail: constant D, fitted on the same 20 s, misses
-    let (rms_c, dm_c, _) = judged(&model, "constant", &csv, &dir.join("c"));
+    let (rms_c, dm_c) = h.constant;
     assert!(rms_c > 0.05 && dm_c > 0.05, "constant D: {rms_c}, {dm_c}");
     // a prediction past the data says that the saturation is extrapolated
+    let j = &h.predict;
     let building = m["candidates"]
         .as_array()
         .unwrap()
@@ -108,5 +138,24 @@ fn fitted_on_five_revolutions_the_chosen_model_predicts_the_next_thirty_seconds(
         "tau = {tau_s} s against 20 s of data: {}",
         j["warnings"]
     );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// A realisation not used to choose the forms: seed 3 of the paper's scene,
+/// run to 50 s (`results/paper_trends/seeds_50s/seed3/`, its 20 s extended
+/// by 30 s). The model chosen on its first 20 s, whichever it is, meets the
+/// issue's targets on 20.5-50 s; constant D does not.
+#[test]
+fn on_another_realisation_the_chosen_model_predicts_the_next_thirty_seconds() {
+    let dir = tmp("seed3");
+    let csv = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("results/paper_trends/seeds_50s/seed3/profiles.csv");
+    let h = heldout(&csv, &dir);
+    let (rms, dm) = h.chosen;
+    let chosen = h.model["selected"].as_str().unwrap();
+    assert!(rms <= 0.02, "{chosen} misses 20-50 s by RMS {rms}");
+    assert!(dm <= 0.015, "and the mixing index at 50 s by {dm}");
+    let (rms_c, dm_c) = h.constant;
+    assert!(rms_c > 0.05 && dm_c > 0.05, "constant D: {rms_c}, {dm_c}");
     let _ = std::fs::remove_dir_all(&dir);
 }
