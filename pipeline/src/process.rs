@@ -500,31 +500,40 @@ pub fn fit_profiles(p: &Profiles, length_cm: f64, out: &Path) -> Result<FittedPr
 /// Writes the prediction files: prediction.csv, predict.json, and their
 /// figures, with the time to a mixing index of 0.95.
 pub fn write_prediction(dir: &Path, m: &ReducedModel, until: f64) -> Result<Prediction> {
-    write_prediction_at(dir, m, until, None, crate::predict::DEFAULT_LEVEL)
+    write_prediction_at(dir, m, until, None, crate::predict::DEFAULT_LEVEL, None).map(|p| p.0)
 }
 
 /// [`write_prediction`] at exactly the times `times_s` where given (61
 /// times from 0 to `until` otherwise), with the time to the mixing index
-/// `level`.
+/// `level`; where `data` is given (at those times), the prediction judged
+/// on it ([`crate::against`]) in predict.json and against.csv.
 pub fn write_prediction_at(
     dir: &Path,
     m: &ReducedModel,
     until: f64,
     times_s: Option<Vec<f64>>,
     level: f64,
-) -> Result<Prediction> {
+    data: Option<&Profiles>,
+) -> Result<(Prediction, Option<crate::against::Against>)> {
     let pr = match times_s {
         None => predict(m, until, 61, level)?,
         Some(t) => crate::predict::predict_at(m, t, until, level)?,
     };
-    write_prediction_files(dir, m, &pr, until, None)?;
-    Ok(pr)
+    let judged = data
+        .map(|d| crate::against::against(&pr, d, m.data_t_s.1))
+        .transpose()?;
+    write_prediction_files(dir, m, &pr, until, judged.as_ref())?;
+    if let Some(j) = &judged {
+        kiln_pde::file::write_atomic(&dir.join("against.csv"), j.to_csv().as_bytes())
+            .map_err(|e| fail!("{e}"))?;
+    }
+    Ok((pr, judged))
 }
 
 /// Writes prediction.csv, predict.json (with the comparison `against`
 /// data where given) and prediction_conc_t.svg of the prediction `pr` of
 /// `m` to `until`.
-pub fn write_prediction_files(
+fn write_prediction_files(
     dir: &Path,
     m: &ReducedModel,
     pr: &Prediction,

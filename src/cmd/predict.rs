@@ -7,7 +7,7 @@ use kiln_pde::file::Profiles;
 use kiln_pipeline::figures::run::mixing_svg_labelled;
 use kiln_pipeline::figures::write_svg;
 use kiln_pipeline::model::{CandidateName, ReducedModel};
-use kiln_pipeline::process::write_prediction_files;
+use kiln_pipeline::process::write_prediction_at;
 use kiln_pipeline::sweep::interpolate::interpolate;
 
 use crate::error::{failed, input, CmdResult};
@@ -103,19 +103,8 @@ pub fn predict(a: &PredictArgs) -> CmdResult {
         kiln_pipeline::against::check_slices(&m, d, &f.display().to_string())?;
     }
     let _lock = kiln_dem::OutputLock::acquire(&a.out)?;
-    let pr = match times {
-        None => kiln_pipeline::predict(&m, until, 61, a.level)?,
-        Some(t) => kiln_pipeline::predict::predict_at(&m, t, until, a.level)?,
-    };
-    let judged = match &data {
-        Some(d) => Some(kiln_pipeline::against::against(&pr, d, m.data_t_s.1).map_err(failed)?),
-        None => None,
-    };
-    write_prediction_files(&a.out, &m, &pr, until, judged.as_ref()).map_err(failed)?;
-    if let Some(j) = &judged {
-        kiln_pde::file::write_atomic(&a.out.join("against.csv"), j.to_csv().as_bytes())
-            .map_err(failed)?;
-    }
+    let (pr, judged) =
+        write_prediction_at(&a.out, &m, until, times, a.level, data.as_ref()).map_err(failed)?;
     let (dem, label) = match (&data, &a.against) {
         (Some(d), Some(f)) => (
             d.clone(),
