@@ -66,6 +66,12 @@ pub enum Command {
     ///
     /// Example: kiln sweep sweeps/omega.toml --out runs/omega && kiln sweep --collect runs/omega
     Sweep(crate::cmd::sweep::Args),
+    /// The paper-trend campaign against the paper: every criterion's verdict
+    /// (met, failed, pending) from the collected trend folders, as a page
+    /// with one table (criterion, paper, kiln, verdict) and criteria.json.
+    ///
+    /// Example: kiln criteria results/paper_trends --out docs/against_paper.md
+    Criteria(crate::cmd::criteria::Args),
     /// Redraws every figure (and index.html) of a run folder from its files.
     ///
     /// Example: kiln figures runs/demo
@@ -147,6 +153,7 @@ pub fn run(cli: Cli) -> CmdResult {
         Command::Run(a) => crate::cmd::run::run(&a),
         Command::Predict(a) => crate::cmd::predict::predict(&a),
         Command::Sweep(a) => crate::cmd::sweep::run(&a),
+        Command::Criteria(a) => crate::cmd::criteria::run(&a),
         Command::Figures { dir, until } => crate::cmd::figures::figures(&dir, until),
         Command::Pde { command } => match command {
             PdeCommand::Solve { model, out, slices } => {

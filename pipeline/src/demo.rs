@@ -324,6 +324,9 @@ pub fn run(out: &Path, quick: bool, dem: bool, obs: &mut dyn Observer) -> Result
         ("sweep_rho/index.html", "A sweep of a small drum over the density ratio: D, q, Delta D_m and the drift"),
         ("sweep_mu/index.html", "A sweep over mu: D beside the paper's Fig. dep_mu"),
         ("sweep_omega/index.html", "A sweep over Omega: D beside the paper's Fig. diff_omega"),
+        // in the repository's figures/: the campaign's verdicts
+        ("../docs/against_paper.md", "kiln against the paper: the paper-trend campaign's criteria at the paper's scale, each with the paper's value, kiln's and a verdict (kiln criteria)"),
+        ("../results/paper_trends/seeds/index.html", "The campaign's stage 0: realisations of the paper's scene, the scatter of D between them"),
     ]
     .into_iter()
     .filter(|(f, _)| out.join(f).exists())

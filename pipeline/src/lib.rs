@@ -17,6 +17,7 @@ macro_rules! fail {
 }
 
 pub mod against;
+pub mod campaign;
 pub mod convergence;
 pub mod csv;
 pub mod demo;

@@ -2,6 +2,7 @@
 
 pub mod analytic;
 pub mod bench;
+pub mod criteria;
 pub mod dem;
 pub mod demo;
 pub mod dump;

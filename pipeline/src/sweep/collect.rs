@@ -52,6 +52,10 @@ pub struct TrendRow {
     /// Its standard error.
     #[serde(deserialize_with = "null_as_nan")]
     pub u_exchange_stderr_cm_s: f64,
+    /// D of the same candidate: D with the drift taken out of it (NaN if it
+    /// was not fitted, or in a trends.json written before it was kept).
+    #[serde(default = "nan", deserialize_with = "null_as_nan")]
+    pub d_exchange_cm2_s: f64,
     /// The largest |v| of the microscopic drift over the slices of origin
     /// (all particles, Eq. drift, Fig. micro_3), NaN without trajectories.
     #[serde(deserialize_with = "null_as_nan")]
@@ -63,6 +67,10 @@ pub struct TrendRow {
     /// (h_d of Eq. pressure), NaN when the scene gives particle counts.
     #[serde(deserialize_with = "null_as_nan")]
     pub h_d_cm: f64,
+}
+
+fn nan() -> f64 {
+    f64::NAN
 }
 
 /// D_m(z) and v(z) of all particles of one point (micro.csv).
@@ -263,6 +271,13 @@ pub fn gather(dir: &Path) -> Result<Gathered> {
             selected: m.selected,
             u_exchange_cm_s: exch.map(|p| p.value).unwrap_or(f64::NAN),
             u_exchange_stderr_cm_s: exch.map(|p| p.stderr).unwrap_or(f64::NAN),
+            d_exchange_cm2_s: m
+                .candidates
+                .iter()
+                .find(|c| c.name == CandidateName::ConstantExchange)
+                .and_then(|c| c.get("d_cm2_s"))
+                .map(|p| p.value)
+                .unwrap_or(f64::NAN),
             v_micro_peak_cm_s: mp
                 .as_ref()
                 .map(|(p, _)| p.v_cm_s.iter().map(|v| v.abs()).fold(f64::NAN, f64::max))
@@ -278,10 +293,10 @@ pub fn gather(dir: &Path) -> Result<Gathered> {
             dir.display()
         )));
     }
-    let mut csv = String::from("value,d_cm2_s,d_stderr_cm2_s,t0_s,d_norm_cm2_s,q_final,angle_central_deg,d_bootstrap_stderr_cm2_s,selected,u_exchange_cm_s,u_exchange_stderr_cm_s,v_micro_peak_cm_s,delta_dm_cm2_s,h_d_cm\n");
+    let mut csv = String::from("value,d_cm2_s,d_stderr_cm2_s,t0_s,d_norm_cm2_s,q_final,angle_central_deg,d_bootstrap_stderr_cm2_s,selected,u_exchange_cm_s,u_exchange_stderr_cm_s,v_micro_peak_cm_s,delta_dm_cm2_s,h_d_cm,d_exchange_cm2_s\n");
     for r in &rows {
         csv.push_str(&format!(
-            "{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n",
+            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n",
             r.value,
             r.d_cm2_s,
             r.d_stderr_cm2_s,
@@ -295,7 +310,8 @@ pub fn gather(dir: &Path) -> Result<Gathered> {
             r.u_exchange_stderr_cm_s,
             r.v_micro_peak_cm_s,
             r.delta_dm_cm2_s,
-            r.h_d_cm
+            r.h_d_cm,
+            r.d_exchange_cm2_s
         ));
     }
     kiln_pde::file::write_atomic(&dir.join("trends.csv"), csv.as_bytes())
@@ -570,6 +586,7 @@ pub(crate) mod tests {
             selected: CandidateName::Constant,
             u_exchange_cm_s: u,
             u_exchange_stderr_cm_s: 0.001,
+            d_exchange_cm2_s: d,
             v_micro_peak_cm_s: 0.5 * u,
             delta_dm_cm2_s: ddm,
             h_d_cm: 2.0,

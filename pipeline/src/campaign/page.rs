@@ -1,0 +1,90 @@
+//! The campaign's verdicts as a page ("kiln against the paper": one table,
+//! criterion, paper, kiln, verdict) and as criteria.json.
+
+use std::path::Path;
+
+use serde::{Deserialize, Serialize};
+
+use super::criterion::{Judgement, Verdict};
+use super::points::Scatter;
+use crate::error::Result;
+
+/// Every criterion judged, with what it was judged on.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct Report {
+    /// The campaign's folder, as given.
+    pub campaign_dir: String,
+    /// Stage 0's scatter, where measured.
+    pub scatter: Option<Scatter>,
+    /// What was read and assumed.
+    pub notes: Vec<String>,
+    /// The criteria, in the table's order.
+    pub judgements: Vec<Judgement>,
+}
+
+impl Report {
+    /// How many criteria have each verdict: (met, failed, pending).
+    pub fn counts(&self) -> (usize, usize, usize) {
+        let n = |v: Verdict| self.judgements.iter().filter(|j| j.verdict == v).count();
+        (n(Verdict::Met), n(Verdict::Failed), n(Verdict::Pending))
+    }
+
+    /// The page, in Markdown.
+    pub fn markdown(&self) -> String {
+        let (met, failed, pending) = self.counts();
+        let mut s = String::from("# kiln against the paper\n\n");
+        s.push_str(
+            "The paper-trend campaign's criteria (docs/campaign.md), each judged from\n\
+             kiln's own DEM of the paper's scene. This page is written by\n",
+        );
+        s.push_str(&format!(
+            "`kiln criteria {}`; do not edit it by hand.\n\n",
+            self.campaign_dir
+        ));
+        s.push_str(&format!(
+            "{met} met, {failed} failed, {pending} pending (points not run yet). A failed\n\
+             criterion is kiln's result: the physics is not tuned to a paper number.\n\
+             Errors come from the scatter between seeds: sigma(ln D) per point is\n\
+             stage 0's relative standard deviation over the seeds it averages.\n\n"
+        ));
+        s.push_str("| trend | criterion | paper | kiln | verdict |\n|---|---|---|---|---|\n");
+        for j in &self.judgements {
+            s.push_str(&format!(
+                "| {} | {} | {} | {} | {} |\n",
+                j.trend,
+                cell(&j.statement),
+                cell(&j.paper),
+                cell(&j.kiln),
+                j.verdict.word()
+            ));
+        }
+        if !self.notes.is_empty() {
+            s.push_str("\nRead from the campaign's folders:\n\n");
+            for n in &self.notes {
+                s.push_str(&format!("- {n}\n"));
+            }
+        }
+        s
+    }
+}
+
+/// A table cell: a `|` would end it.
+fn cell(s: &str) -> String {
+    s.replace('|', "\\|")
+}
+
+/// Writes the page to `page` (Markdown) and the report beside it as JSON
+/// (`page` with the extension `.json`), each atomically.
+pub fn write(report: &Report, page: &Path) -> Result<()> {
+    let json = page.with_extension("json");
+    if json == page {
+        return Err(crate::input(format!(
+            "{}: the page must not end in .json (criteria.json is written beside it)",
+            page.display()
+        )));
+    }
+    let text = serde_json::to_string_pretty(report).map_err(|e| fail!("{e}"))?;
+    kiln_pde::file::write_atomic(page, report.markdown().as_bytes()).map_err(|e| fail!("{e}"))?;
+    kiln_pde::file::write_atomic(&json, text.as_bytes()).map_err(|e| fail!("{e}"))?;
+    Ok(())
+}
