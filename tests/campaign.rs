@@ -155,6 +155,14 @@ fn the_mu_end_points_are_judged_with_the_stage_0_mean_as_their_middle() {
         page.contains("| mu | D(0.1)/D(0.4) in [1.3, 3.3] | 2.07 | 2.00 +- "),
         "{page}"
     );
+    // Fig. dep_mu from the three points, linked from the page
+    assert!(page.contains("](criteria/dep_mu.svg)"), "{page}");
+    let svg = std::fs::read_to_string(dir.join("criteria/dep_mu.svg")).unwrap();
+    assert!(
+        svg.contains("scatter between seeds") && svg.contains("dep_mu"),
+        "{svg}"
+    );
+    assert!(!dir.join("criteria/diff_omega.svg").exists());
 
     // D rising with friction: kiln's result, reported as failed
     let dir = campaign_with_mu("mu_rising", &[(0.1, 0.02), (0.4, 0.04)]);
@@ -203,6 +211,6 @@ fn bad_campaign_folders_exit_with_2_and_name_what_is_wrong() {
         out.to_str().unwrap(),
     ]);
     assert_eq!(code, Some(2), "{err}");
-    assert!(err.contains("must not end in .json"), "{err}");
+    assert!(err.contains("an extension other than .json"), "{err}");
     assert!(!out.exists());
 }

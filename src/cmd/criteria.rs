@@ -13,17 +13,17 @@ pub struct Args {
     /// The campaign's folder: seeds/, mu/, omega/, rho/, each collected by
     /// `kiln sweep --collect` (a folder not there yet leaves its criteria pending).
     pub dir: PathBuf,
-    /// The page to write (Markdown; criteria.json is written beside it).
-    /// Default: DIR/criteria.md.
+    /// The page to write (Markdown; PAGE.json and the figures' folder PAGE/
+    /// are written beside it). Default: DIR/criteria.md.
     #[arg(long)]
     pub out: Option<PathBuf>,
 }
 
 /// `kiln criteria`.
 pub fn run(a: &Args) -> CmdResult {
-    let report = campaign::evaluate(&a.dir)?;
+    let mut report = campaign::evaluate(&a.dir)?;
     let page = a.out.clone().unwrap_or_else(|| a.dir.join("criteria.md"));
-    campaign::write(&report, &page)?;
+    campaign::write(&mut report, &page)?;
     let (met, failed, pending) = report.counts();
     println!(
         "kiln criteria: {met} met, {failed} failed, {pending} pending; wrote {} and {}",

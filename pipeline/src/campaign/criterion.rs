@@ -525,6 +525,8 @@ mod tests {
             realisations: 1,
             d_exchange_cm2_s: d,
             u_exchange_cm_s: -0.01 * (value - 1.0).abs(),
+            u_exchange_stderr_cm_s: 0.001,
+            v_micro_peak_cm_s: f64::NAN,
             delta_dm_cm2_s: 0.044 * (value - 0.9),
             q_final: 0.03,
             core: None,

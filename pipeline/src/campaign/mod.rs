@@ -26,10 +26,12 @@
 //!
 //! One file a job: [`points`] (the trends' points with their errors),
 //! [`core`] (the radial core of an interface section), [`criterion`] (the
-//! criteria and their verdicts), [`page`] (criteria.md and criteria.json).
+//! criteria and their verdicts), [`figures`] (the trends beside the
+//! paper's), [`page`] (the page and its JSON).
 
 pub mod core;
 pub mod criterion;
+pub mod figures;
 pub mod page;
 pub mod points;
 
@@ -44,10 +46,15 @@ use crate::error::Result;
 /// Reads the campaign in `dir` and judges every criterion.
 pub fn evaluate(dir: &Path) -> Result<Report> {
     let c = Campaign::read(dir)?;
+    let judgements = Criterion::ALL.iter().map(|k| k.judge(&c)).collect();
     Ok(Report {
         campaign_dir: dir.display().to_string(),
-        scatter: c.scatter.clone(),
-        notes: c.notes.clone(),
-        judgements: Criterion::ALL.iter().map(|k| k.judge(&c)).collect(),
+        scatter: c.scatter,
+        notes: c.notes,
+        judgements,
+        mu: c.mu,
+        omega: c.omega,
+        rho: c.rho,
+        figures: vec![],
     })
 }

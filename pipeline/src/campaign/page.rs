@@ -6,7 +6,7 @@ use std::path::Path;
 use serde::{Deserialize, Serialize};
 
 use super::criterion::{Judgement, Verdict};
-use super::points::Scatter;
+use super::points::{Scatter, TrendPoint};
 use crate::error::Result;
 
 /// Every criterion judged, with what it was judged on.
@@ -20,6 +20,14 @@ pub struct Report {
     pub notes: Vec<String>,
     /// The criteria, in the table's order.
     pub judgements: Vec<Judgement>,
+    /// The mu trend's points, sorted.
+    pub mu: Option<Vec<TrendPoint>>,
+    /// The Omega trend's points.
+    pub omega: Option<Vec<TrendPoint>>,
+    /// The density ratio's points.
+    pub rho: Option<Vec<TrendPoint>>,
+    /// The figures [`write`] drew, relative to the page: (file, caption).
+    pub figures: Vec<(String, String)>,
 }
 
 impl Report {
@@ -58,6 +66,12 @@ impl Report {
                 j.verdict.word()
             ));
         }
+        if !self.figures.is_empty() {
+            s.push_str("\n## The trends beside the paper's\n\n");
+            for (f, c) in &self.figures {
+                s.push_str(&format!("![{c}]({f})\n\n{c}\n\n"));
+            }
+        }
         if !self.notes.is_empty() {
             s.push_str("\nRead from the campaign's folders:\n\n");
             for n in &self.notes {
@@ -73,16 +87,38 @@ fn cell(s: &str) -> String {
     s.replace('|', "\\|")
 }
 
-/// Writes the page to `page` (Markdown) and the report beside it as JSON
-/// (`page` with the extension `.json`), each atomically.
-pub fn write(report: &Report, page: &Path) -> Result<()> {
+/// Draws the trends' figures into the folder named after the page (`PAGE`
+/// without its extension), then writes the page (Markdown) and the report
+/// beside it as JSON (`PAGE` with the extension `.json`), each atomically.
+pub fn write(report: &mut Report, page: &Path) -> Result<()> {
     let json = page.with_extension("json");
-    if json == page {
+    let folder = page.with_extension("");
+    if json == page || folder == page {
         return Err(crate::input(format!(
-            "{}: the page must not end in .json (criteria.json is written beside it)",
+            "{}: the page needs an extension other than .json (e.g. criteria.md: criteria.json and criteria/ are written beside it)",
             page.display()
         )));
     }
+    let (mu, omega, rho) = (
+        report.mu.as_deref(),
+        report.omega.as_deref(),
+        report.rho.as_deref(),
+    );
+    if mu.is_some_and(|p| !p.is_empty())
+        || omega.is_some_and(|p| !p.is_empty())
+        || rho.is_some_and(|p| !p.is_empty())
+    {
+        std::fs::create_dir_all(&folder)
+            .map_err(|e| fail!("creating {}: {e}", folder.display()))?;
+    }
+    let name = folder
+        .file_name()
+        .map(|n| n.to_string_lossy().to_string())
+        .unwrap_or_default();
+    report.figures = super::figures::draw(&folder, mu, omega, rho)?
+        .into_iter()
+        .map(|(f, c)| (format!("{name}/{f}"), c))
+        .collect();
     let text = serde_json::to_string_pretty(report).map_err(|e| fail!("{e}"))?;
     kiln_pde::file::write_atomic(page, report.markdown().as_bytes()).map_err(|e| fail!("{e}"))?;
     kiln_pde::file::write_atomic(&json, text.as_bytes()).map_err(|e| fail!("{e}"))?;

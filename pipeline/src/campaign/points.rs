@@ -41,6 +41,10 @@ pub struct TrendPoint {
     pub d_exchange_cm2_s: f64,
     /// Its exchange-drift amplitude u, cm/s.
     pub u_exchange_cm_s: f64,
+    /// u's standard error from the fit (over sqrt(n) for a mean), cm/s.
+    pub u_exchange_stderr_cm_s: f64,
+    /// The largest |v| of the microscopic drift over the slices, cm/s.
+    pub v_micro_peak_cm_s: f64,
     /// Delta D_m = max D_m(large) - max D_m(small), cm^2/s.
     pub delta_dm_cm2_s: f64,
     /// Whole-drum radial segregation q at the end of the run.
@@ -49,6 +53,30 @@ pub struct TrendPoint {
     pub core: Option<CoreFraction>,
     /// Where it comes from (`mu/point_000`, or `seeds/` for the reference).
     pub from: String,
+}
+
+impl TrendPoint {
+    /// The point as a sweep's trends row, its D error from the scatter
+    /// between seeds (for the figures a collected sweep draws).
+    pub fn to_row(&self) -> TrendRow {
+        TrendRow {
+            value: self.value,
+            d_cm2_s: self.d_cm2_s,
+            d_stderr_cm2_s: self.d_cm2_s * self.sigma_ln_d,
+            t0_s: f64::NAN,
+            d_norm_cm2_s: f64::NAN,
+            q_final: self.q_final,
+            angle_central_deg: f64::NAN,
+            d_bootstrap_stderr_cm2_s: f64::NAN,
+            selected: crate::model::CandidateName::Constant,
+            u_exchange_cm_s: self.u_exchange_cm_s,
+            u_exchange_stderr_cm_s: self.u_exchange_stderr_cm_s,
+            d_exchange_cm2_s: self.d_exchange_cm2_s,
+            v_micro_peak_cm_s: self.v_micro_peak_cm_s,
+            delta_dm_cm2_s: self.delta_dm_cm2_s,
+            h_d_cm: f64::NAN,
+        }
+    }
 }
 
 /// The stage-0 scene's settings that the trends vary.
@@ -192,6 +220,10 @@ impl Campaign {
                             realisations: d.len(),
                             d_exchange_cm2_s: nan_mean(rows().map(|r| r.d_exchange_cm2_s)),
                             u_exchange_cm_s: nan_mean(rows().map(|r| r.u_exchange_cm_s)),
+                            u_exchange_stderr_cm_s: nan_mean(
+                                rows().map(|r| r.u_exchange_stderr_cm_s),
+                            ) / n.sqrt(),
+                            v_micro_peak_cm_s: nan_mean(rows().map(|r| r.v_micro_peak_cm_s)),
                             delta_dm_cm2_s: nan_mean(rows().map(|r| r.delta_dm_cm2_s)),
                             q_final: nan_mean(rows().map(|r| r.q_final)),
                             core: None,
@@ -275,6 +307,8 @@ fn group(f: &Folder, s: f64) -> Vec<TrendPoint> {
                 realisations: n,
                 d_exchange_cm2_s: m(|r| r.d_exchange_cm2_s),
                 u_exchange_cm_s: m(|r| r.u_exchange_cm_s),
+                u_exchange_stderr_cm_s: m(|r| r.u_exchange_stderr_cm_s) / (n as f64).sqrt(),
+                v_micro_peak_cm_s: m(|r| r.v_micro_peak_cm_s),
                 delta_dm_cm2_s: m(|r| r.delta_dm_cm2_s),
                 q_final: m(|r| r.q_final),
                 core: (n == 1).then(|| of[0].2).flatten(),

@@ -10,10 +10,15 @@ use crate::error::{Context, Result};
 use crate::figures::{axes_around, chart_svg, curve, range, write_svg, Axes, Series};
 
 /// The trend figure: D with its standard errors against the parameter, the
-/// fitted trends and the paper's digitized points.
-pub(crate) fn trend_svg(parameter: Parameter, rows: &[TrendRow], tf: &TrendFits) -> Result<String> {
+/// fitted trends and the paper's digitized points; `label` names kiln's points.
+pub(crate) fn trend_svg(
+    parameter: Parameter,
+    rows: &[TrendRow],
+    tf: &TrendFits,
+    label: &str,
+) -> Result<String> {
     let mut series = vec![Series {
-        label: "kiln (reduced model fitted to the DEM)".into(),
+        label: label.into(),
         points: rows.iter().map(|r| (r.value, r.d_cm2_s)).collect(),
         colour: 0,
         markers: true,
@@ -478,7 +483,12 @@ fn at_least(r: (f64, f64), span: f64) -> (f64, f64) {
 /// (`dep_PARAMETER.svg`, returned first), q and the angle of repose
 /// against it, and the figures across runs; returns (file, caption) of each.
 pub fn draw(dir: &Path, g: &Gathered) -> Result<Vec<(String, String)>> {
-    let svg = trend_svg(g.parameter, &g.rows, &g.fits)?;
+    let svg = trend_svg(
+        g.parameter,
+        &g.rows,
+        &g.fits,
+        "kiln (reduced model fitted to the DEM)",
+    )?;
     let name = format!("dep_{}.svg", g.parameter);
     write_svg(&dir.join(&name), &svg)?;
     let mut figs = vec![(name.clone(), format!("D of the reduced model against {} (points with standard errors), with the paper's digitized data where it has them.", g.parameter.label()))];
