@@ -414,6 +414,7 @@ fn demo_sweep(out: &Path, sw: &DemoSweep, obs: &mut dyn Observer) -> Result<Vec<
         parameter: sw.parameter,
         values: sw.values.to_vec(),
         duration_s: None,
+        duration_revolutions: None,
         until_s: 300.0,
         point_savings: false,
     };

@@ -21,6 +21,12 @@ pub struct SweepFile {
     /// Override of the scene's duration.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub duration_s: Option<f64>,
+    /// Override of the scene's duration in drum revolutions: each point
+    /// runs `duration_revolutions * 60 / omega_rpm` s, so that a sweep over
+    /// Omega measures every point on the same number of turns (the
+    /// campaign's fixed window of 5). Not with `duration_s`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub duration_revolutions: Option<f64>,
     /// Prediction horizon.
     #[serde(default = "default_until")]
     pub until_s: f64,
@@ -182,7 +188,12 @@ pub fn point_scene(base: &Scene, sw: &SweepFile, v: f64) -> Result<Scene> {
             f.fill.seed = v as u64
         }
     }
-    if let Some(d) = sw.duration_s {
+    let duration = match (sw.duration_s, sw.duration_revolutions) {
+        (Some(d), _) => Some(d),
+        (None, Some(n)) => Some(n * 60.0 / f.drum.omega_rpm),
+        (None, None) => None,
+    };
+    if let Some(d) = duration {
         // the sweep's window: outputs after it are dropped, as the sweep asks
         let _ = f.set_duration(d);
     }
@@ -201,6 +212,19 @@ pub fn read_sweep(path: &Path) -> Result<SweepFile> {
         ));
     }
     crate::check_until("until_s", sw.until_s).map_err(input)?;
+    if let Some(n) = sw.duration_revolutions {
+        if sw.duration_s.is_some() {
+            return Err(input(format!(
+                "{}: give `duration_s` or `duration_revolutions`, not both",
+                path.display()
+            )));
+        }
+        if !(n.is_finite() && n > 0.0 && n <= 1.0e4) {
+            return Err(input(format!(
+                "invalid `duration_revolutions` = {n}: allowed 0 < n <= 10000"
+            )));
+        }
+    }
     Ok(sw)
 }
 
@@ -264,5 +288,47 @@ mod tests {
                 .unwrap_err()
                 .to_string();
         assert!(e.contains("invalid `parameter` = x"), "{e}");
+    }
+
+    #[test]
+    fn a_window_in_revolutions_gives_each_speed_the_same_turns() {
+        let dir = std::env::temp_dir().join(format!("kiln-sweep-rev-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let file = |extra: &str| {
+            let p = dir.join("s.toml");
+            std::fs::write(
+                &p,
+                format!(
+                    "scene = \"demo\"\nparameter = \"omega_rpm\"\nvalues = [7.5, 45.0]\n{extra}"
+                ),
+            )
+            .unwrap();
+            read_sweep(&p)
+        };
+        let sw = file("duration_revolutions = 0.5\n").unwrap();
+        let base = Scene::demo();
+        for (w, t) in [(7.5, 4.0), (45.0, 2.0 / 3.0)] {
+            let sc = point_scene(&base, &sw, w).unwrap();
+            assert!(
+                (sc.duration_s - t).abs() < 1e-12,
+                "{w} rpm: {}",
+                sc.duration_s
+            );
+        }
+        for (bad, says) in [
+            (
+                "duration_revolutions = 0.0\n",
+                "invalid `duration_revolutions` = 0",
+            ),
+            ("duration_revolutions = -5.0\n", "allowed 0 < n <= 10000"),
+            (
+                "duration_s = 20.0\nduration_revolutions = 5.0\n",
+                "not both",
+            ),
+        ] {
+            let e = file(bad).unwrap_err().to_string();
+            assert!(e.contains(says), "{bad}: {e}");
+        }
+        let _ = std::fs::remove_dir_all(&dir);
     }
 }

@@ -11,6 +11,7 @@
 //! parameter = "omega_rpm"     # mu | omega_rpm | density_ratio | fill_fraction | seed
 //! values = [10.0, 15.0, 20.0]
 //! duration_s = 4.0            # optional: override the scene's
+//! # duration_revolutions = 5.0 # or: the same turns at every speed (60 n / omega_rpm s)
 //! until_s = 600.0             # optional: the prediction's horizon
 //! point_savings = true        # optional: each point's savings.csv (the
 //!                             # reduced model's error against the DEM time
