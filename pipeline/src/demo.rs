@@ -415,8 +415,10 @@ fn demo_sweep(out: &Path, sw: &DemoSweep, obs: &mut dyn Observer) -> Result<Vec<
         values: sw.values.to_vec(),
         duration_s: None,
         duration_revolutions: None,
+        steps_per_contact: None,
         until_s: 300.0,
         point_savings: false,
+        fixed: Default::default(),
     };
     let base = kiln_dem::Scene::from_toml(DEMO_SWEEP_SCENE, "scene.toml")?;
     if out.exists() {

@@ -27,12 +27,22 @@ pub struct SweepFile {
     /// campaign's fixed window of 5). Not with `duration_s`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub duration_revolutions: Option<f64>,
+    /// Derive each point's time step from its own shortest contact time,
+    /// dt = t_c / steps_per_contact (the scene's `dt_s` dropped): a sweep
+    /// over the density ratio shortens t_c with the lighter grains.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub steps_per_contact: Option<f64>,
     /// Prediction horizon.
     #[serde(default = "default_until")]
     pub until_s: f64,
     /// Whether each point also gets its savings.csv and savings.svg.
     #[serde(default = "default_point_savings")]
     pub point_savings: bool,
+    /// Parameters other than the swept one, set on the base scene for every
+    /// point (a `[fixed]` table: `density_ratio = 1.0`, `mu = 0.15`), so that
+    /// a trend at another setting needs no copy of the scene file.
+    #[serde(default, skip_serializing_if = "std::collections::BTreeMap::is_empty")]
+    pub fixed: std::collections::BTreeMap<String, f64>,
 }
 
 fn default_point_savings() -> bool {
@@ -155,7 +165,7 @@ impl From<Parameter> for String {
     }
 }
 
-/// The base scene of a sweep file in folder `dir`.
+/// The base scene of a sweep file in folder `dir`, its `[fixed]` parameters set.
 pub fn base_scene(sw: &SweepFile, dir: &Path) -> Result<Scene> {
     let sc = if sw.scene == "demo" {
         Scene::demo()
@@ -163,13 +173,62 @@ pub fn base_scene(sw: &SweepFile, dir: &Path) -> Result<Scene> {
         let p = dir.join(&sw.scene);
         Scene::read(&p)?
     };
-    Ok(sc)
+    if sw.fixed.is_empty() {
+        return Ok(sc);
+    }
+    let mut f = sc.file.clone();
+    for (p, v) in fixed_parameters(sw)? {
+        set_parameter(&mut f, p, v)?;
+    }
+    Scene::from_file(f).map_err(|e| input(format!("the sweep's `[fixed]` settings: {e}")))
+}
+
+/// The `[fixed]` table as parameters, checked: known names, not the swept one.
+fn fixed_parameters(sw: &SweepFile) -> Result<Vec<(Parameter, f64)>> {
+    sw.fixed
+        .iter()
+        .map(|(k, &v)| {
+            let p =
+                Parameter::try_from(k.clone()).map_err(|e| input(format!("in `[fixed]`: {e}")))?;
+            if p == sw.parameter {
+                return Err(input(format!(
+                    "invalid `fixed.{k}`: {k} is the swept parameter; allowed any other of {}",
+                    Parameter::ALL.map(|p| p.name()).join(" | ")
+                )));
+            }
+            if !v.is_finite() {
+                return Err(input(format!(
+                    "invalid `fixed.{k}` = {v}: allowed a finite number"
+                )));
+            }
+            Ok((p, v))
+        })
+        .collect()
 }
 
 /// The scene of one point.
 pub fn point_scene(base: &Scene, sw: &SweepFile, v: f64) -> Result<Scene> {
     let mut f = base.file.clone();
-    match sw.parameter {
+    set_parameter(&mut f, sw.parameter, v)?;
+    if let Some(n) = sw.steps_per_contact {
+        f.time.dt_s = None;
+        f.time.steps_per_contact = n;
+    }
+    let duration = match (sw.duration_s, sw.duration_revolutions) {
+        (Some(d), _) => Some(d),
+        (None, Some(n)) => Some(n * 60.0 / f.drum.omega_rpm),
+        (None, None) => None,
+    };
+    if let Some(d) = duration {
+        // the sweep's window: outputs after it are dropped, as the sweep asks
+        let _ = f.set_duration(d);
+    }
+    Scene::from_file(f).map_err(|e| input(format!("sweep value {v} of `{}`: {e}", sw.parameter)))
+}
+
+/// Sets parameter `p` of a scene file to `v`.
+fn set_parameter(f: &mut kiln_dem::scene::SceneFile, p: Parameter, v: f64) -> Result<()> {
+    match p {
         Parameter::Mu => f.species[0].mu = v,
         Parameter::OmegaRpm => f.drum.omega_rpm = v,
         Parameter::DensityRatio => {
@@ -188,16 +247,7 @@ pub fn point_scene(base: &Scene, sw: &SweepFile, v: f64) -> Result<Scene> {
             f.fill.seed = v as u64
         }
     }
-    let duration = match (sw.duration_s, sw.duration_revolutions) {
-        (Some(d), _) => Some(d),
-        (None, Some(n)) => Some(n * 60.0 / f.drum.omega_rpm),
-        (None, None) => None,
-    };
-    if let Some(d) = duration {
-        // the sweep's window: outputs after it are dropped, as the sweep asks
-        let _ = f.set_duration(d);
-    }
-    Scene::from_file(f).map_err(|e| input(format!("sweep value {v} of `{}`: {e}", sw.parameter)))
+    Ok(())
 }
 
 /// Reads and checks a sweep file.
@@ -212,6 +262,7 @@ pub fn read_sweep(path: &Path) -> Result<SweepFile> {
         ));
     }
     crate::check_until("until_s", sw.until_s).map_err(input)?;
+    fixed_parameters(&sw)?;
     if let Some(n) = sw.duration_revolutions {
         if sw.duration_s.is_some() {
             return Err(input(format!(
@@ -329,6 +380,64 @@ mod tests {
             let e = file(bad).unwrap_err().to_string();
             assert!(e.contains(says), "{bad}: {e}");
         }
+        // dt from each point's contact time: shorter for the lighter grains
+        let sw = file("steps_per_contact = 13.0\n[fixed]\ndensity_ratio = 0.5\n").unwrap();
+        let b = base_scene(&sw, &dir).unwrap();
+        let (slow, fast) = (
+            point_scene(&b, &sw, 7.5).unwrap(),
+            point_scene(&b, &sw, 45.0).unwrap(),
+        );
+        assert!(slow.file.time.dt_s.is_none() && slow.file.time.steps_per_contact == 13.0);
+        assert_eq!(slow.dt_s, fast.dt_s);
+        let sw = file("steps_per_contact = 5.0\n").unwrap();
+        let e = point_scene(&b, &sw, 15.0).unwrap_err().to_string();
+        assert!(
+            e.contains("time.steps_per_contact") && e.contains("10 or more"),
+            "{e}"
+        );
+        // the Omega trend's setting, fixed on the base scene for every point
+        let sw = file("[fixed]\ndensity_ratio = 1.0\nmu = 0.15\n").unwrap();
+        let b = base_scene(&sw, &dir).unwrap();
+        let sp = &b.file.species;
+        assert_eq!((sp[0].density_kg_m3, sp[0].mu), (sp[1].density_kg_m3, 0.15));
+        let sc = point_scene(&b, &sw, 45.0).unwrap();
+        assert_eq!(
+            (sc.file.drum.omega_rpm, sc.file.species[0].mu),
+            (45.0, 0.15)
+        );
+        for (bad, says) in [
+            (
+                "[fixed]\nomega_rpm = 30.0\n",
+                "invalid `fixed.omega_rpm`: omega_rpm is the swept parameter",
+            ),
+            (
+                "[fixed]\nfriction = 0.1\n",
+                "in `[fixed]`: invalid `parameter` = friction",
+            ),
+        ] {
+            let e = file(bad).unwrap_err().to_string();
+            assert!(e.contains(says), "{bad}: {e}");
+        }
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+
+    #[test]
+    fn the_paper_scene_at_half_the_density_steps_at_a_thirteenth_of_its_contact_time() {
+        // issue 19: rho/rho_l = 0.5 needs dt = 3.2e-6 s (t_c = 4.2e-5 s)
+        let dir = std::env::temp_dir().join(format!("kiln-sweep-dt-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let p = dir.join("rho.toml");
+        let scene = concat!(env!("CARGO_MANIFEST_DIR"), "/../scenes/paper.toml");
+        std::fs::write(
+            &p,
+            format!("scene = {scene:?}\nparameter = \"density_ratio\"\nvalues = [0.5, 2.0]\nsteps_per_contact = 13.0\n"),
+        )
+        .unwrap();
+        let sw = read_sweep(&p).unwrap();
+        let b = base_scene(&sw, &dir).unwrap();
+        let dt = |v: f64| point_scene(&b, &sw, v).unwrap().dt_s;
+        assert!((dt(0.5) - 3.2e-6).abs() < 0.05e-6, "{}", dt(0.5));
+        assert!(dt(2.0) > dt(0.5));
         let _ = std::fs::remove_dir_all(&dir);
     }
 }

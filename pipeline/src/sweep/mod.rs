@@ -12,6 +12,9 @@
 //! values = [10.0, 15.0, 20.0]
 //! duration_s = 4.0            # optional: override the scene's
 //! # duration_revolutions = 5.0 # or: the same turns at every speed (60 n / omega_rpm s)
+//! # steps_per_contact = 13.0   # optional: each point's dt = its t_c / 13 (dt_s dropped)
+//! # [fixed]                    # optional: other parameters, for every point
+//! # density_ratio = 1.0
 //! until_s = 600.0             # optional: the prediction's horizon
 //! point_savings = true        # optional: each point's savings.csv (the
 //!                             # reduced model's error against the DEM time
