@@ -141,21 +141,44 @@ fn fitted_on_five_revolutions_the_chosen_model_predicts_the_next_thirty_seconds(
     let _ = std::fs::remove_dir_all(&dir);
 }
 
-/// A realisation not used to choose the forms: seed 3 of the paper's scene,
-/// run to 50 s (`results/paper_trends/seeds_50s/seed3/`, its 20 s extended
-/// by 30 s). The model chosen on its first 20 s, whichever it is, meets the
-/// issue's targets on 20.5-50 s; constant D does not.
-#[test]
-fn on_another_realisation_the_chosen_model_predicts_the_next_thirty_seconds() {
-    let dir = tmp("seed3");
+/// The model chosen on a realisation's first 20 s, whichever it is, meets
+/// the targets on its 20.5-50 s; constant D does not.
+fn targets_hold_on(folder: &str) {
+    let dir = tmp(folder);
     let csv = Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("results/paper_trends/seeds_50s/seed3/profiles.csv");
+        .join("results/paper_trends/seeds_50s")
+        .join(folder)
+        .join("profiles.csv");
     let h = heldout(&csv, &dir);
     let (rms, dm) = h.chosen;
     let chosen = h.model["selected"].as_str().unwrap();
-    assert!(rms <= 0.02, "{chosen} misses 20-50 s by RMS {rms}");
-    assert!(dm <= 0.015, "and the mixing index at 50 s by {dm}");
+    assert!(
+        rms <= 0.02,
+        "{folder}: {chosen} misses 20-50 s by RMS {rms}"
+    );
+    assert!(
+        dm <= 0.015,
+        "{folder}: and the mixing index at 50 s by {dm}"
+    );
     let (rms_c, dm_c) = h.constant;
-    assert!(rms_c > 0.05 && dm_c > 0.05, "constant D: {rms_c}, {dm_c}");
+    assert!(
+        rms_c > 0.05 && dm_c > 0.05,
+        "{folder}: constant D: {rms_c}, {dm_c}"
+    );
     let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// A realisation not used to choose the forms: seed 3 of the paper's scene,
+/// run to 50 s (`results/paper_trends/seeds_50s/seed3/`, its 20 s extended
+/// by 30 s); its first 20 s choose the building counter-flux.
+#[test]
+fn on_another_realisation_the_chosen_model_predicts_the_next_thirty_seconds() {
+    targets_hold_on("seed3");
+}
+
+/// Seed 4, run to 50 s (`results/paper_trends/seeds_50s/seed4/`): its first
+/// 20 s choose another form than seeds 1 and 3 do.
+#[test]
+fn on_a_third_realisation_the_chosen_model_predicts_the_next_thirty_seconds() {
+    targets_hold_on("seed4");
 }
