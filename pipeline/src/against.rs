@@ -168,6 +168,7 @@ mod tests {
             t_mixed_s: None,
             spread: None,
             interval: None,
+            rivals: None,
         }
     }
 

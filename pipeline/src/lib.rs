@@ -30,6 +30,7 @@ pub mod paper;
 pub mod predict;
 pub mod process;
 pub mod report;
+pub mod rivals;
 pub mod run_dir;
 pub mod savings;
 pub mod sweep;

@@ -69,6 +69,10 @@ pub struct Prediction {
     /// The 95 % interval from the selected candidate's bootstrap, where
     /// model.json holds its refits.
     pub interval: Option<Interval>,
+    /// The candidates that predicted the held-out data about as well
+    /// ([`crate::rivals`]), where [`crate::process::write_prediction_at`]
+    /// ran them.
+    pub rivals: Option<crate::rivals::Rivals>,
 }
 
 /// The 95 % percentile interval of a prediction over the selected
@@ -348,6 +352,7 @@ pub fn predict_at(
         t_mixed_s,
         spread,
         interval,
+        rivals: None,
     })
 }
 

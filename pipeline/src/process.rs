@@ -235,7 +235,7 @@ pub fn process(dir: &RunDir, opts: &ProcessOptions) -> Result<Processed> {
     put(
         "mixing.svg",
         format!(
-            "Mixing index predicted by the reduced model to {until} s, with the DEM's; time to {}: {}{}.{}{}",
+            "Mixing index predicted by the reduced model to {until} s, with the DEM's; time to {}: {}{}.{}{}{}",
             pr.level,
             crate::predict::mixed_words(&pr, until),
             match (&pr.interval, &pr.spread) {
@@ -244,7 +244,8 @@ pub fn process(dir: &RunDir, opts: &ProcessOptions) -> Result<Processed> {
                 (None, None) => "",
             },
             mixing_against_dem(&p, &m),
-            m.extrapolation_warning(until).map(|w| format!(" Warning: {w}.")).unwrap_or_default()
+            m.extrapolation_warning(until).map(|w| format!(" Warning: {w}.")).unwrap_or_default(),
+            pr.rivals.as_ref().map(|r| format!(" Warning: {}.", r.words(m.selected, &pr))).unwrap_or_default()
         ),
         figures::run::mixing_svg(&pr, &p),
     )?;
@@ -515,10 +516,11 @@ pub fn write_prediction_at(
     level: f64,
     data: Option<&Profiles>,
 ) -> Result<(Prediction, Option<crate::against::Against>)> {
-    let pr = match times_s {
+    let mut pr = match times_s {
         None => predict(m, until, 61, level)?,
         Some(t) => crate::predict::predict_at(m, t, until, level)?,
     };
+    pr.rivals = crate::rivals::rivals(m, &pr, until)?;
     let judged = data
         .map(|d| crate::against::against(&pr, d, m.data_t_s.1))
         .transpose()?;
@@ -566,7 +568,18 @@ fn write_prediction_files(
             "t_mixed_s": [i.t_mixed_s.0, i.t_mixed_s.1],
             "refits_reaching_level": i.reached,
         })),
-        "warnings": m.extrapolation_warning(until).into_iter().collect::<Vec<_>>(),
+        "rivals": pr.rivals.as_ref().map(|r| serde_json::json!({
+            "tolerance": r.tolerance,
+            "chosen_heldout_rms": r.chosen_heldout_rms,
+            "candidates": r.rivals,
+            "mixing_index_end": [r.mixing_index_end.0, r.mixing_index_end.1],
+            "words": r.words(m.selected, pr),
+        })),
+        "warnings": m
+            .extrapolation_warning(until)
+            .into_iter()
+            .chain(pr.rivals.as_ref().map(|r| r.words(m.selected, pr)))
+            .collect::<Vec<_>>(),
         "against": against.map(|a| serde_json::json!({
             "fitted_to_s": a.fitted_to_s,
             "heldout_times": a.heldout_times,

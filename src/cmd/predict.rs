@@ -167,6 +167,9 @@ pub fn predict(a: &PredictArgs) -> CmdResult {
     if let Some(w) = m.extrapolation_warning(until) {
         eprintln!("kiln predict: warning: {w}");
     }
+    if let Some(r) = &pr.rivals {
+        eprintln!("kiln predict: warning: {}", r.words(m.selected, &pr));
+    }
     if let Some(j) = &judged {
         println!(
             "kiln predict: against {}: {}; per time in against.csv",
