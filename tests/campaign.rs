@@ -25,7 +25,8 @@ fn tmp(name: &str) -> PathBuf {
 fn the_committed_page_is_what_kiln_criteria_writes_from_the_committed_results() {
     // docs/against_paper.md is generated: a hand edit, or results committed
     // without rerunning the command, fails here
-    let out = tmp("page").join("page.md");
+    // the same file name as the committed page: its figures folder is named after it
+    let out = tmp("page").join("against_paper.md");
     let o = kiln()
         .args(["criteria", "results/paper_trends", "--out"])
         .arg(&out)
