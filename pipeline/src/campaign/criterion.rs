@@ -268,7 +268,7 @@ impl Criterion {
                 ))
             }
             MuReferenceD => {
-                let p = need(c.mu.as_deref(), "mu/", Parameter::Mu)(&[0.2])?;
+                let p = mu()(&[0.2])?;
                 within_factor(p[0].d_cm2_s, PAPER_D_MU_02_CM2_S, "cm^2/s")
             }
             OmegaMonotonic => {

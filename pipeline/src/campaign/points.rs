@@ -144,7 +144,8 @@ fn nan_mean(v: impl Iterator<Item = f64>) -> f64 {
 /// A collected sweep folder: its trends.json rows with their point folders.
 struct Folder {
     parameter: Parameter,
-    rows: Vec<(TrendRow, String, Option<CoreFraction>)>,
+    ensemble: Option<crate::sweep::trends_file::EnsembleRecord>,
+    rows: Vec<Row>,
     setting: Option<Setting>,
 }
 
@@ -173,6 +174,7 @@ fn read_folder(dir: &Path, name: &str) -> Result<Option<Folder>> {
     }
     Ok(Some(Folder {
         parameter: tf.parameter,
+        ensemble: tf.fits.ensemble,
         rows,
         setting,
     }))
@@ -192,44 +194,25 @@ impl Campaign {
         let mut reference: Option<(Setting, TrendPoint)> = None;
         if let Some(f) = &seeds {
             expect_parameter(f, "seeds", Parameter::Seed)?;
-            let d: Vec<f64> = f.rows.iter().map(|r| r.0.d_cm2_s).collect();
-            if d.len() >= 2 {
-                let n = d.len() as f64;
-                let mean = d.iter().sum::<f64>() / n;
-                let sd = (d.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (n - 1.0)).sqrt();
+            // the scatter `kiln sweep --collect` measured over the seeds
+            if let Some(e) = f.ensemble.as_ref().filter(|e| e.seeds >= 2) {
                 let s = Scatter {
-                    seeds: d.len(),
-                    d_mean_cm2_s: mean,
-                    relative_sd: sd / mean,
+                    seeds: e.seeds,
+                    d_mean_cm2_s: e.d_mean_cm2_s,
+                    relative_sd: e.d_sd_cm2_s / e.d_mean_cm2_s,
                 };
                 c.notes.push(format!(
                     "stage 0: {} realisations of the reference point (seeds/), D = {:.5} cm^2/s, scatter {:.1} %: each point's sigma(ln D) is {:.3} per seed",
                     s.seeds,
-                    mean,
+                    s.d_mean_cm2_s,
                     100.0 * s.relative_sd,
                     s.relative_sd
                 ));
                 if let Some(set) = f.setting {
-                    let rows = || f.rows.iter().map(|r| &r.0);
-                    reference = Some((
-                        set,
-                        TrendPoint {
-                            value: f64::NAN,
-                            d_cm2_s: mean,
-                            sigma_ln_d: s.relative_sd / n.sqrt(),
-                            realisations: d.len(),
-                            d_exchange_cm2_s: nan_mean(rows().map(|r| r.d_exchange_cm2_s)),
-                            u_exchange_cm_s: nan_mean(rows().map(|r| r.u_exchange_cm_s)),
-                            u_exchange_stderr_cm_s: nan_mean(
-                                rows().map(|r| r.u_exchange_stderr_cm_s),
-                            ) / n.sqrt(),
-                            v_micro_peak_cm_s: nan_mean(rows().map(|r| r.v_micro_peak_cm_s)),
-                            delta_dm_cm2_s: nan_mean(rows().map(|r| r.delta_dm_cm2_s)),
-                            q_final: nan_mean(rows().map(|r| r.q_final)),
-                            core: None,
-                            from: "seeds/ (their mean)".into(),
-                        },
-                    ));
+                    let all: Vec<&Row> = f.rows.iter().collect();
+                    let mut p = mean_point(f64::NAN, &all, s.relative_sd);
+                    p.from = "seeds/ (their mean)".into();
+                    reference = Some((set, p));
                 }
                 c.scatter = Some(s);
             } else {
@@ -288,6 +271,33 @@ fn expect_parameter(f: &Folder, name: &str, p: Parameter) -> Result<()> {
     }
 }
 
+/// A trends row with its point folder and the core of its latest section.
+type Row = (TrendRow, String, Option<CoreFraction>);
+
+/// The mean of the rows `of` as one point at `value`, sigma(ln D) = s / sqrt(n).
+fn mean_point(value: f64, of: &[&Row], s: f64) -> TrendPoint {
+    let n = of.len() as f64;
+    let m = |g: fn(&TrendRow) -> f64| nan_mean(of.iter().map(|r| g(&r.0)));
+    TrendPoint {
+        value,
+        d_cm2_s: m(|r| r.d_cm2_s),
+        sigma_ln_d: s / n.sqrt(),
+        realisations: of.len(),
+        d_exchange_cm2_s: m(|r| r.d_exchange_cm2_s),
+        u_exchange_cm_s: m(|r| r.u_exchange_cm_s),
+        u_exchange_stderr_cm_s: m(|r| r.u_exchange_stderr_cm_s) / n.sqrt(),
+        v_micro_peak_cm_s: m(|r| r.v_micro_peak_cm_s),
+        delta_dm_cm2_s: m(|r| r.delta_dm_cm2_s),
+        q_final: m(|r| r.q_final),
+        core: (of.len() == 1).then(|| of[0].2).flatten(),
+        from: of
+            .iter()
+            .map(|r| r.1.as_str())
+            .collect::<Vec<_>>()
+            .join(", "),
+    }
+}
+
 /// The rows of one folder as points, realisations of one value averaged.
 fn group(f: &Folder, s: f64) -> Vec<TrendPoint> {
     let mut values: Vec<f64> = f.rows.iter().map(|r| r.0.value).collect();
@@ -296,28 +306,8 @@ fn group(f: &Folder, s: f64) -> Vec<TrendPoint> {
     values
         .into_iter()
         .map(|v| {
-            let of: Vec<&(TrendRow, String, Option<CoreFraction>)> =
-                f.rows.iter().filter(|r| r.0.value == v).collect();
-            let n = of.len();
-            let m = |g: fn(&TrendRow) -> f64| nan_mean(of.iter().map(|r| g(&r.0)));
-            TrendPoint {
-                value: v,
-                d_cm2_s: m(|r| r.d_cm2_s),
-                sigma_ln_d: s / (n as f64).sqrt(),
-                realisations: n,
-                d_exchange_cm2_s: m(|r| r.d_exchange_cm2_s),
-                u_exchange_cm_s: m(|r| r.u_exchange_cm_s),
-                u_exchange_stderr_cm_s: m(|r| r.u_exchange_stderr_cm_s) / (n as f64).sqrt(),
-                v_micro_peak_cm_s: m(|r| r.v_micro_peak_cm_s),
-                delta_dm_cm2_s: m(|r| r.delta_dm_cm2_s),
-                q_final: m(|r| r.q_final),
-                core: (n == 1).then(|| of[0].2).flatten(),
-                from: of
-                    .iter()
-                    .map(|r| r.1.as_str())
-                    .collect::<Vec<_>>()
-                    .join(", "),
-            }
+            let of: Vec<&Row> = f.rows.iter().filter(|r| r.0.value == v).collect();
+            mean_point(v, &of, s)
         })
         .collect()
 }
