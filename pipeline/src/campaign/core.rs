@@ -132,7 +132,7 @@ mod tests {
             for j in 0..8 {
                 let a = j as f64 * std::f64::consts::FRAC_PI_4;
                 let r = 2.0 * (k + 1) as f64;
-                let sp = if k < inner || (k >= inner && j % 2 == 0 && k >= rings / 2) {
+                let sp = if k < inner || (j % 2 == 0 && k >= rings / 2) {
                     "small"
                 } else {
                     "large"
