@@ -178,12 +178,47 @@ fn on_another_realisation_the_chosen_model_predicts_the_next_thirty_seconds() {
 }
 
 /// Seed 4, run to 50 s (`results/paper_trends/seeds_50s/seed4/`): its first
-/// 20 s choose the steady advective drift (held-out RMS 0.0189 against the
-/// building counter-flux's 0.0196), which misses 20.5-50 s by RMS 0.059
-/// and the mixing index at 50 s by 0.095. The issue's target, kept as it
-/// is and failing today: run it with `-- --ignored`.
+/// 20 s choose the building counter-flux (rolling-origin held-out score
+/// 0.0224 against the steady advective drift's 0.0238), which misses
+/// 20.5-50 s by a worst slice RMS of 0.0203 and the mixing index at 50 s by
+/// 0.024: near the target, not in it. The issue's target, kept as it is
+/// and failing today: run it with `-- --ignored`.
 #[test]
-#[ignore = "issue 18: fails on seed 4, the held-out choice on 0-20 s (constant+advective) misses 20-50 s"]
+#[ignore = "issue 18: fails on seed 4, the building counter-flux chosen on 0-20 s misses the mixing index at 50 s by 0.024"]
 fn on_a_third_realisation_the_chosen_model_predicts_the_next_thirty_seconds() {
     targets_hold_on("seed4");
+}
+
+/// Regression (seed 4 chose the steady advective drift): judged at one
+/// origin (fitted on 0-10 s, predicting 10-20 s by the RMS over all of it)
+/// the advective drift won by 0.0189 to 0.0196 and then missed the mixing
+/// index at 50 s by 0.095; the building counter-flux misses it by 0.024.
+/// The rolling-origin score (every origin of `HELDOUT_ORIGINS`, the worst
+/// slice RMS) must choose the latter on 0-20 s.
+#[test]
+fn seed_four_chooses_the_building_counter_flux_by_its_rolling_origin_score() {
+    use kiln_pipeline::model::{CandidateName, FitOptions, ReducedModel};
+    let csv = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("results/paper_trends/seeds_50s/seed4/profiles.csv");
+    let p = Profiles::read(&csv).unwrap();
+    let opts = FitOptions {
+        bootstrap: 0,
+        drift_candidates: true,
+        select_by_prediction: true,
+    };
+    let m = ReducedModel::fit(&p, 7.0, Some(20.0), opts).unwrap();
+    let score = |n: CandidateName| m.heldout_score(n).unwrap();
+    assert_eq!(
+        m.selected,
+        CandidateName::ConstantBuildingExchange,
+        "{:?}",
+        m.candidates
+            .iter()
+            .map(|c| (c.name, c.heldout_rms, c.undetermined))
+            .collect::<Vec<_>>()
+    );
+    assert!(
+        score(CandidateName::ConstantBuildingExchange) < score(CandidateName::ConstantAdvective),
+        "the advective drift's score is not above the chosen one's"
+    );
 }

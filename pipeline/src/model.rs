@@ -24,6 +24,7 @@ use kiln_fits::uncertainty::{block_bootstrap_params, block_length};
 use kiln_fits::{fv, FitError};
 use kiln_pde::exact::StepSolution;
 use kiln_pde::file::{write_atomic, Profiles};
+use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 /// A fitted value with its standard error.
@@ -88,10 +89,15 @@ pub struct Candidate {
     pub rms_residual: f64,
     /// Warnings of the fit.
     pub warnings: Vec<String>,
-    /// RMS error of its prediction of the held-out data (see
-    /// [`ReducedModel::selection`]), where it was measured.
+    /// Its held-out score, where it was measured: the worst slice RMS of
+    /// its prediction of the held-out times, the mean over the origins of
+    /// [`HELDOUT_ORIGINS`] (files written before the origins: the RMS over
+    /// the second half, fitted on the first).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub heldout_rms: Option<f64>,
+    /// The worst slice RMS at each origin of `selection.origins_s`.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub heldout_by_origin: Vec<f64>,
     /// A parameter is not determined by the data (see `warnings`): the
     /// candidate is not chosen to predict.
     #[serde(default)]
@@ -358,9 +364,9 @@ pub struct FitOptions {
     pub bootstrap: usize,
     /// Fit the drift candidates too.
     pub drift_candidates: bool,
-    /// Choose the candidate that predicts held-out data best (fitted on
-    /// the first half of the times, predicting the second), rather than by
-    /// AIC alone.
+    /// Choose the candidate that predicts held-out data best (fitted up to
+    /// each origin of [`HELDOUT_ORIGINS`], predicting the rest), rather
+    /// than by AIC alone.
     pub select_by_prediction: bool,
 }
 
@@ -370,11 +376,41 @@ pub struct FitOptions {
 pub struct Selection {
     /// `held-out prediction` or `AIC`.
     pub criterion: String,
-    /// The candidates were fitted on the data up to this time, s (held-out
-    /// prediction only) ...
+    /// Files written before the origins: the candidates were fitted on the
+    /// data up to this time, s ...
     pub fitted_to_s: Option<f64>,
-    /// ... and predicted the data after it up to this one, s.
+    /// ... and predicted the data after it up to this one, s (held-out
+    /// prediction only).
     pub predicted_to_s: Option<f64>,
+    /// The origins t1 of the held-out check, s: fitted on [0, t1], each
+    /// predicted (t1, `predicted_to_s`].
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub origins_s: Vec<f64>,
+}
+
+impl Selection {
+    /// The choice in words: its criterion and the held-out windows.
+    pub fn words(&self) -> String {
+        match (self.fitted_to_s, self.predicted_to_s) {
+            (_, Some(b)) if !self.origins_s.is_empty() => format!(
+                "{} (fitted to {} s and predicting to {b} s: the worst slice RMS, \
+                 averaged over the origins)",
+                self.criterion,
+                self.origins_s
+                    .iter()
+                    .map(|t| format!("{t}"))
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            ),
+            (Some(a), Some(b)) => {
+                format!(
+                    "{} (fitted to {a} s, predicting {a} to {b} s)",
+                    self.criterion
+                )
+            }
+            _ => self.criterion.clone(),
+        }
+    }
 }
 
 impl ReducedModel {
@@ -493,6 +529,7 @@ impl ReducedModel {
                 rms_residual: (g.rss / g.points.max(1) as f64).sqrt(),
                 warnings: g.warnings.clone(),
                 heldout_rms: None,
+                heldout_by_origin: vec![],
                 undetermined: g.undetermined,
                 bootstrap_values: vec![],
             });
@@ -560,6 +597,7 @@ impl ReducedModel {
                 criterion: "AIC".into(),
                 fitted_to_s: None,
                 predicted_to_s: None,
+                origins_s: vec![],
             });
         }
         Ok(ReducedModel {
@@ -583,6 +621,15 @@ impl ReducedModel {
             selected,
             selection,
         })
+    }
+
+    /// A candidate's held-out score (`heldout_rms`), None where it was not
+    /// fitted or not judged.
+    pub fn heldout_score(&self, name: CandidateName) -> Option<f64> {
+        self.candidates
+            .iter()
+            .find(|c| c.name == name)
+            .and_then(|c| c.heldout_rms)
     }
 
     /// The candidate the prediction uses (None: the constant model).
@@ -731,7 +778,7 @@ impl ReducedModel {
                             .unwrap_or_default();
                         let h = c
                             .heldout_rms
-                            .map(|r| format!(", held-out RMS {r:.4}"))
+                            .map(|r| format!(", held-out score {r:.4}"))
                             .unwrap_or_default();
                         format!("{} dAIC {:.1}{h}{u}", c.name, c.delta_aic)
                     })
@@ -739,15 +786,10 @@ impl ReducedModel {
                     .join("; "),
                 self.selected,
                 self.parameters_typeset(),
-                match &self.selection {
-                    Some(Selection {
-                        criterion,
-                        fitted_to_s: Some(a),
-                        predicted_to_s: Some(b),
-                    }) => format!("{criterion} (fitted to {a} s, predicting {a} to {b} s)"),
-                    Some(s) => s.criterion.clone(),
-                    None => "AIC".into(),
-                }
+                self.selection
+                    .as_ref()
+                    .map(Selection::words)
+                    .unwrap_or_else(|| "AIC".into())
             ),
         ]
     }
@@ -879,9 +921,25 @@ impl ReducedModel {
     }
 }
 
-/// Fits every candidate on the first half of `p`'s times and predicts the
-/// second half; writes each candidate's RMS error into `heldout_rms`.
-/// None when there are too few times to hold any out.
+/// Where the held-out check cuts the data, as fractions of its last time
+/// T: each candidate is fitted on [0, f T] and predicts (f T, T]. The
+/// longest horizon, T / (0.4 T) = 2.5, is the ratio of 50 s to the
+/// campaign's 20 s window; one origin alone lets a few percent of noise
+/// decide between forms that part only later (seed 4 of the paper's scene).
+pub const HELDOUT_ORIGINS: [f64; 4] = [0.4, 0.5, 0.625, 0.75];
+
+/// Rolling-origin held-out prediction (Tashman, Int. J. Forecasting 16,
+/// 437, 2000): for each origin t1 = f T of [`HELDOUT_ORIGINS`], every
+/// candidate is fitted on the times <= t1 and predicts the later ones; its
+/// error there is the worst slice RMS over those times,
+///
+///   e(t1) = max_{t_k > t1} sqrt( mean_j (C_model(z_j, t_k) - C_j(t_k))^2 ),
+///
+/// the measure a long-time prediction is judged by, and its score in
+/// `heldout_rms` is the mean of e over the origins (`heldout_by_origin`
+/// keeps each). An origin needs 4 fitted and 2 held-out times; a candidate
+/// whose fit fails at an origin another one passed gets no score. None
+/// when no origin has enough times.
 fn heldout(
     p: &Profiles,
     length_cm: f64,
@@ -890,50 +948,183 @@ fn heldout(
     start: &[f64],
 ) -> Option<Selection> {
     let t_end = *p.times_s.last()?;
-    let t1 = 0.5 * t_end;
-    let (early, late): (Vec<usize>, Vec<usize>) =
-        (0..p.times_s.len()).partition(|&k| p.times_s[k] <= t1 + 1e-9);
-    if early.len() < 4 || late.len() < 2 {
+    // (t1, its fitted data, the held-out times, their rows in p)
+    let mut cuts = vec![];
+    for f in HELDOUT_ORIGINS {
+        let t1 = f * t_end;
+        let (early, late): (Vec<usize>, Vec<usize>) =
+            (0..p.times_s.len()).partition(|&k| p.times_s[k] <= t1 + 1e-9);
+        if early.len() < 4 || late.len() < 2 {
+            continue;
+        }
+        let sub = Profiles {
+            times_s: early.iter().map(|&k| p.times_s[k]).collect(),
+            z_cm: p.z_cm.clone(),
+            c: early.iter().map(|&k| p.c[k].clone()).collect(),
+        };
+        let Ok(data) = SliceData::from_profiles(&sub, Some(length_cm)) else {
+            continue;
+        };
+        let later: Vec<f64> = late.iter().map(|&k| p.times_s[k]).collect();
+        cuts.push((t1, data, later, late));
+    }
+    let origins: Vec<f64> = cuts.iter().map(|c| c.0).collect();
+    // every (origin, candidate) fit on rayon's threads; the order of the
+    // results, and so the scores, do not depend on their number
+    let names: Vec<CandidateName> = candidates.iter().map(|c| c.name).collect();
+    let flat: Vec<Option<f64>> = (0..cuts.len() * names.len())
+        .into_par_iter()
+        .map(|k| {
+            let (_, data, later, late) = &cuts[k / names.len()];
+            worst_heldout_rms(
+                names[k % names.len()],
+                data,
+                later,
+                late,
+                p,
+                length_cm,
+                spec,
+                start,
+            )
+        })
+        .collect();
+    let scores: Vec<Vec<Option<f64>>> = (0..names.len())
+        .map(|j| (0..cuts.len()).map(|i| flat[i * names.len() + j]).collect())
+        .collect();
+    if origins.is_empty() {
         return None;
     }
-    let sub = Profiles {
-        times_s: early.iter().map(|&k| p.times_s[k]).collect(),
-        z_cm: p.z_cm.clone(),
-        c: early.iter().map(|&k| p.c[k].clone()).collect(),
-    };
-    let data = SliceData::from_profiles(&sub, Some(length_cm)).ok()?;
-    let later: Vec<f64> = late.iter().map(|&k| p.times_s[k]).collect();
     let mut any = false;
-    for c in candidates.iter_mut() {
-        let (diffusion, drift) = c.name.forms();
-        let cspec = fv::FvSpec {
-            diffusion,
-            drift,
-            drift_width_m: c
-                .name
-                .drift_width_cm(length_cm, p.z_cm.len())
-                .map(|w| w * 1e-2),
-            ..spec
-        };
-        let Ok(g) = fv::fit_near(&data, cspec, start[0], start[1]) else {
-            continue;
-        };
-        let Ok(pred) = fv::predict(cspec, &g.values, length_cm * 1e-2, p.z_cm.len(), &later) else {
-            continue;
-        };
-        let (mut sq, mut n) = (0.0, 0usize);
-        for (row, &k) in pred.iter().zip(&late) {
-            for (a, b) in row.iter().zip(&p.c[k]) {
-                sq += (a - b) * (a - b);
-                n += 1;
-            }
-        }
-        c.heldout_rms = Some((sq / n.max(1) as f64).sqrt());
-        any = true;
+    for (c, score) in candidates.iter_mut().zip(scores) {
+        let each: Option<Vec<f64>> = score.into_iter().collect();
+        c.heldout_rms = each
+            .as_ref()
+            .map(|e| e.iter().sum::<f64>() / e.len() as f64);
+        c.heldout_by_origin = each.unwrap_or_default();
+        any |= c.heldout_rms.is_some();
     }
     any.then_some(Selection {
         criterion: "held-out prediction".into(),
-        fitted_to_s: Some(t1),
+        fitted_to_s: None,
         predicted_to_s: Some(t_end),
+        origins_s: origins,
     })
+}
+
+/// e(t1) of [`heldout`] for one candidate: fitted on `data`, predicting the
+/// times `later` (rows `late` of `p`). None when its fit or run fails.
+#[allow(clippy::too_many_arguments)]
+fn worst_heldout_rms(
+    name: CandidateName,
+    data: &SliceData,
+    later: &[f64],
+    late: &[usize],
+    p: &Profiles,
+    length_cm: f64,
+    spec: fv::FvSpec,
+    start: &[f64],
+) -> Option<f64> {
+    let (diffusion, drift) = name.forms();
+    let cspec = fv::FvSpec {
+        diffusion,
+        drift,
+        drift_width_m: name
+            .drift_width_cm(length_cm, p.z_cm.len())
+            .map(|w| w * 1e-2),
+        ..spec
+    };
+    let g = fv::fit_near(data, cspec, start[0], start[1]).ok()?;
+    let pred = fv::predict(cspec, &g.values, length_cm * 1e-2, p.z_cm.len(), later).ok()?;
+    pred.iter()
+        .zip(late)
+        .map(|(row, &k)| {
+            let sq: f64 = row
+                .iter()
+                .zip(&p.c[k])
+                .map(|(a, b)| (a - b) * (a - b))
+                .sum();
+            (sq / row.len().max(1) as f64).sqrt()
+        })
+        .reduce(f64::max)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Slice averages of the exact step solution (the paper's half fill)
+    /// on 14 slices of a 7 cm drum, every 0.5 s to `t_end_s`.
+    fn step_profiles(d_cm2_s: f64, t_end_s: f64) -> Profiles {
+        let s = StepSolution::paper(0.07, d_cm2_s * 1e-4).unwrap();
+        let n = (t_end_s / 0.5).round() as usize;
+        let times_s: Vec<f64> = (0..=n).map(|k| 0.5 * k as f64).collect();
+        Profiles {
+            c: times_s
+                .iter()
+                .map(|&t| s.slice_averages(14, t, 1e-12).unwrap())
+                .collect(),
+            z_cm: (0..14).map(|j| -3.25 + 0.5 * j as f64).collect(),
+            times_s,
+        }
+    }
+
+    #[test]
+    fn the_heldout_score_is_the_mean_of_the_worst_rms_over_the_origins() {
+        let p = step_profiles(0.03, 10.0);
+        let opts = FitOptions {
+            bootstrap: 0,
+            drift_candidates: false,
+            select_by_prediction: true,
+        };
+        let m = ReducedModel::fit(&p, 7.0, None, opts).unwrap();
+        let s = m.selection.as_ref().unwrap();
+        assert_eq!(s.criterion, "held-out prediction");
+        assert_eq!(s.origins_s, vec![4.0, 5.0, 6.25, 7.5]);
+        assert_eq!((s.fitted_to_s, s.predicted_to_s), (None, Some(10.0)));
+        assert!(
+            s.words().contains("fitted to 4, 5, 6.25, 7.5 s"),
+            "{}",
+            s.words()
+        );
+        for c in &m.candidates {
+            let e = &c.heldout_by_origin;
+            assert_eq!(e.len(), 4, "{}", c.name);
+            let mean = e.iter().sum::<f64>() / 4.0;
+            assert!((c.heldout_rms.unwrap() - mean).abs() < 1e-15, "{}", c.name);
+        }
+        // the data are constant D's own: it predicts them to the solver's
+        // error and is chosen
+        let constant = &m.candidates[0];
+        assert!(constant.heldout_rms.unwrap() < 1e-3, "{constant:?}");
+        assert_eq!(m.selected, CandidateName::Constant);
+    }
+
+    #[test]
+    fn an_origin_without_four_fitted_times_is_left_out() {
+        // 0, 0.5, ..., 2.5 s: 0.4 T and 0.5 T keep 3 fitted times, 0.625 T
+        // and 0.75 T keep 4 and hold out 2
+        let p = step_profiles(0.03, 2.5);
+        let opts = FitOptions {
+            bootstrap: 0,
+            drift_candidates: false,
+            select_by_prediction: true,
+        };
+        let m = ReducedModel::fit(&p, 7.0, None, opts).unwrap();
+        let s = m.selection.unwrap();
+        assert_eq!(s.origins_s, vec![1.5625, 1.875]);
+        assert!(m.candidates.iter().all(|c| c.heldout_by_origin.len() == 2));
+    }
+
+    #[test]
+    fn a_selection_written_before_the_origins_still_reads() {
+        let s: Selection = serde_json::from_str(
+            r#"{"criterion": "held-out prediction", "fitted_to_s": 10, "predicted_to_s": 20}"#,
+        )
+        .unwrap();
+        assert!(s.origins_s.is_empty());
+        assert_eq!(
+            s.words(),
+            "held-out prediction (fitted to 10 s, predicting 10 to 20 s)"
+        );
+    }
 }

@@ -1,15 +1,16 @@
 //! The candidates the held-out data cannot tell from the one that predicts.
 //!
 //! A model is chosen by how well each candidate, fitted on the first part of
-//! the data, predicts the rest (model.json's `heldout_rms`). Where another
-//! candidate with determined parameters predicted it about as well, held-out
-//! RMS at most (1 + [`RIVAL_TOLERANCE`]) times the chosen one's, the data do
-//! not decide between their forms, and their predictions past the data may
-//! still part: on the paper's scene (seed 4) the steady advective drift won
-//! on 10-20 s by 0.0189 against the building counter-flux's 0.0196 and they
-//! give a mixing index of 0.29 and 0.22 at 50 s. The bootstrap interval of
-//! the chosen candidate covers its parameters, not this choice; the range
-//! over the chosen candidate and its rivals is reported beside it.
+//! the data, predicts the rest (model.json's `heldout_rms`, a rolling-origin
+//! score). Where another candidate with determined parameters predicted it
+//! about as well, a score at most (1 + [`RIVAL_TOLERANCE`]) times the
+//! chosen one's, the data do not decide between their forms, and their
+//! predictions past the data may still part: on the paper's scene (seed 4)
+//! the building counter-flux scores 0.0224 and the steady advective drift
+//! 0.0238 on 0-20 s, and they give a mixing index of 0.22 and 0.29 at 50 s.
+//! The bootstrap interval of the chosen candidate covers its parameters,
+//! not this choice; the range over the chosen candidate and its rivals is
+//! reported beside it.
 
 use serde::Serialize;
 
@@ -17,7 +18,7 @@ use crate::error::Result;
 use crate::model::{CandidateName, ReducedModel};
 use crate::predict::{first_crossing, mixing_index, Prediction};
 
-/// How much larger a rival's held-out RMS may be than the chosen one's, as
+/// How much larger a rival's held-out score may be than the chosen one's, as
 /// a fraction: differences of a few percent lie within the scatter of an
 /// RMS over a few tens of noisy profiles.
 pub const RIVAL_TOLERANCE: f64 = 0.25;
@@ -27,7 +28,7 @@ pub const RIVAL_TOLERANCE: f64 = 0.25;
 pub struct Rival {
     /// Which candidate.
     pub candidate: CandidateName,
-    /// Its held-out RMS.
+    /// Its held-out score (model.json's `heldout_rms`).
     pub heldout_rms: f64,
     /// Its mixing index at the prediction's last time.
     pub mixing_index_end: f64,
@@ -40,7 +41,7 @@ pub struct Rival {
 pub struct Rivals {
     /// [`RIVAL_TOLERANCE`].
     pub tolerance: f64,
-    /// The predicting candidate's held-out RMS.
+    /// The predicting candidate's held-out score.
     pub chosen_heldout_rms: f64,
     /// The rivals.
     pub rivals: Vec<Rival>,
@@ -50,7 +51,7 @@ pub struct Rivals {
 }
 
 /// The rivals of `m`'s predicting candidate for the prediction `pr`, None
-/// where it has no held-out RMS or no candidate comes within the tolerance.
+/// where it has no held-out score or no candidate comes within the tolerance.
 pub fn rivals(m: &ReducedModel, pr: &Prediction, until_s: f64) -> Result<Option<Rivals>> {
     let Some(best) = m
         .candidates
@@ -123,7 +124,7 @@ impl Rivals {
             })
             .unwrap_or_default();
         format!(
-            "the held-out data hardly tell {chosen} (held-out RMS {:.4}, mixing index {:.3}) from {} (within {:.0} %): at {t_end} s the mixing index lies between {:.3} and {:.3} over them{boot}; the choice of form is uncertain by that much",
+            "the held-out data hardly tell {chosen} (held-out score {:.4}, mixing index {:.3}) from {} (within {:.0} %): at {t_end} s the mixing index lies between {:.3} and {:.3} over them{boot}; the choice of form is uncertain by that much",
             self.chosen_heldout_rms,
             pr.mixing.last().copied().unwrap_or(f64::NAN),
             list.join(", "),
@@ -177,7 +178,7 @@ mod tests {
         }
         let pr = crate::predict::predict_at(&m, vec![0.0, 50.0], 50.0, 0.95).unwrap();
         assert!(rivals(&m, &pr, 50.0).unwrap().is_none());
-        // a model without held-out RMS (chosen by AIC) has no rivals either
+        // a model without a held-out score (chosen by AIC) has no rivals either
         for c in m.candidates.iter_mut() {
             c.heldout_rms = None;
         }

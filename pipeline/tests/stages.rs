@@ -205,14 +205,9 @@ fn held_out_prediction_chooses_a_drift_where_the_data_have_one() {
     let m = &f.model;
     let sel = m.selection.as_ref().unwrap();
     assert_eq!(sel.criterion, "held-out prediction");
-    assert_eq!(sel.fitted_to_s, Some(10.0));
-    let rms = |n: CandidateName| {
-        m.candidates
-            .iter()
-            .find(|c| c.name == n)
-            .and_then(|c| c.heldout_rms)
-            .unwrap()
-    };
+    assert_eq!(sel.origins_s, vec![8.0, 10.0, 12.5, 15.0]);
+    assert_eq!((sel.fitted_to_s, sel.predicted_to_s), (None, Some(20.0)));
+    let rms = |n: CandidateName| m.heldout_score(n).unwrap();
     assert_eq!(
         m.selected,
         CandidateName::ConstantExchange,

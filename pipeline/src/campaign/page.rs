@@ -26,7 +26,7 @@ pub struct Report {
     pub omega: Option<Vec<TrendPoint>>,
     /// The density ratio's points.
     pub rho: Option<Vec<TrendPoint>>,
-    /// The figures [`write`] drew, relative to the page: (file, caption).
+    /// The figures [`write()`] drew, relative to the page: (file, caption).
     pub figures: Vec<(String, String)>,
 }
 
