@@ -172,6 +172,51 @@ fn the_mu_end_points_are_judged_with_the_stage_0_mean_as_their_middle() {
     assert_eq!(verdict(&j, "mu-non-increasing").0, "failed");
 }
 
+/// A trend's second seed in `mu_seed2/`: its points are averaged with the
+/// first seed's of the same value, each with the scatter over two seeds.
+#[test]
+fn a_second_seed_folder_is_averaged_into_its_trend() {
+    let dir = campaign_with_mu("mu_two_seeds", &[(0.1, 0.04), (0.4, 0.02)]);
+    let one = verdicts(&dir);
+    let second = dir.join("mu_seed2");
+    std::fs::create_dir_all(&second).unwrap();
+    for e in std::fs::read_dir(dir.join("mu")).unwrap() {
+        let e = e.unwrap();
+        if e.path().is_dir() {
+            let to = second.join(e.file_name());
+            std::fs::create_dir_all(&to).unwrap();
+            for f in std::fs::read_dir(e.path()).unwrap() {
+                let f = f.unwrap();
+                std::fs::copy(f.path(), to.join(f.file_name())).unwrap();
+            }
+        } else {
+            std::fs::copy(e.path(), second.join(e.file_name())).unwrap();
+        }
+    }
+    let mut tf = TrendsFile::read(&second).unwrap();
+    tf.rows[0].d_cm2_s = 0.05;
+    std::fs::write(
+        second.join("trends.json"),
+        serde_json::to_string(&tf).unwrap(),
+    )
+    .unwrap();
+    let two = verdicts(&dir);
+    // D(0.1) = (0.04 + 0.05) / 2 over D(0.4) = 0.02
+    let (_, k1) = verdict(&one, "mu-ratio-range");
+    let (_, k2) = verdict(&two, "mu-ratio-range");
+    assert!(
+        k1.starts_with("2.00 +- ") && k2.starts_with("2.25 +- "),
+        "{k1}; {k2}"
+    );
+    // the error of the ratio falls by sqrt(2) with the second seed (to
+    // the two decimals the page gives)
+    let err = |k: &str| -> f64 { k[8..].split_whitespace().next().unwrap().parse().unwrap() };
+    let r = err(k1) / 2.0 / (err(k2) / 2.25);
+    assert!((r - 2f64.sqrt()).abs() < 0.1, "{k1}; {k2}: {r}");
+    let notes = serde_json::to_string(&two).unwrap();
+    assert!(notes.contains("mu_seed2/point_000"), "{notes}");
+}
+
 #[test]
 fn bad_campaign_folders_exit_with_2_and_name_what_is_wrong() {
     let run = |args: &[&str]| {

@@ -1,6 +1,7 @@
 //! The campaign's trends as points, each with sigma(ln D) from the scatter
 //! between seeds (see the module above), read from the collected sweep
-//! folders `seeds/`, `mu/`, `omega/`, `rho/`.
+//! folders `seeds/`, `mu/`, `omega/`, `rho/` (and a trend's further seeds
+//! in `mu_seed2/` and so on).
 
 use std::path::Path;
 
@@ -231,10 +232,9 @@ impl Campaign {
             ("omega", Parameter::OmegaRpm),
             ("rho", Parameter::DensityRatio),
         ] {
-            let Some(f) = read_folder(dir, name)? else {
+            let Some(f) = read_trend(dir, name, p)? else {
                 continue;
             };
-            expect_parameter(&f, name, p)?;
             let mut pts = group(&f, s);
             if let (Some((rs, rp)), Some(fs)) = (&reference, f.setting) {
                 let v = rs.get(p);
@@ -258,6 +258,33 @@ impl Campaign {
         }
         Ok(c)
     }
+}
+
+/// A trend's folder `name/` and its further seeds `name_seed2/`,
+/// `name_seed3/`, ... (sweep folders of the same values with `[fixed] seed`),
+/// their rows together: [`group`] averages the realisations of a value.
+fn read_trend(dir: &Path, name: &str, p: Parameter) -> Result<Option<Folder>> {
+    let Some(mut f) = read_folder(dir, name)? else {
+        return Ok(None);
+    };
+    expect_parameter(&f, name, p)?;
+    let prefix = format!("{name}_seed");
+    let mut more: Vec<String> = std::fs::read_dir(dir)
+        .map_err(|e| input(format!("reading {}: {e}", dir.display())))?
+        .filter_map(|e| e.ok()?.file_name().into_string().ok())
+        .filter(|n| {
+            n.strip_prefix(&prefix)
+                .is_some_and(|k| !k.is_empty() && k.bytes().all(|b| b.is_ascii_digit()))
+        })
+        .collect();
+    more.sort();
+    for m in more {
+        if let Some(g) = read_folder(dir, &m)? {
+            expect_parameter(&g, &m, p)?;
+            f.rows.extend(g.rows);
+        }
+    }
+    Ok(Some(f))
 }
 
 fn expect_parameter(f: &Folder, name: &str, p: Parameter) -> Result<()> {
