@@ -151,19 +151,19 @@ mod tests {
     #[test]
     fn a_candidate_that_predicted_the_held_out_data_as_well_is_run_beside() {
         let m = seed4();
-        assert_eq!(m.selected, CandidateName::ConstantAdvective);
+        assert_eq!(m.selected, CandidateName::ConstantBuildingExchange);
         let pr = crate::predict::predict_at(&m, vec![0.0, 20.0, 50.0], 50.0, 0.95).unwrap();
         let r = rivals(&m, &pr, 50.0).unwrap().expect("a rival");
-        // the building counter-flux (0.0196 against 0.0189); not constant D
-        // (0.0304) nor the undetermined two-compartment model
+        // the steady advective drift (0.0238 against 0.0224); not constant
+        // D (0.0343) nor the undetermined two-compartment model
         let names: Vec<CandidateName> = r.rivals.iter().map(|r| r.candidate).collect();
-        assert_eq!(names, [CandidateName::ConstantBuildingExchange]);
-        let b = &r.rivals[0];
-        assert!(b.mixing_index_end < pr.mixing[2] - 0.05, "{b:?}");
-        assert_eq!(r.mixing_index_end, (b.mixing_index_end, pr.mixing[2]));
+        assert_eq!(names, [CandidateName::ConstantAdvective]);
+        let a = &r.rivals[0];
+        assert!(a.mixing_index_end > pr.mixing[2] + 0.05, "{a:?}");
+        assert_eq!(r.mixing_index_end, (pr.mixing[2], a.mixing_index_end));
         let w = r.words(m.selected, &pr);
         assert!(
-            w.contains("constant+building-exchange 0.0196") && w.contains("uncertain"),
+            w.contains("constant+advective 0.0238") && w.contains("uncertain"),
             "{w}"
         );
     }
