@@ -948,55 +948,24 @@ fn heldout(
     start: &[f64],
 ) -> Option<Selection> {
     let t_end = *p.times_s.last()?;
-    // (t1, its fitted data, the held-out times, their rows in p)
-    let mut cuts = vec![];
-    for f in HELDOUT_ORIGINS {
-        let t1 = f * t_end;
-        let (early, late): (Vec<usize>, Vec<usize>) =
-            (0..p.times_s.len()).partition(|&k| p.times_s[k] <= t1 + 1e-9);
-        if early.len() < 4 || late.len() < 2 {
-            continue;
-        }
-        let sub = Profiles {
-            times_s: early.iter().map(|&k| p.times_s[k]).collect(),
-            z_cm: p.z_cm.clone(),
-            c: early.iter().map(|&k| p.c[k].clone()).collect(),
-        };
-        let Ok(data) = SliceData::from_profiles(&sub, Some(length_cm)) else {
-            continue;
-        };
-        let later: Vec<f64> = late.iter().map(|&k| p.times_s[k]).collect();
-        cuts.push((t1, data, later, late));
+    let cuts: Vec<Cut> = HELDOUT_ORIGINS
+        .iter()
+        .filter_map(|f| Cut::new(p, f * t_end, length_cm))
+        .collect();
+    if cuts.is_empty() {
+        return None;
     }
-    let origins: Vec<f64> = cuts.iter().map(|c| c.0).collect();
     // every (origin, candidate) fit on rayon's threads; the order of the
     // results, and so the scores, do not depend on their number
     let names: Vec<CandidateName> = candidates.iter().map(|c| c.name).collect();
-    let flat: Vec<Option<f64>> = (0..cuts.len() * names.len())
+    let n = names.len();
+    let flat: Vec<Option<f64>> = (0..cuts.len() * n)
         .into_par_iter()
-        .map(|k| {
-            let (_, data, later, late) = &cuts[k / names.len()];
-            worst_heldout_rms(
-                names[k % names.len()],
-                data,
-                later,
-                late,
-                p,
-                length_cm,
-                spec,
-                start,
-            )
-        })
+        .map(|k| cuts[k / n].worst_rms(names[k % n], length_cm, spec, start))
         .collect();
-    let scores: Vec<Vec<Option<f64>>> = (0..names.len())
-        .map(|j| (0..cuts.len()).map(|i| flat[i * names.len() + j]).collect())
-        .collect();
-    if origins.is_empty() {
-        return None;
-    }
     let mut any = false;
-    for (c, score) in candidates.iter_mut().zip(scores) {
-        let each: Option<Vec<f64>> = score.into_iter().collect();
+    for (j, c) in candidates.iter_mut().enumerate() {
+        let each: Option<Vec<f64>> = (0..cuts.len()).map(|i| flat[i * n + j]).collect();
         c.heldout_rms = each
             .as_ref()
             .map(|e| e.iter().sum::<f64>() / e.len() as f64);
@@ -1007,45 +976,67 @@ fn heldout(
         criterion: "held-out prediction".into(),
         fitted_to_s: None,
         predicted_to_s: Some(t_end),
-        origins_s: origins,
+        origins_s: cuts.iter().map(|c| c.t1_s).collect(),
     })
 }
 
-/// e(t1) of [`heldout`] for one candidate: fitted on `data`, predicting the
-/// times `later` (rows `late` of `p`). None when its fit or run fails.
-#[allow(clippy::too_many_arguments)]
-fn worst_heldout_rms(
-    name: CandidateName,
-    data: &SliceData,
-    later: &[f64],
-    late: &[usize],
-    p: &Profiles,
-    length_cm: f64,
-    spec: fv::FvSpec,
-    start: &[f64],
-) -> Option<f64> {
-    let (diffusion, drift) = name.forms();
-    let cspec = fv::FvSpec {
-        diffusion,
-        drift,
-        drift_width_m: name
-            .drift_width_cm(length_cm, p.z_cm.len())
-            .map(|w| w * 1e-2),
-        ..spec
-    };
-    let g = fv::fit_near(data, cspec, start[0], start[1]).ok()?;
-    let pred = fv::predict(cspec, &g.values, length_cm * 1e-2, p.z_cm.len(), later).ok()?;
-    pred.iter()
-        .zip(late)
-        .map(|(row, &k)| {
-            let sq: f64 = row
-                .iter()
-                .zip(&p.c[k])
-                .map(|(a, b)| (a - b) * (a - b))
-                .sum();
-            (sq / row.len().max(1) as f64).sqrt()
+/// One origin of [`heldout`]: the data fitted, [0, t1], and the profiles
+/// held out after it.
+struct Cut {
+    t1_s: f64,
+    fitted: SliceData,
+    later_s: Vec<f64>,
+    later_c: Vec<Vec<f64>>,
+}
+
+impl Cut {
+    /// The cut of `p` at `t1_s`; None without 4 fitted and 2 held-out times.
+    fn new(p: &Profiles, t1_s: f64, length_cm: f64) -> Option<Cut> {
+        let (early, late): (Vec<usize>, Vec<usize>) =
+            (0..p.times_s.len()).partition(|&k| p.times_s[k] <= t1_s + 1e-9);
+        if early.len() < 4 || late.len() < 2 {
+            return None;
+        }
+        let sub = Profiles {
+            times_s: early.iter().map(|&k| p.times_s[k]).collect(),
+            z_cm: p.z_cm.clone(),
+            c: early.iter().map(|&k| p.c[k].clone()).collect(),
+        };
+        Some(Cut {
+            t1_s,
+            fitted: SliceData::from_profiles(&sub, Some(length_cm)).ok()?,
+            later_s: late.iter().map(|&k| p.times_s[k]).collect(),
+            later_c: late.iter().map(|&k| p.c[k].clone()).collect(),
         })
-        .reduce(f64::max)
+    }
+
+    /// e(t1) of [`heldout`] for one candidate, None when its fit or run
+    /// fails.
+    fn worst_rms(
+        &self,
+        name: CandidateName,
+        length_cm: f64,
+        spec: fv::FvSpec,
+        start: &[f64],
+    ) -> Option<f64> {
+        let slices = self.later_c.first()?.len();
+        let (diffusion, drift) = name.forms();
+        let cspec = fv::FvSpec {
+            diffusion,
+            drift,
+            drift_width_m: name.drift_width_cm(length_cm, slices).map(|w| w * 1e-2),
+            ..spec
+        };
+        let g = fv::fit_near(&self.fitted, cspec, start[0], start[1]).ok()?;
+        let pred = fv::predict(cspec, &g.values, length_cm * 1e-2, slices, &self.later_s).ok()?;
+        pred.iter()
+            .zip(&self.later_c)
+            .map(|(row, data)| {
+                let sq: f64 = row.iter().zip(data).map(|(a, b)| (a - b) * (a - b)).sum();
+                (sq / row.len().max(1) as f64).sqrt()
+            })
+            .reduce(f64::max)
+    }
 }
 
 #[cfg(test)]

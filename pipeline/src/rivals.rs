@@ -53,12 +53,7 @@ pub struct Rivals {
 /// The rivals of `m`'s predicting candidate for the prediction `pr`, None
 /// where it has no held-out score or no candidate comes within the tolerance.
 pub fn rivals(m: &ReducedModel, pr: &Prediction, until_s: f64) -> Result<Option<Rivals>> {
-    let Some(best) = m
-        .candidates
-        .iter()
-        .find(|c| c.name == m.selected)
-        .and_then(|c| c.heldout_rms)
-    else {
+    let Some(best) = m.heldout_score(m.selected) else {
         return Ok(None);
     };
     let mut out = vec![];
