@@ -178,7 +178,7 @@ pub fn base_scene(sw: &SweepFile, dir: &Path) -> Result<Scene> {
     }
     let mut f = sc.file.clone();
     for (p, v) in fixed_parameters(sw)? {
-        set_parameter(&mut f, p, v)?;
+        set_parameter(&mut f, p, v).map_err(|e| input(format!("in `[fixed]`: {e}")))?;
     }
     Scene::from_file(f).map_err(|e| input(format!("the sweep's `[fixed]` settings: {e}")))
 }
@@ -404,6 +404,18 @@ mod tests {
         assert_eq!(
             (sc.file.drum.omega_rpm, sc.file.species[0].mu),
             (45.0, 0.15)
+        );
+        // a trend's second seed (docs/campaign.md): the fill's seed fixed on
+        // the base scene, so the shared settled bed is that realisation's
+        let sw = file("[fixed]\nseed = 2.0\n").unwrap();
+        let b = base_scene(&sw, &dir).unwrap();
+        assert_eq!(b.file.fill.seed, 2);
+        assert_eq!(point_scene(&b, &sw, 45.0).unwrap().file.fill.seed, 2);
+        let sw = file("[fixed]\nseed = 2.5\n").unwrap();
+        let e = base_scene(&sw, &dir).unwrap_err().to_string();
+        assert!(
+            e.contains("in `[fixed]`") && e.contains("`seed` = 2.5") && e.contains("whole number"),
+            "{e}"
         );
         for (bad, says) in [
             (
