@@ -189,6 +189,20 @@ fn on_a_third_realisation_the_chosen_model_predicts_the_next_thirty_seconds() {
     targets_hold_on("seed4");
 }
 
+/// Seed 5, run to 50 s (`results/paper_trends/seeds_50s/seed5/`), the test
+/// of the rolling-origin rule on a realisation no rule had seen: its
+/// forecast (`seeds_50s/seed5_forecast/`) was committed before the DEM ran
+/// 20-50 s. Its first 20 s choose the steady exchange drift (the building
+/// counter-flux scores best, 0.0210 against 0.0234, but its tau, 9.5 +-
+/// 10.3 s, is marked undetermined and not chosen), which misses 20.5-50 s
+/// by a worst slice RMS of 0.041 and the mixing index at 50 s by 0.077. The
+/// issue's target, failing today: run it with `-- --ignored`.
+#[test]
+#[ignore = "issue 18: fails on seed 5 (forecast committed before the run): the steady exchange drift chosen on 0-20 s misses the mixing index at 50 s by 0.077"]
+fn on_a_fourth_realisation_the_chosen_model_predicts_the_next_thirty_seconds() {
+    targets_hold_on("seed5");
+}
+
 /// Regression (seed 4 chose the steady advective drift): judged at one
 /// origin (fitted on 0-10 s, predicting 10-20 s by the RMS over all of it)
 /// the advective drift won by 0.0189 to 0.0196 and then missed the mixing
