@@ -236,3 +236,42 @@ fn seed_four_chooses_the_building_counter_flux_by_its_rolling_origin_score() {
         "the advective drift's score is not above the chosen one's"
     );
 }
+
+/// Regression (seed 5 chose the steady exchange drift): on its first 20 s
+/// the building counter-flux scored best, 0.0210 against 0.0234, but its
+/// tau (9.5 +- 10.3 s), interior to its range with a standard error above
+/// its value, marked it undetermined, and the steady drift chosen instead
+/// missed the mixing index at 50 s by 0.077. Imprecision is a warning the
+/// bootstrap interval carries; what is excluded is a model that would not
+/// run as fitted, here the two-compartment one, whose core bias went to the
+/// edge of its range.
+#[test]
+fn seed_five_keeps_an_imprecise_building_counter_flux_among_the_choosable() {
+    use kiln_pipeline::model::{CandidateName, FitOptions, ReducedModel};
+    let csv = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("results/paper_trends/seeds_50s/seed5/profiles.csv");
+    let p = Profiles::read(&csv).unwrap();
+    let opts = FitOptions {
+        bootstrap: 0,
+        drift_candidates: true,
+        select_by_prediction: false,
+    };
+    let m = ReducedModel::fit(&p, 7.0, Some(20.0), opts).unwrap();
+    let get = |n: CandidateName| m.candidates.iter().find(|c| c.name == n).unwrap();
+    let bx = get(CandidateName::ConstantBuildingExchange);
+    assert!(!bx.undetermined, "{:?}", bx.warnings);
+    assert!(
+        bx.warnings.iter().any(|w| w.contains("tau_s is imprecise")),
+        "{:?}",
+        bx.warnings
+    );
+    let core = get(CandidateName::TwoCompartment);
+    assert!(core.undetermined, "{:?}", core.parameters);
+    assert!(
+        core.warnings
+            .iter()
+            .any(|w| w.contains("edge of its range")),
+        "{:?}",
+        core.warnings
+    );
+}

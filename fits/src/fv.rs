@@ -256,6 +256,45 @@ pub fn d_start_m2_s(norm_d_m2_s: Option<f64>) -> f64 {
 /// explores, in spans of the data (beyond it the data see a ramp).
 pub const TAU_MAX_SPANS: f64 = 10.0;
 
+/// The two-compartment core's bounds in a fit: it holds at most this
+/// fraction of the grains (the layer must flow).
+pub const CORE_FRACTION_MAX: f64 = 0.95;
+
+/// The core prefers one species at most this many times over the other
+/// (`1 / CORE_BIAS_MAX <= beta_core <= CORE_BIAS_MAX`), and exchanges no
+/// faster than this many times a second (`k max(beta_core, 1)`): faster
+/// is equilibrium, and only stiffens the solve.
+pub const CORE_BIAS_MAX: f64 = 1e3;
+
+/// See [`CORE_BIAS_MAX`], 1/s.
+pub const CORE_RATE_MAX_PER_S: f64 = 1e3;
+
+/// Below this a parameter no longer acts over the data: a core of this
+/// fraction of the grains, an exchange of this fraction of the grains over
+/// the data's span (`k T`), a diffusivity this fraction of the first one
+/// (times 1e-9).
+pub const NEGLIGIBLE: f64 = 1e-3;
+
+/// Whether parameter `q`, with value `v` in file units, went to the edge
+/// of its range: a bound of the fit (within 1 % in the logarithm) or a
+/// value at which it no longer acts over data of span `t_last_s`, so that
+/// the model would not run as fitted. `d_first` is the first diffusivity.
+fn at_edge(q: FvParameter, v: f64, d_first: f64, core_bias: f64, t_last_s: f64) -> bool {
+    const MARGIN: f64 = 1e-2;
+    let near = |x: f64, bound: f64| (x.ln() - bound.ln()).abs() < MARGIN;
+    if !(v.is_finite() && v > 0.0) {
+        return true;
+    }
+    match q {
+        FvParameter::CoreFraction => v < NEGLIGIBLE || near(v, CORE_FRACTION_MAX),
+        FvParameter::CoreBias => near(v, CORE_BIAS_MAX) || near(v, 1.0 / CORE_BIAS_MAX),
+        FvParameter::CoreRate => {
+            v * t_last_s < NEGLIGIBLE || near(v * core_bias.max(1.0), CORE_RATE_MAX_PER_S)
+        }
+        _ => v < 1e-9 * NEGLIGIBLE * d_first.abs().max(1e-300),
+    }
+}
+
 /// The range a first guess of D is kept to, m^2/s (0.003 to 0.3 cm^2/s).
 pub const D_START_RANGE_M2_S: (f64, f64) = (3e-7, 3e-5);
 
@@ -304,10 +343,12 @@ pub struct FvFit {
     pub iterations: usize,
     /// Parameters the data do not determine or separate.
     pub warnings: Vec<String>,
-    /// Whether a parameter is not determined (at the edge of its range,
-    /// not identifiable, t0 after the data, or the fit did not converge),
-    /// where the model would not run as fitted; strong correlations alone
-    /// do not count.
+    /// Whether the model would not run as fitted: a parameter at the edge
+    /// of its range (see [`NEGLIGIBLE`]), a zero or non-finite standard
+    /// error (a singular Jacobian), t0 after the data, or no convergence.
+    /// Strong correlations and standard errors above the value alone do
+    /// not count: they are warnings, and a prediction's bootstrap interval
+    /// carries them.
     pub undetermined: bool,
     /// Residuals `c - model` at the fitted parameters, per profile and slice
     /// (for the bootstrap's block length).
@@ -816,9 +857,9 @@ fn fit_from(
                 // the other, and exchanges no faster than a thousand times a
                 // second (faster is equilibrium, and only stiffens the solve)
                 if spec.drift == DriftForm::TwoCompartment
-                    && (q[3] > 0.95f64.ln()
-                        || q[2].abs() > 1e3f64.ln()
-                        || q[1] + q[2].max(0.0) > 1e3f64.ln())
+                    && (q[3] > CORE_FRACTION_MAX.ln()
+                        || q[2].abs() > CORE_BIAS_MAX.ln()
+                        || q[1] + q[2].max(0.0) > CORE_RATE_MAX_PER_S.ln())
                 {
                     return Err(FitError::Data("a core parameter out of range".into()));
                 }
@@ -906,6 +947,10 @@ fn fit_from(
             u / values[j]
         ));
     }
+    let core_bias = names
+        .iter()
+        .position(|q| *q == FvParameter::CoreBias)
+        .map_or(1.0, |j| values[j]);
     for i in 0..k {
         if ramp.is_some_and(|j| i == j || i == j - 1) {
             continue;
@@ -915,16 +960,24 @@ fn fit_from(
         } else {
             f64::NAN
         };
-        if log[i] && !(values[i].is_finite() && values[i] > 1e-12 * values[0].abs().max(1e-300)) {
+        // Excluded from prediction is what would not run as fitted: a
+        // parameter at the edge of its range or one whose standard error
+        // is zero or not finite (a singular Jacobian). An interior value
+        // with a standard error above it runs as fitted; its imprecision
+        // is the bootstrap interval's to carry, and the held-out score
+        // judges what it predicts.
+        if log[i] && at_edge(names[i], values[i], values[0], core_bias, t_last) {
             undetermined = true;
             warnings.push(format!(
                 "{} went to {:.3e}, the edge of its range: the data do not determine it",
                 names[i].name_cm(),
                 values[i]
             ));
-        } else if !stderr[i].is_finite() || stderr[i] == 0.0 || (log[i] && rel > 1.0) {
+        } else if !stderr[i].is_finite() || stderr[i] == 0.0 {
             undetermined = true;
             warnings.push(format!("{} is not identifiable from these data (standard error {:.3e} for a value of {:.3e})", names[i].name_cm(), stderr[i], values[i]));
+        } else if log[i] && rel > 1.0 {
+            warnings.push(format!("{} is imprecise (standard error {:.3e} for a value of {:.3e}): a prediction's bootstrap interval carries it", names[i].name_cm(), stderr[i], values[i]));
         }
         for j in i + 1..k {
             if correlation[i][j].abs() > 0.95 {
@@ -966,6 +1019,29 @@ fn fit_from(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The edges of the two-compartment core on 20 s of data (seed 2's
+    /// degenerate core, seed 5's core bias at its bound), against interior
+    /// values that are only imprecise.
+    #[test]
+    fn a_parameter_at_the_edge_of_its_range_is_told_from_an_imprecise_one() {
+        use FvParameter::*;
+        let t = 20.0;
+        assert!(at_edge(CoreFraction, 1.87e-7, 0.026, 9.36, t));
+        assert!(at_edge(CoreRate, 1.84e-5, 0.026, 9.36, t));
+        assert!(at_edge(CoreBias, 0.001, 0.02, 0.001, t));
+        assert!(at_edge(CoreBias, 999.0, 0.02, 999.0, t));
+        assert!(at_edge(CoreFraction, 0.95, 0.02, 2.0, t));
+        assert!(at_edge(CoreRate, 100.0, 0.02, 9.99, t));
+        assert!(at_edge(D1, 1e-15, 0.02, 1.0, t));
+        assert!(at_edge(Tau, f64::NAN, 0.02, 1.0, t));
+        // interior: seed 5's tau, seed 4's core exchange, a fifth of the bed
+        assert!(!at_edge(Tau, 9.52, 0.035, 1.0, t));
+        assert!(!at_edge(CoreRate, 0.896, 0.0245, 2.0, t));
+        assert!(!at_edge(CoreFraction, 0.2, 0.0245, 2.0, t));
+        assert!(!at_edge(CoreBias, 6.0, 0.0245, 6.0, t));
+        assert!(!at_edge(D1, 0.02, 0.034, 1.0, t));
+    }
 
     /// The 14 slice averages of each profile of `sol`, plus uniform noise of
     /// standard deviation `sigma` (xorshift from `seed`).

@@ -98,8 +98,10 @@ pub struct Candidate {
     /// The worst slice RMS at each origin of `selection.origins_s`.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub heldout_by_origin: Vec<f64>,
-    /// A parameter is not determined by the data (see `warnings`): the
-    /// candidate is not chosen to predict.
+    /// The candidate would not run as fitted (a parameter at the edge of
+    /// its range, a singular Jacobian, no convergence: see `warnings` and
+    /// kiln-fits' `FvFit::undetermined`): it is not chosen to predict. An
+    /// imprecise but interior parameter does not set it.
     #[serde(default)]
     pub undetermined: bool,
     /// The selected candidate's parameters refitted to each resample of a
@@ -541,9 +543,9 @@ impl ReducedModel {
         for c in &mut candidates {
             c.delta_aic = c.aic - best;
         }
-        // the candidate that predicts held-out data best, of those whose
-        // parameters are all determined (one at the edge of its range would
-        // not run as fitted; strongly correlated ones still predict); without
+        // the candidate that predicts held-out data best, of those that run
+        // as fitted (imprecise or strongly correlated ones still predict,
+        // and the bootstrap interval carries their imprecision); without
         // held-out data, the best diffusion-only one by AIC without warnings;
         // else the constant one
         let mut selection = None;
