@@ -4,8 +4,9 @@
 //! kiln chooses by held-out prediction predicts the DEM's 20-50 s,
 //! data it was not fitted to, to a slice RMS of 0.02 at every output time
 //! and the mixing index at 50 s to 0.015, where constant D misses by up to
-//! 0.07. On seed 4 (`seeds_50s/seed4/`) the target fails today: that test
-//! is ignored and fails when run. Through the command line, as a user runs it.
+//! 0.07. On seeds 4 and 5 (`seeds_50s/seed4/`, `seed5/`) the targets fail
+//! today: those tests are ignored and fail when run. Through the command
+//! line, as a user runs it.
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -192,13 +193,16 @@ fn on_a_third_realisation_the_chosen_model_predicts_the_next_thirty_seconds() {
 /// Seed 5, run to 50 s (`results/paper_trends/seeds_50s/seed5/`), the test
 /// of the rolling-origin rule on a realisation no rule had seen: its
 /// forecast (`seeds_50s/seed5_forecast/`) was committed before the DEM ran
-/// 20-50 s. Its first 20 s choose the steady exchange drift (the building
-/// counter-flux scores best, 0.0210 against 0.0234, but its tau, 9.5 +-
-/// 10.3 s, is marked undetermined and not chosen), which misses 20.5-50 s
-/// by a worst slice RMS of 0.041 and the mixing index at 50 s by 0.077. The
-/// issue's target, failing today: run it with `-- --ignored`.
+/// 20-50 s. Its first 20 s then chose the steady exchange drift (the
+/// building counter-flux scored best, 0.0210 against 0.0234, but its tau,
+/// 9.5 +- 10.3 s, was marked undetermined), which missed 20.5-50 s by a
+/// worst slice RMS of 0.041 and the mixing index at 50 s by 0.077. Under
+/// the rule changed after that run they choose the counter-flux, which
+/// meets the mixing index (miss 0.003) and misses the slice RMS by 0.0009
+/// (0.0209 at 21 s). The issue's target, failing today: run it with
+/// `-- --ignored`.
 #[test]
-#[ignore = "issue 18: fails on seed 5 (forecast committed before the run): the steady exchange drift chosen on 0-20 s misses the mixing index at 50 s by 0.077"]
+#[ignore = "issue 18: fails on seed 5: the building counter-flux chosen on 0-20 s misses 20.5-50 s by a worst slice RMS of 0.0209 (the forecast committed before the run, a steady drift, missed by 0.041)"]
 fn on_a_fourth_realisation_the_chosen_model_predicts_the_next_thirty_seconds() {
     targets_hold_on("seed5");
 }
