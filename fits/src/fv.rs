@@ -270,10 +270,14 @@ pub const CORE_BIAS_MAX: f64 = 1e3;
 pub const CORE_RATE_MAX_PER_S: f64 = 1e3;
 
 /// Below this a parameter no longer acts over the data: a core of this
-/// fraction of the grains, an exchange of this fraction of the grains over
-/// the data's span (`k T`), a diffusivity this fraction of the first one
-/// (times 1e-9).
+/// fraction of the grains, or an exchange of this fraction of the grains
+/// over the data's span (`k T`).
 pub const NEGLIGIBLE: f64 = 1e-3;
+
+/// Below this multiple of the first diffusivity's value (file units), any
+/// other parameter fitted in the logarithm has gone numerically to zero: a
+/// floor far below any value that acts over the data.
+pub const VANISHED_FRACTION: f64 = 1e-12;
 
 /// Whether parameter `q`, with value `v` in file units, went to the edge
 /// of its range: a bound of the fit (within 1 % in the logarithm) or a
@@ -291,7 +295,7 @@ fn at_edge(q: FvParameter, v: f64, d_first: f64, core_bias: f64, t_last_s: f64) 
         FvParameter::CoreRate => {
             v * t_last_s < NEGLIGIBLE || near(v * core_bias.max(1.0), CORE_RATE_MAX_PER_S)
         }
-        _ => v < 1e-9 * NEGLIGIBLE * d_first.abs().max(1e-300),
+        _ => v < VANISHED_FRACTION * d_first.abs().max(1e-300),
     }
 }
 
@@ -344,8 +348,9 @@ pub struct FvFit {
     /// Parameters the data do not determine or separate.
     pub warnings: Vec<String>,
     /// Whether the model would not run as fitted: a parameter at the edge
-    /// of its range (see [`NEGLIGIBLE`]), a zero or non-finite standard
-    /// error (a singular Jacobian), t0 after the data, or no convergence.
+    /// of its range (see [`NEGLIGIBLE`] and [`VANISHED_FRACTION`]), a zero
+    /// or non-finite standard error (a singular Jacobian), t0 after the
+    /// data, or no convergence.
     /// Strong correlations and standard errors above the value alone do
     /// not count: they are warnings, and a prediction's bootstrap interval
     /// carries them.
