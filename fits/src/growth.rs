@@ -18,7 +18,12 @@
 //! `D = (1/2) d sigma^2 / dt` is the slope of `tau` against `t`, both by
 //! least squares with a moving-block bootstrap over time for their errors.
 //! t0, the flow's start (a drum's bed needs part of a revolution to flow),
-//! is where the first window's line `tau = D (t - t0)` crosses zero.
+//! is where the first window's line `tau = D (t - t0)` crosses zero, taken
+//! only where it is positive by more than twice its standard error (the
+//! line's intercept and slope by the delta method): an extrapolation that
+//! noise alone moves off zero would bias every alpha and constant D after
+//! it. The errors are the bootstrap's, never below the line's own (a
+//! bootstrap of a few profiles understates them).
 //!
 //! **Window stability.** A constant D (the exact series, [`crate::series`])
 //! fitted on `[0, T_k]` for growing `T_k`, with bootstrap errors; it
@@ -119,13 +124,18 @@ pub struct WindowGrowth {
     /// The window, s.
     pub window_s: (f64, f64),
     /// The flow's start, from the first window's width growing as
-    /// D (t - t0); alpha is the exponent in t - t0.
+    /// D (t - t0); alpha is the exponent in t - t0. Zero where the line's
+    /// crossing is not positive by twice its standard error.
     pub t0_s: f64,
+    /// The crossing's standard error, s (delta method on the first
+    /// window's line; 0 without one).
+    pub t0_stderr_s: f64,
     /// Profiles in it.
     pub profiles: usize,
     /// The exponent of `sigma^2 ~ t^alpha`.
     pub alpha: f64,
-    /// Its standard error (the bootstrap's where it ran, else the line's).
+    /// Its standard error (the bootstrap's where it ran, but not below the
+    /// line's).
     pub alpha_stderr: f64,
     /// The local D = (1/2) d sigma^2 / dt, m^2/s.
     pub d_local_m2_s: f64,
@@ -185,7 +195,7 @@ pub fn growth_on_windows(
     // the flow's start t0 from the first window, where the width grows
     // as D (t - t0): alpha is measured in t - t0 (a late start would
     // otherwise read as a fast growth at early times)
-    let t0 = windows_s
+    let (t0, t0_se) = windows_s
         .first()
         .and_then(|&(a, b)| {
             let pts: Vec<(f64, f64)> = w
@@ -199,9 +209,17 @@ pub fn growth_on_windows(
             linreg::fit(&x, &y)
         })
         .filter(|l| l.slope > 0.0)
-        .map(|l| (-l.intercept / l.slope).max(0.0))
-        .filter(|&t0| windows_s.first().is_some_and(|w| t0 < w.1))
-        .unwrap_or(0.0);
+        .map(|l| {
+            // t0 = -a / b: var = (var_a + t0^2 var_b + 2 t0 cov_ab) / b^2
+            let t0 = -l.intercept / l.slope;
+            let cov = l.correlation * l.intercept_stderr * l.slope_stderr;
+            let var =
+                (l.intercept_stderr.powi(2) + t0 * t0 * l.slope_stderr.powi(2) + 2.0 * t0 * cov)
+                    / (l.slope * l.slope);
+            (t0, var.max(0.0).sqrt())
+        })
+        .filter(|&(t0, se)| t0 > 2.0 * se && windows_s.first().is_some_and(|w| t0 < w.1))
+        .unwrap_or((0.0, 0.0));
     let mut out = vec![];
     for &(a, b) in windows_s {
         // a window without three widths (mixed, or unmixed) is left out
@@ -225,13 +243,14 @@ pub fn growth_on_windows(
                 seed,
                 |s| fit_window(&s.times_s, a, b, t0).map(|g| vec![g[0], g[2]]),
             ) {
-                alpha_se = bs.stderr[0];
-                d_se = bs.stderr[1];
+                alpha_se = bs.stderr[0].max(f[1]);
+                d_se = bs.stderr[1].max(f[3]);
             }
         }
         out.push(WindowGrowth {
             window_s: (a, b),
             t0_s: t0,
+            t0_stderr_s: t0_se,
             profiles,
             alpha: f[0],
             alpha_stderr: alpha_se,
@@ -270,7 +289,7 @@ pub struct WindowD {
     pub t_end_s: f64,
     /// D, m^2/s.
     pub d_m2_s: f64,
-    /// Its standard error (the bootstrap's where it ran, else the Jacobian's), m^2/s.
+    /// Its standard error (the bootstrap's where it ran, not below the Jacobian's), m^2/s.
     pub d_stderr_m2_s: f64,
 }
 
@@ -373,7 +392,9 @@ pub fn window_stability(
                 seed,
                 |s| crate::series::fit(s, sampling, f.d_m2_s).map(|g| vec![g.d_m2_s]),
             ) {
-                se = b.stderr[0];
+                // (not below the Jacobian's: a bootstrap of a few
+                // profiles understates the error)
+                se = b.stderr[0].max(f.d_stderr_m2_s);
             }
         }
         windows.push(WindowD {
@@ -568,5 +589,51 @@ mod tests {
         assert!((crossed_mass(&data)[0] - 0.5 * 0.005).abs() < 1e-15);
         assert_eq!(equivalent_tau(0.07, 0.0).unwrap(), None);
         assert_eq!(equivalent_tau(0.07, 0.0175).unwrap(), None);
+    }
+
+    /// Regression: normal diffusion sampled once a second with noise of
+    /// 0.01 per slice was reported as slowing down (alpha 0.72 +- 0.05) and
+    /// its constant D as depending on the window, because the flow's start
+    /// was read off an extrapolated line (t0 = 1.07 s, noise alone) and a
+    /// bootstrap of 11 profiles understated the errors.
+    #[test]
+    fn noisy_normal_diffusion_sampled_coarsely_is_not_called_arrested() {
+        let times: Vec<f64> = (0..=20).map(|k| k as f64).collect();
+        let clean = exact(3e-6, &times, 14);
+        let (mut flagged, mut slow, mut late_start) = (0, 0, 0);
+        let mut x: u64 = 11;
+        let realisations = 12;
+        for _ in 0..realisations {
+            let mut data = clean.clone();
+            for row in data.c.iter_mut().skip(1) {
+                for v in row.iter_mut() {
+                    x = x
+                        .wrapping_mul(6364136223846793005)
+                        .wrapping_add(1442695040888963407);
+                    // uniform, standard deviation 0.01
+                    *v += 0.01 * 12f64.sqrt() * ((x >> 11) as f64 / (1u64 << 53) as f64 - 0.5);
+                }
+            }
+            let d = diagnostics(&data, Sampling::SliceAverages, 32, 5);
+            assert!(!d.growth.is_empty());
+            late_start += usize::from(d.growth[0].t0_s > 0.0);
+            slow += d
+                .growth
+                .iter()
+                .filter(|w| w.alpha < 1.0 - 3.0 * w.alpha_stderr)
+                .count();
+            flagged += usize::from(d.stability.is_some_and(|s| s.depends_on_window));
+        }
+        // at twice the standard error about one in twenty would start late
+        // or depend on the window by chance
+        assert!(
+            late_start <= 2,
+            "{late_start} of {realisations} started late"
+        );
+        assert!(slow <= 1, "{slow} windows slower than normal");
+        assert!(
+            flagged <= 2,
+            "{flagged} of {realisations} depend on the window"
+        );
     }
 }

@@ -366,8 +366,10 @@ pub struct GrowthRecord {
     pub t_min_s: f64,
     /// Window, s.
     pub t_max_s: f64,
-    /// The flow's start, s.
+    /// The flow's start, s (0 where no later start is resolved).
     pub t0_s: f64,
+    /// Its standard error, s.
+    pub t0_stderr_s: f64,
     /// Profiles in the window.
     pub profiles: usize,
     /// sigma^2 ~ (t - t0)^alpha.
@@ -516,6 +518,7 @@ pub fn fit(p: &Profiles, req: &FitRequest) -> Result<FitReport> {
                 t_min_s: w.window_s.0,
                 t_max_s: w.window_s.1,
                 t0_s: w.t0_s,
+                t0_stderr_s: w.t0_stderr_s,
                 profiles: w.profiles,
                 alpha: w.alpha,
                 alpha_stderr: w.alpha_stderr,
@@ -873,10 +876,14 @@ fn diagnostics_text(
         d.block,
         d.growth
             .first()
-            .map(|w| format!(
-                "; the flow starts at t0 = {:.2} s, alpha is measured in t - t0",
-                w.t0_s
-            ))
+            .map(|w| if w.t0_s > 0.0 {
+                format!(
+                    "; the flow starts at t0 = {:.2} +- {:.2} s, alpha is measured in t - t0",
+                    w.t0_s, w.t0_stderr_s
+                )
+            } else {
+                "; no later start of the flow is resolved (t0 = 0)".to_string()
+            })
             .unwrap_or_default()
     ));
     if d.growth.is_empty() {
