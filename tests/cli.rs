@@ -1207,3 +1207,23 @@ fn bench_probes_are_flags_and_refused_without_probe() {
         assert!(err.contains("--probe"), "{args:?}: {err}");
     }
 }
+
+/// Regression: `kiln dem SCENE --print-scene`, as the README gives it,
+/// asked for `--out`.
+#[test]
+fn print_scene_needs_no_output_folder() {
+    let o = kiln()
+        .args(["dem", "scenes/paper.toml", "--print-scene"])
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let s = String::from_utf8_lossy(&o.stdout);
+    assert!(s.contains("[drum]") && s.contains("omega_rpm"), "{s}");
+    let o = kiln()
+        .args(["dem", "scenes/paper.toml"])
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2));
+}

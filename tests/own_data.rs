@@ -379,3 +379,48 @@ fn out_fits_the_window_with_every_method() {
     }
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// Regression: a field with the species on the right (z mirrored), or
+/// with the step off the middle, was fitted to kiln's step at the middle
+/// without a word (`kiln fit` gave D = inf or a D three times the field's).
+/// Now: exit 2, the cause and the fix named, nothing written.
+#[test]
+fn a_mirrored_or_off_centre_step_is_refused_and_named() {
+    let dir = tmp("layout");
+    let mine = std::fs::read_to_string(foreign_csv(&dir)).unwrap();
+    let rewrite = |name: &str, f: &dyn Fn(f64, f64, f64) -> (f64, f64)| {
+        let mut s = String::from("t_s,z_cm,c\n");
+        for line in mine.lines().skip(1) {
+            let v: Vec<f64> = line.split(',').map(|x| x.parse().unwrap()).collect();
+            let (z, c) = f(v[0], v[1], v[2]);
+            s.push_str(&format!("{},{z:.6},{c:.6}\n", v[0]));
+        }
+        let p = dir.join(name);
+        std::fs::write(&p, s).unwrap();
+        p
+    };
+    let mirrored = rewrite("mirrored.csv", &|_, z, c| (-z, c));
+    let other = rewrite("other_species.csv", &|_, z, c| (z, 1.0 - c));
+    // the species on the left fills one slice less: the step at z = -0.5 cm
+    let off = rewrite("off_centre.csv", &|_, z, c| {
+        (z, if z < -0.5 { c } else { 0.0 })
+    });
+    for (p, needle) in [
+        (&mirrored, "on the right"),
+        (&other, "on the right"),
+        (&off, "not at z = 0"),
+    ] {
+        let out = dir.join("fit");
+        let o = kiln()
+            .arg("fit")
+            .arg(p)
+            .arg("--out")
+            .arg(&out)
+            .output()
+            .unwrap();
+        let e = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{p:?}: {e}");
+        assert!(e.contains(needle) && !e.contains("panicked"), "{p:?}: {e}");
+        assert!(!out.exists(), "{p:?}: {out:?} left behind");
+    }
+}

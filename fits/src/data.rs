@@ -64,12 +64,53 @@ impl SliceData {
                 "every value is the same: a constant field carries no information on D".into(),
             ));
         }
+        step_layout(p)?;
         Ok(SliceData {
             length_m: length_cm * 1e-2,
             times_s: p.times_s.clone(),
             c: p.c.clone(),
         })
     }
+}
+
+/// How far the first profile's mean of c over the slices may stray from
+/// 1/2: a twentieth of the length in the position of the step that holds
+/// it (0.7 of a slice of 14). A DEM's first profile strays by 0.003, its
+/// later ones by up to 0.03 as the bed's packing changes.
+pub const STEP_MEAN_TOLERANCE: f64 = 0.05;
+
+/// Every model of kiln starts from a step at the middle, the species that
+/// `c` counts on the left (z < 0): `c = 1` for `z < 0`, `0` beyond, so that
+/// the mean of c over the slices is 1/2 at every time (mass is conserved
+/// between closed end caps; the first profile's mean is checked, since it
+/// strays least). Data whose mean says the step lies elsewhere,
+/// or whose first profile holds the species on the right, would be fitted
+/// to a wrong initial state without a sign: they are errors that say what
+/// the data hold.
+fn step_layout(p: &Profiles) -> Result<()> {
+    let n = p.z_cm.len();
+    let first = &p.c[0];
+    let mean = first.iter().sum::<f64>() / n as f64;
+    let half = n / 2;
+    let left = first[..half].iter().sum::<f64>() / half as f64;
+    let right = first[n - half..].iter().sum::<f64>() / half as f64;
+    if right > left + STEP_MEAN_TOLERANCE {
+        return Err(FitError::Data(format!(
+            "the first profile (t_s = {}) holds the species that c counts on the right: mean c {left:.3} for z < 0 and {right:.3} for z > 0; kiln's models start with it on the left: write -z_cm for z_cm (a mirror), or 1 - c for c (the other species)",
+            p.times_s[0]
+        )));
+    }
+    if (mean - 0.5).abs() > STEP_MEAN_TOLERANCE {
+        let span = p.z_cm[n - 1] - p.z_cm[0];
+        let length = span * n as f64 / (n - 1) as f64;
+        return Err(FitError::Data(format!(
+            "the first profile (t_s = {}) has a mean of c over the slices of {mean:.3}, where a step at the middle holds 0.5 (allowed 0.5 +- {STEP_MEAN_TOLERANCE}): the species that c counts fills {:.1} % of the length, so the initial interface lies near z_cm = {:.2}, not at z = 0; kiln's models start from a step at the middle of the slices (a different fill of the two species is not supported yet)",
+            p.times_s[0],
+            100.0 * mean,
+            p.z_cm[0] - 0.5 * span / (n - 1) as f64 + mean * length
+        )));
+    }
+    Ok(())
 }
 
 /// The decimal exponent and the number of mantissa decimals of `x` in its
@@ -171,6 +212,30 @@ mod tests {
             vec![vec![1.0, 1.0, 0.0], vec![1.0, 0.6, 0.1]],
         );
         assert!(err(&gap).contains("1 slice(s) missing between z_cm = -0.5 and 1.5"));
+    }
+
+    /// Regression: data with the species on the right, or with the step
+    /// off the middle (a fill of 36 % of it), were fitted to a step at the
+    /// middle with the species on the left: D = inf or 0.092 cm^2/s for a
+    /// field of 0.03, with no word of the cause.
+    #[test]
+    fn a_step_on_the_right_or_off_the_middle_is_an_error_that_says_so() {
+        let z = vec![-1.5, -0.5, 0.5, 1.5];
+        let err = |c: Vec<Vec<f64>>| {
+            SliceData::from_profiles(&profiles(z.clone(), c), None)
+                .unwrap_err()
+                .to_string()
+        };
+        let e = err(vec![vec![0.0, 0.0, 1.0, 1.0], vec![0.0, 0.3, 0.7, 1.0]]);
+        assert!(e.contains("on the right") && e.contains("-z_cm"), "{e}");
+        let e = err(vec![vec![1.0, 0.0, 0.0, 0.0], vec![0.8, 0.2, 0.0, 0.0]]);
+        assert!(
+            e.contains("mean of c over the slices of 0.250") && e.contains("z_cm = -1.00"),
+            "{e}"
+        );
+        // a DEM's stray of the mean is not
+        let ok = vec![vec![0.95, 0.95, 0.0, 0.0], vec![0.9, 0.5, 0.3, 0.1]];
+        assert!(SliceData::from_profiles(&profiles(z.clone(), ok), None).is_ok());
     }
 
     #[test]

@@ -380,13 +380,67 @@ fn parse_initial(i: &RawInitial, base: &Path) -> Result<Initial> {
 pub const C_NOISE: f64 = 0.05;
 
 /// Whether a header text (a commented one, without its `#`) names the
-/// columns z (with a unit) and c.
+/// columns z (with a unit) and c, whatever its delimiter.
 fn names_columns(text: &str) -> bool {
     let cols: Vec<&str> = text
-        .split(',')
+        .split([',', '\t', ';', ' '])
         .map(|s| s.trim().trim_matches('"'))
         .collect();
     cols.contains(&"c") && cols.iter().any(|c| matches!(*c, "z_cm" | "z_mm" | "z_m"))
+}
+
+/// The column delimiter of a profile file, read off its header.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Delimiter {
+    /// `,` (CSV).
+    Comma,
+    /// `\t` (a spreadsheet's or R's tab-separated text); a `,` in a value
+    /// is a decimal comma.
+    Tab,
+    /// `;` (a spreadsheet's CSV where the decimal mark is a comma).
+    Semicolon,
+    /// Runs of spaces (numpy's `savetxt` default); a `,` is a decimal comma.
+    Whitespace,
+}
+
+impl Delimiter {
+    /// The delimiter of a header: a comma wherever one is, else a tab, a
+    /// semicolon, or spaces.
+    fn of(header: &str) -> Self {
+        if header.contains(',') {
+            Delimiter::Comma
+        } else if header.contains('\t') {
+            Delimiter::Tab
+        } else if header.contains(';') {
+            Delimiter::Semicolon
+        } else {
+            Delimiter::Whitespace
+        }
+    }
+
+    /// `line` as comma-separated text with `.` as the decimal mark.
+    fn to_csv(self, line: &str, out: &mut String) {
+        match self {
+            Delimiter::Comma => out.push_str(line),
+            Delimiter::Tab | Delimiter::Semicolon => {
+                let sep = if self == Delimiter::Tab { '\t' } else { ';' };
+                for (i, field) in line.split(sep).enumerate() {
+                    if i > 0 {
+                        out.push(',');
+                    }
+                    out.push_str(&field.replace(',', "."));
+                }
+            }
+            Delimiter::Whitespace => {
+                for (i, field) in line.split_whitespace().enumerate() {
+                    if i > 0 {
+                        out.push(',');
+                    }
+                    out.push_str(&field.replace(',', "."));
+                }
+            }
+        }
+    }
 }
 
 /// Profiles on a fixed set of positions at several times (the tidy CSV
@@ -426,20 +480,27 @@ impl Profiles {
         };
         let text = text.strip_prefix('\u{feff}').unwrap_or(text);
         // comment lines are blanked (not removed) so that the reader's line
-        // numbers stay the file's; the header may be the first of them
+        // numbers stay the file's; the header may be the first of them. The
+        // header's delimiter is the file's: other delimiters become commas
+        // (and a decimal comma a point) before the CSV reader.
         let mut clean = String::with_capacity(text.len());
-        let mut header_seen = false;
+        let mut delimiter: Option<Delimiter> = None;
         for line in text.lines() {
             let t = line.trim_start();
             match t.strip_prefix('#') {
-                Some(rest) if !header_seen && names_columns(rest) => {
-                    clean.push_str(rest);
-                    header_seen = true;
+                Some(rest) if delimiter.is_none() && names_columns(rest) => {
+                    let d = Delimiter::of(rest);
+                    d.to_csv(rest.trim(), &mut clean);
+                    delimiter = Some(d);
                 }
                 Some(_) => {}
                 None => {
-                    header_seen |= !t.trim().is_empty();
-                    clean.push_str(line);
+                    let d = match delimiter {
+                        Some(d) => d,
+                        None if t.trim().is_empty() => Delimiter::Comma,
+                        None => *delimiter.insert(Delimiter::of(line)),
+                    };
+                    d.to_csv(line, &mut clean);
                 }
             }
             clean.push('\n');
@@ -799,6 +860,33 @@ kind = "step"
         for (what, text) in [("bom", bom), ("R", r), ("numpy", numpy), ("mm", mm)] {
             assert_eq!(Profiles::parse(text, "x").unwrap(), want, "{what}");
         }
+    }
+
+    /// Regression: numpy's `savetxt` default (spaces), a tab-separated
+    /// export and a spreadsheet's semicolon CSV with decimal commas were
+    /// refused at their header, though the README says numpy's and a
+    /// spreadsheet's files are read.
+    #[test]
+    fn profiles_with_spaces_tabs_or_semicolons_between_columns() {
+        let want = Profiles::parse("t_s,z_cm,c\n0,-1,1\n0,1,0\n2,-1,0.6\n2,1,0.4\n", "x").unwrap();
+        let numpy =
+            "# t_s z_cm c\n0.000000e+00 -1.000000e+00 1.000000e+00\n0 1 0\n2  -1 0.6\n2 1 0.4\n";
+        let tab = "t_s\tz_cm\tc\n0\t-1\t1\n0\t1\t0\n2\t-1\t0.6\n2\t1\t0.4\n";
+        let tab_comma = "t_s\tz_cm\tc\n0\t-1\t1\n0\t1\t0\n2\t-1\t0,6\n2\t1\t0,4\n";
+        let semicolon = "\"t_s\";\"z_cm\";\"c\"\n0;-1;1\n0;1;0\n2;-1;0,6\n2;1;0,4\n";
+        for (what, text) in [
+            ("numpy", numpy),
+            ("tab", tab),
+            ("tab, decimal comma", tab_comma),
+            ("semicolon", semicolon),
+        ] {
+            assert_eq!(Profiles::parse(text, "x").unwrap(), want, "{what}");
+        }
+        // a header of none of them is still named
+        let e = Profiles::parse("t_s|z_cm|c\n0|-1|1\n", "x")
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("must name the columns"), "{e}");
     }
 
     #[test]

@@ -18,9 +18,9 @@ pub struct Args {
     /// Run the embedded demo scene instead of a file.
     #[arg(long, conflicts_with = "scene")]
     pub demo: bool,
-    /// Output folder.
-    #[arg(long)]
-    pub out: PathBuf,
+    /// Output folder (not needed with `--print-scene`).
+    #[arg(long, required_unless_present = "print_scene")]
+    pub out: Option<PathBuf>,
     /// Worker threads (0: one per core); the result does not depend on it.
     #[arg(long, default_value_t = 0)]
     pub threads: usize,
@@ -55,9 +55,14 @@ pub fn run(a: &Args) -> CmdResult {
         settled: a.settled.clone(),
         ..Default::default()
     };
+    let Some(out) = a.out.as_deref() else {
+        return Err(crate::error::input(
+            "--out: an output folder is needed to run the DEM".into(),
+        ));
+    };
     let n = sc.particles();
     let mut bar = progress_bar(a.quiet);
-    let s = kiln_dem::run(sc, &a.out, &opts, &mut *bar)?;
+    let s = kiln_dem::run(sc, out, &opts, &mut *bar)?;
     println!(
         "kiln dem: {} particles, {} steps in {:.1} s ({:.3e} particle-steps/s); wrote {} in {}",
         n,
@@ -65,7 +70,7 @@ pub fn run(a: &Args) -> CmdResult {
         s.wall_s,
         s.particle_steps_per_s,
         s.files.join(", "),
-        a.out.display()
+        out.display()
     );
     Ok(())
 }
