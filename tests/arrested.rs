@@ -207,6 +207,20 @@ fn on_a_fourth_realisation_the_chosen_model_predicts_the_next_thirty_seconds() {
     targets_hold_on("seed5");
 }
 
+/// Seed 2, run to 50 s (`results/paper_trends/seeds_50s/seed2/`), the test
+/// of the model choice of 09e6e39: its forecast (`seeds_50s/seed2_forecast/`)
+/// and the rule were committed before the DEM ran past 20 s. Its first 20 s
+/// choose constant D (held-out score 0.0213 against the building
+/// counter-flux's 0.0214), which misses 20.5-50 s by a worst slice RMS of
+/// 0.072 and the mixing index at 50 s by 0.120; the counter-flux would
+/// have missed by 0.0210 and 0.0145. The issue's target, failing today: run
+/// it with `-- --ignored`.
+#[test]
+#[ignore = "issue 18: fails on seed 2: constant D, chosen on 0-20 s by 0.0001 of held-out score, misses 20.5-50 s by a worst slice RMS of 0.072 and the mixing index at 50 s by 0.120"]
+fn on_a_fifth_realisation_the_chosen_model_predicts_the_next_thirty_seconds() {
+    targets_hold_on("seed2");
+}
+
 /// Regression (seed 4 chose the steady advective drift): judged at one
 /// origin (fitted on 0-10 s, predicting 10-20 s by the RMS over all of it)
 /// the advective drift won by 0.0189 to 0.0196 and then missed the mixing
