@@ -4,9 +4,9 @@
 //! kiln chooses by held-out prediction predicts the DEM's 20-50 s,
 //! data it was not fitted to, to a slice RMS of 0.02 at every output time
 //! and the mixing index at 50 s to 0.015, where constant D misses by up to
-//! 0.07. On seeds 4 and 5 (`seeds_50s/seed4/`, `seed5/`) the targets fail
-//! today: those tests are ignored and fail when run. Through the command
-//! line, as a user runs it.
+//! 0.07. On seeds 4, 5 and 2 (`seeds_50s/seed4/`, `seed5/`, `seed2/`) the
+//! targets fail today: those tests are ignored and fail when run. Through
+//! the command line, as a user runs it.
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -93,6 +93,26 @@ fn heldout(csv: &Path, dir: &Path) -> Heldout {
         constant: (rms_c, dm_c),
         predict,
     }
+}
+
+/// The reduced model fitted on the first 20 s of `results/paper_trends/<folder>/profiles.csv`.
+fn fit_on_20_s(
+    folder: &str,
+    drift_candidates: bool,
+    select_by_prediction: bool,
+) -> kiln_pipeline::model::ReducedModel {
+    use kiln_pipeline::model::{FitOptions, ReducedModel};
+    let csv = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("results/paper_trends")
+        .join(folder)
+        .join("profiles.csv");
+    let p = Profiles::read(&csv).unwrap();
+    let opts = FitOptions {
+        bootstrap: 0,
+        drift_candidates,
+        select_by_prediction,
+    };
+    ReducedModel::fit(&p, 7.0, Some(20.0), opts).unwrap()
 }
 
 #[test]
@@ -213,10 +233,13 @@ fn on_a_fourth_realisation_the_chosen_model_predicts_the_next_thirty_seconds() {
 /// choose constant D (held-out score 0.0213 against the building
 /// counter-flux's 0.0214), which misses 20.5-50 s by a worst slice RMS of
 /// 0.072 and the mixing index at 50 s by 0.120; the counter-flux would
-/// have missed by 0.0210 and 0.0145. The issue's target, failing today: run
-/// it with `-- --ignored`.
+/// have missed by 0.0210 and 0.0145. Under the growth rule written after
+/// that run (constant D and D(C) are not chosen where 10-20 s grows more
+/// slowly than normal diffusion) the counter-flux is chosen and misses the
+/// slice RMS by 0.001. The issue's target, failing today: run it with
+/// `-- --ignored`.
 #[test]
-#[ignore = "issue 18: fails on seed 2: constant D, chosen on 0-20 s by 0.0001 of held-out score, misses 20.5-50 s by a worst slice RMS of 0.072 and the mixing index at 50 s by 0.120"]
+#[ignore = "issue 18: fails on seed 2: the building counter-flux, chosen on 0-20 s by the growth rule, misses 20.5-50 s by a worst slice RMS of 0.0210 (constant D, chosen before the rule, by 0.072)"]
 fn on_a_fifth_realisation_the_chosen_model_predicts_the_next_thirty_seconds() {
     targets_hold_on("seed2");
 }
@@ -229,16 +252,8 @@ fn on_a_fifth_realisation_the_chosen_model_predicts_the_next_thirty_seconds() {
 /// slice RMS) must choose the latter on 0-20 s.
 #[test]
 fn seed_four_chooses_the_building_counter_flux_by_its_rolling_origin_score() {
-    use kiln_pipeline::model::{CandidateName, FitOptions, ReducedModel};
-    let csv = Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("results/paper_trends/seeds_50s/seed4/profiles.csv");
-    let p = Profiles::read(&csv).unwrap();
-    let opts = FitOptions {
-        bootstrap: 0,
-        drift_candidates: true,
-        select_by_prediction: true,
-    };
-    let m = ReducedModel::fit(&p, 7.0, Some(20.0), opts).unwrap();
+    use kiln_pipeline::model::CandidateName;
+    let m = fit_on_20_s("seeds_50s/seed4", true, true);
     let score = |n: CandidateName| m.heldout_score(n).unwrap();
     assert_eq!(
         m.selected,
@@ -265,16 +280,8 @@ fn seed_four_chooses_the_building_counter_flux_by_its_rolling_origin_score() {
 /// edge of its range.
 #[test]
 fn seed_five_keeps_an_imprecise_building_counter_flux_among_the_choosable() {
-    use kiln_pipeline::model::{CandidateName, FitOptions, ReducedModel};
-    let csv = Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("results/paper_trends/seeds_50s/seed5/profiles.csv");
-    let p = Profiles::read(&csv).unwrap();
-    let opts = FitOptions {
-        bootstrap: 0,
-        drift_candidates: true,
-        select_by_prediction: false,
-    };
-    let m = ReducedModel::fit(&p, 7.0, Some(20.0), opts).unwrap();
+    use kiln_pipeline::model::CandidateName;
+    let m = fit_on_20_s("seeds_50s/seed5", true, false);
     let get = |n: CandidateName| m.candidates.iter().find(|c| c.name == n).unwrap();
     let bx = get(CandidateName::ConstantBuildingExchange);
     assert!(!bx.undetermined, "{:?}", bx.warnings);
@@ -292,4 +299,41 @@ fn seed_five_keeps_an_imprecise_building_counter_flux_among_the_choosable() {
         "{:?}",
         core.warnings
     );
+}
+
+/// Regression (seed 2 chose constant D): on its first 20 s constant D
+/// scored 0.0213 and the building counter-flux 0.0214, and constant D then
+/// missed 20.5-50 s by a worst slice RMS of 0.072. Its interface grows
+/// more slowly than normal diffusion on 10-20 s (alpha 0.76 +- 0.04),
+/// which no constant D or D(C) can do for a step: those forms are left out
+/// of the choice, and the best of the rest predicts.
+#[test]
+fn seed_two_does_not_choose_constant_d_while_its_interface_slows() {
+    use kiln_pipeline::model::CandidateName;
+    let m = fit_on_20_s("seeds_50s/seed2", true, true);
+    let g = m.selection.as_ref().unwrap().growth_at_end.unwrap();
+    assert_eq!(g.window_s, (10.0, 20.0));
+    assert!(g.slower_than_normal, "{g:?}");
+    assert!(m.selected.can_slow_a_step(), "{}", m.selected);
+    let score = |n: CandidateName| m.heldout_score(n).unwrap();
+    // the case the rule is for: constant D scores best of all
+    assert!(
+        score(CandidateName::Constant) <= score(m.selected),
+        "{:?}",
+        m.candidates
+            .iter()
+            .map(|c| (c.name, c.heldout_rms))
+            .collect::<Vec<_>>()
+    );
+}
+
+/// The label-only control (`results/paper_trends/control_seed1_50s/`)
+/// grows normally on 10-20 s (alpha 0.98 +- 0.06): constant D stays
+/// choosable there.
+#[test]
+fn the_label_only_control_leaves_constant_d_choosable() {
+    let m = fit_on_20_s("control_seed1_50s", false, true);
+    let g = m.selection.as_ref().unwrap().growth_at_end.unwrap();
+    assert!(!g.slower_than_normal, "{g:?}");
+    assert!(m.candidates.iter().all(|c| m.may_predict(c)));
 }

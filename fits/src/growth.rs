@@ -143,6 +143,29 @@ pub struct WindowGrowth {
     pub d_local_stderr_m2_s: f64,
 }
 
+/// Block-bootstrap resamples of the diagnostics that `kiln fit` reports
+/// unasked and that the choice of a reduced model reads.
+pub const DIAGNOSTIC_RESAMPLES: usize = 32;
+
+/// How many standard errors (at least [`ALPHA_STDERR_FLOOR`] each) alpha
+/// must lie below 1 for a window to be called slower than normal
+/// diffusion: a window of a noisy field lies below 1 by twice its error
+/// about once in forty, and a field has four windows.
+pub const SLOWER_BY_STDERRS: f64 = 3.0;
+
+/// The least standard error of alpha [`WindowGrowth::slower_than_normal`]
+/// counts with: a bootstrap of a smooth field can report a tiny one.
+pub const ALPHA_STDERR_FLOOR: f64 = 0.02;
+
+impl WindowGrowth {
+    /// The interface grows more slowly than normal diffusion on this window:
+    /// `alpha < 1 - 3 max(se, 0.02)`. For a step no D(C) does that (its
+    /// solution is a function of `z / sqrt(t)`, so `alpha = 1`).
+    pub fn slower_than_normal(&self) -> bool {
+        self.alpha < 1.0 - SLOWER_BY_STDERRS * self.alpha_stderr.max(ALPHA_STDERR_FLOOR)
+    }
+}
+
 /// `alpha` and the local D on each window that holds at least three
 /// widths, with moving-block bootstrap errors (`resamples` of blocks of
 /// `block` profiles; 0 resamples: the lines' own errors).
@@ -446,7 +469,39 @@ pub struct Diagnostics {
     pub resamples: usize,
 }
 
-/// [`growth_on_windows`] on the octave windows and [`window_stability`] on
+/// [`growth_on_windows`] on the octave windows, with a block bootstrap of
+/// `resamples` (the block from the constant-D series fit's residuals), and
+/// the block: the growth [`diagnostics`] reports.
+pub fn growth(
+    data: &SliceData,
+    sampling: Sampling,
+    resamples: usize,
+    seed: u64,
+) -> (Vec<WindowGrowth>, usize) {
+    let block = crate::series::fit(data, sampling, 2e-6)
+        .and_then(|f| crate::series::residuals(data, sampling, f.d_m2_s))
+        .map(|r| crate::uncertainty::block_length(&r))
+        .unwrap_or(1);
+    let g = growth_on_windows(data, &octave_windows(&data.times_s), block, resamples, seed)
+        .unwrap_or_default();
+    (g, block)
+}
+
+/// The growth on the last octave `[T/2, T]` of the data (T its last time),
+/// as [`growth`] measures it; None where that window holds too few widths.
+pub fn growth_at_end(
+    data: &SliceData,
+    sampling: Sampling,
+    resamples: usize,
+    seed: u64,
+) -> Option<WindowGrowth> {
+    let t_end = data.times_s.last().copied()?;
+    growth(data, sampling, resamples, seed).0.pop().filter(|w| {
+        (w.window_s.1 - t_end).abs() < 1e-9 && (w.window_s.0 - 0.5 * t_end).abs() < 1e-9
+    })
+}
+
+/// [`growth`] and [`window_stability`] on
 /// `[0, T/4]`, `[0, T/2]` and `[0, T]` with the flow's start t0 that the
 /// growth found, with a block bootstrap of `resamples` (the block from the
 /// constant-D fit's residuals); what the data do not allow is left out.
@@ -457,12 +512,7 @@ pub fn diagnostics(
     seed: u64,
 ) -> Diagnostics {
     let t_end = data.times_s.last().copied().unwrap_or(0.0);
-    let block = crate::series::fit(data, sampling, 2e-6)
-        .and_then(|f| crate::series::residuals(data, sampling, f.d_m2_s))
-        .map(|r| crate::uncertainty::block_length(&r))
-        .unwrap_or(1);
-    let growth = growth_on_windows(data, &octave_windows(&data.times_s), block, resamples, seed)
-        .unwrap_or_default();
+    let (growth, block) = growth(data, sampling, resamples, seed);
     let t0 = growth.first().map_or(0.0, |w| w.t0_s);
     let stability = window_stability(
         data,
@@ -617,11 +667,7 @@ mod tests {
             let d = diagnostics(&data, Sampling::SliceAverages, 32, 5);
             assert!(!d.growth.is_empty());
             late_start += usize::from(d.growth[0].t0_s > 0.0);
-            slow += d
-                .growth
-                .iter()
-                .filter(|w| w.alpha < 1.0 - 3.0 * w.alpha_stderr)
-                .count();
+            slow += d.growth.iter().filter(|w| w.slower_than_normal()).count();
             flagged += usize::from(d.stability.is_some_and(|s| s.depends_on_window));
         }
         // at twice the standard error about one in twenty would start late
@@ -635,5 +681,35 @@ mod tests {
             flagged <= 2,
             "{flagged} of {realisations} depend on the window"
         );
+    }
+
+    #[test]
+    fn the_last_octave_of_an_arresting_interface_is_slower_than_normal_and_of_diffusion_is_not() {
+        let times: Vec<f64> = (0..=40).map(|k| 0.5 * k as f64).collect();
+        let normal = exact(3e-6, &times, 14);
+        let g = growth_at_end(&normal, Sampling::SliceAverages, 32, 5).unwrap();
+        assert_eq!(g.window_s, (10.0, 20.0));
+        assert!((g.alpha - 1.0).abs() < 1e-6, "{g:?}");
+        assert!(!g.slower_than_normal(), "{g:?}");
+        // the same solution on the clock tau = t_c (1 - exp(-t / t_c)): the
+        // interface stops, alpha near 0.46 on 10-20 s
+        let s = StepSolution::paper(0.07, 3e-6).unwrap();
+        let arrested = SliceData {
+            length_m: 0.07,
+            times_s: times.clone(),
+            c: times
+                .iter()
+                .map(|&t| {
+                    s.slice_averages(14, 10.0 * (1.0 - (-t / 10.0).exp()), 1e-13)
+                        .unwrap()
+                })
+                .collect(),
+        };
+        let g = growth_at_end(&arrested, Sampling::SliceAverages, 32, 5).unwrap();
+        assert!((g.alpha - 0.46).abs() < 0.05, "{g:?}");
+        assert!(g.slower_than_normal(), "{g:?}");
+        // the window must be the last octave: too short data have none
+        let short: Vec<f64> = vec![0.0, 1.0, 2.0];
+        assert!(growth_at_end(&exact(3e-6, &short, 14), Sampling::SliceAverages, 0, 5).is_none());
     }
 }

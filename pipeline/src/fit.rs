@@ -503,7 +503,7 @@ pub fn fit(p: &Profiles, req: &FitRequest) -> Result<FitReport> {
     let resamples = if req.bootstrap > 0 {
         req.bootstrap.min(200)
     } else {
-        32
+        kiln_fits::growth::DIAGNOSTIC_RESAMPLES
     };
     let d = kiln_fits::growth::diagnostics(&data, req.sampling, resamples, BOOTSTRAP_SEED);
     diagnostics_text(&d, req.omega_rpm, &mut lines);
@@ -897,7 +897,7 @@ fn diagnostics_text(
             w.alpha_stderr,
             w.d_local_m2_s * 1e4,
             w.d_local_stderr_m2_s * 1e4,
-            if w.alpha < 1.0 - 3.0 * w.alpha_stderr.max(0.02) {
+            if w.slower_than_normal() {
                 " (slower than normal diffusion)"
             } else {
                 ""

@@ -237,6 +237,15 @@ impl CandidateName {
         CandidateName::ALL.into_iter().find(|c| c.name() == s)
     }
 
+    /// Whether the form can make a step's interface grow more slowly than
+    /// normal diffusion. Constant D and any D(C) cannot: a step's solution
+    /// under them is a function of `z / sqrt(t)` (Boltzmann), so `sigma^2 ~
+    /// t` (`pde/tests/similarity.rs`); a drift, a building counter-flux and
+    /// a trapping core can.
+    pub fn can_slow_a_step(self) -> bool {
+        self.forms().1 != fv::DriftForm::None
+    }
+
     /// Its D(C) form and drift.
     pub fn forms(self) -> (fv::DiffusionForm, fv::DriftForm) {
         use fv::{DiffusionForm as D, DriftForm as V};
@@ -354,6 +363,12 @@ pub struct ReducedModel {
     pub selection: Option<Selection>,
 }
 
+/// [`ReducedModel::may_predict`] under the selection `s`.
+fn may_predict(s: &Selection, c: &Candidate) -> bool {
+    let slowing = s.growth_at_end.is_some_and(|g| g.slower_than_normal);
+    !c.undetermined && (c.name.can_slow_a_step() || !slowing)
+}
+
 fn fit_err(e: FitError) -> crate::PipelineError {
     fail!("{e}")
 }
@@ -388,11 +403,55 @@ pub struct Selection {
     /// predicted (t1, `predicted_to_s`].
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub origins_s: Vec<f64>,
+    /// The interface's growth on the last octave of the fitted data,
+    /// measured before the choice (absent in files written before it was).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub growth_at_end: Option<GrowthAtEnd>,
+}
+
+/// The growth exponent of the interface on the last octave `[T/2, T]` of
+/// the fitted data (kiln-fits' `growth::growth_at_end`): where it is
+/// slower than normal diffusion, the forms that cannot slow a step are not
+/// chosen to predict ([`CandidateName::can_slow_a_step`]).
+#[derive(Debug, Clone, Copy, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct GrowthAtEnd {
+    /// The window, s.
+    pub window_s: (f64, f64),
+    /// alpha of `sigma^2 ~ (t - t0)^alpha` on it.
+    pub alpha: f64,
+    /// Its standard error (block bootstrap, not below the line's).
+    pub alpha_stderr: f64,
+    /// `alpha < 1 - 3 max(se, 0.02)` (kiln-fits'
+    /// `WindowGrowth::slower_than_normal`).
+    pub slower_than_normal: bool,
 }
 
 impl Selection {
-    /// The choice in words: its criterion and the held-out windows.
+    /// The choice in words: its criterion, the held-out windows and what
+    /// the growth at the end of the fitted data left out.
     pub fn words(&self) -> String {
+        let growth = self
+            .growth_at_end
+            .map(|g| {
+                let (a, b) = g.window_s;
+                if g.slower_than_normal {
+                    format!(
+                        "; on {a} to {b} s the interface grows more slowly than normal diffusion (alpha = {:.2} +- {:.2}, below 1 by more than 3 standard errors), which no constant D or D(C) does for a step: they are not chosen",
+                        g.alpha, g.alpha_stderr
+                    )
+                } else {
+                    format!(
+                        "; on {a} to {b} s alpha = {:.2} +- {:.2}, within 3 standard errors of normal diffusion's 1: every form may be chosen",
+                        g.alpha, g.alpha_stderr
+                    )
+                }
+            })
+            .unwrap_or_default();
+        self.criterion_words() + &growth
+    }
+
+    fn criterion_words(&self) -> String {
         match (self.fitted_to_s, self.predicted_to_s) {
             (_, Some(b)) if !self.origins_s.is_empty() => format!(
                 "{} (fitted to {} s and predicting to {b} s: the worst slice RMS, \
@@ -545,21 +604,52 @@ impl ReducedModel {
         }
         // the candidate that predicts held-out data best, of those that run
         // as fitted (imprecise or strongly correlated ones still predict,
-        // and the bootstrap interval carries their imprecision); without
+        // and the bootstrap interval carries their imprecision) and whose
+        // form can do what the fitted data's last octave shows; without
         // held-out data, the best diffusion-only one by AIC without warnings;
         // else the constant one
         let mut selection = None;
         if opts.select_by_prediction {
-            if let Some(h) = heldout(&sub, length_cm, &mut candidates, spec, &f.values) {
+            if let Some(mut h) = heldout(&sub, length_cm, &mut candidates, spec, &f.values) {
+                h.growth_at_end = kiln_fits::growth::growth_at_end(
+                    &data,
+                    Sampling::SliceAverages,
+                    kiln_fits::growth::DIAGNOSTIC_RESAMPLES,
+                    kiln_fits::uncertainty::BOOTSTRAP_SEED,
+                )
+                .map(|w| GrowthAtEnd {
+                    window_s: w.window_s,
+                    alpha: w.alpha,
+                    alpha_stderr: w.alpha_stderr,
+                    slower_than_normal: w.slower_than_normal(),
+                });
                 selection = Some(h);
             }
         }
-        let selected = if selection.is_some() {
-            candidates
-                .iter()
-                .filter(|c| !c.undetermined && c.heldout_rms.is_some())
-                .min_by(|a, b| a.heldout_rms.unwrap().total_cmp(&b.heldout_rms.unwrap()))
-                .map(|c| c.name)
+        let mut warnings = f.warnings.clone();
+        let selected = if let Some(h) = &selection {
+            let best = |ok: &dyn Fn(&Candidate) -> bool| {
+                candidates
+                    .iter()
+                    .filter(|c| ok(c) && c.heldout_rms.is_some())
+                    .min_by(|a, b| a.heldout_rms.unwrap().total_cmp(&b.heldout_rms.unwrap()))
+                    .map(|c| c.name)
+            };
+            best(&|c| may_predict(h, c)).or_else(|| {
+                // no form that can slow a step ran as fitted: the best of the
+                // rest, said to be what it is
+                let other = best(&|c| !c.undetermined);
+                if let (Some(name), Some(g)) = (
+                    other,
+                    h.growth_at_end.filter(|g| g.slower_than_normal),
+                ) {
+                    warnings.push(format!(
+                        "the interface grows more slowly than normal diffusion on {} to {} s (alpha = {:.2} +- {:.2}), which the prediction's {name} cannot do for a step, and no candidate that can ran as fitted: its prediction overstates the mixing",
+                        g.window_s.0, g.window_s.1, g.alpha, g.alpha_stderr
+                    ));
+                }
+                other
+            })
         } else {
             candidates
                 .iter()
@@ -600,6 +690,7 @@ impl ReducedModel {
                 fitted_to_s: None,
                 predicted_to_s: None,
                 origins_s: vec![],
+                growth_at_end: None,
             });
         }
         Ok(ReducedModel {
@@ -618,11 +709,22 @@ impl ReducedModel {
             ),
             data_profiles: sub.times_s.len(),
             rms_residual: (f.rss / f.points.max(1) as f64).sqrt(),
-            warnings: f.warnings.clone(),
+            warnings,
             candidates,
             selected,
             selection,
         })
+    }
+
+    /// Whether the candidate may be chosen to predict (or stand as a rival
+    /// of the chosen one): it runs as fitted and, where the fitted data's
+    /// last octave grows more slowly than normal diffusion, its form can
+    /// slow a step. Files without a `selection` allow every determined one.
+    pub fn may_predict(&self, c: &Candidate) -> bool {
+        match &self.selection {
+            Some(s) => may_predict(s, c),
+            None => !c.undetermined,
+        }
     }
 
     /// A candidate's held-out score (`heldout_rms`), None where it was not
@@ -979,6 +1081,7 @@ fn heldout(
         fitted_to_s: None,
         predicted_to_s: Some(t_end),
         origins_s: cuts.iter().map(|c| c.t1_s).collect(),
+        growth_at_end: None,
     })
 }
 
@@ -1079,6 +1182,19 @@ mod tests {
             "{}",
             s.words()
         );
+        // normal diffusion's last octave grows as it should: nothing is
+        // left out
+        let g = s.growth_at_end.unwrap();
+        assert_eq!(g.window_s, (5.0, 10.0));
+        assert!(
+            !g.slower_than_normal && (g.alpha - 1.0).abs() < 1e-3,
+            "{g:?}"
+        );
+        assert!(
+            s.words().contains("every form may be chosen"),
+            "{}",
+            s.words()
+        );
         for c in &m.candidates {
             let e = &c.heldout_by_origin;
             assert_eq!(e.len(), 4, "{}", c.name);
@@ -1090,6 +1206,69 @@ mod tests {
         let constant = &m.candidates[0];
         assert!(constant.heldout_rms.unwrap() < 1e-3, "{constant:?}");
         assert_eq!(m.selected, CandidateName::Constant);
+    }
+
+    #[test]
+    fn an_interface_that_slows_leaves_out_the_forms_that_cannot_and_says_so_if_none_is_left() {
+        // the exact step solution on the clock tau = t_c (1 - exp(-t / t_c)):
+        // alpha near 0.46 on 10-20 s, which no D(C) can give a step
+        let s = StepSolution::paper(0.07, 3e-6).unwrap();
+        let times_s: Vec<f64> = (0..=40).map(|k| 0.5 * k as f64).collect();
+        let p = Profiles {
+            c: times_s
+                .iter()
+                .map(|&t| {
+                    s.slice_averages(14, 10.0 * (1.0 - (-t / 10.0).exp()), 1e-12)
+                        .unwrap()
+                })
+                .collect(),
+            z_cm: (0..14).map(|j| -3.25 + 0.5 * j as f64).collect(),
+            times_s,
+        };
+        let opts = FitOptions {
+            bootstrap: 0,
+            drift_candidates: false,
+            select_by_prediction: true,
+        };
+        let m = ReducedModel::fit(&p, 7.0, None, opts).unwrap();
+        let sel = m.selection.as_ref().unwrap();
+        let g = sel.growth_at_end.unwrap();
+        assert!(g.slower_than_normal, "{g:?}");
+        assert!(
+            sel.words().contains("they are not chosen"),
+            "{}",
+            sel.words()
+        );
+        for c in &m.candidates {
+            assert!(!m.may_predict(c), "{}", c.name);
+        }
+        // only diffusion-only candidates were fitted: one still predicts,
+        // with a warning that it cannot slow down
+        assert!(!m.selected.can_slow_a_step());
+        assert!(
+            m.warnings
+                .iter()
+                .any(|w| w.contains("cannot do for a step")),
+            "{:?}",
+            m.warnings
+        );
+    }
+
+    #[test]
+    fn only_forms_with_a_drift_can_slow_a_step() {
+        let slow: Vec<CandidateName> = CandidateName::ALL
+            .into_iter()
+            .filter(|c| c.can_slow_a_step())
+            .collect();
+        assert_eq!(
+            slow,
+            [
+                CandidateName::ConstantExchange,
+                CandidateName::ConstantAdvective,
+                CandidateName::ConstantBuildingExchange,
+                CandidateName::TwoCompartment
+            ]
+        );
     }
 
     #[test]

@@ -60,7 +60,7 @@ pub fn rivals(m: &ReducedModel, pr: &Prediction, until_s: f64) -> Result<Option<
     for c in m
         .candidates
         .iter()
-        .filter(|c| c.name != m.selected && !c.undetermined)
+        .filter(|c| c.name != m.selected && m.may_predict(c))
     {
         let Some(r) = c
             .heldout_rms

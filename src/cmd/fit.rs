@@ -218,6 +218,18 @@ pub fn run(a: &Args) -> CmdResult {
             out.join(kiln_pipeline::run_dir::file::MODEL).display(),
             out.join(kiln_pipeline::run_dir::file::MODEL).display()
         );
+        eprintln!("kiln fit: {}", f.model.summary()[1]);
+        // what the choice itself found (the method's own warnings are in
+        // the report below)
+        let text = report.text().join("\n");
+        for w in f
+            .model
+            .warnings
+            .iter()
+            .filter(|w| !text.contains(w.as_str()))
+        {
+            eprintln!("kiln fit: warning: {w}");
+        }
     }
     if a.json {
         let j = serde_json::to_string(&report)
