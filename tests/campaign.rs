@@ -260,3 +260,39 @@ fn bad_campaign_folders_exit_with_2_and_name_what_is_wrong() {
     assert!(err.contains("an extension other than .json"), "{err}");
     assert!(!out.exists());
 }
+
+/// Regression: `kiln sweep --collect` on the Omega trend said "the data
+/// support the quadratic" (AIC against Hogg's line through the origin)
+/// for a quadratic that curves down, where the paper's claim is a
+/// super-linear D(Omega) and `kiln criteria` finds the line a + b Omega
+/// best. The summary compares all three and gives the curvature's sign.
+#[test]
+fn the_omega_trend_names_the_best_of_three_curves_and_the_quadratics_curvature() {
+    let dir = tmp("omega");
+    let o = Command::new("cp")
+        .arg("-r")
+        .arg(Path::new(ROOT).join("results/paper_trends/omega"))
+        .arg(&dir)
+        .status()
+        .unwrap();
+    assert!(o.success());
+    let o = kiln()
+        .args(["sweep", "--collect"])
+        .arg(dir.join("omega"))
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let text = String::from_utf8_lossy(&o.stdout);
+    let aic = text.lines().find(|l| l.contains("AIC:")).unwrap();
+    assert!(
+        aic.contains("line through the origin")
+            && aic.contains(", line ")
+            && aic.contains("quadratic"),
+        "{aic}"
+    );
+    assert!(
+        aic.contains("the data support the line D = a + b Omega"),
+        "{aic}"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -414,14 +414,29 @@ pub fn gather(dir: &Path) -> Result<Gathered> {
         if let Some(q) = &tf.quadratic {
             if sw.parameter == Parameter::OmegaRpm {
                 if let Some(h) = &tf.through_origin {
-                    let best = if h.aic <= q.aic {
-                        "Hogg's line through the origin"
+                    // the paper's claim is a super-linear D(Omega): the
+                    // quadratic's preference says nothing without the sign
+                    // of its curvature
+                    let line = tf.line.as_ref().map_or(f64::INFINITY, |l| l.aic);
+                    let best = if q.aic < h.aic.min(line) {
+                        format!(
+                            "the quadratic, curvature {:.2e} +- {:.1e} ({})",
+                            q.values[2],
+                            q.stderr[2],
+                            if q.values[2] > 0.0 {
+                                "convex: D grows faster than linearly"
+                            } else {
+                                "concave: D grows more slowly than linearly"
+                            }
+                        )
+                    } else if line < h.aic {
+                        "the line D = a + b Omega".to_string()
                     } else {
-                        "the quadratic"
+                        "Hogg's line through the origin".to_string()
                     };
                     summary.push(format!(
-                        "AIC: line through the origin {:.2}, quadratic {:.2}: the data support {best}",
-                        h.aic, q.aic
+                        "AIC: line through the origin {:.2}, line {:.2}, quadratic {:.2}: the data support {best}",
+                        h.aic, line, q.aic
                     ));
                 }
             }
