@@ -20,6 +20,11 @@ fn tmp(name: &str) -> PathBuf {
 /// at 14 slice centres of a 7 cm drum, every 0.5 s to 20 s, six decimals,
 /// rows in slice-major order.
 fn foreign_csv(dir: &std::path::Path) -> PathBuf {
+    foreign_csv_from(dir, "mine.csv", 0.0, 20.0)
+}
+
+/// [`foreign_csv`] with the step at `z_step_cm`, to `t_end_s`.
+fn foreign_csv_from(dir: &std::path::Path, name: &str, z_step_cm: f64, t_end_s: f64) -> PathBuf {
     let erfc = |x: f64| {
         // Abramowitz & Stegun 7.1.26 (|error| < 1.5e-7): another program's erf
         let t = 1.0 / (1.0 + 0.3275911 * x.abs());
@@ -36,23 +41,37 @@ fn foreign_csv(dir: &std::path::Path) -> PathBuf {
     let mut s = String::from("t_s,z_cm,c\n");
     for k in 0..14 {
         let z = -3.25 + 0.5 * k as f64;
-        for i in 0..=40 {
+        for i in 0..=(2.0 * t_end_s).round() as usize {
             let t = 0.5 * i as f64;
             let c = if t == 0.0 {
-                if z < 0.0 {
+                if z < z_step_cm {
                     1.0
                 } else {
                     0.0
                 }
             } else {
-                0.5 * erfc(z / (2.0 * (0.03 * t).sqrt()))
+                0.5 * erfc((z - z_step_cm) / (2.0 * (0.03 * t).sqrt()))
             };
             s.push_str(&format!("{t:.6},{z:.6},{c:.6}\n"));
         }
     }
-    let p = dir.join("mine.csv");
+    let p = dir.join(name);
     std::fs::write(&p, s).unwrap();
     p
+}
+
+/// `kiln fit CSV FLAGS --out OUT`, which must succeed: its report.
+fn fit_out(csv: &std::path::Path, flags: &[&str], out: &std::path::Path) -> String {
+    let o = kiln()
+        .arg("fit")
+        .arg(csv)
+        .args(flags)
+        .arg("--out")
+        .arg(out)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    String::from_utf8_lossy(&o.stdout).into_owned()
 }
 
 #[test]
@@ -60,15 +79,7 @@ fn a_foreign_csv_goes_through_fit_out_and_predict() {
     let dir = tmp("foreign");
     let csv = foreign_csv(&dir);
     let fit = dir.join("fit");
-    let o = kiln()
-        .arg("fit")
-        .arg(&csv)
-        .args(["--method", "series", "--out"])
-        .arg(&fit)
-        .output()
-        .unwrap();
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let text = String::from_utf8_lossy(&o.stdout);
+    let text = fit_out(&csv, &["--method", "series"], &fit);
     // the diagnostics come unasked: normal growth, no window dependence
     assert!(text.contains("growth sigma^2 ~ t^alpha"), "{text}");
     assert!(text.contains("does not depend on the window"), "{text}");
@@ -380,12 +391,13 @@ fn out_fits_the_window_with_every_method() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
-/// Regression: a field with the species on the right (z mirrored), or
-/// with the step off the middle, was fitted to kiln's step at the middle
-/// without a word (`kiln fit` gave D = inf or a D three times the field's).
-/// Now: exit 2, the cause and the fix named, nothing written.
+/// Regression: a field with the species on the right (z mirrored) was
+/// fitted to kiln's step with the species on the left without a word
+/// (`kiln fit` gave D = inf). Now: exit 2, the cause and the fix named,
+/// nothing written. (A step off the middle is placed by the first
+/// profile's mass: `a_step_off_the_middle_goes_through_fit_predict_and_against`.)
 #[test]
-fn a_mirrored_or_off_centre_step_is_refused_and_named() {
+fn a_mirrored_step_is_refused_and_named() {
     let dir = tmp("layout");
     let mine = std::fs::read_to_string(foreign_csv(&dir)).unwrap();
     let rewrite = |name: &str, f: &dyn Fn(f64, f64, f64) -> (f64, f64)| {
@@ -401,15 +413,7 @@ fn a_mirrored_or_off_centre_step_is_refused_and_named() {
     };
     let mirrored = rewrite("mirrored.csv", &|_, z, c| (-z, c));
     let other = rewrite("other_species.csv", &|_, z, c| (z, 1.0 - c));
-    // the species on the left fills one slice less: the step at z = -0.5 cm
-    let off = rewrite("off_centre.csv", &|_, z, c| {
-        (z, if z < -0.5 { c } else { 0.0 })
-    });
-    for (p, needle) in [
-        (&mirrored, "on the right"),
-        (&other, "on the right"),
-        (&off, "not at z = 0"),
-    ] {
+    for (p, needle) in [(&mirrored, "on the right"), (&other, "on the right")] {
         let out = dir.join("fit");
         let o = kiln()
             .arg("fit")
@@ -423,4 +427,70 @@ fn a_mirrored_or_off_centre_step_is_refused_and_named() {
         assert!(e.contains(needle) && !e.contains("panicked"), "{p:?}: {e}");
         assert!(!out.exists(), "{p:?}: {out:?} left behind");
     }
+}
+
+/// Regression: data whose step lies off the middle (the species fills 5 of
+/// 14 slices, 36 % of the drum, as another program wrote it) were refused,
+/// and before that fitted to a step at the middle (D = 0.0089 with t0 = -17
+/// s for a field of 0.03). The first profile's mass places the step; the
+/// default method is then the series (the paper's norm needs the middle),
+/// and fit --out, predict and --against take the step from model.json.
+#[test]
+fn a_step_off_the_middle_goes_through_fit_predict_and_against() {
+    let dir = tmp("off_centre");
+    // to 10 s: the step 2.5 cm from the nearer end cap, barely felt
+    let csv = foreign_csv_from(&dir, "off_centre.csv", -1.0, 10.0);
+    let fit = dir.join("fit");
+    let text = fit_out(&csv, &["--sampling", "point-values"], &fit);
+    assert!(
+        text.contains("fills 35.7 % of the drum") && text.contains("z_cm = -1.000"),
+        "{text}"
+    );
+    assert!(text.contains("series method"), "{text}");
+    assert!(!fit.join("sigma.svg").exists());
+    let m: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(fit.join("model.json")).unwrap()).unwrap();
+    assert!(
+        (m["interface_cm"].as_f64().unwrap() + 1.0).abs() < 1e-12,
+        "{}",
+        m["interface_cm"]
+    );
+    // model.json's constant D is the FV fit's of slice averages to point values:
+    // a few per cent
+    let d = m["d_cm2_s"]["value"].as_f64().unwrap();
+    assert!((d / 0.03 - 1.0).abs() < 0.05, "{d}");
+    let judged = dir.join("judged");
+    let o = kiln()
+        .arg("predict")
+        .arg(fit.join("model.json"))
+        .args(["--candidate", "constant", "--against"])
+        .arg(&csv)
+        .arg("--out")
+        .arg(&judged)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let j: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(judged.join("predict.json")).unwrap())
+            .unwrap();
+    // the prediction from the step at -1 cm follows the data; from the
+    // middle it would miss by the width of two slices
+    let rows = kiln_pde::file::Profiles::read(&judged.join("prediction.csv")).unwrap();
+    let data = kiln_pde::file::Profiles::read(&csv).unwrap();
+    let k = rows.times_s.iter().position(|&t| t == 10.0).unwrap();
+    let rms = (rows.c[k]
+        .iter()
+        .zip(&data.c[20])
+        .map(|(a, b)| (a - b) * (a - b))
+        .sum::<f64>()
+        / 14.0)
+        .sqrt();
+    assert!(rms < 0.02, "RMS at 10 s {rms}: {}", j["against"]);
+    // mixing: 1 - std(C)/std(C(0)) about the fill's own std, sqrt(f (1 - f))
+    let first = &rows.c[0];
+    let mean = first.iter().sum::<f64>() / 14.0;
+    assert!((mean - 5.0 / 14.0).abs() < 1e-9, "{mean}");
+    let mix0 = j["times"][0]["mixing_index"].as_f64().unwrap();
+    assert!(mix0.abs() < 1e-9, "mixing index at t = 0: {mix0}");
+    let _ = std::fs::remove_dir_all(&dir);
 }

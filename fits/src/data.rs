@@ -9,6 +9,10 @@ use crate::error::{FitError, Result};
 pub struct SliceData {
     /// Cylinder length in m.
     pub length_m: f64,
+    /// Where the initial step lies, m (z = 0 the middle): the species that
+    /// `c` counts fills `[-L/2, interface_m]` at t = 0 (see
+    /// [`SliceData::from_profiles`]).
+    pub interface_m: f64,
     /// Times in s, increasing.
     pub times_s: Vec<f64>,
     /// Slice averages, one vector per time.
@@ -64,53 +68,62 @@ impl SliceData {
                 "every value is the same: a constant field carries no information on D".into(),
             ));
         }
-        step_layout(p)?;
+        let interface_m = initial_interface(p, length_cm * 1e-2)?;
         Ok(SliceData {
             length_m: length_cm * 1e-2,
+            interface_m,
             times_s: p.times_s.clone(),
             c: p.c.clone(),
         })
     }
 }
 
-/// How far the first profile's mean of c over the slices may stray from
-/// 1/2: a twentieth of the length in the position of the step that holds
-/// it (0.7 of a slice of 14). A DEM's first profile strays by 0.003, its
-/// later ones by up to 0.03 as the bed's packing changes.
-pub const STEP_MEAN_TOLERANCE: f64 = 0.05;
+/// How far, in slice widths, the step that the first profile's mass puts
+/// may lie from the middle or from a slice face and still be taken to lie
+/// there: a DEM's first profile holds 0.03 to 0.05 of a slice more or less
+/// than its step at the middle (the packing of the bed), and a step placed
+/// at the middle or at a face must be fitted there, not a few hundredths
+/// of a slice off it.
+pub const FACE_TOLERANCE_SLICES: f64 = 0.1;
 
-/// Every model of kiln starts from a step at the middle, the species that
-/// `c` counts on the left (z < 0): `c = 1` for `z < 0`, `0` beyond, so that
-/// the mean of c over the slices is 1/2 at every time (mass is conserved
-/// between closed end caps; the first profile's mean is checked, since it
-/// strays least). Data whose mean says the step lies elsewhere,
-/// or whose first profile holds the species on the right, would be fitted
-/// to a wrong initial state without a sign: they are errors that say what
-/// the data hold.
-fn step_layout(p: &Profiles) -> Result<()> {
+/// Every model of kiln starts from a step, the species that `c` counts on
+/// the left: `c = 1` for `z < z_s`, `0` beyond. Mass is conserved between
+/// closed end caps, so the first profile's mass places the step:
+/// `z_s = -L/2 + L mean(c)` (the mean over the slices), taken to lie at
+/// the middle, or else on the nearest slice face, when within
+/// [`FACE_TOLERANCE_SLICES`] of it. A
+/// first profile with the species on the right, or with a step within a
+/// slice of an end, would be fitted to a wrong or empty initial state:
+/// they are errors that say what the data hold.
+fn initial_interface(p: &Profiles, length_m: f64) -> Result<f64> {
     let n = p.z_cm.len();
     let first = &p.c[0];
     let mean = first.iter().sum::<f64>() / n as f64;
     let half = n / 2;
     let left = first[..half].iter().sum::<f64>() / half as f64;
     let right = first[n - half..].iter().sum::<f64>() / half as f64;
-    if right > left + STEP_MEAN_TOLERANCE {
+    if right > left + 0.05 {
         return Err(FitError::Data(format!(
             "the first profile (t_s = {}) holds the species that c counts on the right: mean c {left:.3} for z < 0 and {right:.3} for z > 0; kiln's models start with it on the left: write -z_cm for z_cm (a mirror), or 1 - c for c (the other species)",
             p.times_s[0]
         )));
     }
-    if (mean - 0.5).abs() > STEP_MEAN_TOLERANCE {
-        let span = p.z_cm[n - 1] - p.z_cm[0];
-        let length = span * n as f64 / (n - 1) as f64;
+    // in slices from the left end: the middle (a slice's centre for an odd
+    // number), then the nearest face
+    let filled = mean * n as f64;
+    let filled = [0.5 * n as f64, filled.round()]
+        .into_iter()
+        .find(|x| (filled - x).abs() <= FACE_TOLERANCE_SLICES)
+        .unwrap_or(filled);
+    if !(1.0..=(n - 1) as f64).contains(&filled) {
         return Err(FitError::Data(format!(
-            "the first profile (t_s = {}) has a mean of c over the slices of {mean:.3}, where a step at the middle holds 0.5 (allowed 0.5 +- {STEP_MEAN_TOLERANCE}): the species that c counts fills {:.1} % of the length, so the initial interface lies near z_cm = {:.2}, not at z = 0; kiln's models start from a step at the middle of the slices (a different fill of the two species is not supported yet)",
+            "the first profile (t_s = {}) has a mean of c over the slices of {mean:.3}: the species that c counts fills {:.1} % of the length, a step within one slice of an end; allowed a mean from 1/{n} to {}/{n} (the step at least one slice from either end)",
             p.times_s[0],
             100.0 * mean,
-            p.z_cm[0] - 0.5 * span / (n - 1) as f64 + mean * length
+            n - 1
         )));
     }
-    Ok(())
+    Ok(length_m * (filled / n as f64 - 0.5))
 }
 
 /// The decimal exponent and the number of mantissa decimals of `x` in its
@@ -217,25 +230,33 @@ mod tests {
     /// Regression: data with the species on the right, or with the step
     /// off the middle (a fill of 36 % of it), were fitted to a step at the
     /// middle with the species on the left: D = inf or 0.092 cm^2/s for a
-    /// field of 0.03, with no word of the cause.
+    /// field of 0.03, with no word of the cause. The first is an error; the
+    /// second's step is placed by the first profile's mass.
     #[test]
-    fn a_step_on_the_right_or_off_the_middle_is_an_error_that_says_so() {
+    fn a_step_on_the_right_is_an_error_and_one_off_the_middle_is_placed_by_its_mass() {
         let z = vec![-1.5, -0.5, 0.5, 1.5];
-        let err = |c: Vec<Vec<f64>>| {
-            SliceData::from_profiles(&profiles(z.clone(), c), None)
-                .unwrap_err()
-                .to_string()
-        };
-        let e = err(vec![vec![0.0, 0.0, 1.0, 1.0], vec![0.0, 0.3, 0.7, 1.0]]);
+        let data = |c: Vec<Vec<f64>>| SliceData::from_profiles(&profiles(z.clone(), c), None);
+        let e = data(vec![vec![0.0, 0.0, 1.0, 1.0], vec![0.0, 0.3, 0.7, 1.0]])
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("on the right") && e.contains("-z_cm"), "{e}");
-        let e = err(vec![vec![1.0, 0.0, 0.0, 0.0], vec![0.8, 0.2, 0.0, 0.0]]);
+        // one slice of four filled: the step at z = -1 cm
+        let d = data(vec![vec![1.0, 0.0, 0.0, 0.0], vec![0.8, 0.2, 0.0, 0.0]]).unwrap();
+        assert!((d.interface_m + 0.01).abs() < 1e-15, "{}", d.interface_m);
+        // a step inside a slice, from its mass: 1.6 slices
+        let d = data(vec![vec![1.0, 0.6, 0.0, 0.0], vec![0.8, 0.6, 0.2, 0.0]]).unwrap();
+        assert!((d.interface_m + 0.004).abs() < 1e-12, "{}", d.interface_m);
+        // a DEM's stray of the mean stays at the middle
+        let d = data(vec![vec![0.95, 0.95, 0.05, 0.0], vec![0.9, 0.5, 0.3, 0.1]]).unwrap();
+        assert_eq!(d.interface_m, 0.0);
+        // a step within a slice of an end holds (nearly) nothing to mix
+        let e = data(vec![vec![0.5, 0.0, 0.0, 0.0], vec![0.3, 0.2, 0.0, 0.0]])
+            .unwrap_err()
+            .to_string();
         assert!(
-            e.contains("mean of c over the slices of 0.250") && e.contains("z_cm = -1.00"),
+            e.contains("mean of c over the slices of 0.125") && e.contains("from 1/4 to 3/4"),
             "{e}"
         );
-        // a DEM's stray of the mean is not
-        let ok = vec![vec![0.95, 0.95, 0.0, 0.0], vec![0.9, 0.5, 0.3, 0.1]];
-        assert!(SliceData::from_profiles(&profiles(z.clone(), ok), None).is_ok());
     }
 
     #[test]

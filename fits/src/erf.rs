@@ -53,7 +53,7 @@ pub fn fit(
         }
         let n = sel.len() * slices;
         let est = gauss_newton::fit("d_cm2_s", n, d_start, |d| {
-            let ex = StepSolution::paper(l, d)?;
+            let ex = StepSolution::new(l, d, data.interface_m)?;
             let (mut rss, mut jtr, mut jtj) = (0.0, 0.0, 0.0);
             for &k in &sel {
                 let t = data.times_s[k];
@@ -86,7 +86,7 @@ pub fn fit(
     let (mut est, mut n) = run(d_start_m2_s, t_cut)?;
     if automatic {
         for _ in 0..20 {
-            let ex = StepSolution::paper(l, est.value)?;
+            let ex = StepSolution::new(l, est.value, data.interface_m)?;
             let new_cut = data
                 .times_s
                 .iter()
@@ -119,6 +119,7 @@ mod tests {
         let times: Vec<f64> = (0..=100).map(|k| 0.5 * k as f64).collect();
         let data = SliceData {
             length_m: 0.07,
+            interface_m: 0.0,
             times_s: times.clone(),
             c: times
                 .iter()

@@ -529,7 +529,9 @@ impl<'a> Problem<'a> {
         let m = Model {
             diffusion,
             drift,
-            initial: Initial::Step { interface_m: 0.0 },
+            initial: Initial::Step {
+                interface_m: self.data.interface_m,
+            },
             ..Model::paper(self.data.length_m, 1e-6)
         };
         (m, t0)
@@ -546,7 +548,7 @@ impl<'a> Problem<'a> {
             exchange_per_s: v(1),
             bias: v(2),
             core_fraction: v(3),
-            interface_m: 0.0,
+            interface_m: self.data.interface_m,
         }
     }
 
@@ -700,12 +702,14 @@ pub fn parameters(spec: &FvSpec) -> Result<Vec<FvParameter>> {
 /// Predicted slice values (averages or centre values as `spec.sampling`
 /// says) of the model `spec` with parameters `values` (SI, in the order of
 /// [`FvFit::parameters`]) at the data times `times_s` (the model runs
-/// from the step at t0 when t0 is fitted): kiln-pde's TR-BDF2 with adaptive
-/// steps on `spec.cells` cells, the same solve the fit used.
+/// from the step at `interface_m` at t0 when t0 is fitted): kiln-pde's
+/// TR-BDF2 with adaptive steps on `spec.cells` cells, the same solve the
+/// fit used.
 pub fn predict(
     spec: FvSpec,
     values: &[f64],
     length_m: f64,
+    interface_m: f64,
     slices: usize,
     times_s: &[f64],
 ) -> Result<Vec<Vec<f64>>> {
@@ -731,6 +735,7 @@ pub fn predict(
     }
     let data = SliceData {
         length_m,
+        interface_m,
         times_s: times_s.to_vec(),
         c: vec![vec![0.0; slices]; times_s.len()],
     };
@@ -1093,6 +1098,7 @@ mod tests {
         let c = noisy_slices(&sol, 0.003, 0x9e37_79b9_7f4a_7c15);
         let data = SliceData {
             length_m: 0.07,
+            interface_m: 0.0,
             times_s: times,
             c,
         };
@@ -1158,6 +1164,7 @@ mod tests {
             let c = noisy_slices(&sol, 0.005, 0x2545_f491_4f6c_dd1d);
             SliceData {
                 length_m: 0.07,
+                interface_m: 0.0,
                 times_s: times,
                 c,
             }
@@ -1223,6 +1230,7 @@ mod tests {
             .collect();
         let data = SliceData {
             length_m: 0.07,
+            interface_m: 0.0,
             times_s: times,
             c,
         };
@@ -1261,14 +1269,14 @@ mod tests {
         .unwrap();
         assert!(g.aic > f.aic && g.bic > f.bic);
         // `predict` with the fitted values is the fit's own model: data minus residuals
-        let pr = predict(spec, &f.values, 0.07, 14, &data.times_s).unwrap();
+        let pr = predict(spec, &f.values, 0.07, 0.0, 14, &data.times_s).unwrap();
         for ((p, r), c) in pr.iter().zip(&f.residuals).zip(&data.c) {
             for j in 0..14 {
                 assert!((p[j] + r[j] - c[j]).abs() < 1e-12);
             }
         }
-        assert!(predict(spec, &f.values[..2], 0.07, 14, &data.times_s).is_err());
-        assert!(predict(spec, &[-1.0, 0.04, 0.03, 0.7], 0.07, 14, &data.times_s).is_err());
+        assert!(predict(spec, &f.values[..2], 0.07, 0.0, 14, &data.times_s).is_err());
+        assert!(predict(spec, &[-1.0, 0.04, 0.03, 0.7], 0.07, 0.0, 14, &data.times_s).is_err());
     }
 
     #[test]
@@ -1322,6 +1330,7 @@ mod tests {
             .collect();
         SliceData {
             length_m: 0.07,
+            interface_m: 0.0,
             times_s: times.to_vec(),
             c,
         }
@@ -1480,6 +1489,7 @@ mod tests {
             .collect();
         let data = SliceData {
             length_m: 0.07,
+            interface_m: 0.0,
             times_s: times,
             c,
         };

@@ -2,8 +2,9 @@
 //! how far a constant D depends on the fit window.
 //!
 //! **Width.** The mass of small particles that has crossed the initial
-//! interface at z = 0, `M(t) = int_0^{L/2} C dz` (small particles start on
-//! the left; slice averages give the integral exactly), is mapped to the
+//! interface at `z_s` (z = 0 for the paper's half fill), `M(t) =
+//! int_{z_s}^{L/2} C dz` (small particles start on the left; slice
+//! averages give the integral exactly), is mapped to the
 //! time-like variable `tau = D t` of the finite-cylinder step solution with
 //! the same crossed mass, `M_exact(tau) = M(t)`, and `sigma^2 = 2 tau`. For
 //! normal diffusion with constant D, `tau = D t` exactly at every time, end
@@ -38,51 +39,79 @@ use crate::linreg;
 use crate::norm::Sampling;
 use crate::uncertainty::block_bootstrap_params;
 
-/// The crossed mass `M(t) = int_0^{L/2} C dz` per profile, m (a slice that
-/// straddles z = 0 counts with its part on the right).
+/// The crossed mass `M(t) = int_{z_s}^{L/2} C dz` per profile, m, about
+/// the initial step `z_s = data.interface_m`: each slice's value times
+/// its length right of z_s (exact for slice averages when z_s is a face).
 pub fn crossed_mass(data: &SliceData) -> Vec<f64> {
-    let n = data.c.first().map_or(0, Vec::len);
-    let h = data.length_m / n.max(1) as f64;
     data.c
         .iter()
-        .map(|row| {
-            row.iter()
-                .enumerate()
-                .map(|(k, &c)| {
-                    let (a, b) = (
-                        -0.5 * data.length_m + k as f64 * h,
-                        -0.5 * data.length_m + (k + 1) as f64 * h,
-                    );
-                    c * (b.max(0.0) - a.max(0.0))
-                })
-                .sum()
-        })
+        .map(|row| mass_right_of(row, data.length_m, data.interface_m))
         .collect()
 }
 
-/// The crossed mass of the exact step solution `s` (D = 1) at `tau = D t`:
-/// `(L/2)` times the right half's average.
-fn exact_mass(s: &StepSolution, length_m: f64, tau: f64) -> Result<f64> {
-    Ok(0.5 * length_m * s.slice_averages(2, tau, 1e-13)?[1])
+/// `sum_k c_k |[a_k, b_k] right of z_s|` over the slices `[a_k, b_k]` of
+/// a drum of length `length_m`.
+fn mass_right_of(row: &[f64], length_m: f64, zs: f64) -> f64 {
+    let h = length_m / row.len().max(1) as f64;
+    row.iter()
+        .enumerate()
+        .map(|(k, &c)| {
+            let (a, b) = (
+                -0.5 * length_m + k as f64 * h,
+                -0.5 * length_m + (k + 1) as f64 * h,
+            );
+            c * (b.max(zs) - a.max(zs))
+        })
+        .sum()
 }
 
-/// `tau = D t` of the finite-cylinder step solution whose crossed mass is
-/// `m` (None when `m` is outside `(0, L/4)`, the unmixed and the mixed
-/// ends, within 1e-9 L).
-pub fn equivalent_tau(length_m: f64, m: f64) -> Result<Option<f64>> {
-    let full = 0.25 * length_m;
-    if !(m > 1e-9 * length_m && m < full - 1e-9 * length_m) {
+/// The crossed mass of the exact step solution `s` (D = 1) at `tau = D t`,
+/// sampled as the data are (`slices` slice averages or centre values) and
+/// summed as [`crossed_mass`] sums them: the same sum of normal diffusion
+/// gives `tau = D t` whatever the sampling (point values at slice centres
+/// miss a front narrower than a slice, and a slice straddling z_s is not
+/// split by its average).
+fn exact_mass(s: &StepSolution, slices: usize, sampling: Sampling, tau: f64) -> Result<f64> {
+    let row = match sampling {
+        Sampling::SliceAverages => s.slice_averages(slices, tau, 1e-13)?,
+        Sampling::PointValues => kiln_pde::grid::slice_centres(s.length_m, slices)
+            .iter()
+            .map(|&z| s.point(z, tau, 1e-13))
+            .collect(),
+    };
+    Ok(mass_right_of(&row, s.length_m, s.interface_m))
+}
+
+/// `tau = D t` of the finite-cylinder step solution from `interface_m`
+/// whose crossed mass, sampled on `slices` slices as `sampling` says, is
+/// `m` (None when `m` is outside `(0, M_mixed)`, the unmixed and the mixed
+/// ends, within 1e-9 L; `M_mixed` the mixed state's, `(L/2 - z_s) (z_s +
+/// L/2) / L` for a step on a face, L/4 for the half fill).
+pub fn equivalent_tau(
+    length_m: f64,
+    interface_m: f64,
+    slices: usize,
+    sampling: Sampling,
+    m: f64,
+) -> Result<Option<f64>> {
+    let s = StepSolution::new(length_m, 1.0, interface_m)?;
+    let fill = 0.5 + interface_m / length_m;
+    let (unmixed, mixed) = (
+        exact_mass(&s, slices, sampling, 0.0)?,
+        mass_right_of(&vec![fill; slices.max(1)], length_m, interface_m),
+    );
+    if !(m > unmixed + 1e-9 * length_m && m < mixed - 1e-9 * length_m) {
         return Ok(None);
     }
-    // M(tau) increases from 0 to L/4: bisection in ln tau
-    let s = StepSolution::paper(length_m, 1.0)?;
+    // M(tau) increases from the step's to the mixed state's: bisection in
+    // ln tau
     let (mut lo, mut hi) = (
         (1e-16 * length_m * length_m).ln(),
         (1e3 * length_m * length_m).ln(),
     );
     for _ in 0..200 {
         let mid = 0.5 * (lo + hi);
-        if exact_mass(&s, length_m, mid.exp())? < m {
+        if exact_mass(&s, slices, sampling, mid.exp())? < m {
             lo = mid;
         } else {
             hi = mid;
@@ -103,13 +132,17 @@ pub struct Width {
     pub sigma2_m2: Vec<f64>,
 }
 
-/// The width of every profile with `t > 0` whose crossed mass defines one.
-pub fn width(data: &SliceData) -> Result<Width> {
+/// The width of every profile with `t > 0` whose crossed mass defines one,
+/// the data sampled as `sampling` says.
+pub fn width(data: &SliceData, sampling: Sampling) -> Result<Width> {
     let m = crossed_mass(data);
+    let slices = data.c.first().map_or(0, Vec::len);
     let (mut times_s, mut sigma2_m2) = (vec![], vec![]);
     for (&t, &mk) in data.times_s.iter().zip(&m) {
         if t > 0.0 {
-            if let Some(tau) = equivalent_tau(data.length_m, mk)? {
+            if let Some(tau) =
+                equivalent_tau(data.length_m, data.interface_m, slices, sampling, mk)?
+            {
                 times_s.push(t);
                 sigma2_m2.push(2.0 * tau);
             }
@@ -171,12 +204,13 @@ impl WindowGrowth {
 /// `block` profiles; 0 resamples: the lines' own errors).
 pub fn growth_on_windows(
     data: &SliceData,
+    sampling: Sampling,
     windows_s: &[(f64, f64)],
     block: usize,
     resamples: usize,
     seed: u64,
 ) -> Result<Vec<WindowGrowth>> {
-    let w = width(data)?;
+    let w = width(data, sampling)?;
     // a resample holds profiles of the data: their widths are looked up
     let sigma2_at = |t: f64| -> Option<f64> {
         w.times_s
@@ -390,6 +424,7 @@ pub fn window_stability(
             .collect();
         let sub = SliceData {
             length_m: data.length_m,
+            interface_m: data.interface_m,
             times_s: keep
                 .iter()
                 .map(|&k| (data.times_s[k] - t0_s).max(0.0))
@@ -482,8 +517,15 @@ pub fn growth(
         .and_then(|f| crate::series::residuals(data, sampling, f.d_m2_s))
         .map(|r| crate::uncertainty::block_length(&r))
         .unwrap_or(1);
-    let g = growth_on_windows(data, &octave_windows(&data.times_s), block, resamples, seed)
-        .unwrap_or_default();
+    let g = growth_on_windows(
+        data,
+        sampling,
+        &octave_windows(&data.times_s),
+        block,
+        resamples,
+        seed,
+    )
+    .unwrap_or_default();
     (g, block)
 }
 
@@ -540,6 +582,7 @@ mod tests {
         let s = StepSolution::paper(0.07, d).unwrap();
         SliceData {
             length_m: 0.07,
+            interface_m: 0.0,
             times_s: times.to_vec(),
             c: times
                 .iter()
@@ -553,11 +596,19 @@ mod tests {
         let times: Vec<f64> = (0..=100).map(|k| 0.5 * k as f64).collect();
         let data = exact(2.2e-6, &times, 14);
         // tau = D t exactly, end caps included
-        let w = width(&data).unwrap();
+        let w = width(&data, Sampling::SliceAverages).unwrap();
         for (t, s2) in w.times_s.iter().zip(&w.sigma2_m2) {
             assert!((s2 / (2.0 * 2.2e-6 * t) - 1.0).abs() < 1e-6, "{t}: {s2}");
         }
-        let g = growth_on_windows(&data, &octave_windows(&times), 3, 0, 1).unwrap();
+        let g = growth_on_windows(
+            &data,
+            Sampling::SliceAverages,
+            &octave_windows(&times),
+            3,
+            0,
+            1,
+        )
+        .unwrap();
         assert_eq!(g.len(), 4);
         for x in &g {
             assert!((x.alpha - 1.0).abs() < 1e-6, "{x:?}");
@@ -601,10 +652,19 @@ mod tests {
         }
         let data = SliceData {
             length_m: 0.07,
+            interface_m: 0.0,
             times_s: times.clone(),
             c,
         };
-        let g = growth_on_windows(&data, &octave_windows(&times), 4, 64, 3).unwrap();
+        let g = growth_on_windows(
+            &data,
+            Sampling::SliceAverages,
+            &octave_windows(&times),
+            4,
+            64,
+            3,
+        )
+        .unwrap();
         let first = &g[0];
         let last = g.last().unwrap();
         assert!(first.alpha > 0.75 && last.alpha < 0.45, "{g:?}");
@@ -633,12 +693,14 @@ mod tests {
     fn the_crossed_mass_of_a_centred_slice_counts_its_right_half() {
         let data = SliceData {
             length_m: 0.03,
+            interface_m: 0.0,
             times_s: vec![1.0],
             c: vec![vec![1.0, 0.5, 0.0]],
         };
         assert!((crossed_mass(&data)[0] - 0.5 * 0.005).abs() < 1e-15);
-        assert_eq!(equivalent_tau(0.07, 0.0).unwrap(), None);
-        assert_eq!(equivalent_tau(0.07, 0.0175).unwrap(), None);
+        let avg = Sampling::SliceAverages;
+        assert_eq!(equivalent_tau(0.07, 0.0, 14, avg, 0.0).unwrap(), None);
+        assert_eq!(equivalent_tau(0.07, 0.0, 14, avg, 0.0175).unwrap(), None);
     }
 
     /// Regression: normal diffusion sampled once a second with noise of
@@ -696,6 +758,7 @@ mod tests {
         let s = StepSolution::paper(0.07, 3e-6).unwrap();
         let arrested = SliceData {
             length_m: 0.07,
+            interface_m: 0.0,
             times_s: times.clone(),
             c: times
                 .iter()
@@ -711,5 +774,42 @@ mod tests {
         // the window must be the last octave: too short data have none
         let short: Vec<f64> = vec![0.0, 1.0, 2.0];
         assert!(growth_at_end(&exact(3e-6, &short, 14), Sampling::SliceAverages, 0, 5).is_none());
+    }
+
+    /// Regression: point values at the slice centres (`kiln fit --sampling
+    /// point-values`) were mapped as slice averages: on exact erf data of D
+    /// = 0.03 cm^2/s every 0.5 s the flow seemed to start at t0 = 0.36 s
+    /// and the constant D fitted from t0 to depend on the window (2.4
+    /// standard errors), "a model with constant D does not describe these
+    /// data". The exact solution is now sampled as the data are.
+    #[test]
+    fn point_values_of_normal_diffusion_read_as_normal_diffusion() {
+        let s = StepSolution::paper(0.07, 3e-6).unwrap();
+        let centres = kiln_pde::grid::slice_centres(0.07, 14);
+        let times: Vec<f64> = (0..=40).map(|k| 0.5 * k as f64).collect();
+        let data = SliceData {
+            length_m: 0.07,
+            interface_m: 0.0,
+            times_s: times.clone(),
+            c: times
+                .iter()
+                .map(|&t| centres.iter().map(|&z| s.point(z, t, 1e-13)).collect())
+                .collect(),
+        };
+        let w = width(&data, Sampling::PointValues).unwrap();
+        for (t, s2) in w.times_s.iter().zip(&w.sigma2_m2) {
+            assert!((s2 / (2.0 * 3e-6 * t) - 1.0).abs() < 1e-6, "{t}: {s2}");
+        }
+        let d = diagnostics(&data, Sampling::PointValues, 32, 5);
+        assert_eq!(d.growth[0].t0_s, 0.0, "{:?}", d.growth[0]);
+        assert!(
+            d.growth.iter().all(|g| (g.alpha - 1.0).abs() < 1e-3),
+            "{:?}",
+            d.growth
+        );
+        assert!(!d.stability.unwrap().depends_on_window);
+        // read as slice averages the same data start late
+        let wrong = diagnostics(&data, Sampling::SliceAverages, 0, 5);
+        assert!(wrong.growth[0].t0_s > 0.1, "{:?}", wrong.growth[0]);
     }
 }

@@ -87,8 +87,16 @@ pub fn squared_norm_ratios(data: &SliceData) -> Vec<(f64, f64)> {
         .collect()
 }
 
-/// The norm fit of slice data.
+/// The norm fit of slice data. Eq. (sigma) and Eq. (short_t) are the
+/// paper's for its step at the middle; a step elsewhere is an error that
+/// names the methods that take it.
 pub fn fit(data: &SliceData, opts: &NormOptions) -> Result<NormFit> {
+    if data.interface_m != 0.0 {
+        return Err(FitError::Data(format!(
+            "the paper's norm method, ||A||^2 = int_(-L/2)^0 (C - 1/2)^2 dz, holds for a step at the middle; this step lies at z_cm = {:.3}: use --method series or fv",
+            data.interface_m * 1e2
+        )));
+    }
     fit_ratios(
         data.length_m,
         &squared_norm_ratios(data),
@@ -137,6 +145,7 @@ pub fn calibrated(data: &SliceData, f: &NormFit, sampling: Sampling) -> Result<(
         };
         let synth = SliceData {
             length_m: data.length_m,
+            interface_m: data.interface_m,
             times_s: data.times_s.clone(),
             c,
         };
@@ -348,6 +357,7 @@ mod tests {
         let ex = StepSolution::paper(0.07, d_cm2_s * 1e-4).unwrap();
         SliceData {
             length_m: 0.07,
+            interface_m: 0.0,
             times_s: times.to_vec(),
             c: times
                 .iter()

@@ -37,7 +37,7 @@ pub fn fit(data: &SliceData, sampling: Sampling, d_start_m2_s: f64) -> Result<Se
     let mut buf = vec![(0.0, 0.0); slices];
     let eval = |d: f64, buf: &mut [(f64, f64)]| -> Result<(f64, f64, f64)> {
         // (RSS, J^T r, J^T J) with J = dC/d(ln D) = D dC/dD
-        let ex = StepSolution::paper(data.length_m, d)?;
+        let ex = StepSolution::new(data.length_m, d, data.interface_m)?;
         let (mut rss, mut jtr, mut jtj) = (0.0, 0.0, 0.0);
         for (&t, row) in data.times_s.iter().zip(&data.c) {
             match sampling {
@@ -59,7 +59,7 @@ pub fn fit(data: &SliceData, sampling: Sampling, d_start_m2_s: f64) -> Result<Se
     // from the uniform state by less than three noise levels at the fitted
     // D, the data only bound D from below.
     if let Some(&t1) = data.times_s.iter().find(|&&t| t > 0.0) {
-        let ex = StepSolution::paper(data.length_m, e.value)?;
+        let ex = StepSolution::new(data.length_m, e.value, data.interface_m)?;
         let mut first = vec![(0.0, 0.0); slices];
         match sampling {
             Sampling::SliceAverages => ex.slice_averages_dd(t1, 1e-11, &mut first),
@@ -90,7 +90,7 @@ pub fn fit(data: &SliceData, sampling: Sampling, d_start_m2_s: f64) -> Result<Se
 /// Residuals `c - C(z, t; D)` of the exact step solution at `d_m2_s`, per
 /// profile (in the data's order) and slice.
 pub fn residuals(data: &SliceData, sampling: Sampling, d_m2_s: f64) -> Result<Vec<Vec<f64>>> {
-    let ex = StepSolution::paper(data.length_m, d_m2_s)?;
+    let ex = StepSolution::new(data.length_m, d_m2_s, data.interface_m)?;
     let mut buf = vec![(0.0, 0.0); data.c[0].len()];
     Ok(data
         .times_s
@@ -116,6 +116,7 @@ mod tests {
         let times: Vec<f64> = (0..=40).map(|k| 0.5 * k as f64).collect();
         let data = SliceData {
             length_m: 0.07,
+            interface_m: 0.0,
             times_s: times.clone(),
             c: times
                 .iter()

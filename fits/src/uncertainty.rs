@@ -152,6 +152,7 @@ pub fn block_bootstrap_samples(
             let pick = resample_indices(data, block, seed, r);
             let sample = SliceData {
                 length_m: data.length_m,
+                interface_m: data.interface_m,
                 times_s: pick.iter().map(|&k| data.times_s[k]).collect(),
                 c: pick.iter().map(|&k| data.c[k].clone()).collect(),
             };
@@ -251,6 +252,7 @@ mod tests {
     fn data(m: usize) -> SliceData {
         SliceData {
             length_m: 0.07,
+            interface_m: 0.0,
             times_s: (0..m).map(|k| k as f64).collect(),
             c: (0..m).map(|k| vec![k as f64; 3]).collect(),
         }

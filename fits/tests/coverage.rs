@@ -28,6 +28,7 @@ fn noisy(times: &[f64], c: &[Vec<f64>], rng: &mut SplitMix64) -> SliceData {
         .collect();
     SliceData {
         length_m: 0.07,
+        interface_m: 0.0,
         times_s: times.to_vec(),
         c,
     }
@@ -99,6 +100,7 @@ fn correlated(times: &[f64], c: &[Vec<f64>], phi: f64, rng: &mut SplitMix64) -> 
         .collect();
     SliceData {
         length_m: 0.07,
+        interface_m: 0.0,
         times_s: times.to_vec(),
         c,
     }

@@ -22,6 +22,7 @@ fn data(d_cm2_s: f64, times: &[f64], sigma: f64, seed: u64) -> SliceData {
         .collect();
     SliceData {
         length_m: 0.07,
+        interface_m: 0.0,
         times_s: times.to_vec(),
         c,
     }
@@ -152,6 +153,7 @@ fn a_drift_dominated_field_names_d() {
         .collect();
     let data = SliceData {
         length_m: 0.07,
+        interface_m: 0.0,
         times_s: times,
         c,
     };

@@ -95,8 +95,8 @@ pub fn against(pr: &Prediction, data: &Profiles, fitted_to_s: f64) -> Result<Aga
                 fitted: t_s <= fitted_to_s + tol,
                 rms: (sq / model.len().max(1) as f64).sqrt(),
                 max_abs: worst,
-                mixing_model: mixing_index(model),
-                mixing_data: mixing_index(dat),
+                mixing_model: mixing_index(model, pr.fill),
+                mixing_data: mixing_index(dat, pr.fill),
             }
         })
         .collect();
@@ -160,7 +160,8 @@ mod tests {
 
     fn pred(times: Vec<f64>, c: Vec<Vec<f64>>) -> Prediction {
         Prediction {
-            mixing: c.iter().map(|r| mixing_index(r)).collect(),
+            mixing: c.iter().map(|r| mixing_index(r, 0.5)).collect(),
+            fill: 0.5,
             z_cm: vec![-1.5, -0.5, 0.5, 1.5],
             times_s: times,
             c,
@@ -196,7 +197,7 @@ mod tests {
         let (rms, t) = a.worst_heldout_rms.unwrap();
         assert!((rms - 0.1).abs() < 1e-12 && t == 30.0, "{rms} {t}");
         assert!((a.rows[1].rms - 0.05).abs() < 1e-12);
-        let want = (mixing_index(&[0.6, 0.5, 0.5, 0.4]) - mixing_index(&data.c[3])).abs();
+        let want = (mixing_index(&[0.6, 0.5, 0.5, 0.4], 0.5) - mixing_index(&data.c[3], 0.5)).abs();
         assert_eq!(a.mixing_miss_last, Some(want));
         assert!(a.words().starts_with("held out 30 to 30 s (1 times"));
         assert_eq!(a.to_csv().lines().count(), 5);

@@ -157,6 +157,9 @@ pub struct DataSummary {
     pub c_min: f64,
     /// Largest c.
     pub c_max: f64,
+    /// Where the initial step lies, cm (z = 0 the middle), from the first
+    /// profile's mass.
+    pub interface_cm: f64,
 }
 
 impl DataSummary {
@@ -179,6 +182,7 @@ impl DataSummary {
             t_max_s: p.times_s[p.times_s.len() - 1],
             c_min: lo,
             c_max: hi,
+            interface_cm: data.interface_m * 1e2,
         }
     }
 
@@ -199,6 +203,13 @@ impl DataSummary {
             sig(self.c_min),
             sig(self.c_max)
         )];
+        if self.interface_cm != 0.0 {
+            out.push(format!(
+                "  the species that c counts fills {:.1} % of the drum: its step starts at z_cm = {:.3} (from the first profile's mass), not at the middle",
+                100.0 * (0.5 + self.interface_cm / self.length_cm),
+                self.interface_cm
+            ));
+        }
         if !(1.0..=1e4).contains(&self.length_cm) {
             out.push(format!(
                 "  warning: a cylinder {} cm long: is z in cm? (a column z_mm or z_m is converted)",
@@ -480,6 +491,17 @@ pub fn in_window(p: &Profiles, (t0, t1): (f64, f64)) -> Result<Profiles> {
         p.c = keep.iter().map(|&k| p.c[k].clone()).collect();
     }
     Ok(p)
+}
+
+/// The method `kiln fit` uses unasked: the paper's norm method, or the
+/// exact series where the data's step lies off the middle (the norm is
+/// the paper's for its half fill); data that do not read as slices get the
+/// norm method, whose fit then names what is wrong with them.
+pub fn default_method(p: &Profiles, length_cm: Option<f64>) -> FitMethod {
+    match SliceData::from_profiles(p, length_cm) {
+        Ok(d) if d.interface_m != 0.0 => FitMethod::Series,
+        _ => FitMethod::Norm,
+    }
 }
 
 /// Fits `p` as `req` asks (see the module's doc).

@@ -327,6 +327,12 @@ pub struct ReducedModel {
     pub kiln_version: String,
     /// Cylinder length.
     pub length_cm: f64,
+    /// Where the initial step lies (z = 0 the middle; the species that `c`
+    /// counts fills the drum left of it), from the fitted data's first
+    /// profile (kiln-fits' `SliceData::interface_m`); files written before
+    /// it was: the middle.
+    #[serde(default)]
+    pub interface_cm: f64,
     /// Slices of the data (predictions are slice averages on the same slices).
     pub slices: usize,
     /// D(C) form (`constant`).
@@ -696,6 +702,7 @@ impl ReducedModel {
         Ok(ReducedModel {
             kiln_version: env!("CARGO_PKG_VERSION").into(),
             length_cm,
+            interface_cm: data.interface_m * 1e2,
             slices,
             diffusion: "constant".into(),
             d_cm2_s: d_est,
@@ -714,6 +721,12 @@ impl ReducedModel {
             selected,
             selection,
         })
+    }
+
+    /// The fraction of the drum the species that `c` counts fills, `1/2 +
+    /// interface_cm / length_cm`.
+    pub fn fill(&self) -> f64 {
+        0.5 + self.interface_cm / self.length_cm
     }
 
     /// Whether the candidate may be chosen to predict (or stand as a rival
@@ -928,6 +941,17 @@ impl ReducedModel {
                 m.slices
             )));
         }
+        // the step at least one slice from either end, as the data's check
+        let h = m.length_cm / m.slices as f64;
+        if !(m.interface_cm.is_finite() && m.interface_cm.abs() <= 0.5 * m.length_cm - h + 1e-9 * h)
+        {
+            return Err(crate::input(format!(
+                "{}: invalid `interface_cm` = {}: allowed -{l} to {l} (the step at least one slice from either end)",
+                name,
+                m.interface_cm,
+                l = ((0.5 * m.length_cm - h) * 1e9).round() / 1e9
+            )));
+        }
         if let Some(c) = m.candidates.iter().find(|c| c.cells == 0 || c.cells > max) {
             return Err(crate::input(format!(
                 "{}: candidate {}: invalid `cells` = {}: allowed 1 <= cells <= {max}",
@@ -951,8 +975,15 @@ impl ReducedModel {
             let values = c
                 .values_si()
                 .map_err(|e| crate::input(format!("{}: {e}", name)))?;
-            fv::predict(spec, &values, m.length_cm * 1e-2, m.slices, &[0.0])
-                .map_err(|e| crate::input(format!("{}: candidate {}: {e}", name, c.name)))?;
+            fv::predict(
+                spec,
+                &values,
+                m.length_cm * 1e-2,
+                m.interface_cm * 1e-2,
+                m.slices,
+                &[0.0],
+            )
+            .map_err(|e| crate::input(format!("{}: candidate {}: {e}", name, c.name)))?;
         }
         Ok(m)
     }
@@ -1003,6 +1034,7 @@ impl ReducedModel {
                 c.spec()?,
                 &values,
                 self.length_cm * 1e-2,
+                self.interface_cm * 1e-2,
                 self.slices,
                 &sorted,
             )
@@ -1013,8 +1045,12 @@ impl ReducedModel {
             }
             return Ok(res);
         }
-        let s = StepSolution::paper(self.length_cm * 1e-2, self.d_cm2_s.value * 1e-4)
-            .map_err(|e| fail!("{e}"))?;
+        let s = StepSolution::new(
+            self.length_cm * 1e-2,
+            self.d_cm2_s.value * 1e-4,
+            self.interface_cm * 1e-2,
+        )
+        .map_err(|e| fail!("{e}"))?;
         times_s
             .iter()
             .map(|&t| {
@@ -1133,7 +1169,15 @@ impl Cut {
             ..spec
         };
         let g = fv::fit_near(&self.fitted, cspec, start[0], start[1]).ok()?;
-        let pred = fv::predict(cspec, &g.values, length_cm * 1e-2, slices, &self.later_s).ok()?;
+        let pred = fv::predict(
+            cspec,
+            &g.values,
+            length_cm * 1e-2,
+            self.fitted.interface_m,
+            slices,
+            &self.later_s,
+        )
+        .ok()?;
         pred.iter()
             .zip(&self.later_c)
             .map(|(row, data)| {
@@ -1252,6 +1296,35 @@ mod tests {
             "{:?}",
             m.warnings
         );
+    }
+
+    #[test]
+    fn an_interface_outside_the_slices_is_an_input_error_and_one_inside_moves_the_prediction() {
+        let path = concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/../figures/paper_run/model.json"
+        );
+        let text = std::fs::read_to_string(path).unwrap();
+        let mut j: serde_json::Value = serde_json::from_str(&text).unwrap();
+        // files written before the field read as the middle
+        assert!(j.get("interface_cm").is_none() || j["interface_cm"] == 0.0);
+        j["interface_cm"] = 3.4.into();
+        let e = ReducedModel::from_json(&j.to_string(), "model.json")
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("invalid `interface_cm` = 3.4") && e.contains("allowed -3 to 3"),
+            "{e}"
+        );
+        j["interface_cm"] = (-1.0).into();
+        let mut m = ReducedModel::from_json(&j.to_string(), "model.json").unwrap();
+        assert!((m.fill() - 5.0 / 14.0).abs() < 1e-12);
+        // the constant model spreads from the step at -1 cm, the face
+        // between slices 4 and 5: symmetric about it
+        m.selected = CandidateName::Constant;
+        let c = m.predict(1.0).unwrap();
+        assert!(c[4] > 0.5 && c[5] < 0.5, "{c:?}");
+        assert!((c[4] + c[5] - 1.0).abs() < 1e-9, "{c:?}");
     }
 
     #[test]

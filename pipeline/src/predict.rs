@@ -8,12 +8,14 @@ use crate::model::ReducedModel;
 use kiln_pde::file::Profiles;
 
 /// Mixing index of slice concentrations: 1 - std(C) / std of the fully
-/// segregated start (1/2): 0 segregated, 1 mixed.
-pub fn mixing_index(c: &[f64]) -> f64 {
+/// segregated start, `sqrt(f (1 - f))` for a step that fills a fraction
+/// `fill` = f of the drum (1/2 for the paper's half fill;
+/// [`ReducedModel::fill`]): 0 segregated, 1 mixed.
+pub fn mixing_index(c: &[f64], fill: f64) -> f64 {
     let n = c.len() as f64;
     let mean = c.iter().sum::<f64>() / n;
     let var = c.iter().map(|x| (x - mean) * (x - mean)).sum::<f64>() / n;
-    1.0 - var.sqrt() / 0.5
+    1.0 - var.sqrt() / (fill * (1.0 - fill)).sqrt()
 }
 
 /// Interface position (where C crosses 1/2, linear between slice centres)
@@ -59,6 +61,9 @@ pub struct Prediction {
     pub c: Vec<Vec<f64>>,
     /// Mixing index per time.
     pub mixing: Vec<f64>,
+    /// The fraction of the drum the species fills ([`ReducedModel::fill`]):
+    /// the mixing index of data beside the prediction uses it too.
+    pub fill: f64,
     /// The mixing level whose time is reported ([`DEFAULT_LEVEL`] unless asked).
     pub level: f64,
     /// Time at which the mixing index reaches `level`, if before `until`.
@@ -129,7 +134,7 @@ pub fn interval(
         let Ok(rows) = r.predict_many(times_s) else {
             continue;
         };
-        let mix: Vec<f64> = rows.iter().map(|c| mixing_index(c)).collect();
+        let mix: Vec<f64> = rows.iter().map(|c| mixing_index(c, r.fill())).collect();
         ends.push(*mix.last().unwrap_or(&f64::NAN));
         t_mix.push(first_crossing(&r, level, times_s, &mix, until_s)?.unwrap_or(f64::INFINITY));
         curves.push(mix);
@@ -228,7 +233,7 @@ pub fn spread(
         let mx: Vec<f64> = s
             .predict_many(times_s)?
             .iter()
-            .map(|c| mixing_index(c))
+            .map(|c| mixing_index(c, s.fill()))
             .collect();
         t_mix.push(first_crossing(&s, level, times_s, &mx, until_s)?);
         mix.push(mx);
@@ -339,7 +344,7 @@ pub fn predict_at(
     check_level("--level", level).map_err(crate::input)?;
     let z_cm = kiln_pde::grid::slice_centres(m.length_cm, m.slices);
     let c = m.predict_many(&times_s)?;
-    let mixing: Vec<f64> = c.iter().map(|c| mixing_index(c)).collect();
+    let mixing: Vec<f64> = c.iter().map(|c| mixing_index(c, m.fill())).collect();
     let t_mixed_s = first_crossing(m, level, &times_s, &mixing, until_s)?;
     let spread = spread(m, &times_s, until_s, level)?;
     let interval = interval(m, &times_s, until_s, level)?;
@@ -348,6 +353,7 @@ pub fn predict_at(
         z_cm,
         c,
         mixing,
+        fill: m.fill(),
         level,
         t_mixed_s,
         spread,
@@ -379,7 +385,7 @@ pub fn first_crossing(
     let log_mix: Vec<f64> = m
         .predict_many(&log)?
         .iter()
-        .map(|c| mixing_index(c))
+        .map(|c| mixing_index(c, m.fill()))
         .collect();
     let mut scan: Vec<(f64, f64)> = times_s
         .iter()
@@ -406,7 +412,7 @@ pub fn first_crossing(
         let mix = m.predict_many(&inner)?;
         let mut prev = a;
         for (t, c) in inner.into_iter().zip(mix) {
-            let v = mixing_index(&c);
+            let v = mixing_index(&c, m.fill());
             if v >= level {
                 b = (t, v);
                 break;

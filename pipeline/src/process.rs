@@ -358,14 +358,19 @@ fn data_figures(
         (
             "conc_t.svg",
             "C(z, t) of the DEM, small particles dark (Fig. conc_t).".into(),
-            figures::run::conc_t_svg(p, length_cm),
+            figures::run::conc_t_svg(p, length_cm, m.interface_cm),
         ),
         (
             "profile.svg",
             format!(
-                "DEM slice concentrations and the fitted reduced model ({}) at four times{}; shaded, the area between the last DEM profile and 1/2 on the small particles' side, whose square integral is ||A||^2 (Fig. profile).",
+                "DEM slice concentrations and the fitted reduced model ({}) at four times{}{} (Fig. profile).",
                 m.describe_typeset(),
-                paper(" and at 10 s beside the paper's profile at 10 s")
+                paper(" and at 10 s beside the paper's profile at 10 s"),
+                if m.interface_cm == 0.0 {
+                    "; shaded, the area between the last DEM profile and 1/2 on the small particles' side, whose square integral is ||A||^2".to_string()
+                } else {
+                    format!(", from the step at z = {:.2} cm", m.interface_cm)
+                }
             ),
             figures::run::profiles_svg(p, m, papers_run),
         ),
@@ -382,6 +387,11 @@ fn data_figures(
             figures::run::sigma_svg(p, m, papers_run),
         ),
     ];
+    if m.interface_cm != 0.0 {
+        // the paper's norm is about 1/2 over the left half: a step
+        // elsewhere has no Fig. sigma
+        figs.retain(|f| f.0 != "sigma.svg");
+    }
     figs.extend(growth_figure(p, m, length_cm));
     figs
 }
@@ -432,11 +442,14 @@ fn mixing_against_dem(p: &Profiles, m: &ReducedModel) -> String {
     }
     let (a, b) = (n / 2, n - 1);
     let (ta, tb) = (p.times_s[a], p.times_s[b]);
-    let model = |t: f64| m.predict(t).map(|c| mixing_index(&c)).ok();
+    let model = |t: f64| m.predict(t).map(|c| mixing_index(&c, m.fill())).ok();
     let (Some(ma), Some(mb)) = (model(ta), model(tb)) else {
         return String::new();
     };
-    let (da, db) = (mixing_index(&p.c[a]), mixing_index(&p.c[b]));
+    let (da, db) = (
+        mixing_index(&p.c[a], m.fill()),
+        mixing_index(&p.c[b], m.fill()),
+    );
     format!(
         " From {ta} to {tb} s (the DEM's last half) the DEM's index goes from {da:.3} to {db:.3} (+{:.3}), the model's from {ma:.3} to {mb:.3} (+{:.3}){}.",
         db - da,
@@ -597,7 +610,7 @@ fn write_prediction_files(
     .map_err(|e| fail!("{e}"))?;
     write_svg(
         &dir.join("prediction_conc_t.svg"),
-        &figures::run::conc_t_svg(&prediction_profiles(pr), m.length_cm)?.replace(
+        &figures::run::conc_t_svg(&prediction_profiles(pr), m.length_cm, m.interface_cm)?.replace(
             "C(z, t) of the DEM (Fig. conc_t)",
             "C(z, t) predicted by the reduced model",
         ),

@@ -71,7 +71,7 @@ pub fn rivals(m: &ReducedModel, pr: &Prediction, until_s: f64) -> Result<Option<
         let mut other = m.clone();
         other.selected = c.name;
         let profiles = other.predict_many(&pr.times_s)?;
-        let mixing: Vec<f64> = profiles.iter().map(|c| mixing_index(c)).collect();
+        let mixing: Vec<f64> = profiles.iter().map(|c| mixing_index(c, m.fill())).collect();
         out.push(Rival {
             candidate: c.name,
             heldout_rms: r,

@@ -194,7 +194,7 @@ fn held_out_prediction_chooses_a_drift_where_the_data_have_one() {
     };
     let times_s: Vec<f64> = (0..=40).map(|k| 0.5 * k as f64).collect();
     // D = 0.03 cm^2/s, u = -0.02 cm/s, t0 = 0.2 s, in SI
-    let c = fv::predict(spec, &[3e-6, -2e-4, 0.2], 0.07, 14, &times_s).unwrap();
+    let c = fv::predict(spec, &[3e-6, -2e-4, 0.2], 0.07, 0.0, 14, &times_s).unwrap();
     let p = Profiles {
         times_s,
         z_cm: slice_centres(7.0, 14),

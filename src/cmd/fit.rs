@@ -17,9 +17,11 @@ use crate::error::{input, CmdResult};
 pub struct Args {
     /// Profiles: tidy CSV t_s,z_cm,c at slice centres.
     pub profiles: PathBuf,
-    /// The method.
-    #[arg(long, value_enum, default_value_t = Method::Norm)]
-    pub method: Method,
+    /// The method (default: the paper's norm method, or the exact series
+    /// where the data's step lies off the middle, which the norm does not
+    /// take).
+    #[arg(long, value_enum)]
+    pub method: Option<Method>,
     /// Cylinder length in cm (default: inferred from the slice centres).
     #[arg(long, allow_negative_numbers = true)]
     pub length_cm: Option<f64>,
@@ -180,8 +182,12 @@ pub fn run(a: &Args) -> CmdResult {
             )))
         }
     };
+    let p = Profiles::read(&a.profiles)?;
     let req = FitRequest {
-        method: a.method.into(),
+        method: a
+            .method
+            .map(Into::into)
+            .unwrap_or_else(|| kiln_pipeline::fit::default_method(&p, a.length_cm)),
         length_cm: a.length_cm,
         window_s,
         sampling: match a.sampling {
@@ -198,7 +204,6 @@ pub fn run(a: &Args) -> CmdResult {
         t_cut_s: a.t_cut_s,
         omega_rpm: a.omega_rpm,
     };
-    let p = Profiles::read(&a.profiles)?;
     let report = kiln_pipeline::fit::fit(&p, &req)?;
     if let Some(out) = &a.out {
         // the reduced model is fitted to the window's profiles whatever the

@@ -18,8 +18,18 @@ fn colour_of(c: f64) -> RGBColor {
     RGBColor(lerp(255.0, 8.0), lerp(247.0, 48.0), lerp(188.0, 107.0))
 }
 
-/// Fig. conc_t: C(z, t) of the DEM as a heat map.
-pub fn conc_t_svg(p: &Profiles, length_cm: f64) -> Result<String> {
+/// The x axis of a figure along the drum, with where the step started.
+fn z_label(interface_cm: f64) -> String {
+    if interface_cm == 0.0 {
+        "z (cm), interface at 0".into()
+    } else {
+        format!("z (cm), initial step at {interface_cm:.2}")
+    }
+}
+
+/// Fig. conc_t: C(z, t) of the DEM as a heat map, the step having started
+/// at `interface_cm`.
+pub fn conc_t_svg(p: &Profiles, length_cm: f64, interface_cm: f64) -> Result<String> {
     let mut svg = String::new();
     {
         let root = SVGBackend::with_string(&mut svg, (800, 560)).into_drawing_area();
@@ -37,7 +47,7 @@ pub fn conc_t_svg(p: &Profiles, length_cm: f64) -> Result<String> {
         chart
             .configure_mesh()
             .disable_mesh()
-            .x_desc("z (cm), interface at 0")
+            .x_desc(z_label(interface_cm))
             .y_desc("t (s)")
             .label_style(("sans-serif", 16))
             .axis_desc_style(("sans-serif", 18))
@@ -232,7 +242,7 @@ pub fn profiles_svg(p: &Profiles, m: &ReducedModel, papers_run: bool) -> Result<
     let h = 0.5 * m.length_cm;
     let axes = Axes {
         title: "DEM profiles (markers), the fitted model (lines) (Fig. profile)".into(),
-        x_label: "z (cm), interface at 0".into(),
+        x_label: z_label(m.interface_cm),
         y_label: "C, volume fraction of small particles".into(),
         x: (-h, h),
         y: (-0.02, 1.05),
@@ -251,7 +261,9 @@ pub fn profiles_svg(p: &Profiles, m: &ReducedModel, papers_run: bool) -> Result<
         area.push((z + 0.5 * dz, c));
     }
     area.push((0.0, 0.5));
-    chart_svg(&axes, &series, Some(&area))
+    // the paper's norm is of its half fill: no area for a step elsewhere
+    let area = (m.interface_cm == 0.0).then_some(area);
+    chart_svg(&axes, &series, area.as_deref())
 }
 
 /// The dynamic angle of repose per slice (Fig. conc_z at one mu), from
@@ -437,7 +449,7 @@ pub fn mixing_svg_labelled(
                 .times_s
                 .iter()
                 .zip(&dem.c)
-                .map(|(&t, c)| (t, mixing_index(c)))
+                .map(|(&t, c)| (t, mixing_index(c, pr.fill)))
                 .collect(),
             colour: 0,
             markers: true,
@@ -498,7 +510,7 @@ pub fn mixing_svg_labelled(
             .mixing
             .iter()
             .copied()
-            .chain(dem.c.iter().map(|c| mixing_index(c)))
+            .chain(dem.c.iter().map(|c| mixing_index(c, pr.fill)))
             .fold(0.0, f64::max);
         series.push(Series {
             label: format!("end of the data fitted ({t} s): held out after it"),
