@@ -4,7 +4,8 @@
 //! **Width.** The mass of small particles that has crossed the initial
 //! interface at `z_s` (z = 0 for the paper's half fill), `M(t) =
 //! int_{z_s}^{L/2} C dz` (small particles start on the left; slice
-//! averages give the integral exactly), is mapped to the
+//! averages give the integral exactly, and the exact solution is sampled
+//! as the data are, slice averages or centre values), is mapped to the
 //! time-like variable `tau = D t` of the finite-cylinder step solution with
 //! the same crossed mass, `M_exact(tau) = M(t)`, and `sigma^2 = 2 tau`. For
 //! normal diffusion with constant D, `tau = D t` exactly at every time, end
@@ -84,9 +85,9 @@ fn exact_mass(s: &StepSolution, slices: usize, sampling: Sampling, tau: f64) -> 
 
 /// `tau = D t` of the finite-cylinder step solution from `interface_m`
 /// whose crossed mass, sampled on `slices` slices as `sampling` says, is
-/// `m` (None when `m` is outside `(0, M_mixed)`, the unmixed and the mixed
-/// ends, within 1e-9 L; `M_mixed` the mixed state's, `(L/2 - z_s) (z_s +
-/// L/2) / L` for a step on a face, L/4 for the half fill).
+/// `m` (None when `m` is outside `(M_step, M_mixed)`, the unmixed and the
+/// mixed ends, within 1e-9 L: `M_step` 0 for a step on a face, `M_mixed`
+/// `(L/2 - z_s) (z_s + L/2) / L` then, L/4 for the half fill).
 pub fn equivalent_tau(
     length_m: f64,
     interface_m: f64,
