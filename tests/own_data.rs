@@ -92,6 +92,12 @@ fn a_foreign_csv_goes_through_fit_out_and_predict() {
     ] {
         assert!(fit.join(f).exists(), "{f}");
     }
+    // regression: a user's profiles were titled "DEM" in the figures
+    for f in ["index.html", "conc_t.svg", "profile.svg", "sigma.svg"] {
+        let s = std::fs::read_to_string(fit.join(f)).unwrap();
+        assert!(!s.contains("DEM"), "{f} names the user's data DEM");
+        assert!(s.contains("data"), "{f} does not name the data");
+    }
     let m: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(fit.join("model.json")).unwrap()).unwrap();
     let d = m["d_cm2_s"]["value"].as_f64().unwrap();

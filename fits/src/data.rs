@@ -19,7 +19,20 @@ pub struct SliceData {
     pub c: Vec<Vec<f64>>,
 }
 
+/// The fraction of a cylinder of length `length` that the species `c`
+/// counts fills when its step lies at `interface` (z = 0 the middle, the
+/// same unit): `f = 1/2 + z_s / L`, the value every slice takes when mixed.
+pub fn fill_fraction(length: f64, interface: f64) -> f64 {
+    0.5 + interface / length
+}
+
 impl SliceData {
+    /// The fraction of the drum the species that `c` counts fills
+    /// ([`fill_fraction`]).
+    pub fn fill(&self) -> f64 {
+        fill_fraction(self.length_m, self.interface_m)
+    }
+
     /// Builds slice data from profiles at slice centres. The length is
     /// `length_cm` when given; otherwise it is inferred from equally spaced
     /// centres that start half a slice from `-L/2` (the layout kiln writes).

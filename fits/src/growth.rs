@@ -96,7 +96,7 @@ pub fn equivalent_tau(
     m: f64,
 ) -> Result<Option<f64>> {
     let s = StepSolution::new(length_m, 1.0, interface_m)?;
-    let fill = 0.5 + interface_m / length_m;
+    let fill = crate::data::fill_fraction(length_m, interface_m);
     let (unmixed, mixed) = (
         exact_mass(&s, slices, sampling, 0.0)?,
         mass_right_of(&vec![fill; slices.max(1)], length_m, interface_m),

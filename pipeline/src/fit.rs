@@ -206,7 +206,7 @@ impl DataSummary {
         if self.interface_cm != 0.0 {
             out.push(format!(
                 "  the species that c counts fills {:.1} % of the drum: its step starts at z_cm = {:.3} (from the first profile's mass), not at the middle",
-                100.0 * (0.5 + self.interface_cm / self.length_cm),
+                100.0 * kiln_fits::data::fill_fraction(self.length_cm, self.interface_cm),
                 self.interface_cm
             ));
         }

@@ -723,10 +723,10 @@ impl ReducedModel {
         })
     }
 
-    /// The fraction of the drum the species that `c` counts fills, `1/2 +
-    /// interface_cm / length_cm`.
+    /// The fraction of the drum the species that `c` counts fills (kiln-fits'
+    /// `fill_fraction`: `1/2 + interface_cm / length_cm`).
     pub fn fill(&self) -> f64 {
-        0.5 + self.interface_cm / self.length_cm
+        kiln_fits::data::fill_fraction(self.length_cm, self.interface_cm)
     }
 
     /// Whether the candidate may be chosen to predict (or stand as a rival

@@ -22,7 +22,7 @@ use std::time::Instant;
 use kiln_pde::file::Profiles;
 
 use crate::error::Result;
-use crate::figures::{self, write_svg};
+use crate::figures::{self, run::Source, write_svg};
 use crate::micro;
 use crate::model::{FitOptions, ReducedModel};
 use crate::predict::{predict, prediction_profiles, Prediction};
@@ -124,7 +124,7 @@ pub fn process(dir: &RunDir, opts: &ProcessOptions) -> Result<Processed> {
         Ok(())
     };
     let papers_run = crate::paper::papers_run(&run.scene);
-    for (name, caption, svg) in data_figures(&p, &m, length_cm, papers_run) {
+    for (name, caption, svg) in data_figures(&p, &m, length_cm, papers_run, Source::Dem) {
         put(name, caption, svg)?;
     }
     if dir.angles_mean().exists() {
@@ -346,45 +346,52 @@ fn fit_full(p: &Profiles, length_cm: f64) -> Result<ReducedModel> {
 /// (Fig. conc_t), the profiles with the model (Fig. profile), the norm of
 /// Eq. (sigma) (Fig. sigma) and, where it can be measured, the interface's
 /// growth, as (file, caption, SVG); on the paper's own run (`papers_run`)
-/// beside the paper's data.
+/// beside the paper's data; the profiles named after their `source`.
 fn data_figures(
     p: &Profiles,
     m: &ReducedModel,
     length_cm: f64,
     papers_run: bool,
+    source: Source,
 ) -> Vec<(&'static str, String, Result<String>)> {
     let paper = |s: &'static str| if papers_run { s } else { "" };
+    let of = source.noun();
     let mut figs = vec![
         (
             "conc_t.svg",
-            "C(z, t) of the DEM, small particles dark (Fig. conc_t).".into(),
-            figures::run::conc_t_svg(p, length_cm, m.interface_cm),
+            format!("C(z, t) of the {of}, small particles dark (Fig. conc_t)."),
+            figures::run::conc_t_svg(
+                p,
+                length_cm,
+                m.interface_cm,
+                &format!("C(z, t) of the {of} (Fig. conc_t)"),
+            ),
         ),
         (
             "profile.svg",
             format!(
-                "DEM slice concentrations and the fitted reduced model ({}) at four times{}{} (Fig. profile).",
+                "Slice concentrations of the {of} and the fitted reduced model ({}) at four times{}{} (Fig. profile).",
                 m.describe_typeset(),
                 paper(" and at 10 s beside the paper's profile at 10 s"),
                 if m.interface_cm == 0.0 {
-                    "; shaded, the area between the last DEM profile and 1/2 on the small particles' side, whose square integral is ||A||^2".to_string()
+                    "; shaded, the area between the last measured profile and 1/2 on the small particles' side, whose square integral is ||A||^2".to_string()
                 } else {
                     format!(", from the step at z = {:.2} cm", m.interface_cm)
                 }
             ),
-            figures::run::profiles_svg(p, m, papers_run),
+            figures::run::profiles_svg(p, m, papers_run, source),
         ),
         (
             "sigma.svg",
             format!(
-                "||A(t)|| / ||A(0)|| of the DEM against sqrt(t) in the paper's normalisation (Fig. sigma), the reduced model's ({}), and the norm method's line (Eq. short_t on the squared norm, bias-calibrated) over its window: D = {}{}.",
+                "||A(t)|| / ||A(0)|| of the {of} against sqrt(t) in the paper's normalisation (Fig. sigma), the reduced model's ({}), and the norm method's line (Eq. short_t on the squared norm, bias-calibrated) over its window: D = {}{}.",
                 m.describe_typeset(),
                 m.d_norm_cm2_s
                     .map(|e| format!("{:.4} +- {:.4} cm^2/s", e.value, e.stderr))
                     .unwrap_or_else(|| "none (no linear window)".into()),
                 paper("; black, the paper's points and its linear fit, from which its text states D = 0.022 +- 0.002 cm^2/s")
             ),
-            figures::run::sigma_svg(p, m, papers_run),
+            figures::run::sigma_svg(p, m, papers_run, source),
         ),
     ];
     if m.interface_cm != 0.0 {
@@ -480,14 +487,9 @@ pub fn fit_profiles(p: &Profiles, length_cm: f64, out: &Path) -> Result<FittedPr
     let m = fit_full(p, length_cm)?;
     m.write(&out.join(crate::run_dir::file::MODEL))?;
     let mut figs = vec![];
-    for (name, caption, svg) in data_figures(p, &m, length_cm, false) {
+    for (name, caption, svg) in data_figures(p, &m, length_cm, false, Source::Data) {
         write_svg(&out.join(name), &svg?)?;
-        figs.push((
-            name.to_string(),
-            caption
-                .replace("of the DEM", "of the data")
-                .replace("DEM slice", "Slice"),
-        ));
+        figs.push((name.to_string(), caption));
     }
     let mut summary = vec![format!(
         "{} profiles, t = {} to {} s, {} slices of a {} cm cylinder",
@@ -610,10 +612,12 @@ fn write_prediction_files(
     .map_err(|e| fail!("{e}"))?;
     write_svg(
         &dir.join("prediction_conc_t.svg"),
-        &figures::run::conc_t_svg(&prediction_profiles(pr), m.length_cm, m.interface_cm)?.replace(
-            "C(z, t) of the DEM (Fig. conc_t)",
+        &figures::run::conc_t_svg(
+            &prediction_profiles(pr),
+            m.length_cm,
+            m.interface_cm,
             "C(z, t) predicted by the reduced model",
-        ),
+        )?,
     )?;
     Ok(())
 }

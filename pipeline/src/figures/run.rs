@@ -27,9 +27,29 @@ fn z_label(interface_cm: f64) -> String {
     }
 }
 
-/// Fig. conc_t: C(z, t) of the DEM as a heat map, the step having started
-/// at `interface_cm`.
-pub fn conc_t_svg(p: &Profiles, length_cm: f64, interface_cm: f64) -> Result<String> {
+/// Where the profiles a figure draws came from, to name them in its title
+/// and legend: kiln's DEM, or a user's data from any program.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Source {
+    /// A kiln run's profiles.csv.
+    Dem,
+    /// Profiles a user brought (`kiln fit FILE --out DIR`).
+    Data,
+}
+
+impl Source {
+    /// "DEM" or "data", as in "C(z, t) of the DEM".
+    pub fn noun(self) -> &'static str {
+        match self {
+            Source::Dem => "DEM",
+            Source::Data => "data",
+        }
+    }
+}
+
+/// Fig. conc_t: C(z, t) as a heat map under `title`, the step having
+/// started at `interface_cm`.
+pub fn conc_t_svg(p: &Profiles, length_cm: f64, interface_cm: f64, title: &str) -> Result<String> {
     let mut svg = String::new();
     {
         let root = SVGBackend::with_string(&mut svg, (800, 560)).into_drawing_area();
@@ -38,7 +58,7 @@ pub fn conc_t_svg(p: &Profiles, length_cm: f64, interface_cm: f64) -> Result<Str
         let t_max = *p.times_s.last().unwrap_or(&1.0);
         let h = 0.5 * length_cm;
         let mut chart = ChartBuilder::on(&main)
-            .caption("C(z, t) of the DEM (Fig. conc_t)", ("sans-serif", 22))
+            .caption(title, ("sans-serif", 22))
             .margin(16)
             .x_label_area_size(52)
             .y_label_area_size(70)
@@ -98,8 +118,14 @@ pub fn conc_t_svg(p: &Profiles, length_cm: f64, interface_cm: f64) -> Result<Str
 /// ||A(0)||` of the DEM against sqrt(t); the norm method's fitted line
 /// (Eq. short_t on the squared norm, `ratio^2 = a + b sqrt(t)`) over its
 /// window with its D; the reduced model's; and on the paper's own run
-/// (`papers_run`) the paper's points and its dotted linear fit.
-pub fn sigma_svg(p: &Profiles, m: &ReducedModel, papers_run: bool) -> Result<String> {
+/// (`papers_run`) the paper's points and its dotted linear fit; the
+/// profiles' markers are named after their `source`.
+pub fn sigma_svg(
+    p: &Profiles,
+    m: &ReducedModel,
+    papers_run: bool,
+    source: Source,
+) -> Result<String> {
     let l_m = m.length_cm * 1e-2;
     let a0 = match p.times_s.iter().position(|&t| t == 0.0) {
         Some(k) => norm::norm_sq_of_profile(l_m, &p.c[k]),
@@ -124,7 +150,7 @@ pub fn sigma_svg(p: &Profiles, m: &ReducedModel, papers_run: bool) -> Result<Str
         })
         .unwrap_or_default();
     let mut series = vec![Series {
-        label: "DEM (slices)".into(),
+        label: format!("{} (slices)", source.noun()),
         points: dem.clone(),
         colour: 0,
         markers: true,
@@ -192,10 +218,16 @@ pub fn sigma_svg(p: &Profiles, m: &ReducedModel, papers_run: bool) -> Result<Str
     chart_svg(&axes, &series, None)
 }
 
-/// DEM profiles (markers) and the model's (lines) at a few times (Fig. profile).
-/// On the paper's own run (`papers_run`) the DEM profile nearest t = 10 s
-/// is among them, beside the paper's Fig. profile at 10 s.
-pub fn profiles_svg(p: &Profiles, m: &ReducedModel, papers_run: bool) -> Result<String> {
+/// Profiles of the DEM or of a user's data (`source`, markers) and the
+/// model's (lines) at a few times (Fig. profile). On the paper's own run
+/// (`papers_run`) the DEM profile nearest t = 10 s is among them, beside
+/// the paper's Fig. profile at 10 s.
+pub fn profiles_svg(
+    p: &Profiles,
+    m: &ReducedModel,
+    papers_run: bool,
+    source: Source,
+) -> Result<String> {
     let nt = p.times_s.len();
     let near_10 = (0..nt).min_by(|&a, &b| {
         (p.times_s[a] - 10.0)
@@ -241,7 +273,10 @@ pub fn profiles_svg(p: &Profiles, m: &ReducedModel, papers_run: bool) -> Result<
     }
     let h = 0.5 * m.length_cm;
     let axes = Axes {
-        title: "DEM profiles (markers), the fitted model (lines) (Fig. profile)".into(),
+        title: format!(
+            "Profiles of the {} (markers), the fitted model (lines) (Fig. profile)",
+            source.noun()
+        ),
         x_label: z_label(m.interface_cm),
         y_label: "C, volume fraction of small particles".into(),
         x: (-h, h),
