@@ -24,6 +24,17 @@ pub struct Curve {
     pub bic: f64,
 }
 
+impl Curve {
+    /// Whether parameter `k` is determined by the points: its value and
+    /// standard error finite, and the value farther from zero than two
+    /// standard errors (a fit with as many parameters as points, or one
+    /// that ran to a bound, is not).
+    pub fn determined(&self, k: usize) -> bool {
+        let (v, se) = (self.values[k], self.stderr[k]);
+        v.is_finite() && se.is_finite() && v.abs() > 2.0 * se
+    }
+}
+
 fn criteria(rss: f64, n: usize, k: usize) -> (f64, f64) {
     let nf = n as f64;
     let ll = nf * (rss / nf).max(1e-300).ln();
@@ -206,6 +217,17 @@ fn jacobian(p: &[f64], x: &[f64], f: &impl Fn(&[f64], f64) -> f64) -> Vec<Vec<f6
 mod tests {
     use super::*;
 
+    /// Regression: the campaign's four density ratios (D lowest at 1, the
+    /// same on both sides) ran the exponent to its bound, b = 2e-10 +- 0.93,
+    /// and the fit was printed and drawn as if it held.
+    #[test]
+    fn an_exponent_at_its_bound_is_not_determined() {
+        let x = [2.0, 0.5, 1.0, 1.25];
+        let y = [0.02913, 0.02939, 0.02723, 0.03113];
+        let c = abs_power(&x, &y).unwrap();
+        assert!(!c.determined(2), "{:?} +- {:?}", c.values, c.stderr);
+    }
+
     #[test]
     fn recovers_known_curves() {
         let x: Vec<f64> = (0..12).map(|i| 0.3 + 0.25 * i as f64).collect();
@@ -214,6 +236,7 @@ mod tests {
             .map(|&u| 0.01 + 0.2 * (u - 1.0f64).abs().powf(1.7))
             .collect();
         let c = abs_power(&x, &y).unwrap();
+        assert!(c.determined(2), "{:?}", c.stderr);
         assert!(
             (c.values[0] - 0.01).abs() < 1e-6
                 && (c.values[1] - 0.2).abs() < 1e-5

@@ -208,7 +208,12 @@ impl TrendFits {
             line: trend.then(|| trends::line(&x, &y).ok()).flatten(),
             through_origin: omega.then(|| trends::through_origin(&x, &y).ok()).flatten(),
             quadratic: trend.then(|| trends::quadratic(&x, &y).ok()).flatten(),
-            abs_power: rho.then(|| trends::abs_power(&x, &y).ok()).flatten(),
+            // an exponent the points do not determine is neither reported
+            // nor drawn as a fit
+            abs_power: rho
+                .then(|| trends::abs_power(&x, &y).ok())
+                .flatten()
+                .filter(|c| c.determined(2)),
             delta_dm_line: (!xd.is_empty())
                 .then(|| trends::line(&xd, &yd).ok())
                 .flatten(),
@@ -444,12 +449,16 @@ pub fn gather(dir: &Path) -> Result<Gathered> {
         }
         if sw.parameter == Parameter::DensityRatio {
             if let Some(c) = &tf.abs_power {
-                let v = &c.values;
+                let (v, e) = (&c.values, &c.stderr);
                 summary.push(format!(
-                    "D = D0 + a |rho/rho_l - 1|^b (the paper's inset form) with D0 = {:.4} cm^2/s, a = {:.4} cm^2/s, b = {:.2}",
-                    v[0], v[1], v[2]
+                    "D = D0 + a |rho/rho_l - 1|^b (the paper's inset form) with D0 = {:.4} +- {:.4} cm^2/s, a = {:.4} +- {:.4} cm^2/s, b = {:.2} +- {:.2}",
+                    v[0], e[0], v[1], e[1], v[2], e[2]
                 ));
                 fits.abs_power = Some(CurveRecord::from(c));
+            } else {
+                summary.push(
+                    "D = D0 + a |rho/rho_l - 1|^b (the paper's inset form): not determined by these points (fewer than 4, or b within two standard errors of 0); not drawn".into(),
+                );
             }
         }
     }

@@ -469,7 +469,17 @@ pub fn dep_rho_figure(
         },
     ];
     write_svg(&dir.join(file), &panels_svg(&panels)?)?;
-    Ok((file.into(), "Fig. dep_rho: (a) D of the reduced model against rho/rho_l with the paper's data, the fit D0 + a |rho/rho_l - 1|^b, and the inset near rho/rho_l = 1 with the paper's inset and its fit (dashed); (b) the radial segregation q at the end of each run beside the paper's q_inf.".into()))
+    Ok((
+        file.into(),
+        format!(
+            "Fig. dep_rho: (a) D of the reduced model against rho/rho_l with the paper's data{}, and the inset near rho/rho_l = 1 with the paper's inset and its fit (dashed); (b) the radial segregation q at the end of each run beside the paper's q_inf.",
+            match (fit, rows.is_empty()) {
+                (Some(_), _) => ", kiln's fit D0 + a |rho/rho_l - 1|^b",
+                (None, false) => " (kiln's fit D0 + a |rho/rho_l - 1|^b is not drawn: these points do not determine its exponent)",
+                (None, true) => "",
+            }
+        ),
+    ))
 }
 
 /// `r` widened about its middle to span at least `span`.
