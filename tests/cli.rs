@@ -543,6 +543,57 @@ fn a_lammps_dump_becomes_profiles_that_fit() {
         .collect();
     let mean = mids.iter().sum::<f64>() / mids.len() as f64;
     assert!((mean / 0.022 - 1.0).abs() < 0.15, "{micro}");
+    // and in the end slices, which the caps reflect over these 20 s: the
+    // default (confined) keeps D, the paper's line gives under 60 % of it
+    let ends = |text: &str| -> Vec<f64> {
+        let all: Vec<f64> = text
+            .lines()
+            .filter(|r| r.starts_with("all,"))
+            .map(|r| r.split(',').nth(3).unwrap().parse().unwrap())
+            .collect();
+        vec![all[0], all[13]]
+    };
+    for e in ends(&micro) {
+        assert!((e / 0.022 - 1.0).abs() < 0.15, "end slice {e}: {micro}");
+    }
+    // `kiln dump` of this dump with `--micro-method METHOD`
+    let dump_with = |method: &str, out: &str, micro: Option<&std::path::Path>| {
+        let mut c = kiln();
+        c.arg("dump").arg(&dump).args([
+            "--dt-s",
+            "1e-5",
+            "--z-min",
+            "0",
+            "--length",
+            "0.07",
+            "--small-type",
+            "2",
+            "--micro-method",
+            method,
+            "--out-profiles",
+        ]);
+        c.arg(dir.join(out));
+        if let Some(m) = micro {
+            c.arg("--out-micro").arg(m);
+        }
+        c.output().unwrap()
+    };
+    let line = dir.join("m_line.csv");
+    let o = dump_with("line", "p_line.csv", Some(&line));
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let line_text = std::fs::read_to_string(&line).unwrap();
+    for e in ends(&line_text) {
+        assert!(e < 0.6 * 0.022, "end slice {e}: {line_text}");
+    }
+    // a method that does not exist: exit 2, naming the flag and the choices
+    let o = dump_with("median", "p_bad.csv", None);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains("--micro-method") && err.contains("confined"),
+        "{err}"
+    );
+    assert!(!dir.join("p_bad.csv").exists());
 }
 
 #[test]

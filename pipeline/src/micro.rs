@@ -6,7 +6,7 @@ use std::fmt::Write as _;
 use std::path::Path;
 
 use kiln_fits::dump::{self, Layout};
-use kiln_fits::micro::{self, Species};
+use kiln_fits::micro::{self, MicroMethod, Species};
 use kiln_fits::FitError;
 
 use crate::error::{Context, Result};
@@ -51,7 +51,17 @@ pub fn from_tracks(dir: &RunDir, run: &RunRecord) -> Result<Option<(String, Micr
         vec![("all", Species::All)]
     };
     let z_cm = kiln_pde::grid::slice_centres(length_cm, slices);
-    let (csv, per) = table(&snaps, &lay, 0, dt, &kinds, &z_cm, 100.0).map_err(|e| fail!("{e}"))?;
+    let (csv, per) = table(
+        &snaps,
+        &lay,
+        0,
+        dt,
+        &kinds,
+        &z_cm,
+        100.0,
+        MicroMethod::Confined,
+    )
+    .map_err(|e| fail!("{e}"))?;
     let names = kinds.iter().map(|k| k.0.to_string()).collect();
     Ok(Some((csv, MicroTables { names, z_cm, per })))
 }
@@ -239,8 +249,9 @@ pub fn figures(
 }
 
 /// D_m and drift per slice of origin for each kind of particle (kiln-fits
-/// micro), and the CSV `species,z_cm,particles,dm_cm2_s,dm_stderr_cm2_s,v_cm_s,v_stderr_cm_s`;
+/// micro, by `method`), and the CSV `species,z_cm,particles,dm_cm2_s,dm_stderr_cm2_s,v_cm_s,v_stderr_cm_s`;
 /// `z_cm` are the slice centres to print, `cm` centimetres per length unit.
+#[allow(clippy::too_many_arguments)]
 pub fn table(
     snaps: &[dump::Snapshot],
     lay: &Layout,
@@ -249,12 +260,13 @@ pub fn table(
     kinds: &[(&str, Species)],
     z_cm: &[f64],
     cm: f64,
+    method: MicroMethod,
 ) -> Result<(String, Vec<Vec<micro::SliceMicro>>), FitError> {
     let mut csv =
         String::from("species,z_cm,particles,dm_cm2_s,dm_stderr_cm2_s,v_cm_s,v_stderr_cm_s\n");
     let mut per = vec![];
     for &(name, sp) in kinds {
-        let m = micro::per_slice(snaps, lay, start, dt_s, sp)?;
+        let m = micro::per_slice(snaps, lay, start, dt_s, sp, method)?;
         for (k, s) in m.iter().enumerate() {
             let _ = writeln!(
                 csv,

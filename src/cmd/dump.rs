@@ -4,7 +4,7 @@
 use std::path::PathBuf;
 
 use kiln_fits::dump::{self, Layout};
-use kiln_fits::micro::{self, Species};
+use kiln_fits::micro::{self, MicroMethod, Species};
 use kiln_pde::file::{write_atomic, Profiles};
 
 use crate::error::{input, CmdResult};
@@ -44,6 +44,29 @@ pub struct Args {
     /// The snapshot from which trajectories are measured (the paper: one eighth of a revolution).
     #[arg(long, default_value_t = 0)]
     pub micro_start: usize,
+    /// How D_m and the drift are read off each slice's trajectories.
+    #[arg(long, value_enum, default_value_t = MicroMethodArg::Confined)]
+    pub micro_method: MicroMethodArg,
+}
+
+/// How `kiln dump` reads D_m and the drift off a group's trajectories.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum MicroMethodArg {
+    /// Free diffusion between reflecting end caps, from the particles' own
+    /// start positions (docs/fits.md): unbiased near the caps.
+    Confined,
+    /// The paper's straight lines through the variance and the mean: too
+    /// small a D_m near the caps once a group reaches them.
+    Line,
+}
+
+impl From<MicroMethodArg> for MicroMethod {
+    fn from(m: MicroMethodArg) -> Self {
+        match m {
+            MicroMethodArg::Confined => MicroMethod::Confined,
+            MicroMethodArg::Line => MicroMethod::Line,
+        }
+    }
 }
 
 /// Runs `kiln dump`.
@@ -104,8 +127,16 @@ pub fn run(a: &Args) -> CmdResult {
             ("small", Species::Small),
             ("large", Species::Large),
         ];
-        let (csv, per) =
-            kiln_pipeline::micro::table(&snaps, &lay, a.micro_start, a.dt_s, &kinds, &z_cm, cm)?;
+        let (csv, per) = kiln_pipeline::micro::table(
+            &snaps,
+            &lay,
+            a.micro_start,
+            a.dt_s,
+            &kinds,
+            &z_cm,
+            cm,
+            a.micro_method.into(),
+        )?;
         micro_out = Some((path, csv, micro::delta_dm(&per[2], &per[1]) * cm * cm));
     }
     profiles.write(&a.out_profiles)?;
