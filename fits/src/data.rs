@@ -27,12 +27,6 @@ pub fn fill_fraction(length: f64, interface: f64) -> f64 {
 }
 
 impl SliceData {
-    /// The fraction of the drum the species that `c` counts fills
-    /// ([`fill_fraction`]).
-    pub fn fill(&self) -> f64 {
-        fill_fraction(self.length_m, self.interface_m)
-    }
-
     /// Builds slice data from profiles at slice centres. The length is
     /// `length_cm` when given; otherwise it is inferred from equally spaced
     /// centres that start half a slice from `-L/2` (the layout kiln writes).

@@ -21,6 +21,30 @@ pub struct MicroTables {
     pub z_cm: Vec<f64>,
     /// Per kind, per slice.
     pub per: Vec<Vec<kiln_fits::micro::SliceMicro>>,
+    /// How D_m and v were read off the trajectories.
+    pub method: MicroMethod,
+}
+
+impl MicroTables {
+    /// How D_m was read off the trajectories, for a caption.
+    pub fn dm_words(&self) -> &'static str {
+        match self.method {
+            MicroMethod::Confined => "fitted as free diffusion between the end caps",
+            MicroMethod::Line => {
+                "by the paper's straight line through the variance (too small where a slice's particles reach a cap)"
+            }
+        }
+    }
+
+    /// How v was read off the trajectories, for a caption.
+    pub fn v_words(&self) -> &'static str {
+        match self.method {
+            MicroMethod::Confined => "the mean's slope less what the end caps alone do to it",
+            MicroMethod::Line => {
+                "the paper's straight line through the mean (pointing away from a cap that a slice's particles reach)"
+            }
+        }
+    }
 }
 
 /// D_m and drift per slice of origin from tracks.dump (kiln-fits micro):
@@ -63,32 +87,69 @@ pub fn from_tracks(dir: &RunDir, run: &RunRecord) -> Result<Option<(String, Micr
     )
     .map_err(|e| fail!("{e}"))?;
     let names = kinds.iter().map(|k| k.0.to_string()).collect();
-    Ok(Some((csv, MicroTables { names, z_cm, per })))
+    Ok(Some((
+        csv,
+        MicroTables {
+            names,
+            z_cm,
+            per,
+            method: MicroMethod::Confined,
+        },
+    )))
 }
+
+/// micro.csv's columns; files written before the `method` column are the
+/// paper's line, the only estimator then.
+const HEADER: &str = "species,z_cm,particles,dm_cm2_s,dm_stderr_cm2_s,v_cm_s,v_stderr_cm_s,method";
 
 /// The tables back from a run's micro.csv (what `micro_from_tracks` wrote),
 /// so that a run folder without its (large) tracks.dump keeps its figures.
 pub fn from_csv(path: &Path) -> Result<MicroTables> {
     let text = std::fs::read_to_string(path).with_context(|| path.display().to_string())?;
     let mut lines = text.lines();
-    let header = "species,z_cm,particles,dm_cm2_s,dm_stderr_cm2_s,v_cm_s,v_stderr_cm_s";
-    if lines.next().map(str::trim) != Some(header) {
+    let header = HEADER;
+    let old = &HEADER[..HEADER.len() - ",method".len()];
+    let first = lines.next().map(str::trim);
+    let fields = if first == Some(header) {
+        8
+    } else if first == Some(old) {
+        7
+    } else {
         return Err(fail!("{}: the header must be {header}", path.display()));
-    }
+    };
     let mut t = MicroTables {
         names: vec![],
         z_cm: vec![],
         per: vec![],
+        method: MicroMethod::Line,
     };
     for (n, line) in lines.enumerate().filter(|(_, l)| !l.trim().is_empty()) {
         let row = n + 2;
         let f: Vec<&str> = line.split(',').map(str::trim).collect();
-        if f.len() != 7 {
+        if f.len() != fields {
             return Err(fail!(
-                "{} line {row}: {} fields, the header has 7",
+                "{} line {row}: {} fields, the header has {fields}",
                 path.display(),
                 f.len()
             ));
+        }
+        if fields == 8 {
+            let m = MicroMethod::from_name(f[7]).ok_or_else(|| {
+                fail!(
+                    "{} line {row}: invalid `method` = {}: allowed confined or line",
+                    path.display(),
+                    f[7]
+                )
+            })?;
+            if n > 0 && m != t.method {
+                return Err(fail!(
+                    "{} line {row}: `method` = {}, where the rows above have {}: one estimator per file",
+                    path.display(),
+                    f[7],
+                    t.method.name()
+                ));
+            }
+            t.method = m;
         }
         let num = |k: usize| -> Result<f64> {
             f[k].parse::<f64>().map_err(|_| {
@@ -249,7 +310,7 @@ pub fn figures(
 }
 
 /// D_m and drift per slice of origin for each kind of particle (kiln-fits
-/// micro, by `method`), and the CSV `species,z_cm,particles,dm_cm2_s,dm_stderr_cm2_s,v_cm_s,v_stderr_cm_s`;
+/// micro, by `method`), and the CSV `species,z_cm,particles,dm_cm2_s,dm_stderr_cm2_s,v_cm_s,v_stderr_cm_s,method`;
 /// `z_cm` are the slice centres to print, `cm` centimetres per length unit.
 #[allow(clippy::too_many_arguments)]
 pub fn table(
@@ -262,24 +323,86 @@ pub fn table(
     cm: f64,
     method: MicroMethod,
 ) -> Result<(String, Vec<Vec<micro::SliceMicro>>), FitError> {
-    let mut csv =
-        String::from("species,z_cm,particles,dm_cm2_s,dm_stderr_cm2_s,v_cm_s,v_stderr_cm_s\n");
+    let mut csv = format!("{HEADER}\n");
     let mut per = vec![];
     for &(name, sp) in kinds {
         let m = micro::per_slice(snaps, lay, start, dt_s, sp, method)?;
         for (k, s) in m.iter().enumerate() {
             let _ = writeln!(
                 csv,
-                "{name},{},{},{:e},{:e},{:e},{:e}",
+                "{name},{},{},{:e},{:e},{:e},{:e},{}",
                 z_cm[k],
                 s.particles,
                 s.dm * cm * cm,
                 s.dm_stderr * cm * cm,
                 s.v * cm,
-                s.v_stderr * cm
+                s.v_stderr * cm,
+                method.name()
             );
         }
         per.push(m);
     }
     Ok((csv, per))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn write(name: &str, text: &str) -> std::path::PathBuf {
+        let dir = std::env::temp_dir().join(format!("kiln-micro-{}-{name}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let p = dir.join("micro.csv");
+        std::fs::write(&p, text).unwrap();
+        p
+    }
+
+    const ROWS: [&str; 2] = [
+        "all,-0.25,10,1e-2,1e-4,1e-3,1e-4",
+        "all,0.25,12,2e-2,1e-4,-1e-3,1e-4",
+    ];
+
+    #[test]
+    fn micro_csv_names_its_estimator_and_older_files_are_the_line() {
+        let old = write(
+            "old",
+            &format!(
+                "{}\n{}\n{}\n",
+                &HEADER[..HEADER.len() - 7],
+                ROWS[0],
+                ROWS[1]
+            ),
+        );
+        let t = from_csv(&old).unwrap();
+        assert_eq!(t.method, MicroMethod::Line);
+        assert!(t.dm_words().contains("straight line"));
+        assert!((t.per[0][1].dm - 2e-6).abs() < 1e-18);
+        let new = write(
+            "new",
+            &format!("{HEADER}\n{},confined\n{},confined\n", ROWS[0], ROWS[1]),
+        );
+        let t = from_csv(&new).unwrap();
+        assert_eq!(t.method, MicroMethod::Confined);
+        assert!(t.v_words().contains("end caps"));
+        // an unknown estimator, and two in one file, are errors naming the line
+        let bad = write(
+            "bad",
+            &format!("{HEADER}\n{},median\n{},line\n", ROWS[0], ROWS[1]),
+        );
+        let e = from_csv(&bad).err().unwrap().to_string();
+        assert!(
+            e.contains("line 2") && e.contains("`method` = median"),
+            "{e}"
+        );
+        let mixed = write(
+            "mixed",
+            &format!("{HEADER}\n{},line\n{},confined\n", ROWS[0], ROWS[1]),
+        );
+        let e = from_csv(&mixed).err().unwrap().to_string();
+        assert!(e.contains("line 3") && e.contains("one estimator"), "{e}");
+        // a row without the column, under the new header
+        let short = write("short", &format!("{HEADER}\n{}\n", ROWS[0]));
+        let e = from_csv(&short).err().unwrap().to_string();
+        assert!(e.contains("7 fields, the header has 8"), "{e}");
+    }
 }

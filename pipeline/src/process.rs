@@ -217,16 +217,17 @@ pub fn process(dir: &RunDir, opts: &ProcessOptions) -> Result<Processed> {
     };
     if let Some(t) = tables {
         let ([dm, v], ddm) = micro::figures(&t, length_cm, crate::paper::papers_drum(&run.scene))?;
+        let (how_dm, how_v) = (t.dm_words(), t.v_words());
         put(
             "micro_dm.svg",
             format!(
-                "Microscopic D_m per slice of origin, from the trajectories, per species (Fig. micro_1); Delta D_m = max D_m(large) - max D_m(small) = {ddm:.4} cm^2/s (Fig. delta_d)."
+                "Microscopic D_m per slice of origin, from the trajectories {how_dm}, per species (Fig. micro_1); Delta D_m = max D_m(large) - max D_m(small) = {ddm:.4} cm^2/s (Fig. delta_d)."
             ),
             Ok(dm),
         )?;
         put(
             "micro_drift.svg",
-            "Drift velocity v per slice of origin, per species (Fig. micro_3).".into(),
+            format!("Drift velocity v per slice of origin ({how_v}), per species (Fig. micro_3)."),
             Ok(v),
         )?;
     }

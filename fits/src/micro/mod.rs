@@ -40,6 +40,23 @@ pub enum MicroMethod {
     Line,
 }
 
+impl MicroMethod {
+    /// The name in micro.csv's `method` column and on the command line.
+    pub fn name(self) -> &'static str {
+        match self {
+            MicroMethod::Confined => "confined",
+            MicroMethod::Line => "line",
+        }
+    }
+
+    /// The method of a [`MicroMethod::name`], None for another string.
+    pub fn from_name(s: &str) -> Option<Self> {
+        [MicroMethod::Confined, MicroMethod::Line]
+            .into_iter()
+            .find(|m| m.name() == s)
+    }
+}
+
 /// D_m and v in one slice of origin (dump units: length^2 per time unit).
 #[derive(Debug, Clone, Copy)]
 pub struct SliceMicro {
