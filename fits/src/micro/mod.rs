@@ -149,6 +149,12 @@ pub fn per_slice(
             MicroMethod::Confined => {
                 let r = idx.iter().map(|&i| s0.radius[i]).sum::<f64>() / n;
                 let ell = lay.length - 2.0 * r;
+                if !(ell.is_finite() && ell > 0.0) {
+                    return Err(FitError::Data(format!(
+                        "slice {k}: particles of mean radius {r} leave no room between caps {} apart",
+                        lay.length
+                    )));
+                }
                 let g = confined::Group::new(
                     idx.iter().map(|&i| s0.z[i] - lay.z_min - r).collect(),
                     ell,
