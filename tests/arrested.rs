@@ -4,8 +4,8 @@
 //! kiln chooses by held-out prediction predicts the DEM's 20-50 s,
 //! data it was not fitted to, to a slice RMS of 0.02 at every output time
 //! and the mixing index at 50 s to 0.015, where constant D misses by up to
-//! 0.07. On seeds 4, 5 and 2 (`seeds_50s/seed4/`, `seed5/`, `seed2/`) the
-//! targets fail today: those tests are ignored and fail when run. Through
+//! 0.07. On seeds 4, 5, 2 and 6 (`seeds_50s/seed4/`, `seed5/`, `seed2/`,
+//! `seed6/`) the targets fail today: those tests are ignored and fail when run. Through
 //! the command line, as a user runs it.
 
 use std::path::{Path, PathBuf};
@@ -242,6 +242,19 @@ fn on_a_fourth_realisation_the_chosen_model_predicts_the_next_thirty_seconds() {
 #[ignore = "issue 18: fails on seed 2: the building counter-flux, chosen on 0-20 s by the growth rule, misses 20.5-50 s by a worst slice RMS of 0.0210 (constant D, chosen before the rule, by 0.072)"]
 fn on_a_fifth_realisation_the_chosen_model_predicts_the_next_thirty_seconds() {
     targets_hold_on("seed2");
+}
+
+/// Seed 6, run to 50 s after the growth rule was committed, its forecast
+/// committed while the DEM ran at 21 s (`seeds_50s/seed6_forecast/`): the
+/// rule's first test. Its 10-20 s grow with alpha 0.61 +- 0.09, constant D
+/// is left out, and the building counter-flux chosen, with tau = 202 s on
+/// 20 s of data, un-mixes after 40 s: a worst slice RMS of 0.046 and a
+/// mixing index at 50 s of 0.149 against 0.208. Failing today: run it with
+/// `-- --ignored`.
+#[test]
+#[ignore = "issue 18: fails on seed 6: the building counter-flux chosen on 0-20 s (tau 202 s, undetermined) misses 20.5-50 s by a worst slice RMS of 0.046 and the mixing index at 50 s by 0.059"]
+fn on_a_sixth_realisation_the_chosen_model_predicts_the_next_thirty_seconds() {
+    targets_hold_on("seed6");
 }
 
 /// Regression (seed 4 chose the steady advective drift): judged at one
