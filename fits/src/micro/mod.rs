@@ -190,11 +190,19 @@ pub fn per_slice(
     Ok(out)
 }
 
+/// The fewest particles of a species in a slice of origin whose D_m enters
+/// [`delta_dm`]: a group's variance scatters by about `sqrt(2 / N)` of
+/// itself, 20 % at 50 particles, and the slice at the interface holds only
+/// a handful of the species that has not yet crossed it.
+pub const MIN_PARTICLES_DELTA_DM: usize = 50;
+
 /// The paper's Delta D_m of one run: the largest D_m of the large particles
-/// minus the largest of the small ones (NaN slices skipped).
+/// minus the largest of the small ones, over the slices where the species
+/// has at least [`MIN_PARTICLES_DELTA_DM`] particles (NaN slices skipped).
 pub fn delta_dm(large: &[SliceMicro], small: &[SliceMicro]) -> f64 {
     let max = |v: &[SliceMicro]| {
         v.iter()
+            .filter(|s| s.particles >= MIN_PARTICLES_DELTA_DM)
             .map(|s| s.dm)
             .filter(|d| d.is_finite())
             .fold(f64::NEG_INFINITY, f64::max)
@@ -348,5 +356,24 @@ mod tests {
                 b.v
             );
         }
+    }
+
+    /// The bug: a slice holding 3 to 5 particles of a species (the
+    /// interface's, where that species has barely crossed) gave the largest
+    /// D_m, and Delta D_m at rho/rho_l = 0.5 came out -0.0105 cm^2/s from
+    /// 5 small particles, where every well-filled slice gives +0.0022.
+    #[test]
+    fn delta_dm_ignores_slices_with_a_handful_of_particles() {
+        let s = |particles: usize, dm: f64| SliceMicro {
+            z_centre: 0.0,
+            particles,
+            dm,
+            dm_stderr: 0.0,
+            v: 0.0,
+            v_stderr: 0.0,
+        };
+        let small = [s(1392, 0.0221), s(5, 0.0348), s(0, f64::NAN)];
+        let large = [s(2, 0.05), s(445, 0.0242)];
+        assert!((delta_dm(&large, &small) - 0.0021).abs() < 1e-12);
     }
 }

@@ -84,18 +84,29 @@ pub struct MicroProfile {
 }
 
 /// Reads a point's micro.csv: the all-particle D_m(z) and v(z), and
-/// Delta D_m between the second (large) and the first (small) species.
+/// Delta D_m between the second (large) and the first (small) species, as
+/// `kiln_fits::micro::delta_dm` takes it (slices with enough particles).
 fn read_micro(path: &Path, small: &str, large: &str) -> Option<(MicroProfile, f64)> {
-    let r = crate::csv::rows(path, &["species", "z_cm", "dm_cm2_s", "v_cm_s"]).ok()?;
+    let r = crate::csv::rows(
+        path,
+        &["species", "z_cm", "dm_cm2_s", "v_cm_s", "particles"],
+    )
+    .ok()?;
     let num = crate::csv::num;
     let of = |sp: &str| -> Vec<&Vec<String>> { r.iter().filter(|r| r[0] == sp).collect() };
     let all = of("all");
     if all.is_empty() {
         return None;
     }
+    // the slices kiln_fits::micro::delta_dm counts
+    let enough = |r: &&&Vec<String>| {
+        r[4].parse::<usize>()
+            .is_ok_and(|n| n >= kiln_fits::micro::MIN_PARTICLES_DELTA_DM)
+    };
     let max_dm = |sp: &str| {
         of(sp)
             .iter()
+            .filter(enough)
             .map(|r| num(&r[2]))
             .filter(|v| v.is_finite())
             .fold(f64::NAN, f64::max)
