@@ -62,7 +62,7 @@ pub fn from_tracks(dir: &RunDir, run: &RunRecord) -> Result<Option<(String, Micr
         z_min: 0.0,
         length: length_cm * 1e-2,
         slices,
-        small_type: 1,
+        small_type: small_type(&run.species),
     };
     let binary = run.species.len() > 1;
     let kinds: Vec<(&str, Species)> = if binary {
@@ -96,6 +96,19 @@ pub fn from_tracks(dir: &RunDir, run: &RunRecord) -> Result<Option<(String, Micr
             method: MicroMethod::Confined,
         },
     )))
+}
+
+/// The dump type (species index + 1) of the smaller grains: micro.csv's
+/// `small` and `large` go by diameter, whichever species the scene lists
+/// first (the tracer of C); the first when the diameters are equal.
+fn small_type(species: &[crate::run_dir::SpeciesRecord]) -> u32 {
+    let mut k = 0;
+    for (i, s) in species.iter().enumerate() {
+        if s.diameter_mm < species[k].diameter_mm {
+            k = i;
+        }
+    }
+    k as u32 + 1
 }
 
 /// micro.csv's columns; files written before the `method` column are the
@@ -361,6 +374,26 @@ mod tests {
         "all,-0.25,10,1e-2,1e-4,1e-3,1e-4",
         "all,0.25,12,2e-2,1e-4,-1e-3,1e-4",
     ];
+
+    /// The bug: micro.csv's `small` was the first species listed, so a
+    /// scene that lists the large grains first (its tracer) swapped small
+    /// and large, and the sign of Delta D_m.
+    #[test]
+    fn small_and_large_go_by_diameter_not_by_the_order_listed() {
+        let sp = |name: &str, diameter_mm: f64| crate::run_dir::SpeciesRecord {
+            name: name.into(),
+            count: 10,
+            diameter_mm,
+            density_kg_m3: 2500.0,
+            mass_kg: 1e-6,
+            mu: 0.2,
+        };
+        assert_eq!(small_type(&[sp("a", 2.0), sp("b", 3.0)]), 1);
+        assert_eq!(small_type(&[sp("steel", 3.0), sp("glass", 2.0)]), 2);
+        // the label-only control: equal diameters, the first is `small`
+        assert_eq!(small_type(&[sp("red", 2.0), sp("blue", 2.0)]), 1);
+        assert_eq!(small_type(&[sp("one", 2.0)]), 1);
+    }
 
     #[test]
     fn micro_csv_names_its_estimator_and_older_files_are_the_line() {

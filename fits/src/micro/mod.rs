@@ -198,14 +198,16 @@ pub const MIN_PARTICLES_DELTA_DM: usize = 50;
 
 /// The paper's Delta D_m of one run: the largest D_m of the large particles
 /// minus the largest of the small ones, over the slices where the species
-/// has at least [`MIN_PARTICLES_DELTA_DM`] particles (NaN slices skipped).
+/// has at least [`MIN_PARTICLES_DELTA_DM`] particles (NaN slices skipped);
+/// NaN where a species has no such slice.
 pub fn delta_dm(large: &[SliceMicro], small: &[SliceMicro]) -> f64 {
+    // NaN.max(x) is x: the fold is NaN only when no slice counts
     let max = |v: &[SliceMicro]| {
         v.iter()
             .filter(|s| s.particles >= MIN_PARTICLES_DELTA_DM)
             .map(|s| s.dm)
             .filter(|d| d.is_finite())
-            .fold(f64::NEG_INFINITY, f64::max)
+            .fold(f64::NAN, f64::max)
     };
     max(large) - max(small)
 }
@@ -375,5 +377,22 @@ mod tests {
         let small = [s(1392, 0.0221), s(5, 0.0348), s(0, f64::NAN)];
         let large = [s(2, 0.05), s(445, 0.0242)];
         assert!((delta_dm(&large, &small) - 0.0021).abs() < 1e-12);
+    }
+
+    /// The bug: with no slice of 50 particles of a species the maximum was
+    /// -inf, and Delta D_m came out -inf (or NaN) as if it were a number.
+    #[test]
+    fn delta_dm_is_nan_without_a_well_filled_slice() {
+        let s = |particles: usize| SliceMicro {
+            z_centre: 0.0,
+            particles,
+            dm: 0.02,
+            dm_stderr: 0.0,
+            v: 0.0,
+            v_stderr: 0.0,
+        };
+        assert!(delta_dm(&[s(3)], &[s(900)]).is_nan());
+        assert!(delta_dm(&[s(900)], &[]).is_nan());
+        assert_eq!(delta_dm(&[s(900)], &[s(900)]), 0.0);
     }
 }

@@ -83,41 +83,25 @@ pub struct MicroProfile {
     pub v_cm_s: Vec<f64>,
 }
 
-/// Reads a point's micro.csv: the all-particle D_m(z) and v(z), and
-/// Delta D_m between the second (large) and the first (small) species, as
-/// `kiln_fits::micro::delta_dm` takes it (slices with enough particles).
-fn read_micro(path: &Path, small: &str, large: &str) -> Option<(MicroProfile, f64)> {
-    let r = crate::csv::rows(
-        path,
-        &["species", "z_cm", "dm_cm2_s", "v_cm_s", "particles"],
-    )
-    .ok()?;
-    let num = crate::csv::num;
-    let of = |sp: &str| -> Vec<&Vec<String>> { r.iter().filter(|r| r[0] == sp).collect() };
-    let all = of("all");
-    if all.is_empty() {
-        return None;
-    }
-    // the slices kiln_fits::micro::delta_dm counts
-    let enough = |r: &&&Vec<String>| {
-        r[4].parse::<usize>()
-            .is_ok_and(|n| n >= kiln_fits::micro::MIN_PARTICLES_DELTA_DM)
-    };
-    let max_dm = |sp: &str| {
-        of(sp)
-            .iter()
-            .filter(enough)
-            .map(|r| num(&r[2]))
-            .filter(|v| v.is_finite())
-            .fold(f64::NAN, f64::max)
+/// Reads a point's micro.csv ([`crate::micro::from_csv`]): the
+/// all-particle D_m(z) and v(z), and Delta D_m by
+/// [`kiln_fits::micro::delta_dm`] between the tables micro.csv labels
+/// `large` and `small` (by diameter, whatever the scene names them).
+fn read_micro(path: &Path) -> Option<(MicroProfile, f64)> {
+    let t = crate::micro::from_csv(path).ok()?;
+    let of = |name: &str| t.names.iter().position(|n| n == name).map(|k| &t.per[k]);
+    let all = of("all")?;
+    let delta = match (of("large"), of("small")) {
+        (Some(l), Some(s)) => kiln_fits::micro::delta_dm(l, s) * 1e4,
+        _ => f64::NAN,
     };
     Some((
         MicroProfile {
-            z_cm: all.iter().map(|r| num(&r[1])).collect(),
-            dm_cm2_s: all.iter().map(|r| num(&r[2])).collect(),
-            v_cm_s: all.iter().map(|r| num(&r[3])).collect(),
+            z_cm: t.z_cm.clone(),
+            dm_cm2_s: all.iter().map(|s| s.dm * 1e4).collect(),
+            v_cm_s: all.iter().map(|s| s.v * 1e2).collect(),
         },
-        max_dm(large) - max_dm(small),
+        delta,
     ))
 }
 
@@ -253,15 +237,8 @@ pub fn gather(dir: &Path) -> Result<Gathered> {
             }
         };
         // run.json is optional here (points fitted from a user's profiles
-        // have none): without it the species have no names and h_d is NaN
+        // have none): without it h_d is NaN
         let scene = RunRecord::read(&RunDir::new(&pd)).ok().map(|r| r.scene);
-        let name = |i: usize| {
-            scene
-                .as_ref()
-                .and_then(|s| s.species.get(i))
-                .map(|s| s.name.clone())
-                .unwrap_or_default()
-        };
         let h_d_cm = match scene
             .as_ref()
             .map(|s| (s.drum.radius_mm, s.fill.fill_fraction))
@@ -269,7 +246,7 @@ pub fn gather(dir: &Path) -> Result<Gathered> {
             Some((r, Some(f))) => bed_depth(r * 0.1, f),
             _ => f64::NAN,
         };
-        let mp = read_micro(&pd.join(file::MICRO), &name(0), &name(1));
+        let mp = read_micro(&pd.join(file::MICRO));
         let exch = m
             .candidates
             .iter()
@@ -626,6 +603,38 @@ pub(crate) mod tests {
             delta_dm_cm2_s: ddm,
             h_d_cm: 2.0,
         }
+    }
+
+    /// The bug: Delta D_m was read from the micro.csv rows named after the
+    /// scene's species, while micro.csv labels them `small` and `large`: a
+    /// scene naming its species otherwise got NaN without a word. The read
+    /// also goes through `kiln_fits::micro::delta_dm`, its one rule.
+    #[test]
+    fn delta_dm_is_read_from_the_small_and_large_rows() {
+        let dir = std::env::temp_dir().join(format!("kiln-collect-micro-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let p = dir.join("micro.csv");
+        let mut text = String::from(
+            "species,z_cm,particles,dm_cm2_s,dm_stderr_cm2_s,v_cm_s,v_stderr_cm_s,method\n",
+        );
+        for (sp, rows) in [
+            ("all", [(900, 0.020), (900, 0.030)]),
+            ("small", [(600, 0.021), (5, 0.090)]),
+            ("large", [(300, 0.025), (400, 0.024)]),
+        ] {
+            for (k, (n, dm)) in rows.iter().enumerate() {
+                let z = if k == 0 { -0.25 } else { 0.25 };
+                text.push_str(&format!("{sp},{z},{n},{dm},1e-4,1e-3,1e-4,line\n"));
+            }
+        }
+        std::fs::write(&p, text).unwrap();
+        let (prof, delta) = read_micro(&p).unwrap();
+        // 0.025 - 0.021: the small slice of 5 particles does not count
+        assert!((delta - 0.004).abs() < 1e-12, "{delta}");
+        assert_eq!(prof.z_cm, vec![-0.25, 0.25]);
+        assert!((prof.dm_cm2_s[1] - 0.030).abs() < 1e-12);
+        assert!((prof.v_cm_s[0] - 1e-3).abs() < 1e-15);
+        std::fs::remove_dir_all(&dir).unwrap();
     }
 
     #[test]
