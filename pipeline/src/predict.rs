@@ -489,6 +489,27 @@ pub fn mixed_words(pr: &Prediction, until_s: f64) -> String {
     }
 }
 
+/// Where the prediction's own mixing index at its last time lies outside
+/// its bootstrap [`Interval`], the warning to state beside it: the refits
+/// do not scatter about the fit (on the paper's scene, seed 6, the
+/// counter-flux's tau of 202 s sits at its bound and its refits saturate
+/// sooner: 0.149 against an interval of 0.151 to 0.362), so neither the
+/// point nor the interval alone says what the model expects.
+pub fn interval_warning(pr: &Prediction) -> Option<String> {
+    let i = pr.interval.as_ref()?;
+    let (&end, &t) = (pr.mixing.last()?, pr.times_s.last()?);
+    let (lo, hi) = i.mixing_end;
+    (end < lo || end > hi).then(|| {
+        format!(
+            "the mixing index at {t} s, {end:.3}, lies {} its own 95 % bootstrap interval ({lo:.3} to {hi:.3}, {} refits): the refits do not scatter about the fit (a parameter at or near its bound), so read the prediction as the range from {:.3} to {:.3}",
+            if end < lo { "below" } else { "above" },
+            i.resamples,
+            end.min(lo),
+            end.max(hi)
+        )
+    })
+}
+
 /// The prediction as tidy CSV (`t_s,z_cm,c`).
 pub fn prediction_profiles(pr: &Prediction) -> Profiles {
     Profiles {
@@ -544,6 +565,30 @@ mod tests {
         // a larger D mixes more: the interval is not a point
         assert!(i.mixing_end.1 - i.mixing_end.0 > 0.01, "{i:?}");
         assert!(mixed_words(&pr, 300.0).contains("9 bootstrap refits"));
+    }
+
+    /// The bug: seed 6's forecast gave 0.149 at 50 s beside "95 % interval
+    /// 0.151 to 0.362" and said nothing of the point lying outside it.
+    #[test]
+    fn a_prediction_outside_its_own_interval_is_said_to_be() {
+        let m = paper_model(9);
+        let times = vec![0.0, 25.0, 50.0];
+        let pr = predict_at(&m, times.clone(), 50.0, DEFAULT_LEVEL).unwrap();
+        assert!(interval_warning(&pr).is_none(), "{:?}", pr.interval);
+        // every refit with a larger D: the interval lies above the point
+        let mut m = paper_model(9);
+        let sel = m.selected;
+        let c = m.candidates.iter_mut().find(|c| c.name == sel).unwrap();
+        for v in c.bootstrap_values.iter_mut() {
+            v[0] *= 1.5;
+        }
+        let pr = predict_at(&m, times, 50.0, DEFAULT_LEVEL).unwrap();
+        let w = interval_warning(&pr).expect("a warning");
+        assert!(
+            w.contains("lies below its own 95 % bootstrap interval"),
+            "{w}"
+        );
+        assert!(w.contains(&format!("{:.3}", pr.mixing[2])), "{w}");
     }
 
     #[test]

@@ -236,7 +236,7 @@ pub fn process(dir: &RunDir, opts: &ProcessOptions) -> Result<Processed> {
     put(
         "mixing.svg",
         format!(
-            "Mixing index predicted by the reduced model to {until} s, with the DEM's; time to {}: {}{}.{}{}{}",
+            "Mixing index predicted by the reduced model to {until} s, with the DEM's; time to {}: {}{}.{}{}{}{}",
             pr.level,
             crate::predict::mixed_words(&pr, until),
             match (&pr.interval, &pr.spread) {
@@ -246,7 +246,8 @@ pub fn process(dir: &RunDir, opts: &ProcessOptions) -> Result<Processed> {
             },
             mixing_against_dem(&p, &m),
             m.extrapolation_warning(until).map(|w| format!(" Warning: {w}.")).unwrap_or_default(),
-            pr.rivals.as_ref().map(|r| format!(" Warning: {}.", r.words(m.selected, &pr))).unwrap_or_default()
+            pr.rivals.as_ref().map(|r| format!(" Warning: {}.", r.words(m.selected, &pr))).unwrap_or_default(),
+            crate::predict::interval_warning(&pr).map(|w| format!(" Warning: {w}.")).unwrap_or_default()
         ),
         figures::run::mixing_svg(&pr, &p),
     )?;
@@ -595,6 +596,7 @@ fn write_prediction_files(
             .extrapolation_warning(until)
             .into_iter()
             .chain(pr.rivals.as_ref().map(|r| r.words(m.selected, pr)))
+            .chain(crate::predict::interval_warning(pr))
             .collect::<Vec<_>>(),
         "against": against.map(|a| serde_json::json!({
             "fitted_to_s": a.fitted_to_s,

@@ -149,6 +149,8 @@ pub fn predict(a: &PredictArgs) -> CmdResult {
         }))
         .chain(
             m.extrapolation_warning(until)
+                .into_iter()
+                .chain(kiln_pipeline::predict::interval_warning(&pr))
                 .map(|w| format!("warning: {w}")),
         )
         .collect::<Vec<_>>(),
@@ -169,6 +171,9 @@ pub fn predict(a: &PredictArgs) -> CmdResult {
     }
     if let Some(r) = &pr.rivals {
         eprintln!("kiln predict: warning: {}", r.words(m.selected, &pr));
+    }
+    if let Some(w) = kiln_pipeline::predict::interval_warning(&pr) {
+        eprintln!("kiln predict: warning: {w}");
     }
     if let Some(j) = &judged {
         println!(
