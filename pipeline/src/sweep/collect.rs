@@ -86,23 +86,30 @@ pub struct MicroProfile {
 /// Reads a point's micro.csv ([`crate::micro::from_csv`]): the
 /// all-particle D_m(z) and v(z), and Delta D_m by
 /// [`kiln_fits::micro::delta_dm`] between the tables micro.csv labels
-/// `large` and `small` (by diameter, whatever the scene names them).
-fn read_micro(path: &Path) -> Option<(MicroProfile, f64)> {
-    let t = crate::micro::from_csv(path).ok()?;
+/// `large` and `small` (by diameter, whatever the scene names them). None
+/// where the point has no micro.csv (no tracks); a malformed one is an
+/// error naming the file and line.
+fn read_micro(path: &Path) -> Result<Option<(MicroProfile, f64)>> {
+    if !path.exists() {
+        return Ok(None);
+    }
+    let t = crate::micro::from_csv(path)?;
     let of = |name: &str| t.names.iter().position(|n| n == name).map(|k| &t.per[k]);
-    let all = of("all")?;
+    let Some(all) = of("all") else {
+        return Ok(None);
+    };
     let delta = match (of("large"), of("small")) {
         (Some(l), Some(s)) => kiln_fits::micro::delta_dm(l, s) * 1e4,
         _ => f64::NAN,
     };
-    Some((
+    Ok(Some((
         MicroProfile {
             z_cm: t.z_cm.clone(),
             dm_cm2_s: all.iter().map(|s| s.dm * 1e4).collect(),
             v_cm_s: all.iter().map(|s| s.v * 1e2).collect(),
         },
         delta,
-    ))
+    )))
 }
 
 /// Depth of a bed filling `fill` of the drum's cross-section at its centre
@@ -246,7 +253,7 @@ pub fn gather(dir: &Path) -> Result<Gathered> {
             Some((r, Some(f))) => bed_depth(r * 0.1, f),
             _ => f64::NAN,
         };
-        let mp = read_micro(&pd.join(file::MICRO));
+        let mp = read_micro(&pd.join(file::MICRO))?;
         let exch = m
             .candidates
             .iter()
@@ -628,12 +635,17 @@ pub(crate) mod tests {
             }
         }
         std::fs::write(&p, text).unwrap();
-        let (prof, delta) = read_micro(&p).unwrap();
+        let (prof, delta) = read_micro(&p).unwrap().unwrap();
         // 0.025 - 0.021: the small slice of 5 particles does not count
         assert!((delta - 0.004).abs() < 1e-12, "{delta}");
         assert_eq!(prof.z_cm, vec![-0.25, 0.25]);
         assert!((prof.dm_cm2_s[1] - 0.030).abs() < 1e-12);
         assert!((prof.v_cm_s[0] - 1e-3).abs() < 1e-15);
+        // no micro.csv: nothing to read; a broken one: an error naming it
+        assert!(read_micro(&dir.join("none.csv")).unwrap().is_none());
+        std::fs::write(&p, "species,z_cm\nall,0\n").unwrap();
+        let e = read_micro(&p).err().expect("an error").to_string();
+        assert!(e.contains("micro.csv") && e.contains("header"), "{e}");
         std::fs::remove_dir_all(&dir).unwrap();
     }
 
