@@ -257,6 +257,19 @@ fn on_a_sixth_realisation_the_chosen_model_predicts_the_next_thirty_seconds() {
     targets_hold_on("seed6");
 }
 
+/// Seed 7, run to 50 s after the growth rule was committed, its forecast
+/// committed while the DEM ran at 22 s (`seeds_50s/seed7_forecast/`): the
+/// rule's second test. Constant D is left out (alpha 0.67 +- 0.05 on
+/// 10-20 s), and the building counter-flux chosen saturates early (tau 9.8
+/// s) at half the amplitude that 0-50 s need, so it keeps mixing: a worst
+/// slice RMS of 0.033 and a mixing index at 50 s of 0.241 against 0.196.
+/// Failing today: run it with `-- --ignored`.
+#[test]
+#[ignore = "issue 18: fails on seed 7: the building counter-flux chosen on 0-20 s (tau 9.8 s, u_inf half that of 0-50 s) misses 20.5-50 s by a worst slice RMS of 0.033 and the mixing index at 50 s by 0.045"]
+fn on_a_seventh_realisation_the_chosen_model_predicts_the_next_thirty_seconds() {
+    targets_hold_on("seed7");
+}
+
 /// Regression (seed 4 chose the steady advective drift): judged at one
 /// origin (fitted on 0-10 s, predicting 10-20 s by the RMS over all of it)
 /// the advective drift won by 0.0189 to 0.0196 and then missed the mixing
