@@ -111,6 +111,7 @@ fn fit_on_20_s(
         bootstrap: 0,
         drift_candidates,
         select_by_prediction,
+        hold: kiln_fits::fv::Held::NONE,
     };
     ReducedModel::fit(&p, 7.0, Some(20.0), opts).unwrap()
 }

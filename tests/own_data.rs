@@ -331,6 +331,130 @@ fn the_new_options_refuse_bad_values_with_exit_2() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
+/// `--hold`: a reference run's counter-flux borrowed for a user's own
+/// data: `kiln fit --out` holds it in the candidate that has it, the file
+/// says so, and `kiln predict --candidate` runs it with the held values.
+#[test]
+fn a_held_counter_flux_goes_through_fit_out_and_predict() {
+    let dir = tmp("hold");
+    let csv = foreign_csv(&dir);
+    let fit = dir.join("fit");
+    fit_out(
+        &csv,
+        &["--method", "series", "--hold", "tau_s=5,u_inf_cm_s=-0.01"],
+        &fit,
+    );
+    let m: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(fit.join("model.json")).unwrap()).unwrap();
+    let b = m["candidates"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|c| c["name"] == "constant+building-exchange")
+        .unwrap();
+    let p = |name: &str| {
+        b["parameters"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|q| q["name"] == name)
+            .unwrap()
+            .clone()
+    };
+    assert_eq!(p("tau_s")["value"], 5.0);
+    assert_eq!(p("tau_s")["held"], true);
+    assert_eq!(p("u_inf_cm_s")["value"], -0.01);
+    assert_eq!(p("u_inf_cm_s")["held"], true);
+    assert!(p("d_cm2_s").get("held").is_none());
+    assert!(p("d_cm2_s")["stderr"].as_f64().unwrap() > 0.0);
+    let pred = dir.join("pred");
+    let o = kiln()
+        .arg("predict")
+        .arg(fit.join("model.json"))
+        .args([
+            "--candidate",
+            "constant+building-exchange",
+            "--times-s",
+            "10,20,40",
+            "--out",
+        ])
+        .arg(&pred)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    // the pages say what was held
+    let page = std::fs::read_to_string(pred.join("index.html")).unwrap();
+    assert!(page.contains("(held)"), "{page}");
+    let page = std::fs::read_to_string(fit.join("index.html")).unwrap();
+    assert!(
+        page.contains("held tau_s = 5, u_inf_cm_s = -0.01")
+            || page.contains("held u_inf_cm_s = -0.01, tau_s = 5"),
+        "{page}"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// Bad `--hold` values: named with what is allowed, exit 2, no output.
+#[test]
+fn hold_refuses_bad_values_with_exit_2() {
+    let dir = tmp("badhold");
+    let csv = foreign_csv(&dir);
+    let fv = ["--method", "fv", "--t0"];
+    let building = ["--method", "fv", "--t0", "--drift", "building-exchange"];
+    for (base, hold, needle) in [
+        (&fv[..], "tau=21", "allowed d_cm2_s"),
+        (&fv[..], "tau_s", "NAME=VALUE"),
+        (&fv[..], "tau_s=abc", "not a number"),
+        (
+            &building[..],
+            "tau_s=-1",
+            "`tau_s` = -1: allowed a finite number > 0",
+        ),
+        (&building[..], "tau_s=1,tau_s=2", "held twice"),
+        (
+            &fv[..],
+            "tau_s=21",
+            "allowed one of this model's parameters (d_cm2_s, t0_s)",
+        ),
+        (
+            &["--method", "series"][..],
+            "tau_s=21",
+            "--hold applies to --method fv",
+        ),
+    ] {
+        let o = kiln()
+            .arg("fit")
+            .arg(&csv)
+            .args(base)
+            .args(["--hold", hold])
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{hold}: {err}");
+        assert!(
+            err.contains(needle) && !err.contains("panicked"),
+            "{hold}: {err}"
+        );
+    }
+    // with --out: a parameter no candidate has, and nothing written
+    let out = dir.join("fit");
+    let o = kiln()
+        .arg("fit")
+        .arg(&csv)
+        .args(["--method", "series", "--hold", "beta=1", "--out"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains("held `beta`: allowed a parameter of the candidates"),
+        "{err}"
+    );
+    assert!(!out.exists(), "{out:?} left behind");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
 #[test]
 fn a_series_window_fits_only_its_profiles() {
     let dir = tmp("window");

@@ -23,6 +23,9 @@ use crate::error::{FitError, Result};
 use crate::lm;
 use crate::norm::Sampling;
 
+pub mod held;
+pub use held::Held;
+
 /// The parametric form of D(C).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum DiffusionForm {
@@ -167,6 +170,35 @@ pub enum FvParameter {
 }
 
 impl FvParameter {
+    /// Every parameter's name in file units, for error messages.
+    pub const NAMES_CM: &'static str = "d_cm2_s | d0_cm2_s | d1_cm2_s | d_node0_cm2_s .. d_node4_cm2_s | beta | n | u_cm_s | u_inf_cm_s | tau_s | k_per_s | beta_core | phi_core | t0_s";
+
+    /// The parameter named `name` in file units ([`FvParameter::name_cm`]).
+    pub fn from_name_cm(name: &str) -> Option<FvParameter> {
+        use FvParameter::*;
+        [
+            D,
+            D0,
+            D1,
+            Node(0),
+            Node(1),
+            Node(2),
+            Node(3),
+            Node(4),
+            Beta,
+            Exponent,
+            Drift,
+            DriftInf,
+            Tau,
+            CoreRate,
+            CoreBias,
+            CoreFraction,
+            T0,
+        ]
+        .into_iter()
+        .find(|q| q.name_cm() == name)
+    }
+
     /// The name with its SI unit (`d_m2_s`, `d0_m2_s`, `u_m_s`, `t0_s`, ...).
     pub fn name(self) -> &'static str {
         match self {
@@ -322,6 +354,9 @@ pub struct FvSpec {
     /// The drift's shape: uniform (None), or a Gaussian bump of this width
     /// (m) at the initial interface, its amplitude fitted.
     pub drift_width_m: Option<f64>,
+    /// Parameters held at given values, not fitted ([`Held`]; each must be
+    /// one of the spec's parameters).
+    pub held: Held,
 }
 
 /// The fitted model.
@@ -331,8 +366,11 @@ pub struct FvFit {
     pub parameters: Vec<FvParameter>,
     /// Values in SI (m^2/s, m/s, s).
     pub values: Vec<f64>,
-    /// Standard errors in SI.
+    /// Standard errors in SI (0 for a held parameter).
     pub stderr: Vec<f64>,
+    /// Whether each parameter was held at its value ([`FvSpec::held`]),
+    /// not fitted.
+    pub held: Vec<bool>,
     /// Correlation matrix.
     pub correlation: Vec<Vec<f64>>,
     /// Residual sum of squares.
@@ -797,6 +835,21 @@ fn fit_from(
     // tau starts at half the data's span: a counter-flux that builds up
     // over the data
     let (names, log, mut p) = layout(&spec, d_start_cm2_s, (0.5 * t_last).max(1e-3))?;
+    if let Some((q, _)) = spec.held.iter().find(|(q, _)| !names.contains(q)) {
+        return Err(FitError::Data(format!(
+            "held `{}`: allowed one of this model's parameters ({})",
+            q.name_cm(),
+            names
+                .iter()
+                .map(|q| q.name_cm())
+                .collect::<Vec<_>>()
+                .join(", ")
+        )));
+    }
+    let held: Vec<bool> = names
+        .iter()
+        .map(|q| spec.held.value(*q).is_some())
+        .collect();
     let tau_index = names.iter().position(|q| *q == FvParameter::Tau);
     // The building drift starts from the steady exchange drift's fit: at
     // u_inf = 0 the sum of squares does not depend on tau, and from there
@@ -804,12 +857,16 @@ fn fit_from(
     // u is the counter-flux's mean over the data, so u_inf starts at twice
     // it and tau at half the span.
     let mut t0_starts = t0_starts.to_vec();
-    if let Some(j) = tau_index {
+    if let Some(j) = tau_index.filter(|&j| !(held[j] && held[j - 1])) {
+        let steady_spec = FvSpec {
+            drift: DriftForm::Exchange,
+            ..spec
+        };
         let steady = fit_from(
             data,
             FvSpec {
-                drift: DriftForm::Exchange,
-                ..spec
+                held: spec.held.restricted_to(&parameters(&steady_spec)?),
+                ..steady_spec
             },
             d_start_cm2_s,
             &t0_starts,
@@ -824,13 +881,33 @@ fn fit_from(
             }
         }
     }
+    // the held values, in the internal coordinates
+    for (i, q) in names.iter().enumerate() {
+        if let Some(v) = spec.held.value(*q) {
+            let v = v * q.cm_per_si();
+            p[i] = if log[i] { v.ln() } else { v };
+        }
+    }
+    let t0_held = spec.held.value(FvParameter::T0);
+    if let Some(t0) = t0_held {
+        t0_starts = vec![t0];
+    }
     let t0_starts = &t0_starts[..];
     let prob = Problem::new(data, spec, log.clone());
     let y: Vec<f64> = data.c.iter().flatten().copied().collect();
     let n = y.len();
     let k = p.len();
-    if n <= k {
-        return Err(FitError::Data(format!("{n} points for {k} parameters")));
+    // Levenberg-Marquardt moves the free parameters only
+    let free: Vec<usize> = (0..k).filter(|&i| !held[i]).collect();
+    let kf = free.len();
+    if kf == 0 {
+        return Err(FitError::Data(format!(
+            "every parameter held ({}): allowed at least one to fit",
+            spec.held.describe()
+        )));
+    }
+    if n <= kf {
+        return Err(FitError::Data(format!("{n} points for {kf} parameters")));
     }
     // With t0 fitted, the sum of squares is flat in D wherever t0 lies past
     // the data (nothing has happened yet), so LM is started from several t0
@@ -842,12 +919,22 @@ fn fit_from(
     } else {
         vec![0.0]
     };
+    let tau_bounded = tau_index.filter(|&j| !held[j]);
     let run = |p0: Vec<f64>, iterations: usize| {
+        // the full parameter vector of the free ones, the held at p0's values
+        let expand = |qf: &[f64]| {
+            let mut q = p0.clone();
+            for (a, &i) in free.iter().enumerate() {
+                q[i] = qf[a];
+            }
+            q
+        };
         lm::levenberg_marquardt(
-            p0,
+            free.iter().map(|&i| p0[i]).collect(),
             &y,
-            |i, v| 1e-5 * v.abs().max(if log[i] { 1.0 } else { 1e-2 }),
-            |q, out| {
+            |a, v| 1e-5 * v.abs().max(if log[free[a]] { 1.0 } else { 1e-2 }),
+            |qf, out| {
+                let q = &expand(qf);
                 if spec.fit_t0 && q[k - 1] > 0.9 * t_last {
                     return Err(FitError::Data("t0 past the data".into()));
                 }
@@ -858,7 +945,8 @@ fn fit_from(
                 // (its curvature t^2 / 2 tau is lost in the noise), and a
                 // longer tau would only walk LM along a flat valley; the
                 // margin leaves room for the Jacobian's forward step
-                if tau_index.is_some_and(|j| q[j] > (TAU_MAX_SPANS * t_last.max(1e-3)).ln() + 1e-2)
+                if tau_bounded
+                    .is_some_and(|j| q[j] > (TAU_MAX_SPANS * t_last.max(1e-3)).ln() + 1e-2)
                 {
                     return Err(FitError::Data("tau out of range".into()));
                 }
@@ -877,6 +965,10 @@ fn fit_from(
             },
             iterations,
         )
+        .map(|mut m| {
+            m.p = expand(&m.p);
+            m
+        })
     };
     // With several starts, each runs a few iterations and the best one runs
     // on to convergence (the valleys separate early; this costs a third of
@@ -927,10 +1019,22 @@ fn fit_from(
         .zip(pred.chunks(slices))
         .map(|(a, b)| a.iter().zip(b).map(|(u, v)| u - v).collect())
         .collect();
-    // covariance in internal coordinates, then in user units
-    let cov = lm::covariance(&m.jac, rss / (n - k) as f64);
+    // covariance of the free parameters in internal coordinates, then of
+    // all (a held one has none), then in user units
+    let cov_free = lm::covariance(&m.jac, rss / (n - kf) as f64);
+    let mut cov = vec![vec![0.0; k]; k];
+    for (a, &i) in free.iter().enumerate() {
+        for (b, &j) in free.iter().enumerate() {
+            cov[i][j] = cov_free[a][b];
+        }
+    }
+    // a held value as given, not through its logarithm
     let values: Vec<f64> = (0..k)
-        .map(|i| if log[i] { p[i].exp() } else { p[i] })
+        .map(|i| match spec.held.value(names[i]) {
+            Some(v) => v * names[i].cm_per_si(),
+            None if log[i] => p[i].exp(),
+            None => p[i],
+        })
         .collect();
     let stderr: Vec<f64> = (0..k)
         .map(|i| cov[i][i].max(0.0).sqrt() * if log[i] { values[i] } else { 1.0 })
@@ -938,7 +1042,11 @@ fn fit_from(
     let correlation: Vec<Vec<f64>> = (0..k)
         .map(|a| {
             (0..k)
-                .map(|b| cov[a][b] / (cov[a][a] * cov[b][b]).sqrt())
+                .map(|b| match (held[a] || held[b], a == b) {
+                    (true, true) => 1.0,
+                    (true, false) => 0.0,
+                    _ => cov[a][b] / (cov[a][a] * cov[b][b]).sqrt(),
+                })
                 .collect()
         })
         .collect();
@@ -948,7 +1056,7 @@ fn fit_from(
     // end of the data, at the rate u_inf/tau the data determine, while
     // u_inf and tau apart are not: the model runs as fitted, but its
     // saturation is an extrapolation
-    let ramp = tau_index.filter(|&j| values[j] > t_last);
+    let ramp = tau_index.filter(|&j| !held[j] && !held[j - 1] && values[j] > t_last);
     if let Some(j) = ramp {
         let u = values[j - 1];
         warnings.push(format!(
@@ -962,7 +1070,7 @@ fn fit_from(
         .position(|q| *q == FvParameter::CoreBias)
         .map_or(1.0, |j| values[j]);
     for i in 0..k {
-        if ramp.is_some_and(|j| i == j || i == j - 1) {
+        if held[i] || ramp.is_some_and(|j| i == j || i == j - 1) {
             continue;
         }
         let rel = if log[i] {
@@ -990,13 +1098,13 @@ fn fit_from(
             warnings.push(format!("{} is imprecise (standard error {:.3e} for a value of {:.3e}): a prediction's bootstrap interval carries it", names[i].name_cm(), stderr[i], values[i]));
         }
         for j in i + 1..k {
-            if correlation[i][j].abs() > 0.95 {
+            if !held[j] && correlation[i][j].abs() > 0.95 {
                 warnings.push(format!("{} and {} are strongly correlated (rho = {:.3}): the data barely separate them", names[i].name_cm(), names[j].name_cm(), correlation[i][j]));
             }
         }
     }
     warnings.extend(not_converged);
-    if spec.fit_t0 {
+    if spec.fit_t0 && t0_held.is_none() {
         let t0 = values[k - 1];
         if t0 >= t_last {
             undetermined = true;
@@ -1008,17 +1116,24 @@ fn fit_from(
     let nf = n as f64;
     let ll = nf * (rss / nf).max(1e-300).ln();
     // reported in SI, as the model ran them
-    let values = (0..k).map(|i| values[i] * names[i].si_per_cm()).collect();
+    let values = (0..k)
+        .map(|i| {
+            spec.held
+                .value(names[i])
+                .unwrap_or(values[i] * names[i].si_per_cm())
+        })
+        .collect();
     let stderr = (0..k).map(|i| stderr[i] * names[i].si_per_cm()).collect();
     Ok(FvFit {
         parameters: names,
         values,
         stderr,
         correlation,
+        held,
         rss,
         points: n,
-        aic: ll + 2.0 * k as f64,
-        bic: ll + k as f64 * nf.ln(),
+        aic: ll + 2.0 * kf as f64,
+        bic: ll + kf as f64 * nf.ln(),
         iterations,
         warnings,
         undetermined,
@@ -1109,6 +1224,7 @@ mod tests {
             cells: 140,
             sampling: Sampling::SliceAverages,
             drift_width_m: None,
+            held: Held::NONE,
         };
         let f = fit(&data, spec, 2e-6).unwrap();
         let names: Vec<_> = f.parameters.iter().map(|q| q.name_cm()).collect();
@@ -1148,27 +1264,7 @@ mod tests {
     /// a ramp whose saturation the data do not determine.
     #[test]
     fn recovers_a_building_exchange_drift() {
-        let truth = Model {
-            diffusion: Diffusion::Constant { d: 3e-6 },
-            drift: Drift::BuildingExchange {
-                u_inf_m_s: -6e-4,
-                tau_s: 12.0,
-                profile: DriftProfile::Uniform,
-            },
-            ..Model::paper(0.07, 1e-6)
-        };
-        let data_to = |t_end: f64| {
-            let times: Vec<f64> = (0..=40).map(|k| k as f64 * t_end / 40.0).collect();
-            let shifted: Vec<f64> = times.iter().map(|&t| (t - 0.5f64).max(0.0)).collect();
-            let sol = kiln_pde::solve(&truth, 140, &shifted, SolverOptions::default()).unwrap();
-            let c = noisy_slices(&sol, 0.005, 0x2545_f491_4f6c_dd1d);
-            SliceData {
-                length_m: 0.07,
-                interface_m: 0.0,
-                times_s: times,
-                c,
-            }
-        };
+        let data_to = building_exchange_data;
         let spec = FvSpec {
             diffusion: DiffusionForm::Constant,
             drift: DriftForm::BuildingExchange,
@@ -1176,6 +1272,7 @@ mod tests {
             cells: 140,
             sampling: Sampling::SliceAverages,
             drift_width_m: None,
+            held: Held::NONE,
         };
         let f = fit(&data_to(40.0), spec, 2e-6).unwrap();
         let names: Vec<_> = f.parameters.iter().map(|q| q.name_cm()).collect();
@@ -1198,6 +1295,103 @@ mod tests {
                 g.warnings
             );
         }
+    }
+
+    /// 41 profiles to `t_end` s of the building counter-flux of
+    /// [`recovers_a_building_exchange_drift`] (D = 0.03 cm^2/s, u_inf =
+    /// -0.06 cm/s, tau = 12 s, t0 = 0.5 s) with noise of 0.005.
+    fn building_exchange_data(t_end: f64) -> SliceData {
+        let truth = Model {
+            diffusion: Diffusion::Constant { d: 3e-6 },
+            drift: Drift::BuildingExchange {
+                u_inf_m_s: -6e-4,
+                tau_s: 12.0,
+                profile: DriftProfile::Uniform,
+            },
+            ..Model::paper(0.07, 1e-6)
+        };
+        let times: Vec<f64> = (0..=40).map(|k| k as f64 * t_end / 40.0).collect();
+        let shifted: Vec<f64> = times.iter().map(|&t| (t - 0.5f64).max(0.0)).collect();
+        let sol = kiln_pde::solve(&truth, 140, &shifted, SolverOptions::default()).unwrap();
+        let c = noisy_slices(&sol, 0.005, 0x2545_f491_4f6c_dd1d);
+        SliceData {
+            length_m: 0.07,
+            interface_m: 0.0,
+            times_s: times,
+            c,
+        }
+    }
+
+    /// The counter-flux held at its true saturation on the first 20 s
+    /// (the use of `kiln fit --hold`: a reference run's arrest borrowed):
+    /// D and t0 are fitted alone and recovered, the held values come back
+    /// as given with no standard error, and AIC counts two parameters.
+    #[test]
+    fn holding_the_counter_flux_fits_d_and_t0_alone() {
+        let data = building_exchange_data(20.0);
+        let held = Held::NONE
+            .with(FvParameter::DriftInf, -6e-4)
+            .unwrap()
+            .with(FvParameter::Tau, 12.0)
+            .unwrap();
+        let spec = FvSpec {
+            diffusion: DiffusionForm::Constant,
+            drift: DriftForm::BuildingExchange,
+            fit_t0: true,
+            cells: 140,
+            sampling: Sampling::SliceAverages,
+            drift_width_m: None,
+            held,
+        };
+        let f = fit(&data, spec, 2e-6).unwrap();
+        assert_eq!(f.held, [false, true, true, false]);
+        assert_eq!(f.values[1], -6e-4);
+        assert_eq!(f.values[2], 12.0);
+        assert_eq!((f.stderr[1], f.stderr[2]), (0.0, 0.0));
+        assert_eq!(f.correlation[1][2], 0.0);
+        for (i, w) in [(0, 3e-6), (3, 0.5)] {
+            let (v, e) = (f.values[i], f.stderr[i]);
+            assert!(e > 0.0 && (v - w).abs() < 3.0 * e, "{i}: {v} +- {e} vs {w}");
+        }
+        assert!(!f.undetermined, "{:?}", f.warnings);
+        let n = f.points as f64;
+        let aic2 = n * (f.rss / n).ln() + 2.0 * 2.0;
+        assert!((f.aic - aic2).abs() < 1e-9, "{} vs {aic2}", f.aic);
+        // a tau held far past the fit's own bound (ten spans) still runs
+        let long = fit(
+            &data,
+            FvSpec {
+                held: Held::NONE.with(FvParameter::Tau, 500.0).unwrap(),
+                ..spec
+            },
+            2e-6,
+        )
+        .unwrap();
+        assert_eq!(long.values[2], 500.0);
+        assert!(long.stderr[1] > 0.0);
+    }
+
+    #[test]
+    fn a_held_parameter_the_model_lacks_is_named() {
+        let data = building_exchange_data(10.0);
+        let spec = FvSpec {
+            diffusion: DiffusionForm::Constant,
+            drift: DriftForm::None,
+            fit_t0: true,
+            cells: 140,
+            sampling: Sampling::SliceAverages,
+            drift_width_m: None,
+            held: Held::NONE.with(FvParameter::Tau, 12.0).unwrap(),
+        };
+        let e = fit(&data, spec, 2e-6).unwrap_err().to_string();
+        assert!(e.contains("`tau_s`") && e.contains("d_cm2_s, t0_s"), "{e}");
+        let all = FvSpec {
+            fit_t0: false,
+            held: Held::NONE.with(FvParameter::D, 3e-6).unwrap(),
+            ..spec
+        };
+        let e = fit(&data, all, 2e-6).unwrap_err().to_string();
+        assert!(e.contains("every parameter held"), "{e}");
     }
 
     #[test]
@@ -1241,6 +1435,7 @@ mod tests {
             cells: 140,
             sampling: Sampling::SliceAverages,
             drift_width_m: None,
+            held: Held::NONE,
         };
         let f = fit(&data, spec, 2e-6).unwrap();
         let want = [0.015, 0.04, 0.03, 0.7];
@@ -1263,6 +1458,7 @@ mod tests {
                 cells: 140,
                 sampling: Sampling::SliceAverages,
                 drift_width_m: None,
+                held: Held::NONE,
             },
             2e-6,
         )
@@ -1299,6 +1495,7 @@ mod tests {
             cells: 140,
             sampling: Sampling::SliceAverages,
             drift_width_m: None,
+            held: Held::NONE,
         };
         let f = fit(&data, spec, 2e-6).unwrap();
         for (i, w) in [0.01, 0.04, 2.0].iter().enumerate() {
@@ -1372,6 +1569,7 @@ mod tests {
             cells: 140,
             sampling: Sampling::SliceAverages,
             drift_width_m: None,
+            held: Held::NONE,
         };
         let f = fit(&data, spec, 3e-4).unwrap();
         assert!(
@@ -1398,6 +1596,7 @@ mod tests {
             cells: 140,
             sampling: Sampling::SliceAverages,
             drift_width_m: None,
+            held: Held::NONE,
         };
         let f = fit(&synthetic(&lin, &times), spec, 2e-6).unwrap();
         for (v, w) in f.values.iter().zip([1.5e-6, 2.75e-6, 4e-6]) {
@@ -1420,6 +1619,7 @@ mod tests {
             cells: 140,
             sampling: Sampling::SliceAverages,
             drift_width_m: Some(0.01),
+            held: Held::NONE,
         };
         let g = fit(&synthetic(&gauss, &times), spec, 2e-6).unwrap();
         assert!(
@@ -1500,6 +1700,7 @@ mod tests {
             cells: 140,
             sampling: Sampling::SliceAverages,
             drift_width_m: None,
+            held: Held::NONE,
         };
         let f = fit(&data, spec, 2e-6).unwrap();
         assert!(

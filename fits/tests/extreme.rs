@@ -72,6 +72,7 @@ fn correlated_parameters_are_reported() {
         cells: 140,
         sampling: Sampling::SliceAverages,
         drift_width_m: None,
+        held: fv::Held::NONE,
     };
     let f = fv::fit(&d, spec, 2e-6).unwrap();
     assert!(f.correlation[0][1].abs() > 0.8, "{:?}", f.correlation);
@@ -103,6 +104,7 @@ fn a_late_start_in_dem_data_is_found_from_any_first_guess() {
         cells: 140,
         sampling: Sampling::SliceAverages,
         drift_width_m: None,
+        held: fv::Held::NONE,
     };
     for start in [3e-7, 3e-6, 3e-5, 5e-2] {
         let f = fv::fit(&data, spec, start).unwrap();
@@ -164,6 +166,7 @@ fn a_drift_dominated_field_names_d() {
         cells: 280,
         sampling: Sampling::SliceAverages,
         drift_width_m: Some(0.01),
+        held: fv::Held::NONE,
     };
     let f = fv::fit(&data, spec, 2e-6).unwrap();
     let u = f.values[1];
@@ -191,6 +194,7 @@ fn every_fit_of_one_d_shares_one_shape() {
         cells: 140,
         sampling: s,
         drift_width_m: None,
+        held: fv::Held::NONE,
     };
     let fits: Vec<(&str, Box<dyn ConstantD>)> = vec![
         (

@@ -47,6 +47,7 @@ fn series_erf_and_finite_volumes_recover_d_of_a_step_off_the_middle() {
         cells: 280,
         sampling: Sampling::SliceAverages,
         drift_width_m: None,
+        held: fv::Held::NONE,
     };
     let f = fv::fit(&d, spec, 1e-6).unwrap();
     assert!((f.values[0] / D - 1.0).abs() < 2e-3, "fv {:?}", f.values);

@@ -72,6 +72,8 @@ pub struct FitRequest {
     pub t0: bool,
     /// fv: cells of the kiln-pde grid.
     pub cells: Option<usize>,
+    /// fv: parameters held at given values, not fitted.
+    pub hold: fv::Held,
     /// erf: the last time fitted, s.
     pub t_cut_s: Option<f64>,
     /// The drum's speed, rpm, to give the diagnostics' windows in revolutions.
@@ -99,6 +101,9 @@ impl FitRequest {
         }
         if self.cells.is_some() {
             only_fv.push("--cells");
+        }
+        if !self.hold.is_empty() {
+            only_fv.push("--hold");
         }
         if self.method != FitMethod::Fv && !only_fv.is_empty() {
             return Err(crate::input(format!(
@@ -308,6 +313,9 @@ pub struct FvResult {
     pub iterations: usize,
     /// Cells of the grid.
     pub cells: usize,
+    /// The parameters held at their values (`--hold`; their `_stderr` is 0).
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub held: Vec<String>,
     /// Warnings of the fit.
     pub warnings: Vec<String>,
 }
@@ -607,6 +615,7 @@ fn fit_fv(data: &SliceData, req: &FitRequest, lines: &mut Vec<String>) -> Result
         cells,
         sampling: req.sampling,
         drift_width_m: req.drift_width_cm.map(|w| w * 1e-2),
+        held: req.hold,
     };
     let f = fv::fit(data, spec, d0)?;
     // d_cm2_s: the single D, or D at C = 1/2 for the forms with several parameters
@@ -665,11 +674,15 @@ fn fit_fv(data: &SliceData, req: &FitRequest, lines: &mut Vec<String>) -> Result
         f.points, f.iterations
     ));
     for (i, name) in names_cm.iter().enumerate() {
-        lines.push(format!(
-            "  {name:<10} = {} +- {}",
-            sig(values_cm[i]),
-            sig(stderr_cm[i])
-        ));
+        lines.push(if f.held[i] {
+            format!("  {name:<10} = {} (held)", sig(values_cm[i]))
+        } else {
+            format!(
+                "  {name:<10} = {} +- {}",
+                sig(values_cm[i]),
+                sig(stderr_cm[i])
+            )
+        });
     }
     lines.push(format!(
         "  AIC {:.2}, BIC {:.2}, RSS {:.4e}",
@@ -688,6 +701,12 @@ fn fit_fv(data: &SliceData, req: &FitRequest, lines: &mut Vec<String>) -> Result
             bic: f.bic,
             iterations: f.iterations,
             cells,
+            held: names_cm
+                .iter()
+                .zip(&f.held)
+                .filter(|(_, h)| **h)
+                .map(|(n, _)| n.to_string())
+                .collect(),
             warnings: f.warnings.clone(),
         }),
         boot,

@@ -59,8 +59,13 @@ pub struct Parameter {
     pub name: String,
     /// Value.
     pub value: f64,
-    /// Standard error.
+    /// Standard error (0 where held).
     pub stderr: f64,
+    /// Held at its value, not fitted (`kiln fit --hold`): the fit moved the
+    /// other parameters only, and a refit (bootstrap, held-out check)
+    /// holds it too.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub held: bool,
 }
 
 /// One candidate reduced model fitted by finite volumes.
@@ -133,7 +138,27 @@ impl Candidate {
             cells: self.cells,
             sampling: Sampling::SliceAverages,
             drift_width_m: self.drift_width_cm.map(|w| w * 1e-2),
+            held: self.held()?,
         })
+    }
+
+    /// The parameters it holds ([`Parameter::held`]), in SI.
+    fn held(&self) -> Result<fv::Held> {
+        let mut h = fv::Held::NONE;
+        for p in self.parameters.iter().filter(|p| p.held) {
+            let q = fv::FvParameter::from_name_cm(&p.name).ok_or_else(|| {
+                crate::input(format!(
+                    "candidate {}: held parameter `{}`: allowed {}",
+                    self.name,
+                    p.name,
+                    fv::FvParameter::NAMES_CM
+                ))
+            })?;
+            h = h
+                .with(q, p.value * q.si_per_cm())
+                .map_err(|e| crate::input(format!("candidate {}: {e}", self.name)))?;
+        }
+        Ok(h)
     }
 
     /// The parameter values in SI, in the order kiln-fits takes them
@@ -259,6 +284,29 @@ impl CandidateName {
         }
     }
 
+    /// Its fit's spec: `base`'s grid, sampling and t0 with the candidate's
+    /// forms, and those of `hold` that are among its parameters.
+    pub fn spec(
+        self,
+        base: fv::FvSpec,
+        length_cm: f64,
+        slices: usize,
+        hold: fv::Held,
+    ) -> Result<fv::FvSpec> {
+        let (diffusion, drift) = self.forms();
+        let spec = fv::FvSpec {
+            diffusion,
+            drift,
+            drift_width_m: self.drift_width_cm(length_cm, slices).map(|w| w * 1e-2),
+            held: fv::Held::NONE,
+            ..base
+        };
+        Ok(fv::FvSpec {
+            held: hold.restricted_to(&fv::parameters(&spec).map_err(fit_err)?),
+            ..spec
+        })
+    }
+
     /// The width of the Gaussian drift profile at the interface, for a
     /// candidate of `slices` slices on a drum of length `length_cm`: two
     /// slices for the steady drifts (they act at the interface only); none
@@ -369,6 +417,42 @@ pub struct ReducedModel {
     pub selection: Option<Selection>,
 }
 
+/// Checks that every parameter of `hold` is one of the candidates' that
+/// [`ReducedModel::fit`] fits (those with a drift where
+/// `drift_candidates`), an input error naming it and theirs otherwise;
+/// returns those candidates.
+pub fn check_hold(hold: fv::Held, drift_candidates: bool) -> Result<Vec<CandidateName>> {
+    let fitted: Vec<CandidateName> = CandidateName::ALL
+        .into_iter()
+        .filter(|c| drift_candidates || c.forms().1 == fv::DriftForm::None)
+        .collect();
+    let mut known = vec![];
+    for c in &fitted {
+        let (diffusion, drift) = c.forms();
+        let spec = fv::FvSpec {
+            diffusion,
+            drift,
+            fit_t0: true,
+            cells: 1,
+            sampling: Sampling::SliceAverages,
+            drift_width_m: None,
+            held: fv::Held::NONE,
+        };
+        known.extend(fv::parameters(&spec).map_err(fit_err)?);
+    }
+    if let Some((q, _)) = hold.iter().find(|(q, _)| !known.contains(q)) {
+        let mut names: Vec<&str> = known.iter().map(|q| q.name_cm()).collect();
+        names.sort_unstable();
+        names.dedup();
+        return Err(crate::input(format!(
+            "held `{}`: allowed a parameter of the candidates ({})",
+            q.name_cm(),
+            names.join(", ")
+        )));
+    }
+    Ok(fitted)
+}
+
 /// [`ReducedModel::may_predict`] under the selection `s`.
 fn may_predict(s: &Selection, c: &Candidate) -> bool {
     let slowing = s.growth_at_end.is_some_and(|g| g.slower_than_normal);
@@ -391,6 +475,9 @@ pub struct FitOptions {
     /// each origin of [`HELDOUT_ORIGINS`], predicting the rest), rather
     /// than by AIC alone.
     pub select_by_prediction: bool,
+    /// Parameters held at given values in every candidate that has them
+    /// (`kiln fit --hold`), each one of some candidate's.
+    pub hold: fv::Held,
 }
 
 /// How [`ReducedModel::selected`] was chosen.
@@ -525,7 +612,10 @@ impl ReducedModel {
             cells: (20 * slices).max(100),
             sampling: Sampling::SliceAverages,
             drift_width_m: None,
+            held: fv::Held::NONE,
         };
+        let fitted_names = check_hold(opts.hold, opts.drift_candidates)?;
+        let spec = CandidateName::Constant.spec(spec, length_cm, slices, opts.hold)?;
         let f = fv::fit(&data, spec, start).map_err(fit_err)?;
         // in the file's units
         let get = |q: fv::FvParameter| {
@@ -555,17 +645,9 @@ impl ReducedModel {
         }
         // the candidates beside the constant one
         let mut candidates = vec![];
-        for (name, (diffusion, drift)) in CandidateName::ALL
-            .into_iter()
-            .map(|c| (c, c.forms()))
-            .filter(|c| opts.drift_candidates || c.1 .1 == fv::DriftForm::None)
-        {
-            let cspec = fv::FvSpec {
-                diffusion,
-                drift,
-                drift_width_m: name.drift_width_cm(length_cm, slices).map(|w| w * 1e-2),
-                ..spec
-            };
+        for name in fitted_names {
+            let (diffusion, drift) = name.forms();
+            let cspec = name.spec(spec, length_cm, slices, opts.hold)?;
             let g = if name == CandidateName::Constant {
                 f.clone()
             } else {
@@ -584,10 +666,12 @@ impl ReducedModel {
                     .parameters
                     .iter()
                     .zip(g.values.iter().zip(&g.stderr))
-                    .map(|(q, (v, e))| Parameter {
+                    .zip(&g.held)
+                    .map(|((q, (v, e)), held)| Parameter {
                         name: q.name_cm().to_string(),
                         value: v * q.cm_per_si(),
                         stderr: e * q.cm_per_si(),
+                        held: *held,
                     })
                     .collect(),
                 aic: g.aic,
@@ -616,7 +700,9 @@ impl ReducedModel {
         // else the constant one
         let mut selection = None;
         if opts.select_by_prediction {
-            if let Some(mut h) = heldout(&sub, length_cm, &mut candidates, spec, &f.values) {
+            if let Some(mut h) =
+                heldout(&sub, length_cm, &mut candidates, spec, opts.hold, &f.values)
+            {
                 h.growth_at_end = kiln_fits::growth::growth_at_end(
                     &data,
                     Sampling::SliceAverages,
@@ -773,7 +859,8 @@ impl ReducedModel {
                     let (symbol, unit) = typeset_parameter(&p.name);
                     let digits = if unit == "s" { 2 } else { 4 };
                     let space = if unit.is_empty() { "" } else { " " };
-                    format!("{symbol} = {:.digits$}{space}{unit}", p.value)
+                    let held = if p.held { " (held)" } else { "" };
+                    format!("{symbol} = {:.digits$}{space}{unit}{held}", p.value)
                 })
                 .collect::<Vec<_>>()
                 .join(", "),
@@ -798,7 +885,10 @@ impl ReducedModel {
                 let p: Vec<String> = c
                     .parameters
                     .iter()
-                    .map(|p| format!("{} = {:.4}", p.name, p.value))
+                    .map(|p| {
+                        let held = if p.held { " (held)" } else { "" };
+                        format!("{} = {:.4}{held}", p.name, p.value)
+                    })
                     .collect();
                 format!("{} D(C): {}", c.name, p.join(", "))
             }
@@ -897,7 +987,18 @@ impl ReducedModel {
                             .heldout_rms
                             .map(|r| format!(", held-out score {r:.4}"))
                             .unwrap_or_default();
-                        format!("{} dAIC {:.1}{h}{u}", c.name, c.delta_aic)
+                        let held: Vec<String> = c
+                            .parameters
+                            .iter()
+                            .filter(|p| p.held)
+                            .map(|p| format!("{} = {}", p.name, p.value))
+                            .collect();
+                        let held = if held.is_empty() {
+                            String::new()
+                        } else {
+                            format!(", held {}", held.join(", "))
+                        };
+                        format!("{} dAIC {:.1}{h}{u}{held}", c.name, c.delta_aic)
                     })
                     .collect::<Vec<_>>()
                     .join("; "),
@@ -1085,6 +1186,7 @@ fn heldout(
     length_cm: f64,
     candidates: &mut [Candidate],
     spec: fv::FvSpec,
+    hold: fv::Held,
     start: &[f64],
 ) -> Option<Selection> {
     let t_end = *p.times_s.last()?;
@@ -1101,7 +1203,7 @@ fn heldout(
     let n = names.len();
     let flat: Vec<Option<f64>> = (0..cuts.len() * n)
         .into_par_iter()
-        .map(|k| cuts[k / n].worst_rms(names[k % n], length_cm, spec, start))
+        .map(|k| cuts[k / n].worst_rms(names[k % n], length_cm, spec, hold, start))
         .collect();
     let mut any = false;
     for (j, c) in candidates.iter_mut().enumerate() {
@@ -1158,16 +1260,11 @@ impl Cut {
         name: CandidateName,
         length_cm: f64,
         spec: fv::FvSpec,
+        hold: fv::Held,
         start: &[f64],
     ) -> Option<f64> {
         let slices = self.later_c.first()?.len();
-        let (diffusion, drift) = name.forms();
-        let cspec = fv::FvSpec {
-            diffusion,
-            drift,
-            drift_width_m: name.drift_width_cm(length_cm, slices).map(|w| w * 1e-2),
-            ..spec
-        };
+        let cspec = name.spec(spec, length_cm, slices, hold).ok()?;
         let g = fv::fit_near(&self.fitted, cspec, start[0], start[1]).ok()?;
         let pred = fv::predict(
             cspec,
@@ -1215,6 +1312,7 @@ mod tests {
             bootstrap: 0,
             drift_candidates: false,
             select_by_prediction: true,
+            hold: fv::Held::NONE,
         };
         let m = ReducedModel::fit(&p, 7.0, None, opts).unwrap();
         let s = m.selection.as_ref().unwrap();
@@ -1252,6 +1350,63 @@ mod tests {
         assert_eq!(m.selected, CandidateName::Constant);
     }
 
+    /// `kiln fit --hold`: the counter-flux held in the one candidate that
+    /// has it, the others untouched; the file says which are held, reads
+    /// back, and refits from it hold them again.
+    #[test]
+    fn held_parameters_are_held_in_the_candidates_that_have_them_and_in_the_file() {
+        let p = step_profiles(0.03, 10.0);
+        let hold =
+            fv::Held::from_cm(&[("tau_s".into(), 7.0), ("u_inf_cm_s".into(), -0.01)]).unwrap();
+        let opts = FitOptions {
+            bootstrap: 0,
+            drift_candidates: true,
+            select_by_prediction: false,
+            hold,
+        };
+        let m = ReducedModel::fit(&p, 7.0, None, opts).unwrap();
+        let b = m
+            .candidates
+            .iter()
+            .find(|c| c.name == CandidateName::ConstantBuildingExchange)
+            .unwrap();
+        let (u, tau) = (b.get("u_inf_cm_s").unwrap(), b.get("tau_s").unwrap());
+        assert!(u.held && tau.held && !b.get("d_cm2_s").unwrap().held);
+        assert_eq!(
+            (u.value, u.stderr, tau.value, tau.stderr),
+            (-0.01, 0.0, 7.0, 0.0)
+        );
+        assert!(b.get("d_cm2_s").unwrap().stderr > 0.0);
+        for c in m.candidates.iter().filter(|c| c.name != b.name) {
+            assert!(c.parameters.iter().all(|q| !q.held), "{}", c.name);
+        }
+        let spec = b.spec().unwrap();
+        assert_eq!(spec.held, hold);
+        let back: ReducedModel = serde_json::from_str(&serde_json::to_string(&m).unwrap()).unwrap();
+        assert_eq!(back, m);
+        // a file without `held` reads as nothing held
+        let c: Parameter =
+            serde_json::from_str(r#"{"name": "d_cm2_s", "value": 0.03, "stderr": 0.001}"#).unwrap();
+        assert!(!c.held);
+        // a held parameter no candidate has is named with those they have
+        let e = ReducedModel::fit(
+            &p,
+            7.0,
+            None,
+            FitOptions {
+                drift_candidates: false,
+                ..opts
+            },
+        )
+        .unwrap_err();
+        assert!(matches!(e, crate::PipelineError::Input(_)), "{e}");
+        let e = e.to_string();
+        assert!(
+            e.contains("held `tau_s`") && e.contains("d0_cm2_s, d1_cm2_s, d_cm2_s, t0_s"),
+            "{e}"
+        );
+    }
+
     #[test]
     fn an_interface_that_slows_leaves_out_the_forms_that_cannot_and_says_so_if_none_is_left() {
         // the exact step solution on the clock tau = t_c (1 - exp(-t / t_c)):
@@ -1273,6 +1428,7 @@ mod tests {
             bootstrap: 0,
             drift_candidates: false,
             select_by_prediction: true,
+            hold: fv::Held::NONE,
         };
         let m = ReducedModel::fit(&p, 7.0, None, opts).unwrap();
         let sel = m.selection.as_ref().unwrap();
@@ -1353,6 +1509,7 @@ mod tests {
             bootstrap: 0,
             drift_candidates: false,
             select_by_prediction: true,
+            hold: fv::Held::NONE,
         };
         let m = ReducedModel::fit(&p, 7.0, None, opts).unwrap();
         let s = m.selection.unwrap();

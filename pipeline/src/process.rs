@@ -112,7 +112,7 @@ pub fn process(dir: &RunDir, opts: &ProcessOptions) -> Result<Processed> {
     let m = if model_path.exists() && !refit {
         ReducedModel::read(&model_path)?
     } else {
-        let m = fit_full(&p, length_cm)?;
+        let m = fit_full(&p, length_cm, kiln_fits::fv::Held::NONE)?;
         m.write(&model_path)?;
         m
     };
@@ -331,7 +331,7 @@ pub fn process(dir: &RunDir, opts: &ProcessOptions) -> Result<Processed> {
 
 /// The reduced model on all of `p`, as a run and a user's profiles get it:
 /// every candidate, the block bootstrap, the choice by held-out prediction.
-fn fit_full(p: &Profiles, length_cm: f64) -> Result<ReducedModel> {
+fn fit_full(p: &Profiles, length_cm: f64, hold: kiln_fits::fv::Held) -> Result<ReducedModel> {
     ReducedModel::fit(
         p,
         length_cm,
@@ -340,6 +340,7 @@ fn fit_full(p: &Profiles, length_cm: f64) -> Result<ReducedModel> {
             bootstrap: BOOTSTRAP_RESAMPLES,
             drift_candidates: true,
             select_by_prediction: true,
+            hold,
         },
     )
 }
@@ -483,10 +484,28 @@ pub struct FittedProfiles {
 /// A user's own profiles (from any program) through the fit stage of
 /// [`process`]: the reduced model with its candidates and bootstrap as
 /// `kiln run` fits it, written to `out/model.json` (which `kiln predict`
-/// reads), the figures of the data with the model, and `out/index.html`.
-pub fn fit_profiles(p: &Profiles, length_cm: f64, out: &Path) -> Result<FittedProfiles> {
-    let _lock = kiln_dem::OutputLock::acquire(out)?;
-    let m = fit_full(p, length_cm)?;
+/// reads), the figures of the data with the model, and `out/index.html`;
+/// the parameters of `hold` held in every candidate that has them.
+pub fn fit_profiles(
+    p: &Profiles,
+    length_cm: f64,
+    out: &Path,
+    hold: kiln_fits::fv::Held,
+) -> Result<FittedProfiles> {
+    crate::model::check_hold(hold, true)?;
+    let created = !out.exists();
+    let lock = kiln_dem::OutputLock::acquire(out)?;
+    let m = match fit_full(p, length_cm, hold) {
+        Ok(m) => m,
+        Err(e) => {
+            // nothing left behind: the folder this call made, now empty
+            drop(lock);
+            if created {
+                let _ = std::fs::remove_dir(out);
+            }
+            return Err(e);
+        }
+    };
     m.write(&out.join(crate::run_dir::file::MODEL))?;
     let mut figs = vec![];
     for (name, caption, svg) in data_figures(p, &m, length_cm, false, Source::Data) {

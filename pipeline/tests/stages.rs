@@ -5,6 +5,7 @@
 use std::path::PathBuf;
 
 use kiln_dem::record::{RunDir, RunRecord, StageWall};
+use kiln_fits::fv;
 use kiln_pde::exact::StepSolution;
 use kiln_pde::file::Profiles;
 use kiln_pde::grid::slice_centres;
@@ -145,7 +146,7 @@ fn a_run_folder_goes_through_every_stage_and_recovers_d() {
 fn users_profiles_give_a_model_that_predicts() {
     let out = temp("fit");
     let p = exact_profiles(0.022, 0.0);
-    let f = fit_profiles(&p, 7.0, &out).unwrap();
+    let f = fit_profiles(&p, 7.0, &out, fv::Held::NONE).unwrap();
     assert!((f.model.d_cm2_s.value / 0.022 - 1.0).abs() < 0.01);
     let names: Vec<CandidateName> = f.model.candidates.iter().map(|c| c.name).collect();
     assert_eq!(names, CandidateName::ALL);
@@ -183,7 +184,6 @@ fn a_run_folder_without_run_json_is_named() {
 fn held_out_prediction_chooses_a_drift_where_the_data_have_one() {
     // a field with an exchange drift u C (1 - C) in a Gaussian at the
     // interface, as the paper's scene shows a segregating counter-flux
-    use kiln_fits::fv;
     let spec = fv::FvSpec {
         diffusion: fv::DiffusionForm::Constant,
         drift: fv::DriftForm::Exchange,
@@ -191,6 +191,7 @@ fn held_out_prediction_chooses_a_drift_where_the_data_have_one() {
         cells: 280,
         sampling: kiln_fits::norm::Sampling::SliceAverages,
         drift_width_m: Some(0.01),
+        held: fv::Held::NONE,
     };
     let times_s: Vec<f64> = (0..=40).map(|k| 0.5 * k as f64).collect();
     // D = 0.03 cm^2/s, u = -0.02 cm/s, t0 = 0.2 s, in SI
@@ -201,7 +202,7 @@ fn held_out_prediction_chooses_a_drift_where_the_data_have_one() {
         c,
     };
     let out = temp("heldout");
-    let f = fit_profiles(&p, 7.0, &out).unwrap();
+    let f = fit_profiles(&p, 7.0, &out, fv::Held::NONE).unwrap();
     let m = &f.model;
     let sel = m.selection.as_ref().unwrap();
     assert_eq!(sel.criterion, "held-out prediction");

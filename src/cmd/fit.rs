@@ -56,6 +56,12 @@ pub struct Args {
     /// fv method: cells of the kiln-pde grid (default 40 per slice, at least 200).
     #[arg(long)]
     pub cells: Option<usize>,
+    /// fv method and --out: hold parameters at these values, not fitted
+    /// (NAME=VALUE in file units, comma-separated, e.g.
+    /// tau_s=21,u_inf_cm_s=-0.066: a reference run's counter-flux); with
+    /// --out, in every candidate that has them.
+    #[arg(long, value_delimiter = ',', value_parser = parse_hold, allow_negative_numbers = true)]
+    pub hold: Vec<(String, f64)>,
     /// erf method: the last time to fit in s (default: automatic, before the end caps are felt).
     #[arg(long)]
     pub t_cut_s: Option<f64>,
@@ -70,6 +76,18 @@ pub struct Args {
     /// OUT/model.json for `kiln predict`, with figures and index.html.
     #[arg(long)]
     pub out: Option<PathBuf>,
+}
+
+/// One `NAME=VALUE` of `--hold`.
+fn parse_hold(s: &str) -> Result<(String, f64), String> {
+    let (name, value) = s
+        .split_once('=')
+        .ok_or_else(|| format!("`{s}`: allowed NAME=VALUE, e.g. tau_s=21"))?;
+    let v: f64 = value
+        .trim()
+        .parse()
+        .map_err(|_| format!("`{s}`: the value `{value}` is not a number"))?;
+    Ok((name.trim().to_string(), v))
 }
 
 /// The fitting methods of `kiln fit`.
@@ -182,12 +200,25 @@ pub fn run(a: &Args) -> CmdResult {
             )))
         }
     };
+    let hold = fv::Held::from_cm(&a.hold)?;
+    if !hold.is_empty() && a.method != Some(Method::Fv) && a.out.is_none() {
+        return Err(input(
+            "--hold applies to --method fv and to the reduced model of --out: give one of them"
+                .into(),
+        ));
+    }
     let p = Profiles::read(&a.profiles)?;
+    let method = a
+        .method
+        .map(Into::into)
+        .unwrap_or_else(|| kiln_pipeline::fit::default_method(&p, a.length_cm));
     let req = FitRequest {
-        method: a
-            .method
-            .map(Into::into)
-            .unwrap_or_else(|| kiln_pipeline::fit::default_method(&p, a.length_cm)),
+        method,
+        hold: if method == FitMethod::Fv {
+            hold
+        } else {
+            fv::Held::NONE
+        },
         length_cm: a.length_cm,
         window_s,
         sampling: match a.sampling {
@@ -216,7 +247,7 @@ pub fn run(a: &Args) -> CmdResult {
             }
             _ => report.fitted_profiles(),
         };
-        let f = kiln_pipeline::process::fit_profiles(profiles, report.data.length_cm, out)?;
+        let f = kiln_pipeline::process::fit_profiles(profiles, report.data.length_cm, out, hold)?;
         eprintln!(
             "kiln fit: the reduced model ({}) in {}; predict with: kiln predict {} --until 600 --out DIR",
             f.model.describe(),
