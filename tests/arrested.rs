@@ -112,6 +112,7 @@ fn fit_on_20_s(
         drift_candidates,
         select_by_prediction,
         hold: kiln_fits::fv::Held::NONE,
+        references: None,
     };
     ReducedModel::fit(&p, 7.0, Some(20.0), opts).unwrap()
 }

@@ -331,6 +331,27 @@ fn the_new_options_refuse_bad_values_with_exit_2() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
+/// `kiln predict FIT/model.json --candidate constant+building-exchange` at
+/// 10, 20 and 40 s into DIR/pred, which must succeed: its folder.
+fn predict_building(fit: &Path, dir: &Path) -> PathBuf {
+    let pred = dir.join("pred");
+    let o = kiln()
+        .arg("predict")
+        .arg(fit.join("model.json"))
+        .args([
+            "--candidate",
+            "constant+building-exchange",
+            "--times-s",
+            "10,20,40",
+            "--out",
+        ])
+        .arg(&pred)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    pred
+}
+
 /// `--hold`: a reference run's counter-flux borrowed for a user's own
 /// data: `kiln fit --out` holds it in the candidate that has it, the file
 /// says so, and `kiln predict --candidate` runs it with the held values.
@@ -367,21 +388,7 @@ fn a_held_counter_flux_goes_through_fit_out_and_predict() {
     assert_eq!(p("u_inf_cm_s")["held"], true);
     assert!(p("d_cm2_s").get("held").is_none());
     assert!(p("d_cm2_s")["stderr"].as_f64().unwrap() > 0.0);
-    let pred = dir.join("pred");
-    let o = kiln()
-        .arg("predict")
-        .arg(fit.join("model.json"))
-        .args([
-            "--candidate",
-            "constant+building-exchange",
-            "--times-s",
-            "10,20,40",
-            "--out",
-        ])
-        .arg(&pred)
-        .output()
-        .unwrap();
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let pred = predict_building(&fit, &dir);
     // the pages say what was held
     let page = std::fs::read_to_string(pred.join("index.html")).unwrap();
     assert!(page.contains("(held)"), "{page}");
@@ -391,6 +398,105 @@ fn a_held_counter_flux_goes_through_fit_out_and_predict() {
             || page.contains("held u_inf_cm_s = -0.01, tau_s = 5"),
         "{page}"
     );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// `--hold-from`: reference runs' values, their means held and each row
+/// held in turn by the bootstrap, so that `kiln predict --candidate`'s
+/// interval carries their scatter.
+#[test]
+fn reference_runs_held_in_turn_give_the_interval() {
+    let dir = tmp("holdfrom");
+    let csv = foreign_csv(&dir);
+    let refs = dir.join("refs.csv");
+    std::fs::write(&refs, "tau_s,u_inf_cm_s\n4,-0.008\n5,-0.010\n6,-0.012\n").unwrap();
+    let fit = dir.join("fit");
+    let o = kiln()
+        .arg("fit")
+        .arg(&csv)
+        .args(["--method", "series", "--hold-from"])
+        .arg(&refs)
+        .arg("--out")
+        .arg(&fit)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let m: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(fit.join("model.json")).unwrap()).unwrap();
+    assert_eq!(m["held_references"]["rows"].as_array().unwrap().len(), 3);
+    let b = m["candidates"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|c| c["name"] == "constant+building-exchange")
+        .unwrap();
+    let names: Vec<&str> = b["parameters"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|q| q["name"].as_str().unwrap())
+        .collect();
+    let tau = names.iter().position(|n| *n == "tau_s").unwrap();
+    assert_eq!(b["parameters"][tau]["value"], 5.0);
+    assert_eq!(b["parameters"][tau]["held"], true);
+    // the bootstrap held each reference run's tau in turn
+    let mut taus: Vec<f64> = b["bootstrap_values"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| v[tau].as_f64().unwrap())
+        .collect();
+    assert!(taus.len() >= 8, "{taus:?}");
+    taus.sort_by(f64::total_cmp);
+    taus.dedup();
+    assert_eq!(taus, [4.0, 5.0, 6.0]);
+    let pred = predict_building(&fit, &dir);
+    let j: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(pred.join("predict.json")).unwrap()).unwrap();
+    assert!(!j["bootstrap_interval"].is_null(), "{j}");
+    let page = std::fs::read_to_string(pred.join("index.html")).unwrap();
+    assert!(
+        page.contains("each holding one of 3 reference runs"),
+        "{page}"
+    );
+    // refused: without --out, a missing file, a parameter both held and
+    // in the file; nothing left behind
+    let out = dir.join("refused");
+    for (args, needle) in [
+        (
+            vec!["--hold-from".to_string(), refs.display().to_string()],
+            "--hold-from applies",
+        ),
+        (
+            vec![
+                "--hold-from".into(),
+                "no/such.csv".into(),
+                "--out".into(),
+                out.display().to_string(),
+            ],
+            "no/such.csv",
+        ),
+        (
+            vec![
+                "--hold-from".into(),
+                refs.display().to_string(),
+                "--hold".into(),
+                "tau_s=5".into(),
+                "--out".into(),
+                out.display().to_string(),
+            ],
+            "`tau_s` is both held and in the reference runs",
+        ),
+    ] {
+        let o = kiln().arg("fit").arg(&csv).args(&args).output().unwrap();
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {err}");
+        assert!(
+            err.contains(needle) && !err.contains("panicked"),
+            "{args:?}: {err}"
+        );
+        assert!(!out.exists(), "{args:?} left {out:?}");
+    }
     let _ = std::fs::remove_dir_all(&dir);
 }
 

@@ -133,13 +133,15 @@ fn resample_indices(data: &SliceData, block: usize, seed: u64, r: usize) -> Vec<
 /// The fits of the resamples of a moving-block bootstrap over time (see
 /// [`block_bootstrap_params`]), in the order of the resamples: None where a
 /// fit failed or gave a value that is not finite. For what is computed from
-/// each resample's parameters afterwards (a prediction's interval).
+/// each resample's parameters afterwards (a prediction's interval). `fit`
+/// is given the resample's index too (resample `r` of the same seed is the
+/// same data on any number of threads).
 pub fn block_bootstrap_samples(
     data: &SliceData,
     block: usize,
     resamples: usize,
     seed: u64,
-    fit: impl Fn(&SliceData) -> Result<Vec<f64>> + Sync,
+    fit: impl Fn(usize, &SliceData) -> Result<Vec<f64>> + Sync,
 ) -> Vec<Option<Vec<f64>>> {
     let first = usize::from(data.times_s.first() == Some(&0.0));
     let m = data.times_s.len().saturating_sub(first);
@@ -156,7 +158,7 @@ pub fn block_bootstrap_samples(
                 times_s: pick.iter().map(|&k| data.times_s[k]).collect(),
                 c: pick.iter().map(|&k| data.c[k].clone()).collect(),
             };
-            fit(&sample)
+            fit(r, &sample)
                 .ok()
                 .filter(|v| v.iter().all(|x| x.is_finite()))
         })
@@ -181,7 +183,7 @@ pub fn block_bootstrap_params(
     if block == 0 || block > m || resamples < 2 {
         return Err(FitError::Data(format!("bootstrap: invalid block = {block} or resamples = {resamples} for {m} profiles: allowed 1 <= block <= {m}, resamples >= 2")));
     }
-    let est: Vec<Vec<f64>> = block_bootstrap_samples(data, block, resamples, seed, fit)
+    let est: Vec<Vec<f64>> = block_bootstrap_samples(data, block, resamples, seed, |_, s| fit(s))
         .into_iter()
         .flatten()
         .filter(|v| v.len() == names.len())

@@ -24,6 +24,7 @@ pub mod demo;
 pub mod error;
 pub mod figures;
 pub mod fit;
+pub mod hold;
 pub mod micro;
 pub mod model;
 pub mod paper;

@@ -415,6 +415,10 @@ pub struct ReducedModel {
     /// the lowest AIC, as kiln chose before it measured predictions).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub selection: Option<Selection>,
+    /// The reference runs whose mean values were held (`kiln fit
+    /// --hold-from`), and whose rows the bootstrap held in turn.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub held_references: Option<crate::hold::HeldReferences>,
 }
 
 /// Checks that every parameter of `hold` is one of the candidates' that
@@ -464,7 +468,7 @@ fn fit_err(e: FitError) -> crate::PipelineError {
 }
 
 /// What [`ReducedModel::fit`] does beside the constant model.
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone)]
 pub struct FitOptions {
     /// Resamples of a block bootstrap over time of the constant model's D
     /// and t0 (0: none).
@@ -478,6 +482,10 @@ pub struct FitOptions {
     /// Parameters held at given values in every candidate that has them
     /// (`kiln fit --hold`), each one of some candidate's.
     pub hold: fv::Held,
+    /// Reference runs' values (`kiln fit --hold-from`): their means are
+    /// held beside `hold` (no parameter in both), and resample `r` of the
+    /// chosen candidate's bootstrap holds row `r mod K`.
+    pub references: Option<crate::hold::HeldReferences>,
 }
 
 /// How [`ReducedModel::selected`] was chosen.
@@ -614,6 +622,27 @@ impl ReducedModel {
             drift_width_m: None,
             held: fv::Held::NONE,
         };
+        // the reference runs' means held beside the holds given
+        let mut hold = opts.hold;
+        let rows = match &opts.references {
+            None => vec![],
+            Some(r) => {
+                let mean = r.mean()?;
+                if let Some((q, _)) = mean.iter().find(|(q, _)| opts.hold.value(*q).is_some()) {
+                    return Err(crate::input(format!(
+                        "`{}` is both held and in the reference runs ({}): allowed in one of them",
+                        q.name_cm(),
+                        r.file
+                    )));
+                }
+                hold = opts
+                    .hold
+                    .overridden_by(&mean)
+                    .map_err(|e| crate::input(e.to_string()))?;
+                r.rows_held()?
+            }
+        };
+        let opts = FitOptions { hold, ..opts };
         let fitted_names = check_hold(opts.hold, opts.drift_candidates)?;
         let spec = CandidateName::Constant.spec(spec, length_cm, slices, opts.hold)?;
         let f = fv::fit(&data, spec, start).map_err(fit_err)?;
@@ -751,19 +780,41 @@ impl ReducedModel {
         }
         .unwrap_or(CandidateName::Constant);
         // the selected candidate refitted to the bootstrap's resamples, for
-        // the interval of its prediction (the constant model's is its D's)
-        if bootstrap > 0 && selected != CandidateName::Constant {
-            if let Some(c) = candidates.iter_mut().find(|c| c.name == selected) {
+        // the interval of its prediction (the constant model's is its D's),
+        // and every candidate that holds a parameter (the one the user means
+        // to predict with, `kiln predict --candidate`)
+        if bootstrap > 0 {
+            for c in candidates.iter_mut().filter(|c| {
+                c.name != CandidateName::Constant
+                    && (c.name == selected || c.parameters.iter().any(|p| p.held))
+            }) {
                 if let (Ok(cspec), Ok(values)) = (c.spec(), c.values_si()) {
                     let order = fv::parameters(&cspec).map_err(fit_err)?;
                     let t0 = values.last().copied().unwrap_or(0.0);
+                    // each resample holds one reference run's values in turn
+                    let specs: Vec<fv::FvSpec> = rows
+                        .iter()
+                        .map(|row| {
+                            let row = row.restricted_to(&order);
+                            cspec
+                                .held
+                                .overridden_by(&row)
+                                .map(|held| fv::FvSpec { held, ..cspec })
+                        })
+                        .collect::<std::result::Result<_, _>>()
+                        .map_err(fit_err)?;
                     let samples = kiln_fits::uncertainty::block_bootstrap_samples(
                         &data,
                         block_length(&f.residuals),
                         bootstrap,
                         kiln_fits::uncertainty::BOOTSTRAP_SEED,
-                        |s| {
-                            fv::fit_near(s, cspec, values[0], t0).map(|g| {
+                        |r, s| {
+                            let sp = if specs.is_empty() {
+                                cspec
+                            } else {
+                                specs[r % specs.len()]
+                            };
+                            fv::fit_near(s, sp, values[0], t0).map(|g| {
                                 g.values
                                     .iter()
                                     .zip(&order)
@@ -806,6 +857,7 @@ impl ReducedModel {
             candidates,
             selected,
             selection,
+            held_references: opts.references.clone(),
         })
     }
 
@@ -993,10 +1045,14 @@ impl ReducedModel {
                             .filter(|p| p.held)
                             .map(|p| format!("{} = {}", p.name, p.value))
                             .collect();
-                        let held = if held.is_empty() {
-                            String::new()
-                        } else {
-                            format!(", held {}", held.join(", "))
+                        let held = match (held.is_empty(), &self.held_references) {
+                            (true, _) => String::new(),
+                            (false, None) => format!(", held {}", held.join(", ")),
+                            (false, Some(r)) => format!(
+                                ", held {} (given, or the means of {})",
+                                held.join(", "),
+                                r.words()
+                            ),
                         };
                         format!("{} dAIC {:.1}{h}{u}{held}", c.name, c.delta_aic)
                     })
@@ -1313,6 +1369,7 @@ mod tests {
             drift_candidates: false,
             select_by_prediction: true,
             hold: fv::Held::NONE,
+            references: None,
         };
         let m = ReducedModel::fit(&p, 7.0, None, opts).unwrap();
         let s = m.selection.as_ref().unwrap();
@@ -1363,8 +1420,9 @@ mod tests {
             drift_candidates: true,
             select_by_prediction: false,
             hold,
+            references: None,
         };
-        let m = ReducedModel::fit(&p, 7.0, None, opts).unwrap();
+        let m = ReducedModel::fit(&p, 7.0, None, opts.clone()).unwrap();
         let b = m
             .candidates
             .iter()
@@ -1429,6 +1487,7 @@ mod tests {
             drift_candidates: false,
             select_by_prediction: true,
             hold: fv::Held::NONE,
+            references: None,
         };
         let m = ReducedModel::fit(&p, 7.0, None, opts).unwrap();
         let sel = m.selection.as_ref().unwrap();
@@ -1510,6 +1569,7 @@ mod tests {
             drift_candidates: false,
             select_by_prediction: true,
             hold: fv::Held::NONE,
+            references: None,
         };
         let m = ReducedModel::fit(&p, 7.0, None, opts).unwrap();
         let s = m.selection.unwrap();

@@ -98,6 +98,24 @@ pub struct Interval {
     pub mixing_lo: Vec<f64>,
     /// ... and 97.5 percentiles.
     pub mixing_hi: Vec<f64>,
+    /// The reference runs whose rows the refits held in turn (`kiln fit
+    /// --hold-from`; 0: none).
+    pub references: usize,
+}
+
+impl Interval {
+    /// What it is over: `64 bootstrap refits`, or `64 bootstrap refits,
+    /// each holding one of 6 reference runs' values`.
+    pub fn over(&self) -> String {
+        if self.references > 0 {
+            format!(
+                "{} bootstrap refits, each holding one of {} reference runs' values",
+                self.resamples, self.references
+            )
+        } else {
+            format!("{} bootstrap refits", self.resamples)
+        }
+    }
 }
 
 /// The fewest bootstrap refits an [`Interval`] is drawn from.
@@ -168,6 +186,7 @@ pub fn interval(
         mixing_end: (q(&ends, 0.025), q(&ends, 0.975)),
         t_mixed_s: (finite(q(&t_mix, 0.025)), finite(q(&t_mix, 0.975))),
         reached: t_mix.iter().filter(|t| t.is_finite()).count(),
+        references: m.held_references.as_ref().map_or(0, |r| r.rows.len()),
     }))
 }
 
@@ -443,16 +462,16 @@ pub fn mixed_words(pr: &Prediction, until_s: f64) -> String {
     let level = pr.level;
     let beyond = match (arrest(pr), &pr.interval) {
         (Some(m), Some(i)) => format!(
-            "beyond {until_s} s: the model arrests at a mixing index of {m:.3} ({:.3} to {:.3}, the 95 % interval over {} bootstrap refits)",
-            i.mixing_end.0, i.mixing_end.1, i.resamples
+            "beyond {until_s} s: the model arrests at a mixing index of {m:.3} ({:.3} to {:.3}, the 95 % interval over {})",
+            i.mixing_end.0, i.mixing_end.1, i.over()
         ),
         (Some(m), None) => {
             format!("beyond {until_s} s: the model arrests at a mixing index of {m:.3}")
         }
         (None, Some(i)) => format!(
-            "beyond {until_s} s ({} of {} bootstrap refits reach {level} by {until_s} s{}; the mixing index at {until_s} s lies between {:.3} and {:.3}, their 95 % interval)",
+            "beyond {until_s} s ({} of {} reach {level} by {until_s} s{}; the mixing index at {until_s} s lies between {:.3} and {:.3}, their 95 % interval)",
             i.reached,
-            i.resamples,
+            i.over(),
             i.t_mixed_s
                 .0
                 .map(|a| format!(", the first 2.5 % by {a:.0} s"))
@@ -467,10 +486,10 @@ pub fn mixed_words(pr: &Prediction, until_s: f64) -> String {
     match (pr.t_mixed_s, &pr.interval, spread) {
         (Some(t), Some(i), _) => match i.t_mixed_s {
             (Some(a), hi) => format!(
-                "{t:.0} s ({a:.0} s to {}, the 95 % interval over {} bootstrap refits)",
+                "{t:.0} s ({a:.0} s to {}, the 95 % interval over {})",
                 hi.map(|b| format!("{b:.0} s"))
                     .unwrap_or_else(|| format!("beyond {until_s} s")),
-                i.resamples
+                i.over()
             ),
             (None, _) => format!("{t:.0} s"),
         },
@@ -501,9 +520,9 @@ pub fn interval_warning(pr: &Prediction) -> Option<String> {
     let (lo, hi) = i.mixing_end;
     (end < lo || end > hi).then(|| {
         format!(
-            "the mixing index at {t} s, {end:.3}, lies {} its own 95 % bootstrap interval ({lo:.3} to {hi:.3}, {} refits): the refits do not scatter about the fit (a parameter at or near its bound), so read the prediction as the range from {:.3} to {:.3}",
+            "the mixing index at {t} s, {end:.3}, lies {} its own 95 % bootstrap interval ({lo:.3} to {hi:.3}, over {}): the refits do not scatter about the fit (a parameter at or near its bound, or held reference values the fit's own are not central among), so read the prediction as the range from {:.3} to {:.3}",
             if end < lo { "below" } else { "above" },
-            i.resamples,
+            i.over(),
             end.min(lo),
             end.max(hi)
         )

@@ -112,7 +112,7 @@ pub fn process(dir: &RunDir, opts: &ProcessOptions) -> Result<Processed> {
     let m = if model_path.exists() && !refit {
         ReducedModel::read(&model_path)?
     } else {
-        let m = fit_full(&p, length_cm, kiln_fits::fv::Held::NONE)?;
+        let m = fit_full(&p, length_cm, kiln_fits::fv::Held::NONE, None)?;
         m.write(&model_path)?;
         m
     };
@@ -331,7 +331,12 @@ pub fn process(dir: &RunDir, opts: &ProcessOptions) -> Result<Processed> {
 
 /// The reduced model on all of `p`, as a run and a user's profiles get it:
 /// every candidate, the block bootstrap, the choice by held-out prediction.
-fn fit_full(p: &Profiles, length_cm: f64, hold: kiln_fits::fv::Held) -> Result<ReducedModel> {
+fn fit_full(
+    p: &Profiles,
+    length_cm: f64,
+    hold: kiln_fits::fv::Held,
+    references: Option<crate::hold::HeldReferences>,
+) -> Result<ReducedModel> {
     ReducedModel::fit(
         p,
         length_cm,
@@ -341,6 +346,7 @@ fn fit_full(p: &Profiles, length_cm: f64, hold: kiln_fits::fv::Held) -> Result<R
             drift_candidates: true,
             select_by_prediction: true,
             hold,
+            references,
         },
     )
 }
@@ -485,17 +491,22 @@ pub struct FittedProfiles {
 /// [`process`]: the reduced model with its candidates and bootstrap as
 /// `kiln run` fits it, written to `out/model.json` (which `kiln predict`
 /// reads), the figures of the data with the model, and `out/index.html`;
-/// the parameters of `hold` held in every candidate that has them.
+/// the parameters of `hold`, and the means of the reference runs'
+/// `references`, held in every candidate that has them.
 pub fn fit_profiles(
     p: &Profiles,
     length_cm: f64,
     out: &Path,
     hold: kiln_fits::fv::Held,
+    references: Option<crate::hold::HeldReferences>,
 ) -> Result<FittedProfiles> {
     crate::model::check_hold(hold, true)?;
+    if let Some(r) = &references {
+        crate::model::check_hold(r.mean()?, true)?;
+    }
     let created = !out.exists();
     let lock = kiln_dem::OutputLock::acquire(out)?;
-    let m = match fit_full(p, length_cm, hold) {
+    let m = match fit_full(p, length_cm, hold, references) {
         Ok(m) => m,
         Err(e) => {
             // nothing left behind: the folder this call made, now empty

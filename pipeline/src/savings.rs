@@ -43,6 +43,7 @@ pub fn savings(p: &Profiles, length_cm: f64, dem_wall_per_sim_s: f64) -> Vec<Sav
             drift_candidates: true,
             select_by_prediction: true,
             hold: kiln_fits::fv::Held::NONE,
+            references: None,
         };
         let Ok(m) = ReducedModel::fit(p, length_cm, Some(t1), opts) else {
             continue;

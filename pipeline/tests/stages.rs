@@ -146,7 +146,7 @@ fn a_run_folder_goes_through_every_stage_and_recovers_d() {
 fn users_profiles_give_a_model_that_predicts() {
     let out = temp("fit");
     let p = exact_profiles(0.022, 0.0);
-    let f = fit_profiles(&p, 7.0, &out, fv::Held::NONE).unwrap();
+    let f = fit_profiles(&p, 7.0, &out, fv::Held::NONE, None).unwrap();
     assert!((f.model.d_cm2_s.value / 0.022 - 1.0).abs() < 0.01);
     let names: Vec<CandidateName> = f.model.candidates.iter().map(|c| c.name).collect();
     assert_eq!(names, CandidateName::ALL);
@@ -202,7 +202,7 @@ fn held_out_prediction_chooses_a_drift_where_the_data_have_one() {
         c,
     };
     let out = temp("heldout");
-    let f = fit_profiles(&p, 7.0, &out, fv::Held::NONE).unwrap();
+    let f = fit_profiles(&p, 7.0, &out, fv::Held::NONE, None).unwrap();
     let m = &f.model;
     let sel = m.selection.as_ref().unwrap();
     assert_eq!(sel.criterion, "held-out prediction");

@@ -62,6 +62,12 @@ pub struct Args {
     /// --out, in every candidate that has them.
     #[arg(long, value_delimiter = ',', value_parser = parse_hold, allow_negative_numbers = true)]
     pub hold: Vec<(String, f64)>,
+    /// With --out: hold the means of reference runs' values, a CSV with a
+    /// header of parameter names (tau_s,u_inf_cm_s) and a row per run; the
+    /// bootstrap holds each row in turn, so that the prediction's interval
+    /// carries their scatter.
+    #[arg(long)]
+    pub hold_from: Option<PathBuf>,
     /// erf method: the last time to fit in s (default: automatic, before the end caps are felt).
     #[arg(long)]
     pub t_cut_s: Option<f64>,
@@ -207,6 +213,15 @@ pub fn run(a: &Args) -> CmdResult {
                 .into(),
         ));
     }
+    let references = match &a.hold_from {
+        None => None,
+        Some(_) if a.out.is_none() => {
+            return Err(input(
+                "--hold-from applies to the reduced model of --out: give --out DIR".into(),
+            ))
+        }
+        Some(path) => Some(kiln_pipeline::hold::HeldReferences::read(path)?),
+    };
     let p = Profiles::read(&a.profiles)?;
     let method = a
         .method
@@ -247,7 +262,13 @@ pub fn run(a: &Args) -> CmdResult {
             }
             _ => report.fitted_profiles(),
         };
-        let f = kiln_pipeline::process::fit_profiles(profiles, report.data.length_cm, out, hold)?;
+        let f = kiln_pipeline::process::fit_profiles(
+            profiles,
+            report.data.length_cm,
+            out,
+            hold,
+            references,
+        )?;
         eprintln!(
             "kiln fit: the reduced model ({}) in {}; predict with: kiln predict {} --until 600 --out DIR",
             f.model.describe(),

@@ -119,6 +119,16 @@ impl Held {
         h
     }
 
+    /// These holds with `other`'s values where both hold a parameter, and
+    /// `other`'s further ones added (at most [`Held::MAX`] in all).
+    pub fn overridden_by(&self, other: &Held) -> Result<Held> {
+        let mut h = *other;
+        for (q, v) in self.iter().filter(|(q, _)| other.value(*q).is_none()) {
+            h = h.with(q, v)?;
+        }
+        Ok(h)
+    }
+
     /// `tau_s = 21, u_inf_cm_s = -0.066` (file units), for reports.
     pub fn describe(&self) -> String {
         self.iter()
