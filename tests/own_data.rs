@@ -394,8 +394,7 @@ fn a_held_counter_flux_goes_through_fit_out_and_predict() {
     assert!(page.contains("(held)"), "{page}");
     let page = std::fs::read_to_string(fit.join("index.html")).unwrap();
     assert!(
-        page.contains("held tau_s = 5, u_inf_cm_s = -0.01")
-            || page.contains("held u_inf_cm_s = -0.01, tau_s = 5"),
+        page.contains("held u_inf_cm_s = -0.0100, tau_s = 5.0000"),
         "{page}"
     );
     let _ = std::fs::remove_dir_all(&dir);

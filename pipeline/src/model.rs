@@ -1043,7 +1043,7 @@ impl ReducedModel {
                             .parameters
                             .iter()
                             .filter(|p| p.held)
-                            .map(|p| format!("{} = {}", p.name, p.value))
+                            .map(|p| format!("{} = {:.4}", p.name, p.value))
                             .collect();
                         let held = match (held.is_empty(), &self.held_references) {
                             (true, _) => String::new(),
