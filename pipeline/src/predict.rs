@@ -116,6 +116,19 @@ impl Interval {
             format!("{} bootstrap refits", self.resamples)
         }
     }
+
+    /// [`Interval::over`] short enough for a legend: `64 refits, 6
+    /// reference runs in turn`.
+    pub fn over_short(&self) -> String {
+        if self.references > 0 {
+            format!(
+                "{} refits, {} reference runs in turn",
+                self.resamples, self.references
+            )
+        } else {
+            format!("{} bootstrap refits", self.resamples)
+        }
+    }
 }
 
 /// The fewest bootstrap refits an [`Interval`] is drawn from.

@@ -495,7 +495,7 @@ pub fn mixing_svg_labelled(
     // the bootstrap's interval supersedes the sensitivity to D alone
     let band = match (&pr.interval, &pr.spread) {
         (Some(iv), _) => Some((
-            format!("reduced model, 95 % interval over {}", iv.over()),
+            format!("reduced model, 95 % interval over {}", iv.over_short()),
             [&iv.mixing_lo, &iv.mixing_hi],
         )),
         (None, Some(sp)) => Some((
