@@ -199,7 +199,16 @@ pub fn interval(
         mixing_end: (q(&ends, 0.025), q(&ends, 0.975)),
         t_mixed_s: (finite(q(&t_mix, 0.025)), finite(q(&t_mix, 0.975))),
         reached: t_mix.iter().filter(|t| t.is_finite()).count(),
-        references: m.held_references.as_ref().map_or(0, |r| r.rows.len()),
+        // the reference runs count where this candidate holds their values
+        references: m
+            .held_references
+            .as_ref()
+            .filter(|r| {
+                c.parameters
+                    .iter()
+                    .any(|p| p.held && r.names.contains(&p.name))
+            })
+            .map_or(0, |r| r.rows.len()),
     }))
 }
 
@@ -580,6 +589,38 @@ mod tests {
             })
             .collect();
         m
+    }
+
+    /// The interval says it held the reference runs only where its
+    /// candidate holds their values (`kiln fit --hold-from`).
+    #[test]
+    fn an_interval_names_reference_runs_only_where_its_candidate_holds_them() {
+        let mut m = paper_model(9);
+        m.held_references = Some(crate::hold::HeldReferences {
+            file: "refs.csv".into(),
+            names: vec!["tau_s".into(), "u_inf_cm_s".into()],
+            rows: vec![vec![20.0, -0.06], vec![22.0, -0.07]],
+        });
+        let times = [0.0, 25.0, 50.0];
+        let i = interval(&m, &times, 50.0, DEFAULT_LEVEL).unwrap().unwrap();
+        assert_eq!(i.references, 0);
+        assert_eq!(i.over(), "9 bootstrap refits");
+        let selected = m.selected;
+        let c = m
+            .candidates
+            .iter_mut()
+            .find(|c| c.name == selected)
+            .unwrap();
+        assert_eq!(c.name, CandidateName::ConstantBuildingExchange);
+        c.parameters
+            .iter_mut()
+            .filter(|p| p.name == "tau_s")
+            .for_each(|p| p.held = true);
+        let i = interval(&m, &times, 50.0, DEFAULT_LEVEL).unwrap().unwrap();
+        assert_eq!(i.references, 2);
+        assert!(i
+            .over()
+            .ends_with("each holding one of 2 reference runs' values"));
     }
 
     #[test]
