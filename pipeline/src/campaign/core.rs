@@ -34,8 +34,31 @@ pub struct CoreFraction {
     pub section_small_fraction: f64,
     /// q_core = core - section.
     pub q_core: f64,
-    /// Grains in the section.
+    /// Grains in the section (in all the sections, for a mean of
+    /// realisations).
     pub grains: usize,
+}
+
+impl CoreFraction {
+    /// The mean over realisations of one point, each measured at the same
+    /// revolution: the fractions and q_core averaged, the grains summed;
+    /// None where one has no section or they lie at other times.
+    pub fn mean(cores: &[Option<CoreFraction>]) -> Option<CoreFraction> {
+        let c: Vec<CoreFraction> = cores.iter().copied().collect::<Option<_>>()?;
+        let first = *c.first()?;
+        if c.iter().any(|k| (k.t_s - first.t_s).abs() > 1e-9) {
+            return None;
+        }
+        let n = c.len() as f64;
+        let m = |g: fn(&CoreFraction) -> f64| c.iter().map(g).sum::<f64>() / n;
+        Some(CoreFraction {
+            core_small_fraction: m(|k| k.core_small_fraction),
+            section_small_fraction: m(|k| k.section_small_fraction),
+            q_core: m(|k| k.q_core),
+            grains: c.iter().map(|k| k.grains).sum(),
+            ..first
+        })
+    }
 }
 
 /// q_core of the section in `path` (`t_s,x_mm,y_mm,z_mm,radius_mm,species`),
@@ -112,6 +135,27 @@ pub fn latest_core(dir: &Path, small: &str, omega_rpm: f64) -> Option<CoreFracti
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Regression: a point with two realisations had no core at all, and
+    /// the mu criterion on the radial core went back to pending when mu =
+    /// 0.4's second seed was kept.
+    #[test]
+    fn the_core_of_realisations_at_one_time_is_their_mean() {
+        let at = |t_s: f64, q: f64| CoreFraction {
+            t_s,
+            revolutions: t_s / 4.0,
+            core_small_fraction: 0.3 + q,
+            section_small_fraction: 0.3,
+            q_core: q,
+            grains: 100,
+        };
+        let m = CoreFraction::mean(&[Some(at(20.0, 0.05)), Some(at(20.0, 0.03))]).unwrap();
+        assert!((m.q_core - 0.04).abs() < 1e-15 && (m.core_small_fraction - 0.34).abs() < 1e-15);
+        assert_eq!((m.grains, m.t_s), (200, 20.0));
+        assert!(CoreFraction::mean(&[Some(at(20.0, 0.05)), None]).is_none());
+        assert!(CoreFraction::mean(&[Some(at(20.0, 0.05)), Some(at(10.0, 0.03))]).is_none());
+        assert!(CoreFraction::mean(&[]).is_none());
+    }
 
     fn section(name: &str, grains: &[(f64, f64, &str)]) -> std::path::PathBuf {
         let d = std::env::temp_dir().join(format!("kiln-core-{}-{name}", std::process::id()));

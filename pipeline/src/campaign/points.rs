@@ -316,7 +316,7 @@ fn mean_point(value: f64, of: &[&Row], s: f64) -> TrendPoint {
         v_micro_peak_cm_s: m(|r| r.v_micro_peak_cm_s),
         delta_dm_cm2_s: m(|r| r.delta_dm_cm2_s),
         q_final: m(|r| r.q_final),
-        core: (of.len() == 1).then(|| of[0].2).flatten(),
+        core: CoreFraction::mean(&of.iter().map(|r| r.2).collect::<Vec<_>>()),
         from: of
             .iter()
             .map(|r| r.1.as_str())
