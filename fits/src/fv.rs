@@ -173,8 +173,8 @@ impl FvParameter {
     /// Every parameter's name in file units, for error messages.
     pub const NAMES_CM: &'static str = "d_cm2_s | d0_cm2_s | d1_cm2_s | d_node0_cm2_s .. d_node4_cm2_s | beta | n | u_cm_s | u_inf_cm_s | tau_s | k_per_s | beta_core | phi_core | t0_s";
 
-    /// The parameter named `name` in file units ([`FvParameter::name_cm`]).
-    pub fn from_name_cm(name: &str) -> Option<FvParameter> {
+    /// Every parameter, each node of the piecewise-linear table once.
+    pub const ALL: [FvParameter; 17] = {
         use FvParameter::*;
         [
             D,
@@ -195,8 +195,11 @@ impl FvParameter {
             CoreFraction,
             T0,
         ]
-        .into_iter()
-        .find(|q| q.name_cm() == name)
+    };
+
+    /// The parameter named `name` in file units ([`FvParameter::name_cm`]).
+    pub fn from_name_cm(name: &str) -> Option<FvParameter> {
+        FvParameter::ALL.into_iter().find(|q| q.name_cm() == name)
     }
 
     /// The name with its SI unit (`d_m2_s`, `d0_m2_s`, `u_m_s`, `t0_s`, ...).
@@ -1144,6 +1147,25 @@ fn fit_from(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn every_parameter_is_found_by_its_file_name_and_listed() {
+        for q in FvParameter::ALL {
+            assert_eq!(FvParameter::from_name_cm(q.name_cm()), Some(q));
+            let listed = match q {
+                FvParameter::Node(1..=3) => true,
+                _ => FvParameter::NAMES_CM
+                    .split(" | ")
+                    .any(|n| n.split(" .. ").any(|n| n == q.name_cm())),
+            };
+            assert!(listed, "{} not in NAMES_CM", q.name_cm());
+        }
+        assert_eq!(
+            FvParameter::from_name_cm("d_m2_s"),
+            None,
+            "SI names are not file names"
+        );
+    }
 
     /// The edges of the two-compartment core on 20 s of data (seed 2's
     /// degenerate core, seed 5's core bias at its bound), against interior

@@ -430,6 +430,40 @@ fn legend_size(series: &[Series], font_px: u32) -> Result<Option<(i32, i32)>> {
     )))
 }
 
+/// The legend's font and labels for a plotting area `width` pixels wide:
+/// `font_px`, or the largest font down to 60 % of it whose legend fits the
+/// width; where none does, the longest labels shortened (ending in `…`)
+/// until it fits at that smallest font, so that no legend is wider than
+/// its plot and hides its swatches.
+fn fit_legend(
+    series: &[Series],
+    width: i32,
+    font_px: u32,
+) -> Result<(u32, std::borrow::Cow<'_, [Series]>)> {
+    let fits = |s: &[Series], f: u32| -> Result<bool> {
+        Ok(legend_size(s, f)?.is_none_or(|(w, _)| w <= width))
+    };
+    let smallest = ((font_px as f64) * 0.6).round().max(1.0) as u32;
+    for f in (smallest..=font_px).rev() {
+        if fits(series, f)? {
+            return Ok((f, std::borrow::Cow::Borrowed(series)));
+        }
+    }
+    let mut short = series.to_vec();
+    while !fits(&short, smallest)? {
+        let Some(longest) = short
+            .iter_mut()
+            .filter(|s| s.label.chars().count() > 2)
+            .max_by_key(|s| s.label.chars().count())
+        else {
+            break;
+        };
+        let keep = longest.label.trim_end_matches('…').chars().count() - 1;
+        longest.label = longest.label.chars().take(keep).collect::<String>() + "…";
+    }
+    Ok((smallest, std::borrow::Cow::Owned(short)))
+}
+
 /// The positions a legend may take, the figure's preferred one first, each
 /// as plotters lays it out on a plotting area of `dim` pixels.
 fn legend_candidates(
@@ -509,16 +543,16 @@ fn with_headroom(y: (f64, f64), log: bool, f: f64) -> (f64, f64) {
 /// in pixels of the area), on the axes as given or, failing that, with
 /// room made above the data; if no position is free, the one covering
 /// the fewest elements. Returns the y range to draw and the legend's
-/// position on the plotting area.
+/// position on the plotting area; its labels are drawn at `font_px`.
 fn place_legend(
     dim: (u32, u32),
     axes: &Axes,
     series: &[Series],
     obstacles: &[PixelBox],
     scale: f64,
+    font_px: u32,
 ) -> Result<((f64, f64), Option<SeriesLabelPosition>)> {
-    let px = |v: f64| (v * scale).round() as u32;
-    let Some(size) = legend_size(series, px(15.0))? else {
+    let Some(size) = legend_size(series, font_px)? else {
         return Ok((axes.y, None));
     };
     let mut best: Option<(usize, (f64, f64), PixelBox)> = None;
@@ -556,6 +590,13 @@ fn place_legend(
     })
 }
 
+/// The plotting area's width on an area `width` pixels wide: what
+/// [`builder`]'s margins and y label area leave.
+fn plot_width(width: u32, scale: f64) -> i32 {
+    let px = |v: f64| (v * scale).round() as i32;
+    width as i32 - 2 * px(16.0) - px(78.0)
+}
+
 /// The chart's frame: caption, margin and label areas, scaled by `scale`.
 fn builder<'a, 'b, DB: DrawingBackend>(
     area: &'a DrawingArea<DB, plotters::coord::Shift>,
@@ -587,7 +628,10 @@ where
     DB::ErrorType: 'static,
 {
     let px = |v: f64| (v * scale).round() as u32;
-    let (y_range, legend) = place_legend(area.dim_in_pixel(), axes, series, obstacles, scale)?;
+    let dim = area.dim_in_pixel();
+    let (font_px, series) = fit_legend(series, plot_width(dim.0, scale) - 10 * SS, px(15.0))?;
+    let series = series.as_ref();
+    let (y_range, legend) = place_legend(dim, axes, series, obstacles, scale, font_px)?;
     let mut b = builder(area, axes, scale);
     with_chart!(b, axes, y_range, chart => {
         // a tick at round-off distance from zero is zero
@@ -629,7 +673,7 @@ where
                 .configure_series_labels()
                 .background_style(WHITE.mix(0.85))
                 .border_style(BLACK)
-                .label_font(("sans-serif", px(15.0)))
+                .label_font(("sans-serif", font_px))
                 .legend_area_size(LEGEND_SWATCH as u32)
                 .margin(LEGEND_MARGIN as u32)
                 .position(position)
@@ -788,7 +832,7 @@ mod tests {
         let dim = (800 * SS as u32, 560 * SS as u32);
         let s = [cloud((0.5, 1.0), (0.5, 1.0))];
         let a = axes(SeriesLabelPosition::UpperRight);
-        let (y, pos) = place_legend(dim, &a, &s, &[], SS as f64).unwrap();
+        let (y, pos) = place_legend(dim, &a, &s, &[], SS as f64, 15 * SS as u32).unwrap();
         assert_eq!(y, a.y, "a free corner needs no room above the data");
         let SeriesLabelPosition::Coordinate(x, _) = pos.unwrap() else {
             panic!("a computed position")
@@ -797,11 +841,46 @@ mod tests {
     }
 
     #[test]
+    fn a_legend_is_never_wider_than_its_plot() {
+        // an interval's label of 100 characters drew a legend wider than the
+        // plot, whose swatches fell outside it (arrest_loo/mixing.svg)
+        let width = plot_width(800 * SS as u32, SS as f64) - 10 * SS;
+        let label = |n: usize| Series {
+            label: "x".repeat(n),
+            points: vec![(0.0, 0.0)],
+            ..Series::default()
+        };
+        let font = 15 * SS as u32;
+        let short = [label(10), label(20)];
+        let (f, s) = fit_legend(&short, width, font).unwrap();
+        assert_eq!(f, font, "a legend that fits keeps its font");
+        assert!(matches!(s, std::borrow::Cow::Borrowed(_)));
+        let long = [label(10), label(100)];
+        let (f, s) = fit_legend(&long, width, font).unwrap();
+        assert!(f < font, "a wide legend is drawn smaller");
+        assert_eq!(
+            s[1].label.len(),
+            100,
+            "and keeps its labels where that is enough"
+        );
+        let huge = [label(10), label(400)];
+        let (f, s) = fit_legend(&huge, width, font).unwrap();
+        assert_eq!(f, (font as f64 * 0.6).round() as u32);
+        assert!(s[1].label.ends_with('…') && s[1].label.chars().count() < 400);
+        assert_eq!(s[0].label, "x".repeat(10), "the short label is kept");
+        for s in [&long[..], &huge[..]] {
+            let (f, s) = fit_legend(s, width, font).unwrap();
+            let (w, _) = legend_size(&s, f).unwrap().unwrap();
+            assert!(w <= width, "{w} > {width}");
+        }
+    }
+
+    #[test]
     fn a_legend_makes_room_above_data_that_fill_the_plot() {
         let dim = (800 * SS as u32, 560 * SS as u32);
         let s = [cloud((0.0, 1.0), (0.0, 1.0))];
         let a = axes(SeriesLabelPosition::UpperRight);
-        let (y, _) = place_legend(dim, &a, &s, &[], SS as f64).unwrap();
+        let (y, _) = place_legend(dim, &a, &s, &[], SS as f64, 15 * SS as u32).unwrap();
         assert!(y.1 > 1.1, "{y:?}");
     }
 
