@@ -11,29 +11,38 @@
 #   scripts/arrest_loo.sh KILN OUT [KEEP]
 #
 # writes OUT/seedN/{refs.csv,fit/,judged/} and OUT/summary.csv; with KEEP
-# (a folder in the project) copies the small files there.
+# (a folder in the project) copies the small files there. FORM=per_d
+# borrows u_inf in proportion to D instead (the references' u_inf/D, column
+# u_inf_per_d_per_cm: the arrested width D/|u_inf| borrowed, D fitted).
 set -euo pipefail
+form=${FORM:-at}
+case "$form" in
+  at) column=u_inf_cm_s ;;
+  per_d) column=u_inf_per_d_per_cm ;;
+  *) echo "FORM=$form: allowed at or per_d" >&2; exit 2 ;;
+esac
 kiln=${1:?usage: scripts/arrest_loo.sh KILN OUT [KEEP]}
 out=${2:?usage: scripts/arrest_loo.sh KILN OUT [KEEP]}
 keep=${3:-}
 repo=$(git rev-parse --show-toplevel)
 run_dir() { if [ "$1" = 1 ]; then echo "$repo/figures/paper_run"; else echo "$repo/results/paper_trends/seeds_50s/seed$1"; fi; }
 mkdir -p "$out"
-echo "seed,tau_s_held,u_inf_cm_s_held,d_cm2_s,t0_s,worst_slice_rms,worst_at_s,mixing_50s,dem_mixing_50s,miss,interval_lo,interval_hi" > "$out/summary.csv"
+echo "seed,tau_s_held,u_inf_cm_s,u_inf_per_d_per_cm,d_cm2_s,t0_s,worst_slice_rms,worst_at_s,mixing_50s,dem_mixing_50s,miss,interval_lo,interval_hi" > "$out/summary.csv"
 for s in 1 2 3 4 5 6 7; do
   d="$out/seed$s"
   rm -rf "$d"; mkdir -p "$d"
   {
     echo "# the building counter-flux of the paper scene's seeds other than $s, fitted on 0-50 s (model.json)"
-    echo "tau_s,u_inf_cm_s"
+    echo "tau_s,$column"
     for k in 1 2 3 4 5 6 7; do
       [ "$k" = "$s" ] && continue
-      python3 - "$(run_dir "$k")/model.json" <<'PY'
+      python3 - "$(run_dir "$k")/model.json" "$form" <<'PY'
 import json, sys
 m = json.load(open(sys.argv[1]))
 c = [c for c in m["candidates"] if c["name"] == "constant+building-exchange"][0]
 p = {q["name"]: q["value"] for q in c["parameters"]}
-print(f"{p['tau_s']:.4f},{p['u_inf_cm_s']:.6f}  # {sys.argv[1].split('/')[-2]}")
+u = p["u_inf_cm_s"] if sys.argv[2] == "at" else p["u_inf_cm_s"] / p["d_cm2_s"]
+print(f"{p['tau_s']:.4f},{u:.6f}  # {sys.argv[1].split('/')[-2]}")
 PY
     done
   } > "$d/refs.csv"
@@ -52,7 +61,7 @@ last = open(f"{d}/judged/against.csv").read().split()[-1].split(",")
 mix, dem = float(last[4]), float(last[5])
 i = j.get("bootstrap_interval") or {}
 lo, hi = (i.get("mixing_index_end") or [float("nan")] * 2)
-print(f"{s},{p['tau_s']:.3f},{p['u_inf_cm_s']:.5f},{p['d_cm2_s']:.5f},{p['t0_s']:.3f},{a['worst_heldout_rms']:.4f},{a['worst_heldout_rms_t_s']},{mix:.4f},{dem:.4f},{abs(mix - dem):.4f},{lo:.4f},{hi:.4f}")
+print(f"{s},{p['tau_s']:.3f},{p['u_inf_cm_s']:.5f},{p['u_inf_cm_s'] / p['d_cm2_s']:.4f},{p['d_cm2_s']:.5f},{p['t0_s']:.3f},{a['worst_heldout_rms']:.4f},{a['worst_heldout_rms_t_s']},{mix:.4f},{dem:.4f},{abs(mix - dem):.4f},{lo:.4f},{hi:.4f}")
 PY
   echo "seed $s done"
 done

@@ -499,6 +499,62 @@ fn reference_runs_held_in_turn_give_the_interval() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
+/// `--hold-from` with the counter-flux in proportion to D (the reference
+/// runs' u_inf/D, an inverse Péclet length): u_inf follows the fitted D,
+/// model.json keeps the ratio, the bootstrap holds each run's ratio in
+/// turn, and the prediction runs.
+#[test]
+fn a_counter_flux_held_in_proportion_to_d_goes_through_fit_out_and_predict() {
+    let dir = tmp("holdperd");
+    let csv = foreign_csv(&dir);
+    let refs = dir.join("refs.csv");
+    std::fs::write(&refs, "tau_s,u_inf_per_d_per_cm\n4,-0.3\n5,-0.4\n6,-0.5\n").unwrap();
+    let fit = dir.join("fit");
+    let o = kiln()
+        .arg("fit")
+        .arg(&csv)
+        .args(["--method", "series", "--hold-from"])
+        .arg(&refs)
+        .arg("--out")
+        .arg(&fit)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let m: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(fit.join("model.json")).unwrap()).unwrap();
+    let b = m["candidates"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|c| c["name"] == "constant+building-exchange")
+        .unwrap();
+    let params = b["parameters"].as_array().unwrap();
+    let at = |name: &str| params.iter().position(|q| q["name"] == name).unwrap();
+    let (d, u) = (&params[at("d_cm2_s")], &params[at("u_inf_cm_s")]);
+    assert_eq!(u["held"], true);
+    let r = u["per_d_per_cm"].as_f64().unwrap();
+    assert!((r + 0.4).abs() < 1e-12, "the mean ratio: {r}");
+    let (dv, uv) = (d["value"].as_f64().unwrap(), u["value"].as_f64().unwrap());
+    assert!((uv - r * dv).abs() < 1e-12, "u_inf {uv} = {r} x D {dv}");
+    assert!(u["stderr"].as_f64().unwrap() > 0.0, "{u}");
+    // each bootstrap refit holds one run's ratio
+    let mut ratios: Vec<f64> = b["bootstrap_values"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| v[at("u_inf_cm_s")].as_f64().unwrap() / v[at("d_cm2_s")].as_f64().unwrap())
+        .map(|x| (x * 1e6).round() / 1e6)
+        .collect();
+    assert!(ratios.len() >= 8, "{ratios:?}");
+    ratios.sort_by(f64::total_cmp);
+    ratios.dedup();
+    assert_eq!(ratios, [-0.5, -0.4, -0.3]);
+    let pred = predict_building(&fit, &dir);
+    let page = std::fs::read_to_string(pred.join("index.html")).unwrap();
+    assert!(page.contains("(held at -0.400 D per cm)"), "{page}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
 /// Bad `--hold` values: named with what is allowed, exit 2, no output.
 #[test]
 fn hold_refuses_bad_values_with_exit_2() {
@@ -516,6 +572,25 @@ fn hold_refuses_bad_values_with_exit_2() {
             "`tau_s` = -1: allowed a finite number > 0",
         ),
         (&building[..], "tau_s=1,tau_s=2", "held twice"),
+        (&building[..], "tau_per_d_per_cm=2", "u_inf_per_d_per_cm"),
+        (
+            &fv[..],
+            "u_per_d_per_cm=-2",
+            "allowed one of this model's parameters (d_cm2_s, t0_s)",
+        ),
+        (
+            &[
+                "--method",
+                "fv",
+                "--t0",
+                "--diffusion",
+                "linear",
+                "--drift",
+                "exchange",
+            ][..],
+            "u_per_d_per_cm=-2",
+            "allowed in a model with a constant D",
+        ),
         (
             &fv[..],
             "tau_s=21",

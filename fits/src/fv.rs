@@ -24,7 +24,7 @@ use crate::lm;
 use crate::norm::Sampling;
 
 pub mod held;
-pub use held::Held;
+pub use held::{Held, Hold};
 
 /// The parametric form of D(C).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -838,21 +838,47 @@ fn fit_from(
     // tau starts at half the data's span: a counter-flux that builds up
     // over the data
     let (names, log, mut p) = layout(&spec, d_start_cm2_s, (0.5 * t_last).max(1e-3))?;
+    let listed = || {
+        names
+            .iter()
+            .map(|q| q.name_cm())
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
     if let Some((q, _)) = spec.held.iter().find(|(q, _)| !names.contains(q)) {
         return Err(FitError::Data(format!(
             "held `{}`: allowed one of this model's parameters ({})",
             q.name_cm(),
-            names
-                .iter()
-                .map(|q| q.name_cm())
-                .collect::<Vec<_>>()
-                .join(", ")
+            listed()
         )));
     }
-    let held: Vec<bool> = names
+    // a drift held in proportion to D: u = r D, with D at index `d`
+    let d_index = names.iter().position(|q| *q == FvParameter::D);
+    let ties: Vec<(usize, f64)> = names
+        .iter()
+        .enumerate()
+        .filter_map(|(i, q)| spec.held.per_d(*q).map(|r| (i, r / 100.0)))
+        .collect();
+    let d_index = match (ties.first(), d_index) {
+        (Some(&(i, _)), None) => return Err(FitError::Data(format!(
+            "`{}` held in proportion to D: allowed in a model with a constant D (this one has {})",
+            held::per_d_name_cm(names[i]),
+            listed()
+        ))),
+        (_, d) => d.unwrap_or(0),
+    };
+    let held: Vec<bool> = names.iter().map(|q| spec.held.hold(*q).is_some()).collect();
+    // held at a value: no covariance with anything
+    let fixed: Vec<bool> = names
         .iter()
         .map(|q| spec.held.value(*q).is_some())
         .collect();
+    // the tied drifts (cm/s) from D (internal ln cm^2/s)
+    let tie = |q: &mut [f64]| {
+        for &(i, r_cm) in &ties {
+            q[i] = r_cm * q[d_index].exp();
+        }
+    };
     let tau_index = names.iter().position(|q| *q == FvParameter::Tau);
     // The building drift starts from the steady exchange drift's fit: at
     // u_inf = 0 the sum of squares does not depend on tau, and from there
@@ -891,6 +917,7 @@ fn fit_from(
             p[i] = if log[i] { v.ln() } else { v };
         }
     }
+    tie(&mut p);
     let t0_held = spec.held.value(FvParameter::T0);
     if let Some(t0) = t0_held {
         t0_starts = vec![t0];
@@ -930,6 +957,7 @@ fn fit_from(
             for (a, &i) in free.iter().enumerate() {
                 q[i] = qf[a];
             }
+            tie(&mut q);
             q
         };
         lm::levenberg_marquardt(
@@ -1031,6 +1059,15 @@ fn fit_from(
             cov[i][j] = cov_free[a][b];
         }
     }
+    // a tied drift u = r exp(ln D) moves with ln D: du = u d(ln D)
+    for &(i, _) in &ties {
+        let u = p[i];
+        for j in 0..k {
+            cov[i][j] = u * cov[d_index][j];
+            cov[j][i] = cov[i][j];
+        }
+        cov[i][i] = u * u * cov[d_index][d_index];
+    }
     // a held value as given, not through its logarithm
     let values: Vec<f64> = (0..k)
         .map(|i| match spec.held.value(names[i]) {
@@ -1045,7 +1082,7 @@ fn fit_from(
     let correlation: Vec<Vec<f64>> = (0..k)
         .map(|a| {
             (0..k)
-                .map(|b| match (held[a] || held[b], a == b) {
+                .map(|b| match (fixed[a] || fixed[b], a == b) {
                     (true, true) => 1.0,
                     (true, false) => 0.0,
                     _ => cov[a][b] / (cov[a][a] * cov[b][b]).sqrt(),
@@ -1342,6 +1379,89 @@ mod tests {
             times_s: times,
             c,
         }
+    }
+
+    /// The counter-flux tied to D at its true ratio (u_inf = -2 D per cm)
+    /// and tau held, on the first 20 s: D and t0 are fitted and recovered,
+    /// u_inf follows D exactly with |r| times D's standard error and a
+    /// perfect correlation, and AIC counts two parameters.
+    #[test]
+    fn a_counter_flux_held_in_proportion_to_d_follows_the_fitted_d() {
+        let data = building_exchange_data(20.0);
+        let held = Held::NONE
+            .with_per_d(FvParameter::DriftInf, -200.0)
+            .unwrap()
+            .with(FvParameter::Tau, 12.0)
+            .unwrap();
+        let spec = FvSpec {
+            diffusion: DiffusionForm::Constant,
+            drift: DriftForm::BuildingExchange,
+            fit_t0: true,
+            cells: 140,
+            sampling: Sampling::SliceAverages,
+            drift_width_m: None,
+            held,
+        };
+        let f = fit(&data, spec, 2e-6).unwrap();
+        assert_eq!(f.held, [false, true, true, false]);
+        let (d, ed) = (f.values[0], f.stderr[0]);
+        assert!(ed > 0.0 && (d - 3e-6).abs() < 3.0 * ed, "{d} +- {ed}");
+        assert!(
+            (f.values[1] - -200.0 * d).abs() < 1e-15,
+            "{} vs {}",
+            f.values[1],
+            -200.0 * d
+        );
+        assert!(
+            (f.stderr[1] - 200.0 * ed).abs() < 1e-9 * 200.0 * ed,
+            "{}",
+            f.stderr[1]
+        );
+        assert!(
+            (f.correlation[0][1] + 1.0).abs() < 1e-9,
+            "{}",
+            f.correlation[0][1]
+        );
+        assert_eq!((f.values[2], f.stderr[2]), (12.0, 0.0));
+        assert!(
+            (f.values[3] - 0.5).abs() < 3.0 * f.stderr[3],
+            "{}",
+            f.values[3]
+        );
+        assert!(!f.undetermined, "{:?}", f.warnings);
+        let n = f.points as f64;
+        let aic2 = n * (f.rss / n).ln() + 2.0 * 2.0;
+        assert!((f.aic - aic2).abs() < 1e-9, "{} vs {aic2}", f.aic);
+        // a wrong ratio fits worse
+        let wrong = fit(
+            &data,
+            FvSpec {
+                held: Held::NONE
+                    .with_per_d(FvParameter::DriftInf, -400.0)
+                    .unwrap()
+                    .with(FvParameter::Tau, 12.0)
+                    .unwrap(),
+                ..spec
+            },
+            2e-6,
+        )
+        .unwrap();
+        assert!(wrong.rss > 2.0 * f.rss, "{} vs {}", wrong.rss, f.rss);
+        // a model without a constant D cannot tie its drift to it
+        let e = fit(
+            &data,
+            FvSpec {
+                diffusion: DiffusionForm::Linear,
+                ..spec
+            },
+            2e-6,
+        )
+        .unwrap_err()
+        .to_string();
+        assert!(
+            e.contains("u_inf_per_d_per_cm") && e.contains("constant D"),
+            "{e}"
+        );
     }
 
     /// The counter-flux held at its true saturation on the first 20 s

@@ -59,11 +59,12 @@ impl HeldReferences {
         })?;
         let names: Vec<String> = header.split(',').map(|s| s.trim().to_string()).collect();
         for (k, n) in names.iter().enumerate() {
-            if fv::FvParameter::from_name_cm(n).is_none() {
+            if fv::held::parse_name_cm(n).is_none() {
                 return Err(crate::input(format!(
-                    "{file}: header column {} `{n}`: allowed {}",
+                    "{file}: header column {} `{n}`: allowed {}, or a drift in proportion to D: {}",
                     k + 1,
-                    fv::FvParameter::NAMES_CM
+                    fv::FvParameter::NAMES_CM,
+                    fv::held::PER_D_NAMES_CM
                 )));
             }
             if names[..k].contains(n) {

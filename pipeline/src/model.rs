@@ -59,13 +59,30 @@ pub struct Parameter {
     pub name: String,
     /// Value.
     pub value: f64,
-    /// Standard error (0 where held).
+    /// Standard error (0 where held at a value; a drift held in
+    /// proportion to D has |r| times D's).
     pub stderr: f64,
-    /// Held at its value, not fitted (`kiln fit --hold`): the fit moved the
-    /// other parameters only, and a refit (bootstrap, held-out check)
-    /// holds it too.
+    /// Held, not fitted (`kiln fit --hold`): the fit moved the other
+    /// parameters only, and a refit (bootstrap, held-out check) holds it
+    /// too; at its value, or at `per_d_per_cm` times D.
     #[serde(default, skip_serializing_if = "std::ops::Not::not")]
     pub held: bool,
+    /// A drift held in proportion to the fitted D (`u_inf_per_d_per_cm`):
+    /// its value is this ratio (1/cm) times `d_cm2_s`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub per_d_per_cm: Option<f64>,
+}
+
+impl Parameter {
+    /// `u_inf_cm_s = -0.0660 (held)` or `(held at -1.90 D)`, the words
+    /// after a held value in reports.
+    pub fn held_words(&self) -> String {
+        match (self.held, self.per_d_per_cm) {
+            (_, Some(r)) => format!(" (held at {r:.3} D per cm)"),
+            (true, None) => " (held)".into(),
+            (false, None) => String::new(),
+        }
+    }
 }
 
 /// One candidate reduced model fitted by finite volumes.
@@ -154,9 +171,11 @@ impl Candidate {
                     fv::FvParameter::NAMES_CM
                 ))
             })?;
-            h = h
-                .with(q, p.value * q.si_per_cm())
-                .map_err(|e| crate::input(format!("candidate {}: {e}", self.name)))?;
+            h = match p.per_d_per_cm {
+                None => h.with(q, p.value * q.si_per_cm()),
+                Some(r) => h.with_per_d(q, r * 100.0),
+            }
+            .map_err(|e| crate::input(format!("candidate {}: {e}", self.name)))?;
         }
         Ok(h)
     }
@@ -628,7 +647,7 @@ impl ReducedModel {
             None => vec![],
             Some(r) => {
                 let mean = r.mean()?;
-                if let Some((q, _)) = mean.iter().find(|(q, _)| opts.hold.value(*q).is_some()) {
+                if let Some((q, _)) = mean.iter().find(|(q, _)| opts.hold.hold(*q).is_some()) {
                     return Err(crate::input(format!(
                         "`{}` is both held and in the reference runs ({}): allowed in one of them",
                         q.name_cm(),
@@ -701,6 +720,7 @@ impl ReducedModel {
                         value: v * q.cm_per_si(),
                         stderr: e * q.cm_per_si(),
                         held: *held,
+                        per_d_per_cm: cspec.held.per_d(*q).map(|r| r / 100.0),
                     })
                     .collect(),
                 aic: g.aic,
@@ -911,7 +931,7 @@ impl ReducedModel {
                     let (symbol, unit) = typeset_parameter(&p.name);
                     let digits = if unit == "s" { 2 } else { 4 };
                     let space = if unit.is_empty() { "" } else { " " };
-                    let held = if p.held { " (held)" } else { "" };
+                    let held = p.held_words();
                     format!("{symbol} = {:.digits$}{space}{unit}{held}", p.value)
                 })
                 .collect::<Vec<_>>()
@@ -938,7 +958,7 @@ impl ReducedModel {
                     .parameters
                     .iter()
                     .map(|p| {
-                        let held = if p.held { " (held)" } else { "" };
+                        let held = p.held_words();
                         format!("{} = {:.4}{held}", p.name, p.value)
                     })
                     .collect();
@@ -1043,7 +1063,10 @@ impl ReducedModel {
                             .parameters
                             .iter()
                             .filter(|p| p.held)
-                            .map(|p| format!("{} = {:.4}", p.name, p.value))
+                            .map(|p| match p.per_d_per_cm {
+                                None => format!("{} = {:.4}", p.name, p.value),
+                                Some(r) => format!("{} = {r:.4} D per cm", p.name),
+                            })
                             .collect();
                         let held = match (held.is_empty(), &self.held_references) {
                             (true, _) => String::new(),

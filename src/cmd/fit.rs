@@ -58,12 +58,14 @@ pub struct Args {
     pub cells: Option<usize>,
     /// fv method and --out: hold parameters at these values, not fitted
     /// (NAME=VALUE in file units, comma-separated, e.g.
-    /// tau_s=21,u_inf_cm_s=-0.066: a reference run's counter-flux); with
-    /// --out, in every candidate that has them.
+    /// tau_s=21,u_inf_cm_s=-0.066: a reference run's counter-flux), or a
+    /// drift in proportion to the fitted D (u_inf_per_d_per_cm=-1.9: u_inf
+    /// = -1.9 per cm times D); with --out, in every candidate that has them.
     #[arg(long, value_delimiter = ',', value_parser = parse_hold, allow_negative_numbers = true)]
     pub hold: Vec<(String, f64)>,
     /// With --out: hold the means of reference runs' values, a CSV with a
-    /// header of parameter names (tau_s,u_inf_cm_s) and a row per run; the
+    /// header of parameter names (tau_s,u_inf_cm_s or
+    /// tau_s,u_inf_per_d_per_cm) and a row per run; the
     /// bootstrap holds each row in turn, so that the prediction's interval
     /// carries their scatter.
     #[arg(long)]
