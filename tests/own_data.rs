@@ -352,6 +352,19 @@ fn predict_building(fit: &Path, dir: &Path) -> PathBuf {
     pred
 }
 
+/// The building counter-flux candidate of FIT/model.json.
+fn building_candidate(fit: &Path) -> serde_json::Value {
+    let m: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(fit.join("model.json")).unwrap()).unwrap();
+    m["candidates"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|c| c["name"] == "constant+building-exchange")
+        .unwrap()
+        .clone()
+}
+
 /// `--hold`: a reference run's counter-flux borrowed for a user's own
 /// data: `kiln fit --out` holds it in the candidate that has it, the file
 /// says so, and `kiln predict --candidate` runs it with the held values.
@@ -365,14 +378,7 @@ fn a_held_counter_flux_goes_through_fit_out_and_predict() {
         &["--method", "series", "--hold", "tau_s=5,u_inf_cm_s=-0.01"],
         &fit,
     );
-    let m: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(fit.join("model.json")).unwrap()).unwrap();
-    let b = m["candidates"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .find(|c| c["name"] == "constant+building-exchange")
-        .unwrap();
+    let b = building_candidate(&fit);
     let p = |name: &str| {
         b["parameters"]
             .as_array()
@@ -410,25 +416,15 @@ fn reference_runs_held_in_turn_give_the_interval() {
     let refs = dir.join("refs.csv");
     std::fs::write(&refs, "tau_s,u_inf_cm_s\n4,-0.008\n5,-0.010\n6,-0.012\n").unwrap();
     let fit = dir.join("fit");
-    let o = kiln()
-        .arg("fit")
-        .arg(&csv)
-        .args(["--method", "series", "--hold-from"])
-        .arg(&refs)
-        .arg("--out")
-        .arg(&fit)
-        .output()
-        .unwrap();
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    fit_out(
+        &csv,
+        &["--method", "series", "--hold-from", refs.to_str().unwrap()],
+        &fit,
+    );
     let m: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(fit.join("model.json")).unwrap()).unwrap();
     assert_eq!(m["held_references"]["rows"].as_array().unwrap().len(), 3);
-    let b = m["candidates"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .find(|c| c["name"] == "constant+building-exchange")
-        .unwrap();
+    let b = &building_candidate(&fit);
     let names: Vec<&str> = b["parameters"]
         .as_array()
         .unwrap()
@@ -510,24 +506,12 @@ fn a_counter_flux_held_in_proportion_to_d_goes_through_fit_out_and_predict() {
     let refs = dir.join("refs.csv");
     std::fs::write(&refs, "tau_s,u_inf_per_d_per_cm\n4,-0.3\n5,-0.4\n6,-0.5\n").unwrap();
     let fit = dir.join("fit");
-    let o = kiln()
-        .arg("fit")
-        .arg(&csv)
-        .args(["--method", "series", "--hold-from"])
-        .arg(&refs)
-        .arg("--out")
-        .arg(&fit)
-        .output()
-        .unwrap();
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let m: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(fit.join("model.json")).unwrap()).unwrap();
-    let b = m["candidates"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .find(|c| c["name"] == "constant+building-exchange")
-        .unwrap();
+    fit_out(
+        &csv,
+        &["--method", "series", "--hold-from", refs.to_str().unwrap()],
+        &fit,
+    );
+    let b = building_candidate(&fit);
     let params = b["parameters"].as_array().unwrap();
     let at = |name: &str| params.iter().position(|q| q["name"] == name).unwrap();
     let (d, u) = (&params[at("d_cm2_s")], &params[at("u_inf_cm_s")]);

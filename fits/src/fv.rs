@@ -860,11 +860,13 @@ fn fit_from(
         .filter_map(|(i, q)| spec.held.per_d(*q).map(|r| (i, r / 100.0)))
         .collect();
     let d_index = match (ties.first(), d_index) {
-        (Some(&(i, _)), None) => return Err(FitError::Data(format!(
+        (Some(&(i, _)), None) => {
+            return Err(FitError::Data(format!(
             "`{}` held in proportion to D: allowed in a model with a constant D (this one has {})",
             held::per_d_name_cm(names[i]),
             listed()
-        ))),
+        )))
+        }
         (_, d) => d.unwrap_or(0),
     };
     let held: Vec<bool> = names.iter().map(|q| spec.held.hold(*q).is_some()).collect();
