@@ -1172,13 +1172,16 @@ impl ReducedModel {
     /// determine, the warning to state beside it: the building
     /// counter-flux's saturation when its tau is longer than the data
     /// fitted (its u_inf and tau apart then rest on the fit's bound
-    /// `TAU_MAX_SPANS`, not on the data).
+    /// `TAU_MAX_SPANS`, not on the data), unless both are held.
     pub fn extrapolation_warning(&self, until_s: f64) -> Option<String> {
         let c = self.selected_candidate()?;
         let tau = c.get("tau_s")?.value;
         let u = c.get("u_inf_cm_s")?.value;
         let end = self.data_t_s.1;
-        (tau > end && until_s > end).then(|| {
+        // held (borrowed from reference runs), the saturation is not the
+        // fit's to determine
+        let held = c.get("tau_s")?.held && c.get("u_inf_cm_s")?.held;
+        (tau > end && until_s > end && !held).then(|| {
             format!(
                 "the counter-flux of {} still ramps up at the end of the data (tau_s = {tau:.1} s, longer than the {end} s fitted, at u_inf/tau = {:.2e} cm/s^2), so its saturation is not determined: past {end} s this prediction extrapolates the ramp towards u_inf_cm_s = {u:.3}; judge it on data it was not fitted to",
                 c.name,
@@ -1463,6 +1466,28 @@ mod tests {
         }
         let spec = b.spec().unwrap();
         assert_eq!(spec.held, hold);
+        // a held tau longer than the data is borrowed, not extrapolated
+        let mut long = m.clone();
+        long.selected = CandidateName::ConstantBuildingExchange;
+        let c = long
+            .candidates
+            .iter_mut()
+            .find(|c| c.name == b.name)
+            .unwrap();
+        c.parameters
+            .iter_mut()
+            .find(|q| q.name == "tau_s")
+            .unwrap()
+            .value = 20.0;
+        assert_eq!(long.extrapolation_warning(50.0), None);
+        let c = long
+            .candidates
+            .iter_mut()
+            .find(|c| c.name == b.name)
+            .unwrap();
+        c.parameters.iter_mut().for_each(|q| q.held = false);
+        let w = long.extrapolation_warning(50.0).unwrap();
+        assert!(w.contains("still ramps up"), "{w}");
         let back: ReducedModel = serde_json::from_str(&serde_json::to_string(&m).unwrap()).unwrap();
         assert_eq!(back, m);
         // a file without `held` reads as nothing held
