@@ -303,6 +303,21 @@ impl CandidateName {
         }
     }
 
+    /// Its parameters with t0 fitted, in the fit's order.
+    pub fn parameters(self) -> Result<Vec<fv::FvParameter>> {
+        let (diffusion, drift) = self.forms();
+        fv::parameters(&fv::FvSpec {
+            diffusion,
+            drift,
+            fit_t0: true,
+            cells: 1,
+            sampling: Sampling::SliceAverages,
+            drift_width_m: None,
+            held: fv::Held::NONE,
+        })
+        .map_err(fit_err)
+    }
+
     /// Its fit's spec: `base`'s grid, sampling and t0 with the candidate's
     /// forms, and those of `hold` that are among its parameters.
     pub fn spec(
@@ -451,17 +466,7 @@ pub fn check_hold(hold: fv::Held, drift_candidates: bool) -> Result<Vec<Candidat
         .collect();
     let mut known = vec![];
     for c in &fitted {
-        let (diffusion, drift) = c.forms();
-        let spec = fv::FvSpec {
-            diffusion,
-            drift,
-            fit_t0: true,
-            cells: 1,
-            sampling: Sampling::SliceAverages,
-            drift_width_m: None,
-            held: fv::Held::NONE,
-        };
-        known.extend(fv::parameters(&spec).map_err(fit_err)?);
+        known.extend(c.parameters()?);
     }
     if let Some((q, _)) = hold.iter().find(|(q, _)| !known.contains(q)) {
         let mut names: Vec<&str> = known.iter().map(|q| q.name_cm()).collect();
