@@ -852,7 +852,7 @@ fn fit_from(
             listed()
         )));
     }
-    // a drift held in proportion to D: u = r D, with D at index `d`
+    // a drift held in proportion to D: u = r D, with D at `d_index`
     let d_index = names.iter().position(|q| *q == FvParameter::D);
     let ties: Vec<(usize, f64)> = names
         .iter()
@@ -870,11 +870,16 @@ fn fit_from(
         (_, d) => d.unwrap_or(0),
     };
     let held: Vec<bool> = names.iter().map(|q| spec.held.hold(*q).is_some()).collect();
-    // held at a value: no covariance with anything
-    let fixed: Vec<bool> = names
+    // held at a value (or tied to a held D): no covariance with anything
+    let mut fixed: Vec<bool> = names
         .iter()
         .map(|q| spec.held.value(*q).is_some())
         .collect();
+    if fixed.get(d_index).copied().unwrap_or(false) {
+        for &(i, _) in &ties {
+            fixed[i] = true;
+        }
+    }
     // the tied drifts (cm/s) from D (internal ln cm^2/s)
     let tie = |q: &mut [f64]| {
         for &(i, r_cm) in &ties {
@@ -1449,6 +1454,19 @@ mod tests {
         )
         .unwrap();
         assert!(wrong.rss > 2.0 * f.rss, "{} vs {}", wrong.rss, f.rss);
+        // tied to a held D, the drift is held too
+        let both = fit(
+            &data,
+            FvSpec {
+                held: held.with(FvParameter::D, 3e-6).unwrap(),
+                ..spec
+            },
+            2e-6,
+        )
+        .unwrap();
+        assert_eq!((both.values[0], both.stderr[1]), (3e-6, 0.0));
+        assert!((both.values[1] + 6e-4).abs() < 1e-15, "{}", both.values[1]);
+        assert_eq!(both.correlation[0][1], 0.0);
         // a model without a constant D cannot tie its drift to it
         let e = fit(
             &data,
