@@ -6,7 +6,9 @@
 //! and the mixing index at 50 s to 0.015, where constant D misses by up to
 //! 0.07. On seeds 4, 5, 2 and 6 (`seeds_50s/seed4/`, `seed5/`, `seed2/`,
 //! `seed6/`) the targets fail today: those tests are ignored and fail when run. Through
-//! the command line, as a user runs it.
+//! the command line, as a user runs it. With the arrest borrowed from the
+//! seven earlier realisations (`kiln fit --hold-from`), realisation 8
+//! (`seeds_50s/seed8/`), run after both rules were committed, meets them.
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -270,6 +272,77 @@ fn on_a_sixth_realisation_the_chosen_model_predicts_the_next_thirty_seconds() {
 #[ignore = "issue 18: fails on seed 7: the building counter-flux chosen on 0-20 s (tau 9.8 s, u_inf half that of 0-50 s) misses 20.5-50 s by a worst slice RMS of 0.033 and the mixing index at 50 s by 0.045"]
 fn on_a_seventh_realisation_the_chosen_model_predicts_the_next_thirty_seconds() {
     targets_hold_on("seed7");
+}
+
+/// The arrest borrowed from reference runs (`kiln fit --hold-from REFS`,
+/// docs/paper.md "Borrowing the arrest from other realisations"): D and t0
+/// fitted on the first 20 s of `results/paper_trends/seeds_50s/<folder>/`
+/// with the references' counter-flux held, the building counter-flux
+/// judged on 20.5-50 s. Returns (worst slice RMS, mixing-index miss at 50
+/// s) and the choice kiln's held-out score made. Without the bootstrap,
+/// which changes the interval and not the prediction.
+fn borrowed(folder: &str, refs: &str) -> ((f64, f64), kiln_pipeline::model::CandidateName) {
+    use kiln_pipeline::model::{CandidateName, FitOptions, ReducedModel};
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let csv = root
+        .join("results/paper_trends/seeds_50s")
+        .join(folder)
+        .join("profiles.csv");
+    let p = Profiles::read(&csv).unwrap();
+    assert_eq!(p.times_s.last(), Some(&50.0));
+    let references = kiln_pipeline::hold::HeldReferences::read(&root.join(refs)).unwrap();
+    let opts = FitOptions {
+        bootstrap: 0,
+        drift_candidates: true,
+        select_by_prediction: true,
+        hold: kiln_fits::fv::Held::NONE,
+        references: Some(references),
+    };
+    let mut m = ReducedModel::fit(&p, 7.0, Some(20.0), opts).unwrap();
+    let chosen = m.selected;
+    m.selected = CandidateName::ConstantBuildingExchange;
+    let pr = kiln_pipeline::predict::predict_at(&m, p.times_s.clone(), 50.0, 0.95).unwrap();
+    let a = kiln_pipeline::against::against(&pr, &p, 20.0).unwrap();
+    assert_eq!(a.heldout_times, 60);
+    (
+        (a.worst_heldout_rms.unwrap().0, a.mixing_miss_last.unwrap()),
+        chosen,
+    )
+}
+
+/// Realisation 8 (`results/paper_trends/seeds_50s/seed8/`), the test of
+/// the borrowed arrest on a run no rule had seen: both rules and their
+/// reference files (the seven earlier realisations' 0-50 s counter-flux)
+/// were committed before its first 20 s existed, and both forecasts
+/// (`seeds_50s/seed8_forecast/`) before the DEM ran past 22 s. Rule 1:
+/// tau and u_inf held at the references' means.
+#[test]
+fn on_realisation_eight_the_borrowed_counter_flux_predicts_the_next_thirty_seconds() {
+    let ((rms, dm), chosen) =
+        borrowed("seed8", "results/paper_trends/arrest_loo/refs_seeds1-7.csv");
+    assert_eq!(
+        chosen,
+        kiln_pipeline::model::CandidateName::ConstantBuildingExchange
+    );
+    assert!(rms <= 0.02, "worst slice RMS on 20.5-50 s {rms}");
+    assert!(dm <= 0.015, "mixing index at 50 s missed by {dm}");
+}
+
+/// Realisation 8, rule 2: tau and u_inf/D held at the references' means,
+/// u_inf = r D with D fitted (the arrested width D/|u_inf| borrowed).
+#[test]
+fn on_realisation_eight_the_counter_flux_borrowed_in_proportion_to_d_predicts_the_next_thirty_seconds(
+) {
+    let ((rms, dm), chosen) = borrowed(
+        "seed8",
+        "results/paper_trends/arrest_loo/refs_per_d_seeds1-7.csv",
+    );
+    assert_eq!(
+        chosen,
+        kiln_pipeline::model::CandidateName::ConstantBuildingExchange
+    );
+    assert!(rms <= 0.02, "worst slice RMS on 20.5-50 s {rms}");
+    assert!(dm <= 0.015, "mixing index at 50 s missed by {dm}");
 }
 
 /// Regression (seed 4 chose the steady advective drift): judged at one
