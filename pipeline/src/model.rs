@@ -74,7 +74,7 @@ pub struct Parameter {
 }
 
 impl Parameter {
-    /// `u_inf_cm_s = -0.0660 (held)` or `(held at -1.90 D)`, the words
+    /// ` (held)` or ` (held at -1.864 D per cm)`, the words
     /// after a held value in reports.
     pub fn held_words(&self) -> String {
         match (self.held, self.per_d_per_cm) {
