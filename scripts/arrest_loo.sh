@@ -14,7 +14,10 @@
 # (a folder in the project) copies the small files there. FORM=per_d
 # borrows u_inf in proportion to D instead (the references' u_inf/D, column
 # u_inf_per_d_per_cm: the arrested width D/|u_inf| borrowed, D fitted).
+# SEEDS (default "1 2 3 4 5 6 7") lists the realisations; each is judged
+# with all the others as references.
 set -euo pipefail
+seeds=${SEEDS:-1 2 3 4 5 6 7}
 form=${FORM:-at}
 case "$form" in
   at) column=u_inf_cm_s ;;
@@ -28,13 +31,13 @@ repo=$(git rev-parse --show-toplevel)
 run_dir() { if [ "$1" = 1 ]; then echo "$repo/figures/paper_run"; else echo "$repo/results/paper_trends/seeds_50s/seed$1"; fi; }
 mkdir -p "$out"
 echo "seed,tau_s_held,u_inf_cm_s,u_inf_per_d_per_cm,d_cm2_s,t0_s,worst_slice_rms,worst_at_s,mixing_50s,dem_mixing_50s,miss,interval_lo,interval_hi" > "$out/summary.csv"
-for s in 1 2 3 4 5 6 7; do
+for s in $seeds; do
   d="$out/seed$s"
   rm -rf "$d"; mkdir -p "$d"
   {
     echo "# the building counter-flux of the paper scene's seeds other than $s, fitted on 0-50 s (model.json)"
     echo "tau_s,$column"
-    for k in 1 2 3 4 5 6 7; do
+    for k in $seeds; do
       [ "$k" = "$s" ] && continue
       python3 - "$(run_dir "$k")/model.json" "$form" <<'PY'
 import json, sys
@@ -68,7 +71,7 @@ done
 if [ -n "$keep" ]; then
   mkdir -p "$keep"
   cp "$out/summary.csv" "$keep/"
-  for s in 1 2 3 4 5 6 7; do
+  for s in $seeds; do
     mkdir -p "$keep/seed$s"
     cp "$out/seed$s/refs.csv" "$out/seed$s/fit.txt" "$keep/seed$s/"
     cp "$out/seed$s/fit/model.json" "$keep/seed$s/model.json"

@@ -450,7 +450,8 @@ pub struct ReducedModel {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub selection: Option<Selection>,
     /// The reference runs whose mean values were held (`kiln fit
-    /// --hold-from`), and whose rows the bootstrap held in turn.
+    /// --hold-from`), from whose scatter the bootstrap drew what a new run
+    /// holds ([`crate::hold::HeldReferences::predictive_draws`]).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub held_references: Option<crate::hold::HeldReferences>,
 }
@@ -508,7 +509,8 @@ pub struct FitOptions {
     pub hold: fv::Held,
     /// Reference runs' values (`kiln fit --hold-from`): their means are
     /// held beside `hold` (no parameter in both), and resample `r` of the
-    /// chosen candidate's bootstrap holds row `r mod K`.
+    /// chosen candidate's bootstrap holds draw `r` of what a new run of the
+    /// same scene holds ([`crate::hold::HeldReferences::predictive_draws`]).
     pub references: Option<crate::hold::HeldReferences>,
 }
 
@@ -663,7 +665,8 @@ impl ReducedModel {
                     .hold
                     .overridden_by(&mean)
                     .map_err(|e| crate::input(e.to_string()))?;
-                r.rows_held()?
+                // what a new run would hold, one draw per resample
+                r.predictive_draws(bootstrap, REFERENCE_DRAW_SEED)?
             }
         };
         let opts = FitOptions { hold, ..opts };
@@ -816,7 +819,7 @@ impl ReducedModel {
                 if let (Ok(cspec), Ok(values)) = (c.spec(), c.values_si()) {
                     let order = fv::parameters(&cspec).map_err(fit_err)?;
                     let t0 = values.last().copied().unwrap_or(0.0);
-                    // each resample holds one reference run's values in turn
+                    // each resample holds its draw of a new run's values
                     let specs: Vec<fv::FvSpec> = rows
                         .iter()
                         .map(|row| {
@@ -1248,6 +1251,11 @@ impl ReducedModel {
             .collect()
     }
 }
+
+/// The seed of the draws of a new run's held values from the reference
+/// runs (`kiln fit --hold-from`), apart from the bootstrap's own
+/// resampling seed.
+pub const REFERENCE_DRAW_SEED: u64 = kiln_fits::uncertainty::BOOTSTRAP_SEED ^ 0x5EED_F00D;
 
 /// Where the held-out check cuts the data, as fractions of its last time
 /// T: each candidate is fitted on [0, f T] and predicts (f T, T]. The

@@ -98,18 +98,19 @@ pub struct Interval {
     pub mixing_lo: Vec<f64>,
     /// ... and 97.5 percentiles.
     pub mixing_hi: Vec<f64>,
-    /// The reference runs whose rows the refits held in turn (`kiln fit
-    /// --hold-from`; 0: none).
+    /// The reference runs from whose scatter each refit drew the values a
+    /// new run holds (`kiln fit --hold-from`; 0: none).
     pub references: usize,
 }
 
 impl Interval {
     /// What it is over: `64 bootstrap refits`, or `64 bootstrap refits,
-    /// each holding one of 6 reference runs' values`.
+    /// each holding a new run's values drawn from 6 reference runs'
+    /// scatter`.
     pub fn over(&self) -> String {
         if self.references > 0 {
             format!(
-                "{} bootstrap refits, each holding one of {} reference runs' values",
+                "{} bootstrap refits, each holding a new run's values drawn from {} reference runs' scatter",
                 self.resamples, self.references
             )
         } else {
@@ -117,12 +118,12 @@ impl Interval {
         }
     }
 
-    /// [`Interval::over`] short enough for a legend: `64 refits, 6
-    /// reference runs in turn`.
+    /// [`Interval::over`] short enough for a legend: `64 refits, new runs
+    /// drawn from 6 references`.
     pub fn over_short(&self) -> String {
         if self.references > 0 {
             format!(
-                "{} refits, {} reference runs in turn",
+                "{} refits, new runs drawn from {} references",
                 self.resamples, self.references
             )
         } else {
@@ -620,7 +621,7 @@ mod tests {
         assert_eq!(i.references, 2);
         assert!(i
             .over()
-            .ends_with("each holding one of 2 reference runs' values"));
+            .ends_with("each holding a new run's values drawn from 2 reference runs' scatter"));
     }
 
     #[test]
