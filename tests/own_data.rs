@@ -406,11 +406,11 @@ fn a_held_counter_flux_goes_through_fit_out_and_predict() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
-/// `--hold-from`: reference runs' values, their means held and a new
-/// run's values drawn from their scatter in each bootstrap refit, so that
-/// `kiln predict --candidate`'s interval carries it.
+/// `--hold-from`: reference runs' values, their means held and each row
+/// held in turn by the bootstrap, so that `kiln predict --candidate`'s
+/// interval carries their scatter.
 #[test]
-fn reference_runs_held_give_the_interval_over_new_runs_drawn_from_them() {
+fn reference_runs_held_in_turn_give_the_interval() {
     let dir = tmp("holdfrom");
     let csv = foreign_csv(&dir);
     let refs = dir.join("refs.csv");
@@ -434,8 +434,7 @@ fn reference_runs_held_give_the_interval_over_new_runs_drawn_from_them() {
     let tau = names.iter().position(|n| *n == "tau_s").unwrap();
     assert_eq!(b["parameters"][tau]["value"], 5.0);
     assert_eq!(b["parameters"][tau]["held"], true);
-    // each refit drew its tau: all different, positive, spread beyond the
-    // three references' range (a new run falls outside it half the time)
+    // the bootstrap held each reference run's tau in turn
     let mut taus: Vec<f64> = b["bootstrap_values"]
         .as_array()
         .unwrap()
@@ -444,18 +443,22 @@ fn reference_runs_held_give_the_interval_over_new_runs_drawn_from_them() {
         .collect();
     assert!(taus.len() >= 8, "{taus:?}");
     taus.sort_by(f64::total_cmp);
-    assert!(taus.windows(2).all(|w| w[0] < w[1]), "{taus:?}");
-    assert!(
-        taus[0] > 0.0 && taus[0] < 4.0 && *taus.last().unwrap() > 6.0,
-        "{taus:?}"
-    );
+    taus.dedup();
+    assert_eq!(taus, [4.0, 5.0, 6.0]);
+    // and model.json says which, for the interval for a new run
+    let rows = b["bootstrap_rows"].as_array().unwrap();
+    assert_eq!(rows.len(), b["bootstrap_values"].as_array().unwrap().len());
+    for (v, r) in b["bootstrap_values"].as_array().unwrap().iter().zip(rows) {
+        let r = r.as_u64().unwrap() as usize;
+        assert_eq!(v[tau].as_f64().unwrap(), [4.0, 5.0, 6.0][r]);
+    }
     let pred = predict_building(&fit, &dir);
     let j: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(pred.join("predict.json")).unwrap()).unwrap();
     assert!(!j["bootstrap_interval"].is_null(), "{j}");
     let page = std::fs::read_to_string(pred.join("index.html")).unwrap();
     assert!(
-        page.contains("each holding a new run's values drawn from 3 reference runs' scatter"),
+        page.contains("each holding one of 3 reference runs' values, for a new run"),
         "{page}"
     );
     // refused: without --out, a missing file, a parameter both held and

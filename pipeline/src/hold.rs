@@ -9,26 +9,12 @@
 //! 20.2,-0.061
 //! ```
 //!
-//! The fit holds their means, `theta_held = (1/K) sum_k theta_k`. Resample
-//! `r` of the chosen candidate's bootstrap holds a draw of what a new run
-//! of the same scene would have ([`HeldReferences::predictive_draws`]), so
-//! that the prediction's interval carries the scatter between runs beside
-//! the new data's noise. With the p held parameters mapped onto the real
-//! line (`y = ln tau`, a drift as it is: [`fv::held::to_free`]) and taken
-//! as normal with unknown mean and covariance, a new run's `y` follows the
-//! posterior predictive of K runs (Jeffreys prior; Gelman et al., Bayesian
-//! Data Analysis, sect. 3.6), a multivariate Student t:
-//!
-//! ```text
-//! y_new ~ t_nu( ybar, (1 + 1/K) (K - 1) / nu  S ),   nu = K - p,
-//! ```
-//!
-//! `ybar` and `S` the rows' mean and covariance (divisor K - 1). Its 95 %
-//! region holds a new run 95 % of the time; the K rows themselves, held in
-//! turn, span only their own range, which holds a new run with
-//! probability (K - 1)/(K + 1) (71 % for six runs). With K <= p the
-//! parameters are drawn independently (nu = K - 1, their correlation left
-//! out).
+//! The fit holds their means, `theta_held = (1/K) sum_k theta_k`, and the
+//! bootstrap of the chosen candidate holds row `r mod K` in resample `r`,
+//! so that the prediction's interval carries the scatter between the
+//! reference runs beside the new data's noise: the interval for a new run
+//! of [`crate::new_run`], not the refits' percentiles, which span only the
+//! rows' range.
 
 use std::path::Path;
 
@@ -169,79 +155,6 @@ impl HeldReferences {
         fv::Held::from_cm(&pairs).map_err(|e| crate::input(format!("{}: {}", self.file, words(e))))
     }
 
-    /// `n` draws of the values a new run of the same scene would have
-    /// (the Student t of the module's doc), as holds (SI), from `seed`:
-    /// the same draws on every machine and any number of threads.
-    pub fn predictive_draws(&self, n: usize, seed: u64) -> Result<Vec<fv::Held>> {
-        let (k, p) = (self.rows.len(), self.names.len());
-        let params: Vec<(fv::FvParameter, bool)> = self
-            .names
-            .iter()
-            .map(|name| {
-                fv::held::parse_name_cm(name).ok_or_else(|| {
-                    crate::input(format!("{}: unknown parameter `{name}`", self.file))
-                })
-            })
-            .collect::<Result<_>>()?;
-        let free = |j: usize, v: f64| match params[j] {
-            (q, false) => fv::held::to_free(q, v),
-            (_, true) => v,
-        };
-        let y: Vec<Vec<f64>> = self
-            .rows
-            .iter()
-            .map(|row| row.iter().enumerate().map(|(j, &v)| free(j, v)).collect())
-            .collect();
-        let mean: Vec<f64> = (0..p)
-            .map(|j| y.iter().map(|r| r[j]).sum::<f64>() / k as f64)
-            .collect();
-        let mut cov = vec![vec![0.0; p]; p];
-        for (a, row) in cov.iter_mut().enumerate() {
-            for (b, c) in row.iter_mut().enumerate() {
-                *c = y
-                    .iter()
-                    .map(|r| (r[a] - mean[a]) * (r[b] - mean[b]))
-                    .sum::<f64>()
-                    / (k - 1) as f64;
-            }
-        }
-        let nu = if k > p {
-            k - p
-        } else {
-            // too few runs for a covariance: each parameter on its own
-            for (a, row) in cov.iter_mut().enumerate() {
-                for (b, c) in row.iter_mut().enumerate() {
-                    if a != b {
-                        *c = 0.0;
-                    }
-                }
-            }
-            k - 1
-        };
-        let scale = (1.0 + 1.0 / k as f64) * (k - 1) as f64 / nu as f64;
-        let l = cholesky(&cov);
-        let mut rng = kiln_fits::uncertainty::SplitMix64(seed);
-        (0..n)
-            .map(|_| {
-                let z: Vec<f64> = (0..p).map(|_| rng.normal()).collect();
-                let w: f64 = (0..nu).map(|_| rng.normal().powi(2)).sum();
-                let t = (scale * nu as f64 / w.max(1e-300)).sqrt();
-                let pairs: Vec<(String, f64)> = (0..p)
-                    .map(|a| {
-                        let ya = mean[a] + t * (0..=a).map(|b| l[a][b] * z[b]).sum::<f64>();
-                        let v = match params[a] {
-                            (q, false) => fv::held::from_free(q, ya),
-                            (_, true) => ya,
-                        };
-                        (self.names[a].clone(), v)
-                    })
-                    .collect();
-                fv::Held::from_cm(&pairs)
-                    .map_err(|e| crate::input(format!("{}: a draw: {}", self.file, words(e))))
-            })
-            .collect()
-    }
-
     /// `6 reference runs' tau_s, u_inf_cm_s (refs.csv)`, for reports.
     pub fn words(&self) -> String {
         format!(
@@ -251,26 +164,6 @@ impl HeldReferences {
             self.file
         )
     }
-}
-
-/// The lower triangle `L` of `S = L L^T` for a covariance `S`; a
-/// direction in which the rows do not vary (a pivot at or below 1e-12 of
-/// its diagonal: every run the same) gets a zero column, so that draws
-/// keep the common value there.
-fn cholesky(s: &[Vec<f64>]) -> Vec<Vec<f64>> {
-    let p = s.len();
-    let mut l = vec![vec![0.0; p]; p];
-    for j in 0..p {
-        let d = s[j][j] - (0..j).map(|k| l[j][k] * l[j][k]).sum::<f64>();
-        if s[j][j] <= 0.0 || d <= 1e-12 * s[j][j] {
-            continue;
-        }
-        l[j][j] = d.sqrt();
-        for i in j + 1..p {
-            l[i][j] = (s[i][j] - (0..j).map(|k| l[i][k] * l[j][k]).sum::<f64>()) / l[j][j];
-        }
-    }
-    l
 }
 
 /// A hold's error without kiln-fits' `data:` prefix.
@@ -299,101 +192,6 @@ mod tests {
         let rows = r.rows_held().unwrap();
         assert_eq!(rows[1].value(fv::FvParameter::Tau), Some(22.0));
         assert!(r.words().starts_with("2 reference runs' tau_s, u_inf_cm_s"));
-    }
-
-    /// The 2.5 and 97.5 percentiles of `v`.
-    fn central_95(mut v: Vec<f64>) -> (f64, f64) {
-        v.sort_by(f64::total_cmp);
-        let at = |f: f64| v[(f * (v.len() - 1) as f64).round() as usize];
-        (at(0.025), at(0.975))
-    }
-
-    /// Regression: the bootstrap held the K reference rows in turn, so that
-    /// the interval spanned their range, which holds a new run (K-1)/(K+1)
-    /// of the time; on the paper scene's leave-one-out (six references) it
-    /// held the left-out realisation's mixing index on four of seven.
-    #[test]
-    fn the_draws_hold_a_new_run_95_percent_of_the_time_where_the_rows_range_does_not() {
-        let mut rng = kiln_fits::uncertainty::SplitMix64(7);
-        let (trials, k) = (1000, 6);
-        let (mut drawn, mut range) = (0, 0);
-        for trial in 0..trials {
-            // K references and one new run of the same population
-            let runs: Vec<f64> = (0..=k).map(|_| -0.066 + 0.01 * rng.normal()).collect();
-            let (refs, new) = (&runs[..k], runs[k]);
-            let r = HeldReferences {
-                file: "refs.csv".into(),
-                names: vec!["u_inf_cm_s".into()],
-                rows: refs.iter().map(|&u| vec![u]).collect(),
-            };
-            let u: Vec<f64> = r
-                .predictive_draws(1000, trial)
-                .unwrap()
-                .iter()
-                .map(|h| h.value(fv::FvParameter::DriftInf).unwrap() * 100.0)
-                .collect();
-            let (lo, hi) = central_95(u);
-            drawn += usize::from(lo <= new && new <= hi);
-            let (min, max) = refs
-                .iter()
-                .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| {
-                    (a.min(x), b.max(x))
-                });
-            range += usize::from(min <= new && new <= max);
-        }
-        let (drawn, range) = (drawn as f64 / trials as f64, range as f64 / trials as f64);
-        assert!((0.93..=0.97).contains(&drawn), "draws hold {drawn}");
-        // (K-1)/(K+1) = 0.71
-        assert!(
-            (0.65..=0.78).contains(&range),
-            "the rows' range holds {range}"
-        );
-    }
-
-    #[test]
-    fn draws_stay_in_range_keep_the_correlation_and_a_common_value() {
-        // tau and u_inf move together in the runs; t0 is the same in all
-        let r = HeldReferences::parse(
-            "tau_s,u_inf_cm_s,t0_s\n12,-0.05,0.1\n20,-0.066,0.1\n31,-0.085,0.1\n18,-0.06,0.1\n25,-0.075,0.1\n",
-            "refs.csv",
-        )
-        .unwrap();
-        let d = r.predictive_draws(2000, 1).unwrap();
-        let tau: Vec<f64> = d
-            .iter()
-            .map(|h| h.value(fv::FvParameter::Tau).unwrap())
-            .collect();
-        let u: Vec<f64> = d
-            .iter()
-            .map(|h| h.value(fv::FvParameter::DriftInf).unwrap())
-            .collect();
-        assert!(tau.iter().all(|&t| t.is_finite() && t > 0.0));
-        assert!(d
-            .iter()
-            .all(|h| (h.value(fv::FvParameter::T0).unwrap() - 0.1).abs() < 1e-12));
-        let (mt, mu) = (
-            tau.iter().map(|t| t.ln()).sum::<f64>() / tau.len() as f64,
-            u.iter().sum::<f64>() / u.len() as f64,
-        );
-        let cov: f64 = tau
-            .iter()
-            .zip(&u)
-            .map(|(t, v)| (t.ln() - mt) * (v - mu))
-            .sum();
-        assert!(cov < 0.0, "{cov}");
-        // the same seed, the same draws
-        let words = |d: Vec<fv::Held>| d.iter().map(fv::Held::describe).collect::<Vec<_>>();
-        assert_eq!(
-            words(r.predictive_draws(3, 9).unwrap()),
-            words(r.predictive_draws(3, 9).unwrap())
-        );
-        // two runs for two parameters: each drawn on its own, still valid
-        let two = HeldReferences::parse("tau_s,u_inf_per_d_per_cm\n20,-1.8\n22,-1.9\n", "refs.csv")
-            .unwrap();
-        for h in two.predictive_draws(50, 2).unwrap() {
-            assert!(h.value(fv::FvParameter::Tau).unwrap() > 0.0);
-            assert!(h.per_d(fv::FvParameter::DriftInf).unwrap().is_finite());
-        }
     }
 
     #[test]

@@ -27,6 +27,7 @@ pub mod fit;
 pub mod hold;
 pub mod micro;
 pub mod model;
+pub mod new_run;
 pub mod paper;
 pub mod predict;
 pub mod process;

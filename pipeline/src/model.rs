@@ -132,6 +132,12 @@ pub struct Candidate {
     /// interval runs the model with each.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub bootstrap_values: Vec<Vec<f64>>,
+    /// The reference run (row of `held_references`, from 0) each refit of
+    /// `bootstrap_values` held, in their order; empty without reference
+    /// runs. A prediction's interval is then for a new run
+    /// ([`crate::new_run`]).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub bootstrap_rows: Vec<usize>,
 }
 
 impl Candidate {
@@ -450,8 +456,7 @@ pub struct ReducedModel {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub selection: Option<Selection>,
     /// The reference runs whose mean values were held (`kiln fit
-    /// --hold-from`), from whose scatter the bootstrap drew what a new run
-    /// holds ([`crate::hold::HeldReferences::predictive_draws`]).
+    /// --hold-from`), and whose rows the bootstrap held in turn.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub held_references: Option<crate::hold::HeldReferences>,
 }
@@ -509,8 +514,7 @@ pub struct FitOptions {
     pub hold: fv::Held,
     /// Reference runs' values (`kiln fit --hold-from`): their means are
     /// held beside `hold` (no parameter in both), and resample `r` of the
-    /// chosen candidate's bootstrap holds draw `r` of what a new run of the
-    /// same scene holds ([`crate::hold::HeldReferences::predictive_draws`]).
+    /// chosen candidate's bootstrap holds row `r mod K`.
     pub references: Option<crate::hold::HeldReferences>,
 }
 
@@ -665,8 +669,7 @@ impl ReducedModel {
                     .hold
                     .overridden_by(&mean)
                     .map_err(|e| crate::input(e.to_string()))?;
-                // what a new run would hold, one draw per resample
-                r.predictive_draws(bootstrap, REFERENCE_DRAW_SEED)?
+                r.rows_held()?
             }
         };
         let opts = FitOptions { hold, ..opts };
@@ -740,6 +743,7 @@ impl ReducedModel {
                 heldout_by_origin: vec![],
                 undetermined: g.undetermined,
                 bootstrap_values: vec![],
+                bootstrap_rows: vec![],
             });
         }
         let best = candidates
@@ -819,7 +823,7 @@ impl ReducedModel {
                 if let (Ok(cspec), Ok(values)) = (c.spec(), c.values_si()) {
                     let order = fv::parameters(&cspec).map_err(fit_err)?;
                     let t0 = values.last().copied().unwrap_or(0.0);
-                    // each resample holds its draw of a new run's values
+                    // each resample holds one reference run's values in turn
                     let specs: Vec<fv::FvSpec> = rows
                         .iter()
                         .map(|row| {
@@ -851,7 +855,18 @@ impl ReducedModel {
                             })
                         },
                     );
-                    c.bootstrap_values = samples.into_iter().flatten().collect();
+                    // the converged refits, with the reference row each held
+                    let (mut values, mut held_rows) = (vec![], vec![]);
+                    for (r, v) in samples.into_iter().enumerate() {
+                        if let Some(v) = v {
+                            values.push(v);
+                            if !specs.is_empty() {
+                                held_rows.push(r % specs.len());
+                            }
+                        }
+                    }
+                    c.bootstrap_values = values;
+                    c.bootstrap_rows = held_rows;
                 }
             }
         }
@@ -1251,11 +1266,6 @@ impl ReducedModel {
             .collect()
     }
 }
-
-/// The seed of the draws of a new run's held values from the reference
-/// runs (`kiln fit --hold-from`), apart from the bootstrap's own
-/// resampling seed.
-pub const REFERENCE_DRAW_SEED: u64 = kiln_fits::uncertainty::BOOTSTRAP_SEED ^ 0x5EED_F00D;
 
 /// Where the held-out check cuts the data, as fractions of its last time
 /// T: each candidate is fitted on [0, f T] and predicts (f T, T]. The

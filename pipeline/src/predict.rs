@@ -80,9 +80,11 @@ pub struct Prediction {
     pub rivals: Option<crate::rivals::Rivals>,
 }
 
-/// The 95 % percentile interval of a prediction over the selected
-/// candidate's bootstrap refits (`Candidate::bootstrap_values`): the model
-/// run with each resample's parameters.
+/// The 95 % interval of a prediction over the selected candidate's
+/// bootstrap refits (`Candidate::bootstrap_values`), the model run with
+/// each resample's parameters: their 2.5 and 97.5 percentiles, or, where
+/// the refits held reference runs' values in turn (`kiln fit
+/// --hold-from`), the interval for a new run of [`crate::new_run`].
 #[derive(Debug, Clone)]
 pub struct Interval {
     /// Refits the interval is over.
@@ -98,19 +100,18 @@ pub struct Interval {
     pub mixing_lo: Vec<f64>,
     /// ... and 97.5 percentiles.
     pub mixing_hi: Vec<f64>,
-    /// The reference runs from whose scatter each refit drew the values a
-    /// new run holds (`kiln fit --hold-from`; 0: none).
+    /// The reference runs whose rows the refits held in turn (`kiln fit
+    /// --hold-from`; 0: none): the interval is then for a new run.
     pub references: usize,
 }
 
 impl Interval {
     /// What it is over: `64 bootstrap refits`, or `64 bootstrap refits,
-    /// each holding a new run's values drawn from 6 reference runs'
-    /// scatter`.
+    /// each holding one of 6 reference runs' values, for a new run`.
     pub fn over(&self) -> String {
         if self.references > 0 {
             format!(
-                "{} bootstrap refits, each holding a new run's values drawn from {} reference runs' scatter",
+                "{} bootstrap refits, each holding one of {} reference runs' values, for a new run",
                 self.resamples, self.references
             )
         } else {
@@ -118,12 +119,12 @@ impl Interval {
         }
     }
 
-    /// [`Interval::over`] short enough for a legend: `64 refits, new runs
-    /// drawn from 6 references`.
+    /// [`Interval::over`] short enough for a legend: `64 refits, a new
+    /// run of 6 references`.
     pub fn over_short(&self) -> String {
         if self.references > 0 {
             format!(
-                "{} refits, new runs drawn from {} references",
+                "{} refits, a new run of {} references",
                 self.resamples, self.references
             )
         } else {
@@ -150,8 +151,19 @@ pub fn interval(
     if c.bootstrap_values.len() < MIN_INTERVAL_REFITS {
         return Ok(None);
     }
-    let (mut ends, mut t_mix, mut curves) = (vec![], vec![], vec![]);
-    for values in &c.bootstrap_values {
+    // the reference rows the refits held, where the candidate holds them
+    let references = m
+        .held_references
+        .as_ref()
+        .filter(|r| {
+            c.parameters
+                .iter()
+                .any(|p| p.held && r.names.contains(&p.name))
+        })
+        .map_or(0, |r| r.rows.len());
+    let by_row = references > 0 && c.bootstrap_rows.len() == c.bootstrap_values.len();
+    let (mut ends, mut t_mix, mut curves, mut held_rows) = (vec![], vec![], vec![], vec![]);
+    for (j, values) in c.bootstrap_values.iter().enumerate() {
         let mut r = m.clone();
         let Some(rc) = r.candidates.iter_mut().find(|k| k.name == m.selected) else {
             return Ok(None);
@@ -170,10 +182,32 @@ pub fn interval(
         ends.push(*mix.last().unwrap_or(&f64::NAN));
         t_mix.push(first_crossing(&r, level, times_s, &mix, until_s)?.unwrap_or(f64::INFINITY));
         curves.push(mix);
+        if by_row {
+            held_rows.push(c.bootstrap_rows[j]);
+        }
     }
     if ends.len() < MIN_INTERVAL_REFITS {
         return Ok(None);
     }
+    // for a new run: the mixing index at each time, and the log of the
+    // time to the level where every refit reaches it
+    let new_run = |v: &[f64]| {
+        by_row
+            .then(|| crate::new_run::interval_95(v, &held_rows))
+            .flatten()
+            .map(|(lo, hi)| (lo, hi.min(1.0)))
+    };
+    let end_new = new_run(&ends);
+    let curves_new: Option<Vec<(f64, f64)>> = (0..times_s.len())
+        .map(|k| new_run(&curves.iter().map(|m| m[k]).collect::<Vec<_>>()))
+        .collect();
+    let t_new = (by_row && t_mix.iter().all(|t| t.is_finite() && *t > 0.0))
+        .then(|| {
+            let ln: Vec<f64> = t_mix.iter().map(|t| t.ln()).collect();
+            crate::new_run::interval_95(&ln, &held_rows)
+        })
+        .flatten()
+        .map(|(lo, hi)| (lo.exp(), hi.exp()));
     ends.sort_by(f64::total_cmp);
     t_mix.sort_by(f64::total_cmp);
     let q = |v: &[f64], p: f64| {
@@ -187,29 +221,31 @@ pub fn interval(
     };
     let finite = |x: f64| x.is_finite().then_some(x);
     let (mut mixing_lo, mut mixing_hi) = (vec![], vec![]);
-    for k in 0..times_s.len() {
-        let mut at: Vec<f64> = curves.iter().map(|m| m[k]).collect();
-        at.sort_by(f64::total_cmp);
-        mixing_lo.push(q(&at, 0.025));
-        mixing_hi.push(q(&at, 0.975));
+    match curves_new {
+        Some(b) => (mixing_lo, mixing_hi) = b.into_iter().unzip(),
+        None => {
+            for k in 0..times_s.len() {
+                let mut at: Vec<f64> = curves.iter().map(|m| m[k]).collect();
+                at.sort_by(f64::total_cmp);
+                mixing_lo.push(q(&at, 0.025));
+                mixing_hi.push(q(&at, 0.975));
+            }
+        }
     }
+    let t_mixed_s = match t_new {
+        Some((lo, hi)) => (Some(lo), Some(hi)),
+        // some refits never reach the level: no upper end for a new run
+        None if by_row => (finite(q(&t_mix, 0.025)), None),
+        None => (finite(q(&t_mix, 0.025)), finite(q(&t_mix, 0.975))),
+    };
     Ok(Some(Interval {
         mixing_lo,
         mixing_hi,
         resamples: ends.len(),
-        mixing_end: (q(&ends, 0.025), q(&ends, 0.975)),
-        t_mixed_s: (finite(q(&t_mix, 0.025)), finite(q(&t_mix, 0.975))),
+        mixing_end: end_new.unwrap_or((q(&ends, 0.025), q(&ends, 0.975))),
+        t_mixed_s,
         reached: t_mix.iter().filter(|t| t.is_finite()).count(),
-        // the reference runs count where this candidate holds their values
-        references: m
-            .held_references
-            .as_ref()
-            .filter(|r| {
-                c.parameters
-                    .iter()
-                    .any(|p| p.held && r.names.contains(&p.name))
-            })
-            .map_or(0, |r| r.rows.len()),
+        references: if by_row { references } else { 0 },
     }))
 }
 
@@ -617,11 +653,27 @@ mod tests {
             .iter_mut()
             .filter(|p| p.name == "tau_s")
             .for_each(|p| p.held = true);
+        // a model.json without the rows each refit held: the percentiles
+        let pct = interval(&m, &times, 50.0, DEFAULT_LEVEL).unwrap().unwrap();
+        assert_eq!(pct.references, 0);
+        let selected = m.selected;
+        let c = m
+            .candidates
+            .iter_mut()
+            .find(|c| c.name == selected)
+            .unwrap();
+        c.bootstrap_rows = (0..c.bootstrap_values.len()).map(|r| r % 2).collect();
         let i = interval(&m, &times, 50.0, DEFAULT_LEVEL).unwrap().unwrap();
         assert_eq!(i.references, 2);
         assert!(i
             .over()
-            .ends_with("each holding a new run's values drawn from 2 reference runs' scatter"));
+            .ends_with("each holding one of 2 reference runs' values, for a new run"));
+        // for a new run of two references (t_1): wider than the percentiles
+        assert!(
+            i.mixing_end.1 - i.mixing_end.0 > pct.mixing_end.1 - pct.mixing_end.0,
+            "{i:?} {pct:?}"
+        );
+        assert!(i.mixing_lo[2] < pct.mixing_lo[2] && i.mixing_hi[2] > pct.mixing_hi[2]);
     }
 
     #[test]

@@ -65,10 +65,9 @@ pub struct Args {
     pub hold: Vec<(String, f64)>,
     /// With --out: hold the means of reference runs' values, a CSV with a
     /// header of parameter names (tau_s,u_inf_cm_s or
-    /// tau_s,u_inf_per_d_per_cm) and a row per run; each bootstrap
-    /// refit holds a draw of what a new run would hold (a Student t from
-    /// the rows' mean and scatter), so that the prediction's interval
-    /// covers a new run.
+    /// tau_s,u_inf_per_d_per_cm) and a row per run; the
+    /// bootstrap holds each row in turn, and the prediction's interval is
+    /// for a new run of the same scene (the rows' scatter, Student t).
     #[arg(long)]
     pub hold_from: Option<PathBuf>,
     /// erf method: the last time to fit in s (default: automatic, before the end caps are felt).

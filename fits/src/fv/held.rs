@@ -236,39 +236,6 @@ pub fn per_d_name_cm(q: FvParameter) -> String {
     format!("{}_per_d_per_cm", q.name_cm().trim_end_matches("_cm_s"))
 }
 
-/// `v` (file units) mapped from `q`'s allowed range onto the whole real
-/// line, where a scatter between reference runs can be drawn from without
-/// leaving the range: `ln v` for a positive parameter (D, tau, n, k),
-/// `logit((v - lo) / (hi - lo))` for a bounded one (beta_core, phi_core),
-/// `v` itself for one of any sign (t0, a drift, beta). [`from_free`] is its
-/// inverse. A value at a closed bound is taken 1e-12 of the range inside.
-pub fn to_free(q: FvParameter, v: f64) -> f64 {
-    let r = allowed_range(q);
-    match (r.lo.is_finite(), r.hi.is_finite()) {
-        (false, _) => v,
-        (true, false) => (v - r.lo).ln(),
-        (true, true) => {
-            let f = ((v - r.lo) / (r.hi - r.lo)).clamp(1e-12, 1.0 - 1e-12);
-            (f / (1.0 - f)).ln()
-        }
-    }
-}
-
-/// The inverse of [`to_free`]: a value in `q`'s allowed range (file units).
-pub fn from_free(q: FvParameter, y: f64) -> f64 {
-    let r = allowed_range(q);
-    match (r.lo.is_finite(), r.hi.is_finite()) {
-        (false, _) => y,
-        // finite and above the bound, whatever y's size
-        (true, false) => r.lo + y.clamp(-700.0, 700.0).exp(),
-        (true, true) => {
-            // inside the closed or open range, whatever y's size
-            let f = (1.0 / (1.0 + (-y).exp())).clamp(1e-12, 1.0 - 1e-12);
-            r.lo + f * (r.hi - r.lo)
-        }
-    }
-}
-
 struct Range {
     lo: f64,
     hi: f64,
@@ -322,37 +289,6 @@ fn allowed_range(q: FvParameter) -> Range {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn the_free_coordinates_map_each_range_onto_the_line_and_back() {
-        use FvParameter::*;
-        for (q, v) in [
-            (Tau, 20.6),
-            (D, 0.03),
-            (DriftInf, -0.066),
-            (T0, -0.4),
-            (CoreFraction, 0.3),
-            (CoreBias, 5.0),
-        ] {
-            let y = to_free(q, v);
-            assert!(
-                (from_free(q, y) - v).abs() < 1e-12 * v.abs().max(1.0),
-                "{q:?}"
-            );
-        }
-        // far draws stay valid holds
-        for y in [-800.0, -40.0, 40.0, 800.0] {
-            for q in [Tau, D, CoreFraction, CoreBias] {
-                let v = from_free(q, y);
-                assert!(
-                    v.is_finite() && allowed_range(q).contains(v),
-                    "{q:?} {y} -> {v}"
-                );
-            }
-        }
-        assert_eq!(to_free(DriftInf, -0.066), -0.066);
-        assert!((to_free(Tau, 20.0) - 20f64.ln()).abs() < 1e-15);
-    }
 
     #[test]
     fn held_values_are_read_in_file_units_and_kept_in_si() {
