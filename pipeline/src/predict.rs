@@ -119,12 +119,12 @@ impl Interval {
         }
     }
 
-    /// [`Interval::over`] short enough for a legend: `64 refits, a new
-    /// run of 6 references`.
+    /// [`Interval::over`] short enough for a legend: `64 refits, for a
+    /// new run (6 references)`.
     pub fn over_short(&self) -> String {
         if self.references > 0 {
             format!(
-                "{} refits, a new run of {} references",
+                "{} refits, for a new run ({} references)",
                 self.resamples, self.references
             )
         } else {
