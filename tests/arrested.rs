@@ -345,6 +345,42 @@ fn on_realisation_eight_the_counter_flux_borrowed_in_proportion_to_d_predicts_th
     assert!(dm <= 0.015, "mixing index at 50 s missed by {dm}");
 }
 
+/// Realisation 8, rule 2, with the bootstrap a user's `kiln fit --out`
+/// runs: the interval for a new run holds the DEM's mixing index at 50 s
+/// and is no wider than the realisations' arrest makes it. Regression: the
+/// refits' percentiles spanned only the references' range and missed the
+/// left-out realisation on three of seven. Slow (64 refits of the
+/// counter-flux, about 80 s on one core): `cargo test --release --test
+/// arrested -- --ignored interval_for_a_new_run`.
+#[test]
+#[ignore = "slow: 64 bootstrap refits; run with -- --ignored interval_for_a_new_run"]
+fn on_realisation_eight_the_interval_for_a_new_run_holds_the_dems_mixing_index() {
+    use kiln_pipeline::model::{CandidateName, FitOptions, ReducedModel};
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let csv = root.join("results/paper_trends/seeds_50s/seed8/profiles.csv");
+    let p = Profiles::read(&csv).unwrap();
+    let refs = root.join("results/paper_trends/arrest_loo/refs_per_d_seeds1-7.csv");
+    let opts = FitOptions {
+        bootstrap: kiln_pipeline::process::BOOTSTRAP_RESAMPLES,
+        drift_candidates: true,
+        select_by_prediction: true,
+        hold: kiln_fits::fv::Held::NONE,
+        references: Some(kiln_pipeline::hold::HeldReferences::read(&refs).unwrap()),
+    };
+    let mut m = ReducedModel::fit(&p, 7.0, Some(20.0), opts).unwrap();
+    m.selected = CandidateName::ConstantBuildingExchange;
+    let pr = kiln_pipeline::predict::predict_at(&m, p.times_s.clone(), 50.0, 0.95).unwrap();
+    let i = pr.interval.clone().expect("an interval from the refits");
+    assert_eq!(i.references, 7);
+    let a = kiln_pipeline::against::against(&pr, &p, 20.0).unwrap();
+    let dem = a.rows.last().unwrap().mixing_data;
+    assert!((dem - 0.2017).abs() < 5e-4, "{dem}");
+    let (lo, hi) = i.mixing_end;
+    assert!(lo <= dem && dem <= hi, "{lo}-{hi} against the DEM's {dem}");
+    // the eight DEM runs lie in 0.190-0.208: not an interval of anything
+    assert!(hi - lo < 0.04, "{lo}-{hi}");
+}
+
 /// Regression (seed 4 chose the steady advective drift): judged at one
 /// origin (fitted on 0-10 s, predicting 10-20 s by the RMS over all of it)
 /// the advective drift won by 0.0189 to 0.0196 and then missed the mixing
