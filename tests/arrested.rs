@@ -8,7 +8,9 @@
 //! `seed6/`) the targets fail today: those tests are ignored and fail when run. Through
 //! the command line, as a user runs it. With the arrest borrowed from the
 //! seven earlier realisations (`kiln fit --hold-from`), realisation 8
-//! (`seeds_50s/seed8/`), run after both rules were committed, meets them.
+//! (`seeds_50s/seed8/`), run after both rules were committed, meets them,
+//! and its interval for a new run holds the DEM's mixing index (ignored
+//! for its time, not because it fails).
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
