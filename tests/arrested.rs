@@ -279,11 +279,18 @@ fn on_a_seventh_realisation_the_chosen_model_predicts_the_next_thirty_seconds() 
 /// The arrest borrowed from reference runs (`kiln fit --hold-from REFS`,
 /// docs/paper.md "Borrowing the arrest from other realisations"): D and t0
 /// fitted on the first 20 s of `results/paper_trends/seeds_50s/<folder>/`
-/// with the references' counter-flux held, the building counter-flux
-/// judged on 20.5-50 s. Returns (worst slice RMS, mixing-index miss at 50
-/// s) and the choice kiln's held-out score made. Without the bootstrap,
-/// which changes the interval and not the prediction.
-fn borrowed(folder: &str, refs: &str) -> ((f64, f64), kiln_pipeline::model::CandidateName) {
+/// with the references' counter-flux held and `bootstrap` refits, the
+/// building counter-flux predicting 0-50 s and judged on 20.5-50 s. Returns
+/// the prediction, its judgement and the choice kiln's held-out score made.
+fn borrowed_fit(
+    folder: &str,
+    refs: &str,
+    bootstrap: usize,
+) -> (
+    kiln_pipeline::predict::Prediction,
+    kiln_pipeline::against::Against,
+    kiln_pipeline::model::CandidateName,
+) {
     use kiln_pipeline::model::{CandidateName, FitOptions, ReducedModel};
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
     let csv = root
@@ -294,7 +301,7 @@ fn borrowed(folder: &str, refs: &str) -> ((f64, f64), kiln_pipeline::model::Cand
     assert_eq!(p.times_s.last(), Some(&50.0));
     let references = kiln_pipeline::hold::HeldReferences::read(&root.join(refs)).unwrap();
     let opts = FitOptions {
-        bootstrap: 0,
+        bootstrap,
         drift_candidates: true,
         select_by_prediction: true,
         hold: kiln_fits::fv::Held::NONE,
@@ -306,6 +313,14 @@ fn borrowed(folder: &str, refs: &str) -> ((f64, f64), kiln_pipeline::model::Cand
     let pr = kiln_pipeline::predict::predict_at(&m, p.times_s.clone(), 50.0, 0.95).unwrap();
     let a = kiln_pipeline::against::against(&pr, &p, 20.0).unwrap();
     assert_eq!(a.heldout_times, 60);
+    (pr, a, chosen)
+}
+
+/// [`borrowed_fit`] without the bootstrap, which changes the interval and
+/// not the prediction: (worst slice RMS, mixing-index miss at 50 s) and
+/// the choice kiln's held-out score made.
+fn borrowed(folder: &str, refs: &str) -> ((f64, f64), kiln_pipeline::model::CandidateName) {
+    let (_, a, chosen) = borrowed_fit(folder, refs, 0);
     (
         (a.worst_heldout_rms.unwrap().0, a.mixing_miss_last.unwrap()),
         chosen,
@@ -357,24 +372,13 @@ fn on_realisation_eight_the_counter_flux_borrowed_in_proportion_to_d_predicts_th
 #[test]
 #[ignore = "slow: 64 bootstrap refits; run with -- --ignored interval_for_a_new_run"]
 fn on_realisation_eight_the_interval_for_a_new_run_holds_the_dems_mixing_index() {
-    use kiln_pipeline::model::{CandidateName, FitOptions, ReducedModel};
-    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
-    let csv = root.join("results/paper_trends/seeds_50s/seed8/profiles.csv");
-    let p = Profiles::read(&csv).unwrap();
-    let refs = root.join("results/paper_trends/arrest_loo/refs_per_d_seeds1-7.csv");
-    let opts = FitOptions {
-        bootstrap: kiln_pipeline::process::BOOTSTRAP_RESAMPLES,
-        drift_candidates: true,
-        select_by_prediction: true,
-        hold: kiln_fits::fv::Held::NONE,
-        references: Some(kiln_pipeline::hold::HeldReferences::read(&refs).unwrap()),
-    };
-    let mut m = ReducedModel::fit(&p, 7.0, Some(20.0), opts).unwrap();
-    m.selected = CandidateName::ConstantBuildingExchange;
-    let pr = kiln_pipeline::predict::predict_at(&m, p.times_s.clone(), 50.0, 0.95).unwrap();
-    let i = pr.interval.clone().expect("an interval from the refits");
+    let (pr, a, _) = borrowed_fit(
+        "seed8",
+        "results/paper_trends/arrest_loo/refs_per_d_seeds1-7.csv",
+        kiln_pipeline::process::BOOTSTRAP_RESAMPLES,
+    );
+    let i = pr.interval.expect("an interval from the refits");
     assert_eq!(i.references, 7);
-    let a = kiln_pipeline::against::against(&pr, &p, 20.0).unwrap();
     let dem = a.rows.last().unwrap().mixing_data;
     assert!((dem - 0.2017).abs() < 5e-4, "{dem}");
     let (lo, hi) = i.mixing_end;
