@@ -386,50 +386,57 @@ fn on_realisation_nine_both_registered_rules_predict_the_next_thirty_seconds() {
     }
 }
 
-/// Realisation 9, rule 2, with the bootstrap: the interval for a new run,
-/// registered before the run, holds the DEM's mixing index at 50 s.
-/// Slow, as on realisation 8: `cargo test --release --test arrested --
-/// --ignored interval_for_a_new_run`.
+/// Rule 2 on `folder` with the bootstrap a user's `kiln fit --out` runs
+/// (`BOOTSTRAP_RESAMPLES` refits of the counter-flux): the interval for a
+/// new run counts `k` references, the DEM's mixing index at 50 s is the
+/// committed run's `dem` (to 5e-4), and the interval holds it while staying
+/// narrower than 0.04 (the nine DEM runs lie in 0.190-0.208, so a wider
+/// interval would say nothing).
+fn interval_for_a_new_run_holds(folder: &str, refs: &str, k: usize, dem: f64) {
+    let (pr, a, _) = borrowed_fit(folder, refs, kiln_pipeline::process::BOOTSTRAP_RESAMPLES);
+    let i = pr.interval.expect("an interval from the refits");
+    assert_eq!(i.references, k, "{folder}");
+    let measured = a.rows.last().unwrap().mixing_data;
+    assert!((measured - dem).abs() < 5e-4, "{folder}: {measured}");
+    let (lo, hi) = i.mixing_end;
+    assert!(
+        lo <= measured && measured <= hi,
+        "{folder}: {lo}-{hi} against the DEM's {measured}"
+    );
+    assert!(hi - lo < 0.04, "{folder}: {lo}-{hi}");
+}
+
+/// Realisation 9, rule 2: the interval for a new run, registered before
+/// the run, holds the DEM's mixing index at 50 s. Slow, as on realisation
+/// 8: `cargo test --release --test arrested -- --ignored
+/// interval_for_a_new_run`.
 #[test]
 #[ignore = "slow: 64 bootstrap refits; run with -- --ignored interval_for_a_new_run"]
 fn on_realisation_nine_the_interval_for_a_new_run_holds_the_dems_mixing_index() {
-    let (pr, a, _) = borrowed_fit(
+    interval_for_a_new_run_holds(
         "seed9",
         "results/paper_trends/seed9_rules/refs_per_d_seeds1-8.csv",
-        kiln_pipeline::process::BOOTSTRAP_RESAMPLES,
+        8,
+        0.2032,
     );
-    let i = pr.interval.expect("an interval from the refits");
-    assert_eq!(i.references, 8);
-    let dem = a.rows.last().unwrap().mixing_data;
-    assert!((dem - 0.2032).abs() < 5e-4, "{dem}");
-    let (lo, hi) = i.mixing_end;
-    assert!(lo <= dem && dem <= hi, "{lo}-{hi} against the DEM's {dem}");
-    assert!(hi - lo < 0.04, "{lo}-{hi}");
 }
 
-/// Realisation 8, rule 2, with the bootstrap a user's `kiln fit --out`
-/// runs: the interval for a new run holds the DEM's mixing index at 50 s
-/// and is no wider than the realisations' arrest makes it. Regression: the
-/// refits' percentiles spanned only the references' range and missed the
-/// left-out realisation on three of seven. Slow (64 refits of the
-/// counter-flux, about 80 s on one core): `cargo test --release --test
-/// arrested -- --ignored interval_for_a_new_run`.
+/// Realisation 8, rule 2: the interval for a new run holds the DEM's
+/// mixing index at 50 s and is no wider than the realisations' arrest
+/// makes it. Regression: the refits' percentiles spanned only the
+/// references' range and missed the left-out realisation on three of
+/// seven. Slow (64 refits of the counter-flux, about 80 s on one core):
+/// `cargo test --release --test arrested -- --ignored
+/// interval_for_a_new_run`.
 #[test]
 #[ignore = "slow: 64 bootstrap refits; run with -- --ignored interval_for_a_new_run"]
 fn on_realisation_eight_the_interval_for_a_new_run_holds_the_dems_mixing_index() {
-    let (pr, a, _) = borrowed_fit(
+    interval_for_a_new_run_holds(
         "seed8",
         "results/paper_trends/arrest_loo/refs_per_d_seeds1-7.csv",
-        kiln_pipeline::process::BOOTSTRAP_RESAMPLES,
+        7,
+        0.2017,
     );
-    let i = pr.interval.expect("an interval from the refits");
-    assert_eq!(i.references, 7);
-    let dem = a.rows.last().unwrap().mixing_data;
-    assert!((dem - 0.2017).abs() < 5e-4, "{dem}");
-    let (lo, hi) = i.mixing_end;
-    assert!(lo <= dem && dem <= hi, "{lo}-{hi} against the DEM's {dem}");
-    // the eight DEM runs lie in 0.190-0.208: not an interval of anything
-    assert!(hi - lo < 0.04, "{lo}-{hi}");
 }
 
 /// Regression (seed 4 chose the steady advective drift): judged at one
