@@ -12,7 +12,9 @@
 //! and its interval for a new run holds the DEM's mixing index (ignored
 //! for its time, not because it fails); so does realisation 9
 //! (`seeds_50s/seed9/`), whose rules, references and interval were
-//! committed before its DEM started.
+//! committed before its DEM started. The label-only control's two
+//! realisations spread normally on 25-50 s, where all nine of the scene's
+//! arrest.
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -531,4 +533,65 @@ fn the_label_only_control_leaves_constant_d_choosable() {
     let g = m.selection.as_ref().unwrap().growth_at_end.unwrap();
     assert!(!g.slower_than_normal, "{g:?}");
     assert!(m.candidates.iter().all(|c| m.may_predict(c)));
+}
+
+/// Alpha of sigma^2 ~ (t - t0)^alpha on the last octave, 25-50 s, of the
+/// committed profiles at `path` (relative to the project), as `kiln fit`
+/// reports it: (alpha, its bootstrap standard error).
+fn alpha_on_25_to_50_s(path: &str) -> (f64, f64) {
+    use kiln_fits::growth;
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let p = Profiles::read(&root.join(path)).unwrap();
+    let d = kiln_fits::data::SliceData::from_profiles(&p, None).unwrap();
+    let g = growth::growth_at_end(
+        &d,
+        kiln_fits::norm::Sampling::SliceAverages,
+        growth::DIAGNOSTIC_RESAMPLES,
+        kiln_fits::uncertainty::BOOTSTRAP_SEED,
+    )
+    .unwrap_or_else(|| panic!("{path}: no last octave"));
+    assert_eq!(g.window_s, (25.0, 50.0), "{path}");
+    (g.alpha, g.alpha_stderr)
+}
+
+/// The DEM evidence: the arrest goes with the segregation. On
+/// 25-50 s the paper's scene grows with alpha 0.06-0.44 over its nine
+/// realisations, the label-only control (one species, two labels, nothing
+/// to segregate) with 0.77 and 1.02 over its two: every control above every
+/// realisation of the scene, and the ensemble means apart by more than five
+/// of their combined standard errors (each from the scatter between
+/// realisations, which is about 1.6 times one run's bootstrap error here).
+#[test]
+fn on_the_last_octave_the_label_only_control_spreads_where_the_papers_scene_arrests() {
+    let mut scene = vec![alpha_on_25_to_50_s("figures/paper_run/profiles.csv")];
+    for seed in 2..=9 {
+        scene.push(alpha_on_25_to_50_s(&format!(
+            "results/paper_trends/seeds_50s/seed{seed}/profiles.csv"
+        )));
+    }
+    let control = [
+        alpha_on_25_to_50_s("results/paper_trends/control_seed1_50s/profiles.csv"),
+        alpha_on_25_to_50_s("results/paper_trends/control_seeds/point_000/profiles.csv"),
+    ];
+    let stats = |a: &[(f64, f64)]| {
+        let n = a.len() as f64;
+        let mean = a.iter().map(|x| x.0).sum::<f64>() / n;
+        let var = a.iter().map(|x| (x.0 - mean).powi(2)).sum::<f64>() / (n - 1.0);
+        (mean, (var / n).sqrt())
+    };
+    let (ms, es) = stats(&scene);
+    let (mc, ec) = stats(&control);
+    let scene_max = scene.iter().map(|x| x.0).fold(f64::MIN, f64::max);
+    let control_min = control.iter().map(|x| x.0).fold(f64::MAX, f64::min);
+    assert!(
+        scene_max < 0.5 && control_min > 0.7,
+        "scene {scene:?}, control {control:?}"
+    );
+    let z = (mc - ms) / (es * es + ec * ec).sqrt();
+    assert!(
+        z > 5.0,
+        "control {mc} +- {ec} against the scene's {ms} +- {es}: {z}"
+    );
+    // 1 lies within the control's standard error: normal diffusion
+    assert!((mc - 1.0).abs() < ec, "control {mc} +- {ec}");
 }
