@@ -4,9 +4,11 @@
 //! kiln chooses by held-out prediction predicts the DEM's 20-50 s,
 //! data it was not fitted to, to a slice RMS of 0.02 at every output time
 //! and the mixing index at 50 s to 0.015, where constant D misses by up to
-//! 0.07. On seeds 4, 5, 2 and 6 (`seeds_50s/seed4/`, `seed5/`, `seed2/`,
-//! `seed6/`) the targets fail today: those tests are ignored and fail when run. Through
-//! the command line, as a user runs it. With the arrest borrowed from the
+//! 0.07. On seeds 2, 4, 5, 6 and 7 (`seeds_50s/seed2/` and so on) the
+//! same choice, from 20 s alone, fails: 20 s do not determine the arrest,
+//! as kiln states beside such a fit. Those tests are ignored, a record of
+//! the limitation, and fail when run. Through the command line, as a user
+//! runs it. With the arrest borrowed from the
 //! seven earlier realisations (`kiln fit --hold-from`), realisation 8
 //! (`seeds_50s/seed8/`), run after both rules were committed, meets them,
 //! and its interval for a new run holds the DEM's mixing index (ignored
@@ -215,7 +217,7 @@ fn on_another_realisation_the_chosen_model_predicts_the_next_thirty_seconds() {
 /// 0.024: near the target, not in it. The issue's target, kept as it is
 /// and failing today: run it with `-- --ignored`.
 #[test]
-#[ignore = "issue 18: fails on seed 4, the building counter-flux chosen on 0-20 s misses the mixing index at 50 s by 0.024"]
+#[ignore = "a limitation kiln states (20 s alone do not determine the arrest; borrow it with --hold-from): without references it fails on seed 4: the building counter-flux chosen on 0-20 s misses the mixing index at 50 s by 0.024"]
 fn on_a_third_realisation_the_chosen_model_predicts_the_next_thirty_seconds() {
     targets_hold_on("seed4");
 }
@@ -232,7 +234,7 @@ fn on_a_third_realisation_the_chosen_model_predicts_the_next_thirty_seconds() {
 /// (0.0209 at 21 s). The issue's target, failing today: run it with
 /// `-- --ignored`.
 #[test]
-#[ignore = "issue 18: fails on seed 5: the building counter-flux chosen on 0-20 s misses 20.5-50 s by a worst slice RMS of 0.0209 (the forecast committed before the run, a steady drift, missed by 0.041)"]
+#[ignore = "a limitation kiln states (20 s alone do not determine the arrest; borrow it with --hold-from): without references it fails on seed 5: the building counter-flux chosen on 0-20 s misses 20.5-50 s by a worst slice RMS of 0.0209 (the forecast committed before the run, a steady drift, missed by 0.041)"]
 fn on_a_fourth_realisation_the_chosen_model_predicts_the_next_thirty_seconds() {
     targets_hold_on("seed5");
 }
@@ -249,7 +251,7 @@ fn on_a_fourth_realisation_the_chosen_model_predicts_the_next_thirty_seconds() {
 /// slice RMS by 0.001. The issue's target, failing today: run it with
 /// `-- --ignored`.
 #[test]
-#[ignore = "issue 18: fails on seed 2: the building counter-flux, chosen on 0-20 s by the growth rule, misses 20.5-50 s by a worst slice RMS of 0.0210 (constant D, chosen before the rule, by 0.072)"]
+#[ignore = "a limitation kiln states (20 s alone do not determine the arrest; borrow it with --hold-from): without references it fails on seed 2: the building counter-flux, chosen on 0-20 s by the growth rule, misses 20.5-50 s by a worst slice RMS of 0.0210 (constant D, chosen before the rule, by 0.072)"]
 fn on_a_fifth_realisation_the_chosen_model_predicts_the_next_thirty_seconds() {
     targets_hold_on("seed2");
 }
@@ -262,7 +264,7 @@ fn on_a_fifth_realisation_the_chosen_model_predicts_the_next_thirty_seconds() {
 /// mixing index at 50 s of 0.149 against 0.208. Failing today: run it with
 /// `-- --ignored`.
 #[test]
-#[ignore = "issue 18: fails on seed 6: the building counter-flux chosen on 0-20 s (tau 202 s, undetermined) misses 20.5-50 s by a worst slice RMS of 0.046 and the mixing index at 50 s by 0.059"]
+#[ignore = "a limitation kiln states (20 s alone do not determine the arrest; borrow it with --hold-from): without references it fails on seed 6: the building counter-flux chosen on 0-20 s (tau 202 s, undetermined) misses 20.5-50 s by a worst slice RMS of 0.046 and the mixing index at 50 s by 0.059"]
 fn on_a_sixth_realisation_the_chosen_model_predicts_the_next_thirty_seconds() {
     targets_hold_on("seed6");
 }
@@ -275,7 +277,7 @@ fn on_a_sixth_realisation_the_chosen_model_predicts_the_next_thirty_seconds() {
 /// slice RMS of 0.033 and a mixing index at 50 s of 0.241 against 0.196.
 /// Failing today: run it with `-- --ignored`.
 #[test]
-#[ignore = "issue 18: fails on seed 7: the building counter-flux chosen on 0-20 s (tau 9.8 s, u_inf half that of 0-50 s) misses 20.5-50 s by a worst slice RMS of 0.033 and the mixing index at 50 s by 0.045"]
+#[ignore = "a limitation kiln states (20 s alone do not determine the arrest; borrow it with --hold-from): without references it fails on seed 7: the building counter-flux chosen on 0-20 s (tau 9.8 s, u_inf half that of 0-50 s) misses 20.5-50 s by a worst slice RMS of 0.033 and the mixing index at 50 s by 0.045"]
 fn on_a_seventh_realisation_the_chosen_model_predicts_the_next_thirty_seconds() {
     targets_hold_on("seed7");
 }
