@@ -441,6 +441,63 @@ fn fit_series_and_erf_recover_d_from_exact_data() {
 }
 
 #[test]
+fn fit_reports_residuals_correlated_in_time_and_warns_of_its_jacobian_errors() {
+    // a DEM run's profiles share their fluctuations over seconds (the
+    // label-only control: lag-1 autocorrelation 0.8 at 0.5 s); the Jacobian
+    // errors, which assume independent profiles, must not pass silently
+    let dir = tmp("corr");
+    let exact = dir.join("exact.csv");
+    let times: Vec<f64> = (0..=40).map(|k| 0.5 * k as f64).collect();
+    analytic(&exact, 0.03, 14, &times);
+    let p = kiln_pde::file::Profiles::read(&exact).unwrap();
+    let mut rng = kiln_fits::uncertainty::SplitMix64(7);
+    for (phi, name) in [(0.0, "white.csv"), (0.8, "ar1.csv")] {
+        let mut q = p.clone();
+        let mut e = vec![0.0; 14];
+        for (k, row) in q.c.iter_mut().enumerate() {
+            for (c, e) in row.iter_mut().zip(&mut e) {
+                // AR(1) in time with a stationary standard deviation of 0.01
+                let n = 0.01 * rng.normal();
+                *e = if k == 1 {
+                    n
+                } else {
+                    phi * *e + (1.0f64 - phi * phi).sqrt() * n
+                };
+                if k > 0 {
+                    *c += *e;
+                }
+            }
+        }
+        let path = dir.join(name);
+        q.write(&path).unwrap();
+        let j = fit_json(&path, &["--method", "series"]);
+        let measured = json_num(&j, "lag1_autocorrelation");
+        assert!((measured - phi).abs() < 0.12, "{name}: {measured} {j}");
+        assert!((json_num(&j, "profile_spacing_s") - 0.5).abs() < 1e-12);
+        let o = kiln()
+            .arg("fit")
+            .arg(&path)
+            .args(["--method", "series"])
+            .output()
+            .unwrap();
+        let text = String::from_utf8_lossy(&o.stdout);
+        assert_eq!(
+            text.contains("warning: the residuals are correlated in time"),
+            phi > 0.0,
+            "{name}: {text}"
+        );
+        // with a bootstrap the error is measured, and the warning goes
+        let o = kiln()
+            .arg("fit")
+            .arg(&path)
+            .args(["--method", "series", "--bootstrap", "20"])
+            .output()
+            .unwrap();
+        assert!(!String::from_utf8_lossy(&o.stdout).contains("warning: the residuals"));
+    }
+}
+
+#[test]
 fn fit_fv_recovers_d_and_reports_model_choice() {
     let dir = tmp("fv");
     let data = dir.join("p.csv");

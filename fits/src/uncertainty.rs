@@ -71,6 +71,18 @@ pub fn lag1_autocorrelation(residuals: &[Vec<f64>]) -> f64 {
     }
 }
 
+/// How much independent-profile (Jacobian) standard errors understate a
+/// parameter's error when the residuals follow an AR(1) process in time
+/// with lag-1 autocorrelation `phi`: `sqrt((1 + phi) / (1 - phi))`, the
+/// square root of the variance inflation of a mean over correlated
+/// profiles (the effective number of profiles is `m (1 - phi) / (1 + phi)`);
+/// 1 for `phi <= 0`. A guide to the size of the effect, not a correction:
+/// the block bootstrap measures it.
+pub fn error_inflation(phi: f64) -> f64 {
+    let phi = phi.clamp(0.0, 0.99);
+    ((1.0 + phi) / (1.0 - phi)).sqrt()
+}
+
 /// A block length from the residuals of a fit: for residuals that follow
 /// an AR(1) process with lag-1 autocorrelation `phi`, the moving-block
 /// bootstrap's variance error is smallest at
@@ -334,5 +346,37 @@ mod tests {
         assert!(block_bootstrap_params(&d, &["d"], 5, 10, 1, f).is_err());
         assert!(block_bootstrap_params(&d, &["d"], 2, 1, 1, f).is_err());
         assert_eq!(block_length(&[]), 1);
+    }
+
+    #[test]
+    fn the_error_inflation_is_the_scatter_of_a_mean_over_ar1_profiles() {
+        // 2000 series of 200 AR(1) values, phi = 0.6: the scatter of their
+        // means against the independent-sample error of one series
+        let (phi, m, sets) = (0.6, 200, 2000);
+        let mut rng = SplitMix64(11);
+        let (mut means, mut naive) = (vec![], 0.0);
+        for _ in 0..sets {
+            let mut e = rng.normal() / (1.0 - phi * phi as f64).sqrt();
+            let x: Vec<f64> = (0..m)
+                .map(|_| {
+                    e = phi * e + rng.normal();
+                    e
+                })
+                .collect();
+            let mean = x.iter().sum::<f64>() / m as f64;
+            let var = x.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (m - 1) as f64;
+            naive += (var / m as f64).sqrt() / sets as f64;
+            means.push(mean);
+        }
+        let mu = means.iter().sum::<f64>() / sets as f64;
+        let true_se =
+            (means.iter().map(|v| (v - mu).powi(2)).sum::<f64>() / (sets - 1) as f64).sqrt();
+        let measured = true_se / naive;
+        assert!(
+            (measured / error_inflation(phi) - 1.0).abs() < 0.1,
+            "{measured}"
+        );
+        assert_eq!(error_inflation(-0.3), 1.0);
+        assert_eq!(error_inflation(0.0), 1.0);
     }
 }

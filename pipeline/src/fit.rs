@@ -13,7 +13,10 @@ use std::collections::BTreeMap;
 
 use kiln_fits::data::SliceData;
 use kiln_fits::norm::{self, NormOptions, Sampling};
-use kiln_fits::uncertainty::{block_bootstrap_params, block_length, Bootstrap, BOOTSTRAP_SEED};
+use kiln_fits::uncertainty::{
+    block_bootstrap_params, block_length, error_inflation, lag1_autocorrelation, Bootstrap,
+    BOOTSTRAP_SEED,
+};
 use kiln_fits::{erf, fv, series};
 use kiln_pde::file::Profiles;
 use serde::Serialize;
@@ -423,6 +426,54 @@ pub struct StabilityRecord {
     pub depends_on_window: bool,
 }
 
+/// How a fit's residuals are correlated in time. The Jacobian standard
+/// errors treat the profiles as independent; profiles of one DEM run share
+/// their fluctuations over seconds, and then those errors are too small by
+/// about [`error_inflation`]`(phi) = sqrt((1 + phi) / (1 - phi))` (AR(1)
+/// residuals with lag-1 autocorrelation `phi`). `--bootstrap N` measures
+/// the error with blocks of consecutive profiles instead.
+#[derive(Debug, Clone, Serialize)]
+pub struct ResidualCorrelation {
+    /// The lag-1 autocorrelation of the residuals in time, pooled over the
+    /// slices (profiles whose residuals are all zero left out).
+    pub lag1_autocorrelation: f64,
+    /// The median spacing of the profiles fitted, s: the lag's length.
+    pub profile_spacing_s: f64,
+    /// sqrt((1 + phi) / (1 - phi)) (1 for phi <= 0).
+    pub jacobian_error_inflation: f64,
+}
+
+/// Above this inflation the text report warns that the Jacobian errors are
+/// too small (by half again or more).
+const INFLATION_WARNING: f64 = 1.5;
+
+impl ResidualCorrelation {
+    fn of(residuals: &[Vec<f64>], times_s: &[f64]) -> ResidualCorrelation {
+        let phi = lag1_autocorrelation(residuals);
+        let mut gaps: Vec<f64> = times_s.windows(2).map(|w| w[1] - w[0]).collect();
+        gaps.sort_by(f64::total_cmp);
+        ResidualCorrelation {
+            lag1_autocorrelation: phi,
+            profile_spacing_s: gaps.get(gaps.len() / 2).copied().unwrap_or(f64::NAN),
+            jacobian_error_inflation: error_inflation(phi),
+        }
+    }
+
+    fn text(&self, bootstrapped: bool, lines: &mut Vec<String>) {
+        lines.push(format!(
+            "  residuals: lag-1 autocorrelation {:.2} in time (profiles {} s apart)",
+            self.lag1_autocorrelation,
+            (self.profile_spacing_s * 1e3).round() / 1e3
+        ));
+        if self.jacobian_error_inflation > INFLATION_WARNING && !bootstrapped {
+            lines.push(format!(
+                "  warning: the residuals are correlated in time: the +- errors above assume independent profiles and understate the error (by sqrt((1 + phi)/(1 - phi)) = {:.1} for AR(1) residuals); --bootstrap N measures it with blocks of consecutive profiles, and only repeated runs measure the scatter between realisations",
+                self.jacobian_error_inflation
+            ));
+        }
+    }
+}
+
 /// Everything `kiln fit` reports: its JSON, and [`FitReport::text`].
 #[derive(Debug, Clone, Serialize)]
 pub struct FitReport {
@@ -432,6 +483,8 @@ pub struct FitReport {
     /// The bootstrap, where one ran.
     #[serde(flatten)]
     pub bootstrap: BootstrapFields,
+    /// How the fit's residuals are correlated in time.
+    pub residual_correlation: ResidualCorrelation,
     /// What was read.
     pub data: DataSummary,
     /// alpha and the local D on octave windows.
@@ -519,13 +572,15 @@ pub fn fit(p: &Profiles, req: &FitRequest) -> Result<FitReport> {
     let data = SliceData::from_profiles(&p, req.length_cm)?;
     let summary = DataSummary::of(&p, &data, req.length_cm.is_none());
     let mut lines = summary.text();
-    let (result, boot, names) = match req.method {
+    let (result, boot, names, residuals) = match req.method {
         FitMethod::Fv => fit_fv(&data, req, &mut lines)?,
         FitMethod::Erf => fit_erf(&data, req, &mut lines)?,
         FitMethod::Series => fit_series(&data, req, &mut lines)?,
         FitMethod::Norm => fit_norm(&data, req, &mut lines)?,
     };
     let names: Vec<&str> = names.iter().map(String::as_str).collect();
+    let correlation = ResidualCorrelation::of(&residuals, &data.times_s);
+    correlation.text(req.bootstrap > 0, &mut lines);
     bootstrap_text(&boot, &names, &mut lines);
     if let MethodResult::Fv(f) = &result {
         lines.extend(f.warnings.iter().map(|w| format!("  warning: {w}")));
@@ -540,6 +595,7 @@ pub fn fit(p: &Profiles, req: &FitRequest) -> Result<FitReport> {
     Ok(FitReport {
         result,
         bootstrap: BootstrapFields::of(&boot, &names),
+        residual_correlation: correlation,
         data: summary,
         growth: d
             .growth
@@ -574,8 +630,9 @@ pub fn fit(p: &Profiles, req: &FitRequest) -> Result<FitReport> {
     })
 }
 
-/// A method's result, its bootstrap and the bootstrap's parameter names.
-type Fitted = (MethodResult, Option<Bootstrap>, Vec<String>);
+/// A method's result, its bootstrap, the bootstrap's parameter names and
+/// the residuals of the fit (profile in time order, then slice).
+type Fitted = (MethodResult, Option<Bootstrap>, Vec<String>, Vec<Vec<f64>>);
 
 /// A bootstrap of the fit `fit` (parameters `names`, D first, in cm^2/s),
 /// its block length given or from `residuals`.
@@ -711,6 +768,7 @@ fn fit_fv(data: &SliceData, req: &FitRequest, lines: &mut Vec<String>) -> Result
         }),
         boot,
         names,
+        f.residuals,
     ))
 }
 
@@ -753,6 +811,7 @@ fn fit_erf(data: &SliceData, req: &FitRequest, lines: &mut Vec<String>) -> Resul
         }),
         boot,
         vec!["d_cm2_s".into()],
+        early,
     ))
 }
 
@@ -786,6 +845,7 @@ fn fit_series(data: &SliceData, req: &FitRequest, lines: &mut Vec<String>) -> Re
         }),
         boot,
         vec!["d_cm2_s".into()],
+        r,
     ))
 }
 
@@ -861,6 +921,7 @@ fn fit_norm(data: &SliceData, req: &FitRequest, lines: &mut Vec<String>) -> Resu
         }),
         boot,
         names.iter().map(|n| n.to_string()).collect(),
+        r,
     ))
 }
 
