@@ -352,11 +352,11 @@ mod tests {
     fn the_error_inflation_is_the_scatter_of_a_mean_over_ar1_profiles() {
         // 2000 series of 200 AR(1) values, phi = 0.6: the scatter of their
         // means against the independent-sample error of one series
-        let (phi, m, sets) = (0.6, 200, 2000);
+        let (phi, m, sets) = (0.6f64, 200, 2000);
         let mut rng = SplitMix64(11);
         let (mut means, mut naive) = (vec![], 0.0);
         for _ in 0..sets {
-            let mut e = rng.normal() / (1.0 - phi * phi as f64).sqrt();
+            let mut e = rng.normal() / (1.0 - phi * phi).sqrt();
             let x: Vec<f64> = (0..m)
                 .map(|_| {
                     e = phi * e + rng.normal();

@@ -530,6 +530,7 @@ mod tests {
             delta_dm_cm2_s: 0.044 * (value - 0.9),
             q_final: 0.03,
             core: None,
+            micro: None,
             from: String::new(),
         }
     }

@@ -1,15 +1,16 @@
 //! The campaign's trends drawn beside the paper's digitized points, with
 //! error bars from the scatter between seeds (D sigma(ln D)): Figs.
-//! dep_mu, diff_omega, dep_rho (with q), delta_d and the drift. The
-//! per-slice Figs. micro_1 and micro_3 are each trend folder's own (`kiln
-//! sweep --collect`).
+//! dep_mu, diff_omega, dep_rho (with q), delta_d, the drift, and the
+//! per-slice Figs. micro_1 and micro_3 of the density-ratio trend (each
+//! point's D_m(z) and v(z) averaged over its realisations, bars the
+//! standard error of that mean).
 
 use std::path::Path;
 
 use super::points::TrendPoint;
 use crate::error::Result;
 use crate::figures::write_svg;
-use crate::sweep::collect::{TrendFits, TrendRow};
+use crate::sweep::collect::{MicroProfile, TrendFits, TrendRow};
 use crate::sweep::file::Parameter;
 use crate::sweep::render::{across_runs_figures, trend_svg};
 
@@ -51,11 +52,13 @@ pub fn draw(
     if let Some(pts) = rho.filter(|p| !p.is_empty()) {
         let r = rows(pts);
         let tf = TrendFits::of(Parameter::DensityRatio, &r);
+        let micro: Vec<(f64, Option<MicroProfile>)> =
+            pts.iter().map(|p| (p.value, p.micro.clone())).collect();
         figs.extend(across_runs_figures(
             dir,
             Parameter::DensityRatio,
             &r,
-            &[],
+            &micro,
             &tf,
         )?);
     }

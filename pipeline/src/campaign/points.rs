@@ -13,7 +13,7 @@ use crate::error::Result;
 use crate::input;
 use crate::model::ReducedModel;
 use crate::run_dir::{file, RunDir, RunRecord};
-use crate::sweep::collect::TrendRow;
+use crate::sweep::collect::{read_micro, MicroProfile, TrendRow};
 use crate::sweep::file::{read_sweep, Parameter};
 use crate::sweep::trends_file::TrendsFile;
 
@@ -54,6 +54,10 @@ pub struct TrendPoint {
     pub q_final: f64,
     /// The radial core of the latest interface section.
     pub core: Option<CoreFraction>,
+    /// D_m(z) and v(z) of all particles, the mean over the realisations
+    /// with its standard error (micro.csv; Figs. micro_1, micro_3).
+    #[serde(skip)]
+    pub micro: Option<MicroProfile>,
     /// Where it comes from (`mu/point_000`, or `seeds/` for the reference).
     pub from: String,
 }
@@ -183,7 +187,11 @@ fn read_folder(dir: &Path, name: &str) -> Result<Option<Folder>> {
                 .and_then(|m| m.selection.and_then(|s| s.growth_at_end));
             checks.push(PointCheck::of(name, &point, &r, rec, growth));
         }
-        rows.push((r, format!("{name}/{point}"), core));
+        let micro = match k {
+            Some(_) => read_micro(&pd.join(file::MICRO))?.map(|m| m.0),
+            None => None,
+        };
+        rows.push((r, format!("{name}/{point}"), core, micro));
     }
     Ok(Some(Folder {
         parameter: tf.parameter,
@@ -314,8 +322,9 @@ fn expect_parameter(f: &Folder, name: &str, p: Parameter) -> Result<()> {
     }
 }
 
-/// A trends row with its point folder and the core of its latest section.
-type Row = (TrendRow, String, Option<CoreFraction>);
+/// A trends row with its point folder, the core of its latest section and
+/// its D_m(z), v(z).
+type Row = (TrendRow, String, Option<CoreFraction>, Option<MicroProfile>);
 
 /// The mean of the rows `of` as one point at `value`, sigma(ln D) = s / sqrt(n).
 fn mean_point(value: f64, of: &[&Row], s: f64) -> TrendPoint {
@@ -333,6 +342,7 @@ fn mean_point(value: f64, of: &[&Row], s: f64) -> TrendPoint {
         delta_dm_cm2_s: m(|r| r.delta_dm_cm2_s),
         q_final: m(|r| r.q_final),
         core: CoreFraction::mean(&of.iter().map(|r| r.2).collect::<Vec<_>>()),
+        micro: MicroProfile::mean(&of.iter().filter_map(|r| r.3.as_ref()).collect::<Vec<_>>()),
         from: of
             .iter()
             .map(|r| r.1.as_str())

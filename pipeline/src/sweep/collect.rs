@@ -73,7 +73,9 @@ fn nan() -> f64 {
     f64::NAN
 }
 
-/// D_m(z) and v(z) of all particles of one point (micro.csv).
+/// D_m(z) and v(z) of all particles of one point (micro.csv), or their
+/// mean over the realisations of one point ([`MicroProfile::mean`]).
+#[derive(Debug, Clone, Default)]
 pub struct MicroProfile {
     /// Slice centres, cm.
     pub z_cm: Vec<f64>,
@@ -81,6 +83,61 @@ pub struct MicroProfile {
     pub dm_cm2_s: Vec<f64>,
     /// v per slice, cm/s.
     pub v_cm_s: Vec<f64>,
+    /// D_m's standard error per slice from the scatter between
+    /// realisations, cm^2/s (empty: one realisation, no error).
+    pub dm_err_cm2_s: Vec<f64>,
+    /// v's standard error per slice, likewise, cm/s.
+    pub v_err_cm_s: Vec<f64>,
+}
+
+impl MicroProfile {
+    /// The mean of the realisations `of` slice by slice, with the standard
+    /// error of the mean from their scatter, `sd / sqrt(n)` (sample SD, n
+    /// the realisations with a finite value at that slice; none for n < 2).
+    /// None where there is none or their slices differ.
+    pub fn mean(of: &[&MicroProfile]) -> Option<MicroProfile> {
+        let first = of.first()?;
+        let same = |m: &&MicroProfile| {
+            m.z_cm.len() == first.z_cm.len()
+                && m.z_cm
+                    .iter()
+                    .zip(&first.z_cm)
+                    .all(|(a, b)| (a - b).abs() < 1e-9)
+        };
+        if !of.iter().all(same) {
+            return None;
+        }
+        let stat = |get: fn(&MicroProfile) -> &Vec<f64>, k: usize| {
+            let v: Vec<f64> = of
+                .iter()
+                .map(|m| get(m)[k])
+                .filter(|x| x.is_finite())
+                .collect();
+            let n = v.len() as f64;
+            if v.is_empty() {
+                return (f64::NAN, f64::NAN);
+            }
+            let mean = v.iter().sum::<f64>() / n;
+            let se = if v.len() < 2 {
+                f64::NAN
+            } else {
+                (v.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (n - 1.0) / n).sqrt()
+            };
+            (mean, se)
+        };
+        let slices = first.z_cm.len();
+        let (dm, dm_err): (Vec<f64>, Vec<f64>) =
+            (0..slices).map(|k| stat(|m| &m.dm_cm2_s, k)).unzip();
+        let (v, v_err): (Vec<f64>, Vec<f64>) = (0..slices).map(|k| stat(|m| &m.v_cm_s, k)).unzip();
+        let several = of.len() >= 2;
+        Some(MicroProfile {
+            z_cm: first.z_cm.clone(),
+            dm_cm2_s: dm,
+            v_cm_s: v,
+            dm_err_cm2_s: if several { dm_err } else { vec![] },
+            v_err_cm_s: if several { v_err } else { vec![] },
+        })
+    }
 }
 
 /// Reads a point's micro.csv ([`crate::micro::from_csv`]): the
@@ -89,7 +146,7 @@ pub struct MicroProfile {
 /// `large` and `small` (by diameter, whatever the scene names them). None
 /// where the point has no micro.csv (no tracks); a malformed one is an
 /// error naming the file and line.
-fn read_micro(path: &Path) -> Result<Option<(MicroProfile, f64)>> {
+pub(crate) fn read_micro(path: &Path) -> Result<Option<(MicroProfile, f64)>> {
     if !path.exists() {
         return Ok(None);
     }
@@ -107,6 +164,7 @@ fn read_micro(path: &Path) -> Result<Option<(MicroProfile, f64)>> {
             z_cm: t.z_cm.clone(),
             dm_cm2_s: all.iter().map(|s| s.dm * 1e4).collect(),
             v_cm_s: all.iter().map(|s| s.v * 1e2).collect(),
+            ..Default::default()
         },
         delta,
     )))
@@ -617,6 +675,40 @@ pub(crate) mod tests {
     /// scene naming its species otherwise got NaN without a word. The read
     /// also goes through `kiln_fits::micro::delta_dm`, its one rule.
     #[test]
+    fn the_micro_mean_over_realisations_has_the_standard_error_of_their_scatter() {
+        let z = vec![-0.25, 0.25];
+        let a = MicroProfile {
+            z_cm: z.clone(),
+            dm_cm2_s: vec![0.02, 0.03],
+            v_cm_s: vec![0.01, f64::NAN],
+            ..Default::default()
+        };
+        let b = MicroProfile {
+            dm_cm2_s: vec![0.04, 0.03],
+            v_cm_s: vec![0.03, 0.02],
+            ..a.clone()
+        };
+        let m = MicroProfile::mean(&[&a, &b]).unwrap();
+        assert_eq!(m.z_cm, z);
+        assert!((m.dm_cm2_s[0] - 0.03).abs() < 1e-15 && (m.dm_err_cm2_s[0] - 0.01).abs() < 1e-15);
+        assert_eq!(m.dm_err_cm2_s[1], 0.0);
+        // a slice one realisation lacks: the other's value, no error
+        assert_eq!(m.v_cm_s[1], 0.02);
+        assert!(m.v_err_cm_s[1].is_nan());
+        // one realisation: its values, no errors
+        let one = MicroProfile::mean(&[&a]).unwrap();
+        assert_eq!(one.dm_cm2_s, a.dm_cm2_s);
+        assert!(one.dm_err_cm2_s.is_empty() && one.v_err_cm_s.is_empty());
+        // slices that differ are not averaged
+        let c = MicroProfile {
+            z_cm: vec![-0.5, 0.5],
+            ..b.clone()
+        };
+        assert!(MicroProfile::mean(&[&a, &c]).is_none());
+        assert!(MicroProfile::mean(&[]).is_none());
+    }
+
+    #[test]
     fn delta_dm_is_read_from_the_small_and_large_rows() {
         let dir = std::env::temp_dir().join(format!("kiln-collect-micro-{}", std::process::id()));
         std::fs::create_dir_all(&dir).unwrap();
@@ -644,7 +736,7 @@ pub(crate) mod tests {
         // no micro.csv: nothing to read; a broken one: an error naming it
         assert!(read_micro(&dir.join("none.csv")).unwrap().is_none());
         std::fs::write(&p, "species,z_cm\nall,0\n").unwrap();
-        let e = read_micro(&p).err().expect("an error").to_string();
+        let e = read_micro(&p).expect_err("an error").to_string();
         assert!(e.contains("micro.csv") && e.contains("header"), "{e}");
         std::fs::remove_dir_all(&dir).unwrap();
     }

@@ -129,38 +129,49 @@ pub(crate) fn across_runs_figures(
         .filter_map(|(v, m)| m.as_ref().map(|m| (*v, m)))
         .collect();
     if !have.is_empty() {
+        let bars = if have.iter().any(|(_, m)| !m.dm_err_cm2_s.is_empty()) {
+            "; bars: the standard error of the mean over a point's realisations, where it has several"
+        } else {
+            ""
+        };
         for (file, title, ylabel, paper, get, caption) in [
             (
                 "micro_1.svg",
                 "D_m per slice of origin (Fig. micro_1(a))",
                 "D_m (cm^2/s)",
                 crate::paper::FIG_MICRO_DM_A,
-                (|m: &MicroProfile| m.dm_cm2_s.clone()) as fn(&MicroProfile) -> Vec<f64>,
-                format!("Microscopic D_m of all particles per slice of origin for each {} (lines){}.", parameter.label(), if rho { ", with the paper's Fig. micro_1(a) (markers)" } else { "" }),
+                (|m: &MicroProfile| (m.dm_cm2_s.clone(), m.dm_err_cm2_s.clone())) as fn(&MicroProfile) -> (Vec<f64>, Vec<f64>),
+                format!("Microscopic D_m of all particles per slice of origin for each {} (lines{bars}){}.", parameter.label(), if rho { ", with the paper's Fig. micro_1(a) (markers)" } else { "" }),
             ),
             (
                 "micro_3.svg",
                 "Drift velocity per slice of origin (Fig. micro_3(a))",
                 "v (cm/s)",
                 crate::paper::FIG_MICRO_DRIFT_A,
-                (|m: &MicroProfile| m.v_cm_s.clone()) as fn(&MicroProfile) -> Vec<f64>,
-                format!("Microscopic drift velocity v of all particles per slice of origin for each {} (lines){}.", parameter.label(), if rho { ", with the paper's Fig. micro_3(a) (markers)" } else { "" }),
+                (|m: &MicroProfile| (m.v_cm_s.clone(), m.v_err_cm_s.clone())) as fn(&MicroProfile) -> (Vec<f64>, Vec<f64>),
+                format!("Microscopic drift velocity v of all particles per slice of origin for each {} (lines{bars}){}.", parameter.label(), if rho { ", with the paper's Fig. micro_3(a) (markers)" } else { "" }),
             ),
         ] {
             let mut series: Vec<Series> = have
                 .iter()
                 .enumerate()
-                .map(|(k, (v, m))| Series {
-                    label: format!("kiln, {}", parameter.value_label(*v)),
-                    points: m.z_cm.iter().copied().zip(get(m)).collect(),
-                    colour: k,
-                    markers: false,
-                    dashed: false,
-                    y_err: vec![],
+                .map(|(k, (v, m))| {
+                    let (y, err) = get(m);
+                    Series {
+                        label: format!("kiln, {}", parameter.value_label(*v)),
+                        points: m.z_cm.iter().copied().zip(y).collect(),
+                        colour: k,
+                        markers: false,
+                        dashed: false,
+                        y_err: vec![],
+                    }
+                    .with_errors(err)
                 })
                 .collect();
             if rho {
-                for (k, name) in ["0.5", "1.0", "2.0", "4.0"].iter().enumerate() {
+                // a ratio kiln did not run gets a colour no kiln line has
+                let mut spare = have.len();
+                for name in ["0.5", "1.0", "2.0", "4.0"] {
                     let p = crate::paper::series_of(paper, name);
                     if !p.is_empty() {
                         // the paper's ratio in the colour of kiln's point at the same ratio
@@ -168,7 +179,10 @@ pub(crate) fn across_runs_figures(
                         let colour = have
                             .iter()
                             .position(|(v, _)| (v - x).abs() < 1e-9)
-                            .unwrap_or(have.len() + k);
+                            .unwrap_or_else(|| {
+                                spare += 1;
+                                spare - 1
+                            });
                         series.push(Series {
                             label: format!("paper, rho/rho_l = {name}"),
                             points: p,
@@ -580,6 +594,7 @@ mod tests {
                         dm_cm2_s: z.iter().map(|z| 0.02 + 0.001 * z * z * x).collect(),
                         v_cm_s: z.iter().map(|z| 0.01 * z * x).collect(),
                         z_cm: z,
+                        ..Default::default()
                     }),
                 )
             })
@@ -610,6 +625,44 @@ mod tests {
         assert!(circles("drift.svg") >= 2 * xs.len());
         // dep_rho: kiln's points and the paper's in (a), its inset and (b)
         assert!(circles("dep_rho.svg") >= xs.len() + 10 + 3 + xs.len() + 5);
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+
+    #[test]
+    fn a_papers_ratio_kiln_did_not_run_gets_a_colour_of_its_own_in_micro_1() {
+        // regression: with kiln's five ratios of the campaign the paper's
+        // 4.0 wrapped round the palette onto the colour of kiln's and the
+        // paper's 0.5
+        let dir = std::env::temp_dir().join(format!("kiln_micro_colours_{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let xs = [0.5, 0.82, 1.0, 1.25, 2.0];
+        let rows: Vec<TrendRow> = xs.iter().map(|&x| row(x, 0.03, 0.0, 0.001)).collect();
+        let z: Vec<f64> = (0..14).map(|k| -3.25 + 0.5 * k as f64).collect();
+        let micro: Vec<(f64, Option<MicroProfile>)> = xs
+            .iter()
+            .map(|&x| {
+                let m = MicroProfile {
+                    dm_cm2_s: vec![0.02; 14],
+                    v_cm_s: vec![0.0; 14],
+                    z_cm: z.clone(),
+                    ..Default::default()
+                };
+                (x, Some(m))
+            })
+            .collect();
+        let tf = TrendFits::of(Parameter::DensityRatio, &rows);
+        across_runs_figures(&dir, Parameter::DensityRatio, &rows, &micro, &tf).unwrap();
+        let text = std::fs::read_to_string(dir.join("micro_1.svg")).unwrap();
+        let doc = roxmltree::Document::parse(&text).unwrap();
+        let mut fills: Vec<&str> = doc
+            .descendants()
+            .filter(|n| n.has_tag_name("circle"))
+            .filter_map(|n| n.attribute("fill"))
+            .collect();
+        fills.sort();
+        fills.dedup();
+        // the paper's 0.5, 1.0 and 2.0 in kiln's colours, its 4.0 in a fifth
+        assert_eq!(fills.len(), 4, "{fills:?}");
         let _ = std::fs::remove_dir_all(&dir);
     }
 }
