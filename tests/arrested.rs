@@ -596,4 +596,13 @@ fn on_the_last_octave_the_label_only_control_spreads_where_the_papers_scene_arre
     );
     // 1 lies within the control's standard error: normal diffusion
     assert!((mc - 1.0).abs() < ec, "control {mc} +- {ec}");
+    // one realisation's alpha scatters more than its bootstrap error says
+    // (docs/paper.md: fluctuations correlated over seconds): chi^2 of the
+    // scene's nine about their mean, on n - 1 degrees of freedom
+    let chi2: f64 = scene.iter().map(|x| ((x.0 - ms) / x.1).powi(2)).sum();
+    let dof = (scene.len() - 1) as f64;
+    let sd = es * (scene.len() as f64).sqrt();
+    let typical = scene.iter().map(|x| x.1).sum::<f64>() / scene.len() as f64;
+    eprintln!("scene alpha on 25-50 s: SD {sd:.3} against a typical error {typical:.3}; chi^2 {chi2:.1} on {dof} degrees of freedom");
+    assert!(chi2 / dof > 1.5, "chi^2 {chi2} on {dof}");
 }
