@@ -562,7 +562,8 @@ fn alpha_on_25_to_50_s(path: &str) -> (f64, f64) {
 /// to segregate) with 0.77 and 1.02 over its two: every control above every
 /// realisation of the scene, and the ensemble means apart by more than five
 /// of their combined standard errors (each from the scatter between
-/// realisations, which is about 1.6 times one run's bootstrap error here).
+/// realisations, which is about 1.7 times one run's bootstrap error here:
+/// chi^2 22.6 on 8 degrees of freedom, asserted above 1.5 per degree).
 #[test]
 fn on_the_last_octave_the_label_only_control_spreads_where_the_papers_scene_arrests() {
     let mut scene = vec![alpha_on_25_to_50_s("figures/paper_run/profiles.csv")];
